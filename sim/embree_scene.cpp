@@ -1,0 +1,197 @@
+#include "sim/embree_scene.h"
+
+#include <embree3/rtcore.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace palletlab::sim {
+namespace {
+
+void ReportEmbreeError(void* /*user*/, RTCError code, const char* message) {
+  spdlog::error("Embree error {}: {}", static_cast<int>(code), message ? message : "");
+}
+
+bool IsUsable(const cad::TriangleMesh& mesh, const Eigen::Vector3i& t) {
+  const int n = static_cast<int>(mesh.vertices_mm.size());
+  for (int k = 0; k < 3; ++k) {
+    if (t[k] < 0 || t[k] >= n || !mesh.vertices_mm[t[k]].allFinite()) return false;
+  }
+  const Eigen::Vector3d& a = mesh.vertices_mm[t[0]];
+  return (mesh.vertices_mm[t[1]] - a).cross(mesh.vertices_mm[t[2]] - a).squaredNorm() > 0.0;
+}
+
+void CheckRay(const Ray& ray) {
+  if (!ray.origin_mm.allFinite() || !ray.direction.allFinite() ||
+      ray.direction.squaredNorm() == 0.0 || !(ray.t_near >= 0.0) || std::isnan(ray.t_far)) {
+    throw std::invalid_argument("EmbreeScene: invalid ray (non-finite, zero direction or t_near < 0)");
+  }
+}
+
+RTCRay ToEmbree(const Ray& ray) {
+  RTCRay r{};
+  r.org_x = static_cast<float>(ray.origin_mm.x());
+  r.org_y = static_cast<float>(ray.origin_mm.y());
+  r.org_z = static_cast<float>(ray.origin_mm.z());
+  r.dir_x = static_cast<float>(ray.direction.x());
+  r.dir_y = static_cast<float>(ray.direction.y());
+  r.dir_z = static_cast<float>(ray.direction.z());
+  r.tnear = static_cast<float>(ray.t_near);
+  // Embree needs a finite-or-infinite float; clamp doubles beyond float range to infinity.
+  r.tfar = ray.t_far > 3.0e38 ? std::numeric_limits<float>::infinity()
+                              : static_cast<float>(ray.t_far);
+  r.mask = 0xFFFFFFFFu;
+  r.flags = 0;
+  return r;
+}
+
+}  // namespace
+
+struct EmbreeScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene top = nullptr;
+  std::vector<RTCScene> mesh_scenes;
+  std::vector<cad::TriangleMesh> meshes;                  // cleaned copies, part frame
+  std::vector<std::vector<int>> kept_to_original;         // per mesh: Embree primID -> triangle
+  std::vector<int> instance_mesh;                         // per instance: mesh id
+  std::vector<Eigen::Isometry3d> instance_world_from_part;
+  EmbreeSceneStats stats;
+  bool committed = false;
+};
+
+EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
+  impl_->device = rtcNewDevice(nullptr);
+  if (impl_->device == nullptr) throw std::runtime_error("EmbreeScene: cannot create an Embree device");
+  rtcSetDeviceErrorFunction(impl_->device, ReportEmbreeError, nullptr);
+  impl_->top = rtcNewScene(impl_->device);
+}
+
+EmbreeScene::~EmbreeScene() {
+  for (RTCScene s : impl_->mesh_scenes) rtcReleaseScene(s);
+  if (impl_->top) rtcReleaseScene(impl_->top);
+  if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+int EmbreeScene::AddMesh(const cad::TriangleMesh& mesh) {
+  if (impl_->committed) throw std::logic_error("EmbreeScene::AddMesh after Commit");
+  std::vector<int> kept;
+  for (int i = 0; i < static_cast<int>(mesh.triangles.size()); ++i) {
+    if (IsUsable(mesh, mesh.triangles[i])) kept.push_back(i);
+  }
+  const int dropped = static_cast<int>(mesh.triangles.size() - kept.size());
+  if (kept.empty()) throw std::invalid_argument("EmbreeScene::AddMesh: the mesh has no usable triangle");
+  if (dropped > 0) spdlog::warn("EmbreeScene: dropped {} degenerate triangles of a mesh", dropped);
+  impl_->stats.dropped_triangles += dropped;
+
+  RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+      geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertices_mm.size()));
+  for (size_t i = 0; i < mesh.vertices_mm.size(); ++i) {
+    // Non-finite vertices are only referenced by dropped triangles; zero them for Embree.
+    const Eigen::Vector3d v = mesh.vertices_mm[i].allFinite() ? mesh.vertices_mm[i] : Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) vertices[3 * i + k] = static_cast<float>(v[k]);
+  }
+  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), kept.size()));
+  for (size_t i = 0; i < kept.size(); ++i) {
+    for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[kept[i]][k]);
+  }
+  rtcCommitGeometry(geometry);
+  RTCScene scene = rtcNewScene(impl_->device);
+  rtcAttachGeometry(scene, geometry);
+  rtcReleaseGeometry(geometry);
+  rtcCommitScene(scene);
+
+  impl_->mesh_scenes.push_back(scene);
+  impl_->meshes.push_back(mesh);
+  impl_->kept_to_original.push_back(std::move(kept));
+  ++impl_->stats.meshes;
+  return static_cast<int>(impl_->meshes.size()) - 1;
+}
+
+int EmbreeScene::AddInstance(int mesh_id, const Eigen::Isometry3d& world_from_part) {
+  if (impl_->committed) throw std::logic_error("EmbreeScene::AddInstance after Commit");
+  if (mesh_id < 0 || mesh_id >= static_cast<int>(impl_->meshes.size())) {
+    throw std::invalid_argument("EmbreeScene::AddInstance: unknown mesh id " + std::to_string(mesh_id));
+  }
+  if (!world_from_part.matrix().allFinite()) {
+    throw std::invalid_argument("EmbreeScene::AddInstance: non-finite transform");
+  }
+  RTCGeometry instance = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(instance, impl_->mesh_scenes[mesh_id]);
+  Eigen::Matrix<float, 3, 4> affine = world_from_part.matrix().topRows<3>().cast<float>();
+  // Column-major 3×4, as Eigen stores it.
+  rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, affine.data());
+  rtcCommitGeometry(instance);
+  const unsigned id = rtcAttachGeometry(impl_->top, instance);
+  rtcReleaseGeometry(instance);
+  impl_->instance_mesh.push_back(mesh_id);
+  impl_->instance_world_from_part.push_back(world_from_part);
+  ++impl_->stats.instances;
+  return static_cast<int>(id);
+}
+
+void EmbreeScene::Commit() {
+  rtcCommitScene(impl_->top);
+  impl_->committed = true;
+}
+
+std::optional<RayHit> EmbreeScene::Intersect(const Ray& ray) const {
+  if (!impl_->committed) throw std::logic_error("EmbreeScene::Intersect before Commit");
+  CheckRay(ray);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rayhit{};
+  rayhit.ray = ToEmbree(ray);
+  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->top, &context, &rayhit);
+  if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+
+  const int instance = static_cast<int>(rayhit.hit.instID[0]);
+  const int mesh_id = impl_->instance_mesh[instance];
+  const cad::TriangleMesh& mesh = impl_->meshes[mesh_id];
+  const int triangle = impl_->kept_to_original[mesh_id][rayhit.hit.primID];
+  const Eigen::Isometry3d& world_from_part = impl_->instance_world_from_part[instance];
+
+  // Embree works in float; recompute the normal and the ray parameter in double against the
+  // triangle's plane so depth keeps double precision.
+  const Eigen::Vector3i& t = mesh.triangles[triangle];
+  const Eigen::Vector3d a = world_from_part * mesh.vertices_mm[t[0]];
+  const Eigen::Vector3d b = world_from_part * mesh.vertices_mm[t[1]];
+  const Eigen::Vector3d c = world_from_part * mesh.vertices_mm[t[2]];
+  RayHit hit;
+  hit.instance = instance;
+  hit.triangle = triangle;
+  hit.normal_world = (b - a).cross(c - a).normalized();
+  const double denominator = hit.normal_world.dot(ray.direction);
+  hit.t = std::abs(denominator) > 1e-12 ? hit.normal_world.dot(a - ray.origin_mm) / denominator
+                                        : static_cast<double>(rayhit.ray.tfar);
+  return hit;
+}
+
+bool EmbreeScene::Occluded(const Ray& ray) const {
+  if (!impl_->committed) throw std::logic_error("EmbreeScene::Occluded before Commit");
+  CheckRay(ray);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay r = ToEmbree(ray);
+  rtcOccluded1(impl_->top, &context, &r);
+  return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
+}
+
+EmbreeSceneStats EmbreeScene::Stats() const { return impl_->stats; }
+
+std::string EmbreeVersion() {
+  RTCDevice device = rtcNewDevice(nullptr);
+  if (device == nullptr) return "unavailable";
+  const ssize_t major = rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION_MAJOR);
+  const ssize_t minor = rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION_MINOR);
+  const ssize_t patch = rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION_PATCH);
+  rtcReleaseDevice(device);
+  return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(patch);
+}
+
+}  // namespace palletlab::sim

@@ -1,0 +1,25 @@
+# GoogleTest suite, mirroring the source folders: tests/<folder>/<unit>_test.cpp becomes the CTest
+# test <folder>/<unit>_test. Slow tests get the CTest label `slow` (see PALLETLAB_SLOW_TESTS in
+# each folder's CMakeLists.txt); CI runs them all.
+add_subdirectory(testing)
+
+# palletlab_add_tests_in_folder(<folder> [SLOW unit ...])
+function(palletlab_add_tests_in_folder folder)
+  cmake_parse_arguments(ARG "" "" "SLOW" ${ARGN})
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+  foreach(source ${test_sources})
+    get_filename_component(name ${source} NAME_WE)
+    string(REGEX REPLACE "_test$" "" unit ${name})
+    if(unit IN_LIST ARG_SLOW)
+      palletlab_add_test(${folder} ${unit} LABELS slow)
+    else()
+      palletlab_add_test(${folder} ${unit})
+    endif()
+  endforeach()
+endfunction()
+
+add_subdirectory(cad)
+add_subdirectory(scenes)
+add_subdirectory(sim)
+add_subdirectory(recog)
+add_subdirectory(tools)

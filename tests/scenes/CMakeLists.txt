@@ -1,0 +1,1 @@
+palletlab_add_tests_in_folder(scenes)

@@ -11,7 +11,8 @@ namespace palletlab::recog {
 std::optional<RigidFitResult> FitRigidTransform(const std::vector<Eigen::Vector3d>& source_mm,
                                                 const std::vector<Eigen::Vector3d>& target_mm,
                                                 const std::vector<double>& weights) {
-  if (source_mm.size() != target_mm.size() || (!weights.empty() && weights.size() != source_mm.size())) {
+  if (source_mm.size() != target_mm.size() ||
+      (!weights.empty() && weights.size() != source_mm.size())) {
     throw std::invalid_argument("FitRigidTransform: source, target and weights differ in size");
   }
   if (source_mm.size() < 3) return std::nullopt;
@@ -32,9 +33,11 @@ std::optional<RigidFitResult> FitRigidTransform(const std::vector<Eigen::Vector3
 
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < source_mm.size(); ++i) {
-    covariance += weight(i) * (target_mm[i] - target_mean) * (source_mm[i] - source_mean).transpose();
+    covariance +=
+        weight(i) * (target_mm[i] - target_mean) * (source_mm[i] - source_mean).transpose();
   }
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
   // Collinear (or coincident) source points leave a rotation about their line undetermined.
   const Eigen::Vector3d sigma = svd.singularValues();
   if (sigma(1) <= 1e-12 * std::max(1.0, sigma(0))) return std::nullopt;
@@ -43,7 +46,8 @@ std::optional<RigidFitResult> FitRigidTransform(const std::vector<Eigen::Vector3
   if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) reflection_fix(2, 2) = -1.0;
   RigidFitResult result;
   result.target_from_source.linear() = svd.matrixU() * reflection_fix * svd.matrixV().transpose();
-  result.target_from_source.translation() = target_mean - result.target_from_source.linear() * source_mean;
+  result.target_from_source.translation() =
+      target_mean - result.target_from_source.linear() * source_mean;
 
   double sum_sq = 0.0;
   for (size_t i = 0; i < source_mm.size(); ++i) {

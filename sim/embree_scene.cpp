@@ -26,7 +26,8 @@ bool IsUsable(const cad::TriangleMesh& mesh, const Eigen::Vector3i& t) {
 void CheckRay(const Ray& ray) {
   if (!ray.origin_mm.allFinite() || !ray.direction.allFinite() ||
       ray.direction.squaredNorm() == 0.0 || !(ray.t_near >= 0.0) || std::isnan(ray.t_far)) {
-    throw std::invalid_argument("EmbreeScene: invalid ray (non-finite, zero direction or t_near < 0)");
+    throw std::invalid_argument(
+        "EmbreeScene: invalid ray (non-finite, zero direction or t_near < 0)");
   }
 }
 
@@ -40,8 +41,8 @@ RTCRay ToEmbree(const Ray& ray) {
   r.dir_z = static_cast<float>(ray.direction.z());
   r.tnear = static_cast<float>(ray.t_near);
   // Embree needs a finite-or-infinite float; clamp doubles beyond float range to infinity.
-  r.tfar = ray.t_far > 3.0e38 ? std::numeric_limits<float>::infinity()
-                              : static_cast<float>(ray.t_far);
+  r.tfar =
+      ray.t_far > 3.0e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(ray.t_far);
   r.mask = 0xFFFFFFFFu;
   r.flags = 0;
   return r;
@@ -53,9 +54,9 @@ struct EmbreeScene::Impl {
   RTCDevice device = nullptr;
   RTCScene top = nullptr;
   std::vector<RTCScene> mesh_scenes;
-  std::vector<cad::TriangleMesh> meshes;                  // cleaned copies, part frame
-  std::vector<std::vector<int>> kept_to_original;         // per mesh: Embree primID -> triangle
-  std::vector<int> instance_mesh;                         // per instance: mesh id
+  std::vector<cad::TriangleMesh> meshes;           // cleaned copies, part frame
+  std::vector<std::vector<int>> kept_to_original;  // per mesh: Embree primID -> triangle
+  std::vector<int> instance_mesh;                  // per instance: mesh id
   std::vector<Eigen::Isometry3d> instance_world_from_part;
   EmbreeSceneStats stats;
   bool committed = false;
@@ -63,7 +64,8 @@ struct EmbreeScene::Impl {
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice(nullptr);
-  if (impl_->device == nullptr) throw std::runtime_error("EmbreeScene: cannot create an Embree device");
+  if (impl_->device == nullptr)
+    throw std::runtime_error("EmbreeScene: cannot create an Embree device");
   rtcSetDeviceErrorFunction(impl_->device, ReportEmbreeError, nullptr);
   impl_->top = rtcNewScene(impl_->device);
 }
@@ -81,22 +83,29 @@ int EmbreeScene::AddMesh(const cad::TriangleMesh& mesh) {
     if (IsUsable(mesh, mesh.triangles[i])) kept.push_back(i);
   }
   const int dropped = static_cast<int>(mesh.triangles.size() - kept.size());
-  if (kept.empty()) throw std::invalid_argument("EmbreeScene::AddMesh: the mesh has no usable triangle");
+  if (kept.empty())
+    throw std::invalid_argument("EmbreeScene::AddMesh: the mesh has no usable triangle");
   if (dropped > 0) spdlog::warn("EmbreeScene: dropped {} degenerate triangles of a mesh", dropped);
   impl_->stats.dropped_triangles += dropped;
 
   RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-      geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertices_mm.size()));
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry,
+                                                               RTC_BUFFER_TYPE_VERTEX,
+                                                               0,
+                                                               RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float),
+                                                               mesh.vertices_mm.size()));
   for (size_t i = 0; i < mesh.vertices_mm.size(); ++i) {
     // Non-finite vertices are only referenced by dropped triangles; zero them for Embree.
-    const Eigen::Vector3d v = mesh.vertices_mm[i].allFinite() ? mesh.vertices_mm[i] : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d v =
+        mesh.vertices_mm[i].allFinite() ? mesh.vertices_mm[i] : Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k) vertices[3 * i + k] = static_cast<float>(v[k]);
   }
   auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
       geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), kept.size()));
   for (size_t i = 0; i < kept.size(); ++i) {
-    for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[kept[i]][k]);
+    for (int k = 0; k < 3; ++k)
+      indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[kept[i]][k]);
   }
   rtcCommitGeometry(geometry);
   RTCScene scene = rtcNewScene(impl_->device);
@@ -114,7 +123,8 @@ int EmbreeScene::AddMesh(const cad::TriangleMesh& mesh) {
 int EmbreeScene::AddInstance(int mesh_id, const Eigen::Isometry3d& world_from_part) {
   if (impl_->committed) throw std::logic_error("EmbreeScene::AddInstance after Commit");
   if (mesh_id < 0 || mesh_id >= static_cast<int>(impl_->meshes.size())) {
-    throw std::invalid_argument("EmbreeScene::AddInstance: unknown mesh id " + std::to_string(mesh_id));
+    throw std::invalid_argument("EmbreeScene::AddInstance: unknown mesh id " +
+                                std::to_string(mesh_id));
   }
   if (!world_from_part.matrix().allFinite()) {
     throw std::invalid_argument("EmbreeScene::AddInstance: non-finite transform");

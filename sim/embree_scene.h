@@ -23,9 +23,9 @@ struct Ray {
 };
 
 struct RayHit {
-  double t = 0.0;           // hit point = origin + t · direction
-  int instance = -1;        // index returned by EmbreeScene::AddInstance
-  int triangle = -1;        // triangle index in the instanced mesh
+  double t = 0.0;     // hit point = origin + t · direction
+  int instance = -1;  // index returned by EmbreeScene::AddInstance
+  int triangle = -1;  // triangle index in the instanced mesh
   Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  // unit geometric normal, outward
 };
 

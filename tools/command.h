@@ -10,8 +10,8 @@
 namespace palletlab::tools {
 
 struct Command {
-  CLI::App* app = nullptr;     // the subcommand, owned by the parent CLI::App
-  std::function<void()> run;   // runs the verb once its options are parsed; throws on failure
+  CLI::App* app = nullptr;    // the subcommand, owned by the parent CLI::App
+  std::function<void()> run;  // runs the verb once its options are parsed; throws on failure
 };
 
 Command AddRunCommand(CLI::App& parent);

@@ -22,6 +22,32 @@ void SetUpLogging(const std::string& level) {
   spdlog::set_level(spdlog::level::from_str(level));
 }
 
+// The first word that is neither an option nor an option's value, if it names no subcommand.
+// CLI11 would report it only as "a subcommand is required", which does not say what was wrong.
+std::string UnknownVerb(const CLI::App& app, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--log-level") {
+      ++i;
+      continue;
+    }
+    if (word.starts_with("-")) continue;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      if (sub->get_name() == word) return "";
+    }
+    return word;
+  }
+  return "";
+}
+
+std::string SubcommandList(const CLI::App& app) {
+  std::string list;
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    list += (list.empty() ? "" : ", ") + sub->get_name();
+  }
+  return list;
+}
+
 std::string ChosenVerb(const CLI::App& app) {
   const auto chosen = app.get_subcommands();
   return chosen.empty() ? std::string() : chosen.front()->get_name();
@@ -36,9 +62,13 @@ int main(int argc, char** argv) {
       "their recognition (DIAC thesis pipeline), scored against that truth.",
       "palletlab"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", palletlab::tools::VersionText, "Print the version of palletlab and of every library linked, then exit");
+  app.set_version_flag("--version",
+                       palletlab::tools::VersionText,
+                       "Print the version of palletlab and of every library linked, then exit");
   std::string log_level = "info";
-  app.add_option("--log-level", log_level, "Logging to stderr: trace, debug, info, warn, error, critical, off")
+  app.add_option("--log-level",
+                 log_level,
+                 "Logging to stderr: trace, debug, info, warn, error, critical, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
       ->capture_default_str();
 
@@ -53,6 +83,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    if (const std::string unknown = UnknownVerb(app, argc, argv); !unknown.empty()) {
+      std::cerr << "palletlab: unknown command '" << unknown
+                << "' (commands: " << SubcommandList(app)
+                << ")\nRun 'palletlab --help' for the commands.\n";
+      return 2;
+    }
     const std::string verb = ChosenVerb(app);
     const std::string who = verb.empty() ? "palletlab" : "palletlab " + verb;
     std::cerr << who << ": " << e.what() << "\nRun '" << who << " --help' for the options.\n";

@@ -31,7 +31,8 @@ Command AddRunCommand(CLI::App& parent) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* app = parent.add_subcommand(
       "run", "The main job: generate the built-in default dataset, recognise it, score it, report");
-  app->add_option("--out", options->out_dir, "Output folder (created if missing)")->capture_default_str();
+  app->add_option("--out", options->out_dir, "Output folder (created if missing)")
+      ->capture_default_str();
   return {app, [options] { Run(*options); }};
 }
 

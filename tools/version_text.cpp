@@ -1,13 +1,13 @@
 // `palletlab --version`: what this build is and what it is linked with. Versions are asked of the
 // libraries at run time where they can tell; the rest are the versions CMake found.
-#include <CLI/Version.hpp>
-#include <Eigen/Core>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <oneapi/tbb/version.h>
-#include <opencv2/core/utility.hpp>
 #include <spdlog/version.h>
 
+#include <CLI/Version.hpp>
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 #include <sstream>
 
 #include "sim/embree_scene.h"

@@ -47,7 +47,8 @@ TEST(FitRigidTransform, WeightsPullTheFitTowardsHeavyPairs) {
   const auto weighted = FitRigidTransform(source, target, {1, 1, 1, 0});
   ASSERT_TRUE(unweighted && weighted);
   EXPECT_GT(unweighted->rms_residual_mm, 1.0);
-  EXPECT_THAT(weighted->target_from_source, IsometryNear(Eigen::Isometry3d::Identity(), 1e-12, 1e-12));
+  EXPECT_THAT(weighted->target_from_source,
+              IsometryNear(Eigen::Isometry3d::Identity(), 1e-12, 1e-12));
 }
 
 TEST(FitRigidTransform, CollinearOrTooFewPointsGiveNothing) {
@@ -58,9 +59,10 @@ TEST(FitRigidTransform, CollinearOrTooFewPointsGiveNothing) {
 
 TEST(FitRigidTransform, MismatchedSizesAreAPreconditionError) {
   EXPECT_THROW(FitRigidTransform({{0, 0, 0}}, {}), std::invalid_argument);
-  EXPECT_THROW(FitRigidTransform({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}},
-                                 {1.0, -1.0, 1.0}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      FitRigidTransform(
+          {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {1.0, -1.0, 1.0}),
+      std::invalid_argument);
 }
 
 }  // namespace

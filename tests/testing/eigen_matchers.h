@@ -1,7 +1,8 @@
 // GoogleMock matchers for Eigen types that print both values on failure, with the tolerance
 // stated at the call site:
 //   EXPECT_THAT(estimate, IsNear(truth, 1e-9));
-//   EXPECT_THAT(cam_from_world, IsometryNear(truth, /*max_angle_rad=*/1e-6, /*max_distance_mm=*/1e-6));
+//   EXPECT_THAT(cam_from_world, IsometryNear(truth, /*max_angle_rad=*/1e-6,
+//   /*max_distance_mm=*/1e-6));
 #pragma once
 
 #include <gmock/gmock.h>
@@ -23,7 +24,9 @@ std::string Describe(const Eigen::DenseBase<Derived>& m) {
 }
 
 // Every coefficient within `tolerance` of the expected one (max-abs norm).
-MATCHER_P2(IsNear, expected, tolerance,
+MATCHER_P2(IsNear,
+           expected,
+           tolerance,
            "is within " + ::testing::PrintToString(tolerance) + " of\n" + Describe(expected)) {
   if (arg.rows() != expected.rows() || arg.cols() != expected.cols()) {
     *result_listener << "has size " << arg.rows() << "x" << arg.cols();
@@ -35,10 +38,12 @@ MATCHER_P2(IsNear, expected, tolerance,
 }
 
 // Two rigid transforms agree within a rotation angle (radians) and a translation distance.
-MATCHER_P3(IsometryNear, expected, max_angle_rad, max_distance,
-           "is a rigid transform within " + ::testing::PrintToString(max_angle_rad) +
-               " rad and " + ::testing::PrintToString(max_distance) + " of\n" +
-               Describe(expected.matrix())) {
+MATCHER_P3(IsometryNear,
+           expected,
+           max_angle_rad,
+           max_distance,
+           "is a rigid transform within " + ::testing::PrintToString(max_angle_rad) + " rad and " +
+               ::testing::PrintToString(max_distance) + " of\n" + Describe(expected.matrix())) {
   const Eigen::Matrix3d delta = arg.linear() * expected.linear().transpose();
   const double angle = Eigen::AngleAxisd(delta).angle();
   const double distance = (arg.translation() - expected.translation()).norm();

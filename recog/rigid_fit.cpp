@@ -39,7 +39,7 @@ std::optional<RigidFitResult> FitRigidTransform(const std::vector<Eigen::Vector3
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
                                               Eigen::ComputeFullU | Eigen::ComputeFullV);
   // Collinear (or coincident) source points leave a rotation about their line undetermined.
-  const Eigen::Vector3d sigma = svd.singularValues();
+  const Eigen::Vector3d& sigma = svd.singularValues();
   if (sigma(1) <= 1e-12 * std::max(1.0, sigma(0))) return std::nullopt;
 
   Eigen::Matrix3d reflection_fix = Eigen::Matrix3d::Identity();

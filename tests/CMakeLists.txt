@@ -23,3 +23,12 @@ add_subdirectory(scenes)
 add_subdirectory(sim)
 add_subdirectory(recog)
 add_subdirectory(tools)
+
+# The tree stays clean under clang-format and clang-tidy (STYLE.md); checked once, on the
+# Release build whose compile_commands.json clang-tidy reads.
+if(NOT PALLETLAB_SANITIZE)
+  add_test(NAME lint/clang_format COMMAND ${PROJECT_SOURCE_DIR}/tools/lint.sh format)
+  add_test(NAME lint/clang_tidy COMMAND ${PROJECT_SOURCE_DIR}/tools/lint.sh tidy)
+  set_tests_properties(lint/clang_tidy PROPERTIES LABELS slow TIMEOUT 1800
+                       ENVIRONMENT PALLETLAB_BUILD_DIR=${PROJECT_BINARY_DIR})
+endif()

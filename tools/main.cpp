@@ -26,7 +26,7 @@ void SetUpLogging(const std::string& level) {
 // CLI11 would report it only as "a subcommand is required", which does not say what was wrong.
 std::string UnknownVerb(const CLI::App& app, int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
-    const std::string word = argv[i];
+    std::string word = argv[i];
     if (word == "--log-level") {
       ++i;
       continue;

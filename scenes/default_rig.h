@@ -32,11 +32,12 @@ struct DefaultRigOptions {
 
 // The rig described by `options`. Both cameras have square pixels (fx = fy), the principal point
 // at the image centre ((W − 1)/2, (H − 1)/2), zero distortion, and optical axes through the world
-// origin; their x axes lie in the plane of the baseline and world z, so the image rows are
-// roughly parallel to the baseline (world x). The focal length is the largest for which all four
-// corners of the region lie at least margin_px inside both images. With the defaults:
-// fx = fy ≈ 1110 px, i.e. 0.586 mm per pixel at the pallet centre across the line of sight
-// (0.676 mm per pixel along the pallet's y axis, foreshortened by the tilt).
+// origin; each camera's image x axis is world +x made perpendicular to its optical axis, so image
+// rows run roughly along the baseline. The focal length is the largest for which all four corners
+// of the region lie at least margin_px inside both images (the near corners, on the cameras' side,
+// are the tightest). With the defaults: fx = fy = 1141.2 px, i.e. 0.570 mm per pixel at the
+// pallet centre across the line of sight, 0.658 mm per pixel along the pallet's y axis
+// (foreshortened by the 30° tilt); the rig converges by 2 · asin(60/650) = 10.6°.
 StereoRig DefaultRig(const DefaultRigOptions& options = {});
 
 std::ostream& operator<<(std::ostream& os, const DefaultRigOptions& options);

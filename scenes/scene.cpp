@@ -1,0 +1,139 @@
+#include "scenes/scene.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "scenes/default_rig.h"
+
+namespace palletlab::scenes {
+namespace {
+
+void Require(bool condition, const std::string& message) {
+  if (!condition) throw std::invalid_argument(message);
+}
+
+bool IsUnit(const Eigen::Vector3d& v) { return v.allFinite() && std::abs(v.norm() - 1.0) < 1e-6; }
+
+void CheckMaterialName(const Scene& scene, const std::string& name, const std::string& field) {
+  try {
+    ResolveMaterial(name, scene.materials);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(field + ": " + e.what());
+  }
+}
+
+void CheckLight(const Light& light, const std::string& at) {
+  Require(light.position_mm.allFinite(), at + ".position_mm must be finite");
+  Require(light.radiance.allFinite() && light.radiance.minCoeff() >= 0.0,
+          at + ".radiance must be finite and non-negative");
+  switch (light.type) {
+    case LightType::kRectangle:
+      Require(IsUnit(light.normal) && IsUnit(light.axis),
+              at + ".normal and .axis must be unit vectors");
+      Require(std::abs(light.normal.dot(light.axis)) < 1e-6,
+              at + ".axis must be perpendicular to .normal");
+      Require(light.size_mm.minCoeff() > 0.0, at + ".size_mm must be positive");
+      break;
+    case LightType::kTube:
+      Require(IsUnit(light.axis), at + ".axis must be a unit vector");
+      Require(light.radius_mm > 0.0 && light.length_mm > 0.0,
+              at + ".radius_mm and .length_mm must be positive");
+      break;
+    case LightType::kPoint:
+      Require(light.radius_mm > 0.0,
+              at + ".radius_mm must be positive (a point light is a small sphere)");
+      break;
+    case LightType::kAmbient:
+      break;
+  }
+}
+
+}  // namespace
+
+void CheckFields(const Scene& scene) {
+  const Pallet& pallet = scene.pallet;
+  Require(pallet.size_mm.allFinite() && pallet.size_mm.minCoeff() > 0.0,
+          "pallet.size_mm must be positive");
+  Require(pallet.thickness_mm > 0.0, "pallet.thickness_mm must be positive");
+  CheckMaterialName(scene, pallet.material, "pallet.material");
+  for (size_t i = 0; i < pallet.slots.size(); ++i) {
+    const PalletSlot& slot = pallet.slots[i];
+    const std::string at = "pallet.slots[" + std::to_string(i) + "]";
+    Require(slot.size_mm.minCoeff() > 0.0, at + ".size_mm must be positive");
+    Require((slot.centre_mm.cwiseAbs() - pallet.size_mm / 2).maxCoeff() <= 0.0,
+            at + " lies off the pallet");
+  }
+  for (size_t i = 0; i < scene.parts.size(); ++i) {
+    const PlacedPart& p = scene.parts[i];
+    const std::string at = "parts[" + std::to_string(i) + "]";
+    Require(p.part.empty() != p.mesh_file.empty(), at + ": give exactly one of part and mesh_file");
+    Require(p.mesh_scale_to_mm > 0.0, at + ".mesh_scale_to_mm must be positive");
+    Require(p.stable_pose >= 0, at + ".stable_pose must be >= 0");
+    Require(std::isfinite(p.yaw_deg) && p.xy_mm.allFinite(),
+            at + ": yaw_deg and xy_mm must be finite");
+    if (!p.material.empty()) CheckMaterialName(scene, p.material, at + ".material");
+  }
+  for (size_t i = 0; i < scene.clutter.size(); ++i) {
+    const std::string at = "clutter[" + std::to_string(i) + "]";
+    Require(scene.clutter[i].size_mm.minCoeff() > 0.0, at + ".size_mm must be positive");
+    CheckMaterialName(scene, scene.clutter[i].material, at + ".material");
+  }
+  Require(!scene.lights.empty(), "lights: a scene needs at least one light");
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    CheckLight(scene.lights[i], "lights[" + std::to_string(i) + "]");
+  }
+  scene.rig.left.Check();
+  scene.rig.right.Check();
+  const Sensor& s = scene.sensor;
+  Require(s.exposure > 0.0, "sensor.exposure must be positive");
+  Require(s.full_well_electrons >= 1.0, "sensor.full_well_electrons must be >= 1");
+  Require(s.read_noise_electrons >= 0.0, "sensor.read_noise_electrons must be >= 0");
+  Require(s.gain > 0.0, "sensor.gain must be positive");
+  Require(s.bits >= 1 && s.bits <= 16, "sensor.bits must lie in [1, 16]");
+  Require(s.defocus_blur_px >= 0.0, "sensor.defocus_blur_px must be >= 0");
+  Require(s.vignetting >= 0.0 && s.vignetting < 1.0, "sensor.vignetting must lie in [0, 1)");
+  const RenderSettings& r = scene.render;
+  Require(r.samples_per_pixel >= 1 && r.samples_per_pixel <= 65536,
+          "render.samples_per_pixel must lie in [1, 65536]");
+  Require(r.max_depth >= 1 && r.max_depth <= 64, "render.max_depth must lie in [1, 64]");
+  for (const auto& [name, material] : scene.materials) {
+    try {
+      material.Check();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("materials." + name + ": " + e.what());
+    }
+  }
+}
+
+Scene DefaultScene() {
+  Scene scene;
+  scene.rig = DefaultRig();
+  // Two fluorescent tubes (T8, 1200 mm) 900 mm above the pallet, 300 mm either
+  // side of the cameras' plane, as in the thesis's cell (§4.2.1), plus weak
+  // ambient light from the room.
+  for (const double y : {-300.0, 300.0}) {
+    Light tube;
+    tube.type = LightType::kTube;
+    tube.position_mm = Eigen::Vector3d(0, y, 900);
+    tube.axis = Eigen::Vector3d::UnitX();
+    tube.radius_mm = 13.0;
+    tube.length_mm = 1200.0;
+    tube.radiance = Eigen::Vector3d::Constant(10.0);
+    scene.lights.push_back(tube);
+  }
+  Light ambient;
+  ambient.type = LightType::kAmbient;
+  ambient.radiance = Eigen::Vector3d::Constant(0.05);
+  scene.lights.push_back(ambient);
+  return scene;
+}
+
+std::ostream& operator<<(std::ostream& os, const Scene& scene) {
+  return os << "Scene{pallet " << scene.pallet.size_mm.transpose() << " mm, " << scene.parts.size()
+            << " parts, " << scene.clutter.size() << " clutter, " << scene.lights.size()
+            << " lights, " << scene.render.samples_per_pixel << " spp, seed " << scene.render.seed
+            << "}";
+}
+
+}  // namespace palletlab::scenes

@@ -1,0 +1,128 @@
+// The world model of one stereo frame (DESIGN §3.1): the pallet, the parts
+// placed on it, clutter, lights, the stereo rig, the sensor and the render
+// settings. Lengths in mm, angles in degrees where a person writes them
+// (yaw_deg, ...), in the world frame of DESIGN §2 (origin at the centre of the
+// pallet top, z up). Every field's default is the value a missing JSON key
+// takes.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "scenes/material.h"
+#include "scenes/stereo_rig.h"
+
+namespace palletlab::scenes {
+
+// A marked place on the pallet where a part is expected (the pallet's plan,
+// thesis §3.4): a painted rectangle outline, not geometry.
+struct PalletSlot {
+  Eigen::Vector2d centre_mm = Eigen::Vector2d::Zero();
+  Eigen::Vector2d size_mm = Eigen::Vector2d(60, 60);
+  double yaw_deg = 0.0;
+};
+
+// The supporting surface (thesis §5.7.2): a slab whose top is the plane z = 0,
+// centred at the world origin.
+struct Pallet {
+  Eigen::Vector2d size_mm = Eigen::Vector2d(400, 400);  // extent of the top, x by y
+  double thickness_mm = 20.0;
+  std::string material = "pallet";
+  std::vector<PalletSlot> slots;
+};
+
+// One part on the pallet. Exactly one of `part` (a catalogue name) and
+// `mesh_file` is set. The pose is `world_from_part` when given, else the stable
+// resting pose `stable_pose` (index into the part's stable poses, most probable
+// first) turned by `yaw_deg` about +z and put at `xy_mm`.
+struct PlacedPart {
+  std::string part;               // catalogue name, e.g. "l_bracket"
+  std::string mesh_file;          // a mesh file instead (relative to the scene file's folder)
+  double mesh_scale_to_mm = 1.0;  // for mesh_file: factor from file units to mm
+  std::string material;           // "" = the default for the part's material class
+  std::optional<Eigen::Isometry3d> world_from_part;
+  int stable_pose = 0;
+  double yaw_deg = 0.0;
+  Eigen::Vector2d xy_mm = Eigen::Vector2d::Zero();
+};
+
+enum class ClutterShape { kBox, kCylinder };
+
+// An object that is not to be recognised (distractor, occluder): a box (size x,
+// y, z) or a cylinder (size x = diameter, z = height), centred on its local
+// origin.
+struct ClutterItem {
+  ClutterShape shape = ClutterShape::kBox;
+  Eigen::Vector3d size_mm = Eigen::Vector3d(50, 50, 50);
+  Eigen::Isometry3d world_from_item = Eigen::Isometry3d::Identity();
+  std::string material = "black";
+};
+
+enum class LightType { kRectangle, kTube, kPoint, kAmbient };
+
+// A light. Rectangle: centre `position_mm`, emitting on the side of `normal`,
+// edges along `axis` (length size_mm.x) and normal × axis (size_mm.y). Tube
+// (fluorescent tube, thesis §4.2.1): a cylinder of `radius_mm` and `length_mm`
+// along `axis` through `position_mm`. Point: a small sphere of `radius_mm` at
+// `position_mm` (the calibration LED, thesis §4.6). Ambient: a uniform
+// environment. Radiance is emitted radiance (rectangle, tube, sphere, ambient)
+// in linear units that the sensor's exposure maps to grey values.
+struct Light {
+  LightType type = LightType::kRectangle;
+  Eigen::Vector3d position_mm = Eigen::Vector3d(0, 0, 1200);
+  Eigen::Vector3d normal = -Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
+  Eigen::Vector2d size_mm = Eigen::Vector2d(600, 100);
+  double radius_mm = 13.0;  // tube: T8 fluorescent tube radius; point: sphere radius
+  double length_mm = 1200.0;
+  Eigen::Vector3d radiance = Eigen::Vector3d::Constant(1.0);
+};
+
+// The camera sensor (DESIGN §4.2): photons to 8-bit grey (or RGB) values.
+struct Sensor {
+  double exposure = 1.0;  // scales scene radiance to expected electrons / full_well
+  double full_well_electrons = 10000.0;
+  bool shot_noise = true;             // Poisson photon noise
+  double read_noise_electrons = 5.0;  // Gaussian, σ
+  double gain = 1.0;                  // multiplies the digital value before clipping
+  int bits = 8;                       // quantisation; the files are 8-bit
+  bool rgb = false;                   // grey by default (thesis: 8-bit grey)
+  double defocus_blur_px = 0.0;       // Gaussian σ of defocus, px; 0 = sharp
+  double vignetting = 0.0;            // relative fall-off at the image corner, [0, 1)
+};
+
+struct RenderSettings {
+  int samples_per_pixel = 16;
+  int max_depth = 5;       // path length in bounces
+  std::uint64_t seed = 1;  // with the frame index, the only source of randomness
+};
+
+struct Scene {
+  Pallet pallet;
+  std::vector<PlacedPart> parts;
+  std::vector<ClutterItem> clutter;
+  std::vector<Light> lights;
+  StereoRig rig;
+  Sensor sensor;
+  RenderSettings render;
+  std::map<std::string, Material> materials;  // scene-defined materials by name
+};
+
+// Range checks of single fields (sizes positive, counts in range, unit vectors,
+// known materials): throws std::invalid_argument naming the field. Geometric
+// checks that need the parts' meshes are in scenes/scene_validation.h.
+void CheckFields(const Scene& scene);
+
+// The built-in default scene: the default rig, a grey pallet, two fluorescent
+// tubes above it and weak ambient light, no parts.
+Scene DefaultScene();
+
+std::ostream& operator<<(std::ostream& os, const Scene& scene);
+
+}  // namespace palletlab::scenes

@@ -1,0 +1,121 @@
+#include "scenes/scene_json.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace palletlab::scenes {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A scene that sets every kind of field away from its default.
+Scene RichScene() {
+  Scene scene = DefaultScene();
+  scene.pallet.size_mm << 500.25, 300.125;
+  scene.pallet.slots.push_back({Eigen::Vector2d(10, -20), Eigen::Vector2d(70, 40), 15.0});
+  PlacedPart a;
+  a.part = "l_bracket";
+  a.stable_pose = 1;
+  a.yaw_deg = 1.0 / 3.0;
+  a.xy_mm << 12.5, -0.1;
+  a.material = "aluminium";
+  PlacedPart b;
+  b.mesh_file = "meshes/engine.glb";
+  b.mesh_scale_to_mm = 1000.0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 0.3, 0.9).normalized()));
+  pose.translation() << 1e-3, 2.0 / 7.0, 30;
+  b.world_from_part = pose;
+  scene.parts = {a, b};
+  scene.clutter.push_back({ClutterShape::kCylinder, Eigen::Vector3d(20, 20, 80), pose, "black"});
+  Light point;
+  point.type = LightType::kPoint;
+  point.radius_mm = 2.5;
+  scene.lights.push_back(point);
+  scene.sensor.read_noise_electrons = 3.3;
+  scene.sensor.rgb = true;
+  scene.render.seed = 18446744073709551615ull;
+  Material polished = *MaterialPreset("steel");
+  polished.roughness = 0.05;
+  scene.materials["polished"] = polished;
+  scene.parts[0].material = "polished";
+  scene.rig.left.distortion.k1 = -0.1;
+  return scene;
+}
+
+TEST(SceneJson, WriteThenReadIsExact) {
+  const Scene scene = RichScene();
+  const std::string text = SceneToJson(scene);
+  const Scene back = SceneFromJson(text, "rich.json");
+  EXPECT_EQ(SceneToJson(back), text);
+  ASSERT_EQ(back.parts.size(), 2u);
+  EXPECT_EQ(back.parts[0].yaw_deg, 1.0 / 3.0);
+  ASSERT_TRUE(back.parts[1].world_from_part.has_value());
+  EXPECT_EQ(back.parts[1].world_from_part->matrix(), scene.parts[1].world_from_part->matrix());
+  EXPECT_EQ(back.render.seed, scene.render.seed);
+  EXPECT_EQ(back.materials.at("polished"), scene.materials.at("polished"));
+  EXPECT_EQ(back.rig.left.world_from_cam.matrix(), scene.rig.left.world_from_cam.matrix());
+}
+
+TEST(SceneJson, EmptyObjectIsTheDefaultScene) {
+  EXPECT_EQ(SceneToJson(SceneFromJson("{}", "empty.json")), SceneToJson(DefaultScene()));
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    SceneFromJson(text, "bad.json");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
+  EXPECT_THAT(ErrorOf(R"({"parts": [{"part": "pin", "yaw": 3}]})"),
+              HasSubstr("bad.json: /parts/0/yaw: unknown key 'yaw'"));
+  EXPECT_THAT(ErrorOf(R"({"parts": [{"part": "pin", "yaw_deg": "3"}]})"),
+              HasSubstr("bad.json: /parts/0/yaw_deg: expected a number, got a string"));
+  EXPECT_THAT(ErrorOf(R"({"parts": [{"yaw_deg": 3}]})"),
+              HasSubstr("bad.json: /parts/0: give exactly one of 'part'"));
+  EXPECT_THAT(ErrorOf(R"({"lights": [{"type": "laser"}]})"),
+              HasSubstr("bad.json: /lights/0/type: unknown value 'laser'"));
+  EXPECT_THAT(ErrorOf(R"({"pallet": {"size_mm": [-1, 300]}})"),
+              HasSubstr("bad.json: pallet.size_mm must be positive"));
+  EXPECT_THAT(ErrorOf(R"({"rig": {"left": {"fx": -5}}})"), HasSubstr("bad.json: /rig/left"));
+  EXPECT_THAT(ErrorOf(R"({"rig": {"left": {"distortion": [0, 0]}}})"),
+              HasSubstr("/rig/left/distortion: expected 5 numbers"));
+  EXPECT_THAT(ErrorOf(R"({"materials": {"m": {"base": "unobtainium"}}})"),
+              HasSubstr("/materials/m/base: unknown material preset 'unobtainium'"));
+  EXPECT_THAT(ErrorOf(R"({"parts": [{"part": "pin", "material": "stell"}]})"),
+              HasSubstr("parts[0].material: unknown material 'stell'"));
+  EXPECT_THAT(ErrorOf(R"({"lights": []})"), HasSubstr("at least one light"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"samples_per_pixel": 0}})"),
+              HasSubstr("render.samples_per_pixel"));
+  EXPECT_THAT(
+      ErrorOf(
+          R"({"parts": [{"part": "pin", "world_from_part": {"R": [1,0,0,0,1,0,0,0,1], "t": [0,0,0]}, "yaw_deg": 4}]})"),
+      HasSubstr("not both"));
+}
+
+TEST(SceneJson, MaterialsCanStartFromAPreset) {
+  const Scene scene =
+      SceneFromJson(R"({"materials": {"shiny": {"base": "steel", "roughness": 0.01}}})", "m.json");
+  Material expected = *MaterialPreset("steel");
+  expected.roughness = 0.01;
+  EXPECT_EQ(scene.materials.at("shiny"), expected);
+}
+
+TEST(ReadSceneFile, MissingFileIsNamed) {
+  try {
+    ReadSceneFile("/nonexistent/scene.json");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/scene.json: cannot open"));
+  }
+}
+
+}  // namespace
+}  // namespace palletlab::scenes

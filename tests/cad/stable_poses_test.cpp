@@ -110,7 +110,7 @@ class DropSimulator {
   explicit DropSimulator(const TriangleMesh& mesh)
       : hull_(ComputeConvexHull({}, mesh.vertices_mm)), com_(CentreOfMass(mesh)) {}
 
-  const ConvexHull& hull() const { return hull_; }
+  const ConvexHull& Hull() const { return hull_; }
 
   std::map<int, double> Frequencies(int drops, unsigned seed) const {
     std::mt19937 rng(seed);

@@ -4,6 +4,7 @@
 #include <functional>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "cad/extrusion.h"

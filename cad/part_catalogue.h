@@ -18,6 +18,7 @@ namespace palletlab::cad {
 struct CatalogueOptions {
   // Largest distance between a true circle and its tessellation, mm. Default 0.05: a tenth of a
   // pixel at the default rig (650 mm away, about 0.5 mm per pixel), so silhouettes are smooth.
+  // Must lie in (0, 1].
   double max_sagitta_mm = 0.05;
   // Insert the CAD seams (thesis Fig. 5-10) on the solids of revolution.
   bool seams = true;

@@ -1,10 +1,22 @@
 #include "cad/gltf_io.h"
 
-// Debian's libtinygltf.so is built with stb_image and the default file-system callbacks (it
-// exports tinygltf::LoadImageData, FileExists, ReadWholeFile, ...), so the header is included
-// WITHOUT TINYGLTF_IMPLEMENTATION and without any TINYGLTF_NO_* define: the class layout does not
-// depend on those defines, but the inline default member initialisers reference exactly those
-// exported functions. We then replace the file-system callbacks and the image loader.
+// Why tinygltf is compiled here rather than taken from Debian's libtinygltf.so: that library
+// matches its header (built with stb_image and the default file-system callbacks; the class layout
+// does not depend on the TINYGLTF_NO_* defines), but libdraco.so.7, which assimp links, exports its
+// own, different tinygltf under the same mangled names (tinygltf::TinyGLTF::LoadBinaryFromMemory,
+// ...). Whichever library the dynamic linker meets first wins, and in our executables that is
+// draco: calls made through Debian's header land in draco's copy and corrupt the heap ("free():
+// invalid pointer"). So we compile Debian's header (2.7.0, with the CVE-2022-3008 fix) once, in
+// this file, under a namespace of our own, without images (we need geometry only) and without
+// default file-system access (only our confined callbacks can open files).
+#include <fstream>  // needed by the writer even under TINYGLTF_NO_FS
+
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#define TINYGLTF_NO_FS
+#define tinygltf palletlab_tinygltf
 #include <tiny_gltf.h>
 
 #include <Eigen/Geometry>
@@ -398,6 +410,8 @@ GltfReadResult ReadGltf(const std::filesystem::path& file,
     std::string reason = err.empty() ? "tinygltf could not parse it" : err;
     while (!reason.empty() && reason.back() == '\n') reason.pop_back();
     for (char& c : reason) c = c == '\n' ? ';' : c;
+    // tinygltf only says "File not found"; say why we refused it.
+    for (const std::string& refusal : fs.refused) reason += "; " + refusal;
     throw GltfError(file, reason);
   }
   for (const std::string& extension : model.extensionsRequired) {

@@ -39,7 +39,10 @@ std::array<std::int64_t, 3> VertexKey(const Eigen::Vector3d& v, double tolerance
 }
 
 std::string Plural(int count, const std::string& noun) {
-  return std::to_string(count) + " " + noun + (count == 1 ? "" : "s");
+  if (count == 1) return "1 " + noun;
+  const bool vertex = noun.size() >= 6 && noun.compare(noun.size() - 6, 6, "vertex") == 0;
+  return std::to_string(count) + " " +
+         (vertex ? noun.substr(0, noun.size() - 2) + "ices" : noun + "s");
 }
 
 }  // namespace

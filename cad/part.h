@@ -19,10 +19,10 @@ std::string_view ToString(MaterialClass material);
 MaterialClass MaterialClassFromString(std::string_view name);
 
 struct Part {
-  int obj_id = 0;     // BOP object id, 1-based
-  std::string name;   // catalogue name, e.g. "l_bracket"
+  int obj_id = 0;    // BOP object id, 1-based
+  std::string name;  // catalogue name, e.g. "l_bracket"
   MaterialClass material = MaterialClass::kSteel;
-  TriangleMesh mesh;  // part frame, mm
+  TriangleMesh mesh;         // part frame, mm
   WireframeModel wireframe;  // exact features and symmetry group, part frame, mm
 };
 

@@ -174,7 +174,11 @@ class BodyReader {
       : file_(file), body_(body), encoding_(encoding) {}
 
   double ReadReal(ScalarType type) {
-    if (encoding_ == Encoding::kAscii) return ReadAsciiReal();
+    if (encoding_ == Encoding::kAscii) {
+      // A float property holds a float: round the decimal to it, as a binary file would store it.
+      const double value = ReadAsciiReal();
+      return type == ScalarType::kFloat32 ? static_cast<double>(static_cast<float>(value)) : value;
+    }
     return ReadBinary(type);
   }
 

@@ -92,8 +92,8 @@ TriangleMesh Transformed(const TriangleMesh& mesh, const Eigen::Isometry3d& targ
 
 void Append(const TriangleMesh& other, TriangleMesh& mesh) {
   const int offset = static_cast<int>(mesh.vertices_mm.size());
-  mesh.vertices_mm.insert(mesh.vertices_mm.end(), other.vertices_mm.begin(),
-                          other.vertices_mm.end());
+  mesh.vertices_mm.insert(
+      mesh.vertices_mm.end(), other.vertices_mm.begin(), other.vertices_mm.end());
   for (const Eigen::Vector3i& t : other.triangles) {
     mesh.triangles.push_back(t + Eigen::Vector3i::Constant(offset));
   }
@@ -114,8 +114,8 @@ bool IsClosedManifold(const TriangleMesh& mesh) {
 }
 
 std::ostream& operator<<(std::ostream& os, const TriangleMesh& mesh) {
-  return os << "TriangleMesh{" << mesh.vertices_mm.size() << " vertices, "
-            << mesh.triangles.size() << " triangles}";
+  return os << "TriangleMesh{" << mesh.vertices_mm.size() << " vertices, " << mesh.triangles.size()
+            << " triangles}";
 }
 
 std::ostream& operator<<(std::ostream& os, const AxisAlignedBox& box) {

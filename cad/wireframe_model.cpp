@@ -48,8 +48,8 @@ std::ostream& operator<<(std::ostream& os, const ContinuousSymmetry& symmetry) {
 }
 
 std::ostream& operator<<(std::ostream& os, const WireframeModel& model) {
-  return os << "WireframeModel{" << model.vertices_mm.size() << " vertices, "
-            << model.edges.size() << " edges, " << model.circles.size() << " circles, "
+  return os << "WireframeModel{" << model.vertices_mm.size() << " vertices, " << model.edges.size()
+            << " edges, " << model.circles.size() << " circles, "
             << model.symmetries.discrete.size() << " discrete and "
             << model.symmetries.continuous.size() << " continuous symmetries}";
 }

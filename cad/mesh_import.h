@@ -49,7 +49,7 @@ struct MeshImportOptions {
   // Largest number of triangles accepted.
   std::size_t max_triangles = std::size_t{1} << 25;
   // Cleaning applied after loading.
-  MeshRepairOptions repair;
+  MeshRepairOptions repair = {};
   void Check() const;
 };
 

@@ -93,7 +93,11 @@ TEST_F(GltfIoTest, RefusesUriOutsideTheFolder) {
       ADD_FAILURE() << uri << " was read";
     } catch (const std::runtime_error& e) {
       EXPECT_THAT(e.what(), HasSubstr(file.string())) << uri;
-      EXPECT_THAT(e.what(), HasSubstr("outside the model's folder")) << uri;
+      EXPECT_THAT(e.what(), HasSubstr("refused to open")) << uri;
+      // tinygltf joins an absolute uri to the folder, so that one is merely missing inside it.
+      if (uri[0] == '.') {
+        EXPECT_THAT(e.what(), HasSubstr("outside the model's folder")) << uri;
+      }
     }
   }
 }

@@ -268,6 +268,7 @@ class Extractor {
 
   std::vector<std::pair<int, int>>& lines() { return lines_; }
   std::vector<Arc>& arcs() { return arcs_; }
+  int polyline_runs_removed() const { return polyline_runs_removed_; }
 
  private:
   std::vector<Eigen::Vector3d> Points(const std::vector<int>& ids,
@@ -321,19 +322,36 @@ class Extractor {
         }
       }
       if (best) {
+        FlushPolyline();
         arcs_.push_back(std::move(*best));
         i = best_end + 1;
       } else {
-        lines_.emplace_back(piece[runs[i].first], piece[runs[i].second]);
+        pending_lines_.emplace_back(piece[runs[i].first], piece[runs[i].second]);
         ++i;
       }
     }
+    FlushPolyline();
+  }
+
+  // Consecutive straight runs joined without a corner are kept as lines, unless there are at
+  // least `min_polyline_runs` of them: then they tessellate a curve that is not a circle, and are
+  // removed as the PDM's polylines are (thesis §7.2.3).
+  void FlushPolyline() {
+    if (options_.min_polyline_runs > 0 &&
+        static_cast<int>(pending_lines_.size()) >= options_.min_polyline_runs) {
+      polyline_runs_removed_ += static_cast<int>(pending_lines_.size());
+    } else {
+      lines_.insert(lines_.end(), pending_lines_.begin(), pending_lines_.end());
+    }
+    pending_lines_.clear();
   }
 
   const FeatureExtractionOptions& options_;
   std::vector<Eigen::Vector3d> vertices_mm_;
   std::vector<std::pair<int, int>> lines_;
+  std::vector<std::pair<int, int>> pending_lines_;  // straight runs since the last arc or corner
   std::vector<Arc> arcs_;
+  int polyline_runs_removed_ = 0;
 };
 
 }  // namespace
@@ -362,6 +380,7 @@ void FeatureExtractionOptions::Check() const {
           "> 0 when circle_relative_tolerance is 0",
           circle_tolerance_mm);
   Require(min_circle_segments >= 3, "min_circle_segments", ">= 3", min_circle_segments);
+  Require(min_polyline_runs >= 0, "min_polyline_runs", ">= 0", min_polyline_runs);
   Require(min_arc_span_deg >= 0.0 && min_arc_span_deg <= 360.0,
           "min_arc_span_deg",
           "in [0, 360]",
@@ -547,6 +566,7 @@ FeatureExtractionResult ExtractWireframe(const FeatureExtractionOptions& options
     model.edges.push_back(WireframeEdge{.start = model_index[a], .end = model_index[b]});
   }
   model.circles = std::move(circles);
+  result.polyline_runs_removed = extractor.polyline_runs_removed();
   result.lines = static_cast<int>(model.edges.size());
   result.circles = static_cast<int>(model.circles.size());
   return result;
@@ -557,6 +577,7 @@ std::ostream& operator<<(std::ostream& os, const FeatureExtractionResult& result
             << ", crease_edges=" << result.crease_edges << ", chains=" << result.chains
             << ", lines=" << result.lines << ", circles=" << result.circles
             << ", arcs_dropped=" << result.arcs_dropped
+            << ", polyline_runs_removed=" << result.polyline_runs_removed
             << ", short_features_removed=" << result.short_features_removed << "}";
 }
 

@@ -34,6 +34,10 @@ struct FeatureExtractionOptions {
   double circle_relative_tolerance = 0.002;
   // An arc needs at least this many chain segments to be fitted as a circle.
   int min_circle_segments = 6;
+  // At least this many straight runs in a row, joined without corners and fitting no circle,
+  // tessellate a free-form curve (a fillet, a spline edge) and are removed like the PDM's
+  // polylines (thesis §7.2.3); 0 keeps them as lines. Two runs (a shallow kink) stay lines.
+  int min_polyline_runs = 3;
   // The model holds full circles only (thesis §7.2.2: the recogniser uses entire circles even
   // where only part of one is present). Arcs of one circle are merged; a circle whose arcs span at
   // least this angle in total is kept as its full circle, smaller arcs (fillets) are dropped, deg.
@@ -54,6 +58,7 @@ struct FeatureExtractionResult {
   int lines = 0;                   // lines in `model`
   int circles = 0;                 // circles in `model`
   int arcs_dropped = 0;            // circles spanning less than min_arc_span_deg, dropped
+  int polyline_runs_removed = 0;   // straight runs removed as tessellated free-form curves
   int short_features_removed = 0;  // lines and circles below min_feature_length_mm
 };
 

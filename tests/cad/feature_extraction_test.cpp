@@ -280,6 +280,24 @@ TEST(ExtractWireframe, RegularPolygonsWithFewSidesStayPolygons) {
   EXPECT_EQ(result.circles, 0) << result;
 }
 
+TEST(ExtractWireframe, FreeFormCurvesAreRemovedAsPolylines) {
+  // A prism over a 60 × 30 ellipse in 48 segments (about 3 mm each): no corners and no circle,
+  // so its outlines are polylines of a curve the model cannot hold (near the ends of the major
+  // axis a few runs fit small arcs of the osculating circle; those are dropped as arcs).
+  std::vector<Eigen::Vector2d> ellipse;
+  for (int k = 0; k < 48; ++k) {
+    ellipse.emplace_back(30 * std::cos(std::numbers::pi / 24 * k),
+                         15 * std::sin(std::numbers::pi / 24 * k));
+  }
+  const TriangleMesh mesh = Prism(ellipse, 10);
+  const FeatureExtractionResult result = ExtractWireframe({}, mesh);
+  EXPECT_EQ(result.lines, 0) << result;
+  EXPECT_EQ(result.circles, 0) << result;
+  EXPECT_GE(result.polyline_runs_removed, 2 * 12) << result;
+  const FeatureExtractionResult kept = ExtractWireframe({.min_polyline_runs = 0}, mesh);
+  EXPECT_GT(kept.lines, 0) << kept;
+}
+
 TEST(ExtractWireframe, OpenMeshBoundaryIsACrease) {
   // A flat 10 × 10 square of two triangles: its outline.
   TriangleMesh square;

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "cad/triangle_mesh.h"
+#include "cad/wireframe_model.h"
 
 namespace palletlab::cad {
 
@@ -57,6 +58,9 @@ struct StablePose {
   double stability_margin_mm = 0.0;
   // Index of the resting face in ComputeConvexHull(mesh vertices).
   int hull_face_index = -1;
+  // Number of hull faces merged into this pose because a symmetry of the part maps one onto the
+  // other (ComputeStablePoseClasses); 1 for a pose from ComputeStablePoses.
+  int equivalent_faces = 1;
 };
 
 // Stable poses of the solid `mesh` bounds (closed, outward-wound, part frame, mm), sorted by
@@ -65,6 +69,15 @@ struct StablePose {
 // std::invalid_argument for a mesh without positive volume.
 std::vector<StablePose> ComputeStablePoses(const StablePoseOptions& options,
                                            const TriangleMesh& mesh);
+
+// Stable poses up to the part's symmetries: faces that a symmetry maps onto each other (the
+// side facets of a tessellated cylinder under its continuous axis, the two ends under a flip, the
+// faces of a cube) are one pose, with their probabilities summed; the representative is the most
+// probable face. Sorted most likely first; `options.min_probability` is applied after merging.
+// This is the list that scenes index with `stable_pose` (thesis §6.2: "stable positions").
+std::vector<StablePose> ComputeStablePoseClasses(const StablePoseOptions& options,
+                                                 const TriangleMesh& mesh,
+                                                 const SymmetryGroup& symmetries);
 
 struct StablePoseVerification {
   // Lowest mesh vertex in the rest frame, mm (0 for a correct pose).

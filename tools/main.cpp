@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
       ->capture_default_str();
 
-  std::vector<Command> commands = {palletlab::tools::AddRunCommand(app)};
+  std::vector<Command> commands = {palletlab::tools::AddRunCommand(app),
+                                   palletlab::tools::AddModelsCommand(app)};
 
   try {
     app.parse(argc, argv);

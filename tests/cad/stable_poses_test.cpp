@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cad/convex_hull.h"
+#include "cad/part_catalogue.h"
 #include "cad/triangle_mesh.h"
 #include "tests/testing/eigen_matchers.h"
 
@@ -402,6 +403,41 @@ TEST(StablePoseOptions, CheckRejectsOutOfRangeFields) {
   EXPECT_THROW(StablePoseOptions{.coplanar_tolerance_mm = -1.0}.Check(), std::invalid_argument);
   EXPECT_THROW(StablePoseOptions{.max_tipping_steps = 0}.Check(), std::invalid_argument);
   EXPECT_NO_THROW(StablePoseOptions{}.Check());
+}
+
+}  // namespace
+}  // namespace palletlab::cad
+
+namespace palletlab::cad {
+namespace {
+
+TEST(ComputeStablePoseClasses, CylinderSideFacetsMergeIntoOnePoseUnderItsAxis) {
+  const std::optional<Part> pin = FindCataloguePart({}, "long_shaft");
+  ASSERT_TRUE(pin.has_value());
+  const auto faces = ComputeStablePoses({}, pin->mesh);
+  const auto classes = ComputeStablePoseClasses({}, pin->mesh, pin->wireframe.symmetries);
+  // Lying on its side (all facets) and standing on an end (both ends, by the flip).
+  ASSERT_EQ(classes.size(), 2u);
+  EXPECT_GT(faces.size(), 20u);
+  EXPECT_GT(classes[0].probability, 0.9);
+  EXPECT_EQ(classes[0].equivalent_faces + classes[1].equivalent_faces,
+            static_cast<int>(faces.size()));
+  EXPECT_EQ(classes[1].equivalent_faces, 2);
+  double total = 0.0;
+  for (const StablePose& p : classes) total += p.probability;
+  EXPECT_NEAR(total, 1.0, 1e-9);
+}
+
+TEST(ComputeStablePoseClasses, WithoutSymmetriesNothingMergesAndTheCutAppliesAfterMerging) {
+  const std::optional<Part> pin = FindCataloguePart({}, "long_shaft");
+  ASSERT_TRUE(pin.has_value());
+  const auto faces = ComputeStablePoses({}, pin->mesh);
+  EXPECT_EQ(ComputeStablePoseClasses({}, pin->mesh, SymmetryGroup{}).size(), faces.size());
+  // Each side facet alone is below 10 %, the merged side pose far above it.
+  const auto cut =
+      ComputeStablePoseClasses({.min_probability = 0.1}, pin->mesh, pin->wireframe.symmetries);
+  ASSERT_EQ(cut.size(), 1u);
+  EXPECT_GT(cut[0].equivalent_faces, 20);
 }
 
 }  // namespace

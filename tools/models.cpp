@@ -1,0 +1,264 @@
+// `palletlab models`: the part catalogue and recognition models. Lists the catalogue, shows one
+// part or mesh file in detail (features, symmetries, stable poses), builds a model from any mesh
+// file, and draws a line drawing to PNG so a person can look at a model.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "cad/feature_extraction.h"
+#include "cad/line_drawing.h"
+#include "cad/mesh_import.h"
+#include "cad/part_catalogue.h"
+#include "cad/stable_poses.h"
+#include "cad/symmetry_search.h"
+#include "tools/command.h"
+
+namespace palletlab::tools {
+namespace {
+
+struct ModelsOptions {
+  std::string show;  // catalogue name or mesh file
+  std::string draw_png;
+  std::string units = "default";
+  std::string up_axis = "default";
+  double max_sagitta_mm = 0.05;
+  double min_feature_length_mm = 2.0;
+  double min_pose_probability = 0.0;
+};
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+int CountSeams(const cad::WireframeModel& model) {
+  int seams = 0;
+  for (const cad::WireframeEdge& e : model.edges) seams += e.seam ? 1 : 0;
+  return seams;
+}
+
+std::string SymmetryText(const cad::SymmetryGroup& group) {
+  std::string text = fmt::format("{}", group.discrete.size());
+  if (!group.continuous.empty()) text += " + continuous";
+  return text;
+}
+
+cad::Part PartFromMeshFile(const ModelsOptions& options, const std::filesystem::path& file) {
+  static const std::map<std::string, cad::LengthUnit> kUnits = {
+      {"default", cad::LengthUnit::kFileDefault},
+      {"mm", cad::LengthUnit::kMillimetre},
+      {"cm", cad::LengthUnit::kCentimetre},
+      {"m", cad::LengthUnit::kMetre},
+      {"inch", cad::LengthUnit::kInch}};
+  static const std::map<std::string, cad::UpAxis> kAxes = {
+      {"default", cad::UpAxis::kFileDefault}, {"z", cad::UpAxis::kZ}, {"y", cad::UpAxis::kY}};
+  cad::MeshImportOptions import_options;
+  import_options.units = kUnits.at(options.units);
+  import_options.up_axis = kAxes.at(options.up_axis);
+  const cad::MeshImportResult imported = cad::ImportMesh(import_options, file);
+  std::cout << "imported " << file.string() << " with " << imported.importer << ": "
+            << imported.mesh.vertices_mm.size() << " vertices, " << imported.mesh.triangles.size()
+            << " triangles, " << imported.mm_per_file_unit << " mm per file unit\n";
+  for (const std::string& note : imported.notes) std::cout << "  note: " << note << "\n";
+  for (const std::string& repair : imported.repairs) std::cout << "  repair: " << repair << "\n";
+
+  cad::FeatureExtractionOptions extraction;
+  extraction.min_feature_length_mm = options.min_feature_length_mm;
+  const cad::FeatureExtractionResult features = cad::ExtractWireframe(extraction, imported.mesh);
+  std::cout << "extracted " << features.lines << " lines and " << features.circles
+            << " circles from " << features.crease_edges << " crease edges ("
+            << features.arcs_dropped << " short arcs, " << features.polyline_runs_removed
+            << " free-form runs and " << features.short_features_removed << " features under "
+            << options.min_feature_length_mm << " mm removed)\n";
+  cad::Part part;
+  part.name = file.stem().string();
+  part.mesh = imported.mesh;
+  part.wireframe = features.model;
+  part.wireframe.symmetries = cad::FindSymmetries({}, features.model);
+  return part;
+}
+
+void ListCatalogue(const ModelsOptions& options) {
+  const std::vector<cad::Part> parts =
+      cad::BuildCatalogue({.max_sagitta_mm = options.max_sagitta_mm});
+  std::cout << fmt::format("{:>3}  {:<16} {:<10} {:>22} {:>6} {:>7} {:>5} {:>14} {:>5}  {}\n",
+                           "id",
+                           "name",
+                           "material",
+                           "size (mm)",
+                           "lines",
+                           "circles",
+                           "seams",
+                           "symmetry",
+                           "poses",
+                           "most probable pose");
+  for (const cad::Part& part : parts) {
+    const Eigen::Vector3d size = cad::BoundingBox(part.mesh).Size();
+    const auto poses = cad::ComputeStablePoseClasses(
+        {.min_probability = options.min_pose_probability}, part.mesh, part.wireframe.symmetries);
+    const int seams = CountSeams(part.wireframe);
+    std::cout << fmt::format(
+        "{:>3}  {:<16} {:<10} {:>22} {:>6} {:>7} {:>5} {:>14} {:>5}  {:.1f} %\n",
+        part.obj_id,
+        part.name,
+        cad::ToString(part.material),
+        fmt::format("{:.1f} x {:.1f} x {:.1f}", size.x(), size.y(), size.z()),
+        part.wireframe.edges.size() - seams,
+        part.wireframe.circles.size(),
+        seams,
+        SymmetryText(part.wireframe.symmetries),
+        poses.size(),
+        poses.empty() ? 0.0 : 100.0 * poses.front().probability);
+  }
+  std::cout << parts.size() << " parts; `palletlab models --show NAME` for one part's details\n";
+}
+
+void ShowPart(const ModelsOptions& options, const cad::Part& part) {
+  const cad::WireframeModel& model = part.wireframe;
+  const Eigen::Vector3d size = cad::BoundingBox(part.mesh).Size();
+  std::cout << fmt::format(
+      "{} (obj_id {}), {}, {:.2f} x {:.2f} x {:.2f} mm, {} triangles, volume {:.1f} mm³\n",
+      part.name,
+      part.obj_id,
+      cad::ToString(part.material),
+      size.x(),
+      size.y(),
+      size.z(),
+      part.mesh.triangles.size(),
+      cad::Volume(part.mesh));
+  std::cout << fmt::format("lines ({}):\n", model.edges.size());
+  for (const cad::WireframeEdge& e : model.edges) {
+    const Eigen::Vector3d& a = model.vertices_mm[e.start];
+    const Eigen::Vector3d& b = model.vertices_mm[e.end];
+    std::cout << fmt::format(
+        "  ({:8.3f} {:8.3f} {:8.3f}) -> ({:8.3f} {:8.3f} {:8.3f})  {:7.3f} mm{}\n",
+        a.x(),
+        a.y(),
+        a.z(),
+        b.x(),
+        b.y(),
+        b.z(),
+        (b - a).norm(),
+        e.seam ? "  seam" : "");
+  }
+  std::cout << fmt::format("circles ({}):\n", model.circles.size());
+  for (const cad::Circle3d& c : model.circles) {
+    std::cout << fmt::format(
+        "  centre ({:8.3f} {:8.3f} {:8.3f})  normal ({:6.3f} {:6.3f} {:6.3f})  r {:.3f} mm\n",
+        c.centre_mm.x(),
+        c.centre_mm.y(),
+        c.centre_mm.z(),
+        c.normal.x(),
+        c.normal.y(),
+        c.normal.z(),
+        c.radius_mm);
+  }
+  std::cout << fmt::format("symmetries: {} discrete (identity included), {} continuous\n",
+                           model.symmetries.discrete.size(),
+                           model.symmetries.continuous.size());
+  for (const Eigen::Isometry3d& s : model.symmetries.discrete) {
+    const Eigen::AngleAxisd rotation(s.linear());
+    std::cout << fmt::format("  rotation {:7.2f}° about ({:6.3f} {:6.3f} {:6.3f})\n",
+                             rotation.angle() * kRadToDeg,
+                             rotation.axis().x(),
+                             rotation.axis().y(),
+                             rotation.axis().z());
+  }
+  for (const cad::ContinuousSymmetry& s : model.symmetries.continuous) {
+    std::cout << fmt::format(
+        "  any rotation about ({:6.3f} {:6.3f} {:6.3f}) through ({:.3f} {:.3f} {:.3f})\n",
+        s.axis.x(),
+        s.axis.y(),
+        s.axis.z(),
+        s.offset_mm.x(),
+        s.offset_mm.y(),
+        s.offset_mm.z());
+  }
+  const auto poses = cad::ComputeStablePoseClasses(
+      {.min_probability = options.min_pose_probability}, part.mesh, part.wireframe.symmetries);
+  std::cout << fmt::format("stable poses ({}):\n", poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const cad::StablePose& p = poses[i];
+    std::cout << fmt::format(
+        "  {:2}: {:6.2f} %  face normal ({:6.3f} {:6.3f} {:6.3f})  centre of mass {:.2f} mm up, "
+        "{}-gon contact, margin {:.2f} mm, {} equivalent faces\n",
+        i,
+        100.0 * p.probability,
+        p.face_normal_in_part.x(),
+        p.face_normal_in_part.y(),
+        p.face_normal_in_part.z(),
+        p.com_height_mm,
+        p.contact_polygon_mm.size(),
+        p.stability_margin_mm,
+        p.equivalent_faces);
+  }
+}
+
+void Run(const ModelsOptions& options) {
+  if (options.show.empty()) {
+    if (!options.draw_png.empty()) throw std::invalid_argument("--draw needs --show NAME|FILE");
+    ListCatalogue(options);
+    return;
+  }
+  std::optional<cad::Part> part =
+      cad::FindCataloguePart({.max_sagitta_mm = options.max_sagitta_mm}, options.show);
+  if (!part) {
+    if (!std::filesystem::exists(options.show)) {
+      throw std::runtime_error(
+          "'" + options.show +
+          "' is neither a catalogue part nor a file (catalogue: `palletlab models`)");
+    }
+    part = PartFromMeshFile(options, options.show);
+  }
+  ShowPart(options, *part);
+  if (!options.draw_png.empty()) {
+    cad::WritePng(cad::DrawLineDrawing({}, part->mesh, part->wireframe), options.draw_png);
+    std::cout << "wrote line drawing " << options.draw_png << "\n";
+  }
+}
+
+}  // namespace
+
+Command AddModelsCommand(CLI::App& parent) {
+  auto options = std::make_shared<ModelsOptions>();
+  CLI::App* app = parent.add_subcommand("models",
+                                        "The part catalogue: list it, show a part or mesh file "
+                                        "(features, symmetries, stable poses), draw it");
+  app->add_option(
+      "--show",
+      options->show,
+      "Catalogue name or mesh file (STL, OBJ, PLY, glTF/GLB, 3MF, OFF, ...) to show in detail");
+  app->add_option(
+      "--draw", options->draw_png, "Write a line drawing of the shown model to this PNG file");
+  app->add_option("--units",
+                  options->units,
+                  "Length unit of a mesh file (default: metres for glTF, mm otherwise)")
+      ->check(CLI::IsMember({"default", "mm", "cm", "m", "inch"}))
+      ->capture_default_str();
+  app->add_option(
+         "--up-axis", options->up_axis, "Up axis of a mesh file (default: y for glTF, z otherwise)")
+      ->check(CLI::IsMember({"default", "z", "y"}))
+      ->capture_default_str();
+  app->add_option("--max-sagitta-mm",
+                  options->max_sagitta_mm,
+                  "Catalogue tessellation: largest circle-to-chord distance, mm")
+      ->check(CLI::Range(1e-4, 1.0))
+      ->capture_default_str();
+  app->add_option("--min-feature-mm",
+                  options->min_feature_length_mm,
+                  "Mesh files: drop extracted features shorter than this, mm")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_option("--min-pose-probability",
+                  options->min_pose_probability,
+                  "Hide stable poses less likely than this (0..1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  return {app, [options] { Run(*options); }};
+}
+
+}  // namespace palletlab::tools

@@ -1,10 +1,17 @@
-# The `palletlab` executable: main.cpp plus one file per subcommand.
+# The `palletlab` executable: main.cpp plus one file per subcommand. The subcommands and their
+# helpers form a library of their own so that tests/tools/ can test them directly.
 file(GLOB tools_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(palletlab ${tools_sources})
-target_link_libraries(palletlab PRIVATE palletlab::sim palletlab::recog palletlab::scenes
-                                        palletlab::cad palletlab::opencv CLI11::CLI11
-                                        spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json TBB::tbb)
-target_compile_definitions(palletlab PRIVATE
+list(REMOVE_ITEM tools_sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(palletlab_tools STATIC ${tools_sources})
+target_include_directories(palletlab_tools PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(palletlab_tools PUBLIC palletlab_flags CLI11::CLI11
+                                      PRIVATE palletlab::sim palletlab::recog palletlab::scenes
+                                              palletlab::cad palletlab::opencv spdlog::spdlog fmt::fmt
+                                              nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_definitions(palletlab_tools PRIVATE
   PALLETLAB_VERSION="${PROJECT_VERSION}"
   PALLETLAB_ASSIMP_VERSION="${assimp_VERSION}"
   PALLETLAB_TINYGLTF_VERSION="${TinyGLTF_VERSION}")
+
+add_executable(palletlab main.cpp)
+target_link_libraries(palletlab PRIVATE palletlab_tools spdlog::spdlog CLI11::CLI11)

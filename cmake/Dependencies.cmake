@@ -3,7 +3,7 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(embree 3.13 REQUIRED)
 find_package(assimp 5.2 REQUIRED)
-find_package(TinyGLTF 2.7 REQUIRED)
+find_package(TinyGLTF 2.7 REQUIRED)  # header only: see cad/gltf_io.cpp
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(TBB REQUIRED)

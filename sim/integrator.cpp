@@ -1,0 +1,142 @@
+#include "sim/integrator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace palletlab::sim {
+namespace {
+
+float PowerHeuristic(float pdf_a, float pdf_b) {
+  const float a2 = pdf_a * pdf_a;
+  const float b2 = pdf_b * pdf_b;
+  return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
+}
+
+// A ray leaving `point_mm` along `direction` (unit), offset off the surface to the side the ray
+// goes, so it does not hit the surface it starts on.
+Ray SpawnRay(const Eigen::Vector3d& point_mm,
+             const Eigen::Vector3d& normal_geometric,
+             const Eigen::Vector3d& direction,
+             double offset_mm) {
+  Ray ray;
+  const double side = normal_geometric.dot(direction) >= 0.0 ? 1.0 : -1.0;
+  ray.origin_mm = point_mm + (side * offset_mm) * normal_geometric;
+  ray.direction = direction;
+  return ray;
+}
+
+}  // namespace
+
+void PathTracerOptions::Check() const {
+  if (max_depth < 0) throw std::invalid_argument("PathTracerOptions.max_depth must be >= 0");
+  if (roulette_start_depth < 0)
+    throw std::invalid_argument("PathTracerOptions.roulette_start_depth must be >= 0");
+  if (!(ray_offset_mm > 0.0))
+    throw std::invalid_argument("PathTracerOptions.ray_offset_mm must be > 0");
+}
+
+PathTracer::PathTracer(const EmbreeScene& scene,
+                       const std::vector<ShadingObject>& objects,
+                       const LightSet& lights,
+                       const PathTracerOptions& options)
+    : scene_(scene), objects_(objects), lights_(lights), options_(options) {
+  options.Check();
+}
+
+Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats& stats) const {
+  Rgb radiance = Rgb::Zero();
+  Rgb throughput = Rgb::Ones();
+  Ray ray = camera_ray;
+  // The previous vertex, for the MIS weight of an emitter hit by a BSDF-sampled ray.
+  bool previous_delta = true;  // the camera ray counts as a delta: emitters seen directly, weight 1
+  float previous_pdf = 0.0f;
+  Eigen::Vector3d previous_point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d previous_normal = Eigen::Vector3d::UnitZ();
+
+  for (int depth = 0;; ++depth) {
+    const std::optional<RayHit> hit = scene_.Intersect(ray);
+    ++stats.scene_rays;
+    const double t_hit = hit ? hit->t : std::numeric_limits<double>::infinity();
+
+    // Emission reached by this ray: an emitter in front of the first surface, or the environment.
+    const std::optional<EmitterHit> emitter = lights_.IntersectEmitters(ray, t_hit);
+    if (emitter || !hit) {
+      const int light = emitter ? emitter->light : lights_.environment();
+      if (light >= 0) {
+        const Rgb le = emitter ? emitter->radiance : lights_.EnvironmentRadiance();
+        float weight = 1.0f;
+        if (!previous_delta) {
+          const double t = emitter ? emitter->t : std::numeric_limits<double>::infinity();
+          const float light_pdf =
+              lights_.PickProbability(light) *
+              lights_.Pdf(light, previous_point, previous_normal, ray.direction, t);
+          weight = PowerHeuristic(previous_pdf, light_pdf);
+        }
+        radiance += throughput * le * weight;
+      }
+      break;
+    }
+    if (depth >= options_.max_depth) break;
+
+    const ShadingObject& object = objects_[hit->instance];
+    const Bsdf& bsdf = object.bsdf;
+    const Eigen::Vector3d point = ray.origin_mm + hit->t * ray.direction;
+    const Eigen::Vector3d& normal_geometric = hit->normal_world;
+    // Opaque materials are two-sided: shade on the side of the viewer. Glass keeps the outward
+    // normal, which tells inside from outside.
+    Eigen::Vector3d normal = normal_geometric;
+    if (!bsdf.IsTransmissive() && normal.dot(ray.direction) > 0.0) normal = -normal;
+    const ShadingFrame frame = MakeShadingFrame(normal.cast<float>(), object.tangent_world);
+    const Eigen::Vector3f wo = frame.ToLocal((-ray.direction).cast<float>());
+
+    // Next-event estimation: one light, chosen by power, one sample on it.
+    if (!bsdf.IsDelta() && !lights_.empty()) {
+      float pick_pdf = 0.0f;
+      const int light = lights_.Pick(sampler.Next1D(), pick_pdf);
+      const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+      if (const auto sample = lights_.Sample(light, point, normal, u)) {
+        const Eigen::Vector3f wi = frame.ToLocal(sample->wi.cast<float>());
+        const Rgb f = bsdf.Eval(wo, wi);
+        const float cos_i = std::abs(wi.z());
+        if ((f > 0.0f).any() && cos_i > 0.0f && (sample->radiance > 0.0f).any()) {
+          Ray shadow = SpawnRay(point, normal_geometric, sample->wi, options_.ray_offset_mm);
+          if (std::isfinite(sample->distance_mm)) {
+            shadow.t_far = std::max(0.0, sample->distance_mm - 2.0 * options_.ray_offset_mm);
+          }
+          ++stats.shadow_rays;
+          if (!scene_.Occluded(shadow)) {
+            const float light_pdf = pick_pdf * sample->pdf;
+            const float weight = PowerHeuristic(light_pdf, bsdf.Pdf(wo, wi));
+            radiance += throughput * f * sample->radiance * (cos_i * weight / light_pdf);
+          }
+        }
+      }
+    }
+
+    // Continue the path by sampling the BSDF.
+    const float u_lobe = sampler.Next1D();
+    const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+    const std::optional<BsdfSample> sample = bsdf.Sample(wo, u_lobe, u);
+    if (!sample) break;
+    throughput *= sample->f * (std::abs(sample->wi.z()) / sample->pdf);
+    if (!(throughput > 0.0f).any() || !throughput.allFinite()) break;
+    const Eigen::Vector3d wi_world = frame.ToWorld(sample->wi).cast<double>().normalized();
+    previous_delta = sample->is_delta;
+    previous_pdf = sample->pdf;
+    previous_point = point;
+    previous_normal = normal;
+    ray = SpawnRay(point, normal_geometric, wi_world, options_.ray_offset_mm);
+
+    // Russian roulette: continue with probability max(throughput), at least 5 %.
+    if (depth + 1 >= options_.roulette_start_depth) {
+      const float survive = std::clamp(throughput.maxCoeff(), 0.05f, 1.0f);
+      if (sampler.Next1D() >= survive) break;
+      throughput /= survive;
+    }
+  }
+  return radiance;
+}
+
+}  // namespace palletlab::sim

@@ -1,0 +1,66 @@
+// The path tracer (DESIGN §4.2): unidirectional paths from the camera with next-event estimation
+// at every non-delta vertex and multiple importance sampling (power heuristic) between light and
+// BSDF sampling, Russian roulette, and a maximum path length. Emitters are analytic (sim/lights.h):
+// a BSDF-sampled ray is tested against them up to its first scene hit, and one that hits an
+// emitter ends there (emitters are opaque and do not reflect); a ray that escapes sees the
+// ambient environment. All randomness comes from the caller's PixelSampler.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "sim/embree_scene.h"
+#include "sim/lights.h"
+#include "sim/materials.h"
+#include "sim/sampling.h"
+
+namespace palletlab::sim {
+
+struct PathTracerOptions {
+  // Largest number of scattering events on a path (pbrt's maxdepth): 0 shows emitters only, 1 is
+  // direct lighting, 5 the scenes' default.
+  int max_depth = 5;
+  // Russian roulette from this many scattering events on.
+  int roulette_start_depth = 3;
+  // Offset of spawned rays from the surface along the geometric normal, mm: above Embree's float
+  // intersection error at 1 m (about 1e-4 mm), far below any feature of a part.
+  double ray_offset_mm = 1e-2;
+
+  // Throws std::invalid_argument naming the field: negative depths or a non-positive offset.
+  void Check() const;
+};
+
+// What the path tracer needs of one Embree instance.
+struct ShadingObject {
+  Bsdf bsdf;
+  // The material's grain direction (the object's x axis), world frame; the local tangent u.
+  Eigen::Vector3f tangent_world = Eigen::Vector3f::UnitX();
+};
+
+// Ray counts of one or more paths (integers, so sums are independent of thread order).
+struct PathStats {
+  std::int64_t scene_rays = 0;   // closest-hit queries
+  std::int64_t shadow_rays = 0;  // occlusion queries
+};
+
+class PathTracer {
+ public:
+  // `objects` is indexed by EmbreeScene instance index; the scene must be committed. The
+  // references must outlive the tracer.
+  PathTracer(const EmbreeScene& scene,
+             const std::vector<ShadingObject>& objects,
+             const LightSet& lights,
+             const PathTracerOptions& options);
+
+  // Radiance arriving at the ray's origin along −ray.direction (ray.direction unit, world frame).
+  Rgb Radiance(const Ray& ray, PixelSampler& sampler, PathStats& stats) const;
+
+ private:
+  const EmbreeScene& scene_;
+  const std::vector<ShadingObject>& objects_;
+  const LightSet& lights_;
+  PathTracerOptions options_;
+};
+
+}  // namespace palletlab::sim

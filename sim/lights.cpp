@@ -1,0 +1,297 @@
+#include "sim/lights.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+namespace palletlab::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double Luminance(const Eigen::Vector3d& rgb) {
+  return 0.2126 * rgb.x() + 0.7152 * rgb.y() + 0.0722 * rgb.z();
+}
+
+// Orthonormal axes of a rectangle: edge directions of size.x and size.y.
+void RectangleAxes(const scenes::Light& light, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+  const Eigen::Vector3d n = light.normal.normalized();
+  e1 = (light.axis - light.axis.dot(n) * n).normalized();
+  e2 = n.cross(e1);
+}
+
+// The half-angle β of the arc of a tube's cross-section visible from a point at perpendicular
+// distance d_perp from the axis (cos β = r / d_perp).
+double VisibleHalfAngle(double radius_mm, double d_perp_mm) {
+  return std::acos(std::clamp(radius_mm / d_perp_mm, -1.0, 1.0));
+}
+
+}  // namespace
+
+LightSet::LightSet(const std::vector<scenes::Light>& lights) {
+  Eigen::Vector3d ambient = Eigen::Vector3d::Zero();
+  bool has_ambient = false;
+  std::vector<double> weight;
+  for (const scenes::Light& light : lights) {
+    if (light.type == scenes::LightType::kAmbient) {
+      ambient += light.radiance;
+      has_ambient = true;
+      continue;
+    }
+    if (light.type == scenes::LightType::kRectangle &&
+        !(light.size_mm.minCoeff() > 0.0 && light.normal.norm() > 0.0 &&
+          light.axis.cross(light.normal).norm() > 1e-9)) {
+      throw std::invalid_argument(
+          "LightSet: rectangle light needs positive size and axis ⟂ normal");
+    }
+    if (light.type == scenes::LightType::kTube &&
+        !(light.radius_mm > 0.0 && light.length_mm > 0.0 && light.axis.norm() > 0.0)) {
+      throw std::invalid_argument("LightSet: tube light needs positive radius, length and axis");
+    }
+    if (light.type == scenes::LightType::kPoint && !(light.radius_mm > 0.0)) {
+      throw std::invalid_argument("LightSet: point light needs a positive sphere radius");
+    }
+    lights_.push_back(light);
+    radiance_.push_back(light.radiance.cast<float>().array());
+    const double d2 = std::max(light.position_mm.squaredNorm(), 1.0);
+    const double l = std::max(Luminance(light.radiance), 0.0);
+    switch (light.type) {
+      case scenes::LightType::kRectangle: {
+        const double cos_l =
+            std::abs(light.normal.normalized().dot(light.position_mm.normalized()));
+        weight.push_back(l * light.size_mm.prod() * std::max(cos_l, 0.1) / d2);
+        break;
+      }
+      case scenes::LightType::kTube:
+        weight.push_back(l * 2.0 * light.radius_mm * light.length_mm / d2);
+        break;
+      default:
+        weight.push_back(l * kPi * light.radius_mm * light.radius_mm / d2);
+        break;
+    }
+  }
+  if (has_ambient) {
+    scenes::Light environment;
+    environment.type = scenes::LightType::kAmbient;
+    environment.radiance = ambient;
+    environment_ = static_cast<int>(lights_.size());
+    lights_.push_back(environment);
+    radiance_.push_back(ambient.cast<float>().array());
+    weight.push_back(kPi * std::max(Luminance(ambient), 0.0));
+  }
+  const int n = static_cast<int>(lights_.size());
+  double total = 0.0;
+  for (const double w : weight) total += w;
+  pick_probability_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const double share = total > 0.0 ? weight[i] / total : 1.0 / n;
+    pick_probability_[i] = static_cast<float>(0.9 * share + 0.1 / n);
+  }
+  float sum = 0.0f;
+  for (int i = 0; i < n; ++i) {
+    sum += pick_probability_[i];
+    pick_cdf_.push_back(sum);
+  }
+  for (float& c : pick_cdf_) c /= sum;
+  for (float& p : pick_probability_) p /= sum;
+}
+
+int LightSet::Pick(float u, float& pick_pdf) const {
+  int i = 0;
+  while (i + 1 < size() && u >= pick_cdf_[i]) ++i;
+  pick_pdf = pick_probability_[i];
+  return i;
+}
+
+Rgb LightSet::EnvironmentRadiance() const {
+  return environment_ >= 0 ? radiance_[environment_] : Rgb::Zero();
+}
+
+std::optional<LightSample> LightSet::Sample(int light,
+                                            const Eigen::Vector3d& point_mm,
+                                            const Eigen::Vector3d& normal,
+                                            const Eigen::Vector2f& u) const {
+  const scenes::Light& l = lights_[light];
+  LightSample sample;
+  sample.radiance = radiance_[light];
+  switch (l.type) {
+    case scenes::LightType::kAmbient: {
+      const ShadingFrame frame = MakeShadingFrame(normal.cast<float>(), Eigen::Vector3f::UnitX());
+      const Eigen::Vector3f local = SampleCosineHemisphere(u);
+      sample.wi = frame.ToWorld(local).cast<double>().normalized();
+      sample.distance_mm = kInf;
+      sample.pdf = local.z() / std::numbers::pi_v<float>;
+      if (!(sample.pdf > 0.0f)) return std::nullopt;
+      return sample;
+    }
+    case scenes::LightType::kRectangle: {
+      Eigen::Vector3d e1, e2;
+      RectangleAxes(l, e1, e2);
+      const Eigen::Vector3d n = l.normal.normalized();
+      const Eigen::Vector3d q =
+          l.position_mm + (u.x() - 0.5) * l.size_mm.x() * e1 + (u.y() - 0.5) * l.size_mm.y() * e2;
+      const Eigen::Vector3d to_light = q - point_mm;
+      const double d2 = to_light.squaredNorm();
+      sample.distance_mm = std::sqrt(d2);
+      sample.wi = to_light / sample.distance_mm;
+      const double cos_l = -n.dot(sample.wi);
+      if (!(cos_l > 0.0)) return std::nullopt;  // the point is behind the emitting side
+      sample.pdf = static_cast<float>(d2 / (l.size_mm.prod() * cos_l));
+      return sample;
+    }
+    case scenes::LightType::kTube: {
+      // Area sampling restricted to the arc of the cylinder that faces the point.
+      const Eigen::Vector3d a = l.axis.normalized();
+      const Eigen::Vector3d v = point_mm - l.position_mm;
+      const Eigen::Vector3d perp = v - v.dot(a) * a;
+      const double d_perp = perp.norm();
+      if (!(d_perp > l.radius_mm)) return std::nullopt;
+      const Eigen::Vector3d e1 = perp / d_perp;
+      const Eigen::Vector3d e2 = a.cross(e1);
+      const double beta = VisibleHalfAngle(l.radius_mm, d_perp);
+      const double phi = (2.0 * u.x() - 1.0) * beta;
+      const Eigen::Vector3d nq = std::cos(phi) * e1 + std::sin(phi) * e2;
+      const Eigen::Vector3d q = l.position_mm + (u.y() - 0.5) * l.length_mm * a + l.radius_mm * nq;
+      const Eigen::Vector3d to_light = q - point_mm;
+      const double d2 = to_light.squaredNorm();
+      sample.distance_mm = std::sqrt(d2);
+      sample.wi = to_light / sample.distance_mm;
+      const double cos_l = -nq.dot(sample.wi);
+      if (!(cos_l > 0.0)) return std::nullopt;
+      sample.pdf = static_cast<float>(d2 / (2.0 * beta * l.radius_mm * l.length_mm * cos_l));
+      return sample;
+    }
+    case scenes::LightType::kPoint: {
+      // Uniform in the cone of directions the sphere subtends.
+      const Eigen::Vector3d to_centre = l.position_mm - point_mm;
+      const double dc2 = to_centre.squaredNorm();
+      const double r2 = l.radius_mm * l.radius_mm;
+      if (!(dc2 > r2)) return std::nullopt;
+      const double dc = std::sqrt(dc2);
+      const double sin2_max = r2 / dc2;
+      const double cos_max = std::sqrt(1.0 - sin2_max);
+      const double one_minus_cos_max = sin2_max / (1.0 + cos_max);  // no cancellation
+      const double one_minus_cos = u.x() * one_minus_cos_max;
+      const double cos_theta = 1.0 - one_minus_cos;
+      const double sin_theta = std::sqrt(std::max(0.0, one_minus_cos * (2.0 - one_minus_cos)));
+      const double phi = 2.0 * kPi * u.y();
+      const ShadingFrame frame =
+          MakeShadingFrame((to_centre / dc).cast<float>(), Eigen::Vector3f::UnitX());
+      const Eigen::Vector3d w = to_centre / dc;
+      const Eigen::Vector3d s = frame.s.cast<double>().normalized();
+      const Eigen::Vector3d t = w.cross(s);
+      sample.wi =
+          (cos_theta * w + sin_theta * (std::cos(phi) * s + std::sin(phi) * t)).normalized();
+      // Distance to the near intersection with the sphere.
+      const double b = sample.wi.dot(to_centre);
+      const double disc = std::max(0.0, b * b - (dc2 - r2));
+      sample.distance_mm = b - std::sqrt(disc);
+      sample.pdf = static_cast<float>(1.0 / (2.0 * kPi * one_minus_cos_max));
+      return sample;
+    }
+  }
+  return std::nullopt;
+}
+
+float LightSet::Pdf(int light,
+                    const Eigen::Vector3d& point_mm,
+                    const Eigen::Vector3d& normal,
+                    const Eigen::Vector3d& wi,
+                    double t_mm) const {
+  const scenes::Light& l = lights_[light];
+  switch (l.type) {
+    case scenes::LightType::kAmbient:
+      return static_cast<float>(std::max(0.0, normal.dot(wi)) / kPi);
+    case scenes::LightType::kRectangle: {
+      const double cos_l = -l.normal.normalized().dot(wi);
+      if (!(cos_l > 0.0)) return 0.0f;
+      return static_cast<float>(t_mm * t_mm / (l.size_mm.prod() * cos_l));
+    }
+    case scenes::LightType::kTube: {
+      const Eigen::Vector3d a = l.axis.normalized();
+      const Eigen::Vector3d v = point_mm - l.position_mm;
+      const Eigen::Vector3d perp = v - v.dot(a) * a;
+      const double d_perp = perp.norm();
+      if (!(d_perp > l.radius_mm)) return 0.0f;
+      const Eigen::Vector3d q = point_mm + t_mm * wi - l.position_mm;
+      const Eigen::Vector3d nq = (q - q.dot(a) * a).normalized();
+      const double cos_l = -nq.dot(wi);
+      if (!(cos_l > 0.0)) return 0.0f;
+      const double beta = VisibleHalfAngle(l.radius_mm, d_perp);
+      return static_cast<float>(t_mm * t_mm / (2.0 * beta * l.radius_mm * l.length_mm * cos_l));
+    }
+    case scenes::LightType::kPoint: {
+      const double dc2 = (l.position_mm - point_mm).squaredNorm();
+      const double r2 = l.radius_mm * l.radius_mm;
+      if (!(dc2 > r2)) return 0.0f;
+      const double sin2_max = r2 / dc2;
+      const double one_minus_cos_max = sin2_max / (1.0 + std::sqrt(1.0 - sin2_max));
+      return static_cast<float>(1.0 / (2.0 * kPi * one_minus_cos_max));
+    }
+  }
+  return 0.0f;
+}
+
+std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_max) const {
+  std::optional<EmitterHit> best;
+  const Eigen::Vector3d& o = ray.origin_mm;
+  const Eigen::Vector3d& d = ray.direction;
+  const auto consider = [&](int light, double t, bool emitting) {
+    if (!(t > ray.t_near && t < t_max && t < ray.t_far)) return;
+    if (best && t >= best->t) return;
+    best = EmitterHit{light, t, emitting ? radiance_[light] : Rgb::Zero()};
+  };
+  for (int i = 0; i < size(); ++i) {
+    const scenes::Light& l = lights_[i];
+    switch (l.type) {
+      case scenes::LightType::kAmbient:
+        break;
+      case scenes::LightType::kRectangle: {
+        const Eigen::Vector3d n = l.normal.normalized();
+        const double denom = n.dot(d);
+        if (denom == 0.0) break;
+        const double t = n.dot(l.position_mm - o) / denom;
+        Eigen::Vector3d e1, e2;
+        RectangleAxes(l, e1, e2);
+        const Eigen::Vector3d q = o + t * d - l.position_mm;
+        if (std::abs(q.dot(e1)) <= 0.5 * l.size_mm.x() &&
+            std::abs(q.dot(e2)) <= 0.5 * l.size_mm.y()) {
+          consider(i, t, denom < 0.0);
+        }
+        break;
+      }
+      case scenes::LightType::kTube: {
+        // |(o + t d − c)⊥|² = r², the near root from outside; the caps do not emit.
+        const Eigen::Vector3d a = l.axis.normalized();
+        const Eigen::Vector3d oc = o - l.position_mm;
+        const Eigen::Vector3d op = oc - oc.dot(a) * a;
+        const Eigen::Vector3d dp = d - d.dot(a) * a;
+        const double qa = dp.squaredNorm();
+        if (qa == 0.0) break;
+        const double qb = op.dot(dp);
+        const double qc = op.squaredNorm() - l.radius_mm * l.radius_mm;
+        const double disc = qb * qb - qa * qc;
+        if (disc < 0.0 || qc <= 0.0) break;
+        const double t = (-qb - std::sqrt(disc)) / qa;
+        if (std::abs((oc + t * d).dot(a)) <= 0.5 * l.length_mm) consider(i, t, true);
+        break;
+      }
+      case scenes::LightType::kPoint: {
+        const Eigen::Vector3d oc = o - l.position_mm;
+        const double qa = d.squaredNorm();
+        const double qb = oc.dot(d);
+        const double qc = oc.squaredNorm() - l.radius_mm * l.radius_mm;
+        const double disc = qb * qb - qa * qc;
+        if (disc < 0.0 || qc <= 0.0) break;
+        consider(i, (-qb - std::sqrt(disc)) / qa, true);
+        break;
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace palletlab::sim

@@ -1,0 +1,82 @@
+// The emitters of a scene as the path tracer samples and hits them (DESIGN §4.2): rectangles and
+// tubes (the fluorescent tubes of thesis §4.2.1), small spheres (the calibration LED, §4.6) and a
+// uniform ambient environment. Emitters are analytic shapes, not triangles in the Embree scene:
+// BSDF-sampled rays are tested against them with exact ray–rectangle/cylinder/sphere tests
+// (IntersectEmitters), and shadow rays are tested only against scene geometry, i.e. emitters do
+// not shadow each other. Positions in mm, world frame; radiance linear RGB.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "scenes/scene.h"
+#include "sim/embree_scene.h"
+#include "sim/materials.h"
+
+namespace palletlab::sim {
+
+// A direction towards a light sampled from a shading point.
+struct LightSample {
+  Eigen::Vector3d wi = Eigen::Vector3d::UnitZ();  // unit, world frame, from the point to the light
+  double distance_mm = 0.0;                       // to the sampled light point; ∞ for ambient
+  Rgb radiance = Rgb::Zero();                     // emitted towards the shading point
+  float pdf = 0.0f;                               // solid angle density, given this light
+};
+
+// A ray hitting an emitter.
+struct EmitterHit {
+  int light = -1;              // index in LightSet
+  double t = 0.0;              // ray parameter
+  Rgb radiance = Rgb::Zero();  // emitted back along the ray (zero on a rectangle's back)
+};
+
+class LightSet {
+ public:
+  // All ambient lights are merged into one environment of their summed radiance. The choice
+  // probability of each light is proportional to an estimate of its irradiance at the world
+  // origin (the pallet centre), floored at 10 % of uniform, so weak lights are still sampled.
+  // Throws std::invalid_argument for a light with non-positive size.
+  explicit LightSet(const std::vector<scenes::Light>& lights);
+
+  int size() const { return static_cast<int>(lights_.size()); }
+  bool empty() const { return lights_.empty(); }
+
+  // Chooses a light from a uniform number; `pick_pdf` receives its probability.
+  int Pick(float u, float& pick_pdf) const;
+  float PickProbability(int light) const { return pick_probability_[light]; }
+  bool IsEnvironment(int light) const { return lights_[light].type == scenes::LightType::kAmbient; }
+
+  // Samples light `light` as seen from `point_mm`; `normal` (unit, world) is the hemisphere that
+  // the environment is sampled in (cosine-weighted). Nothing when the point cannot see the light.
+  std::optional<LightSample> Sample(int light,
+                                    const Eigen::Vector3d& point_mm,
+                                    const Eigen::Vector3d& normal,
+                                    const Eigen::Vector2f& u) const;
+
+  // The density (solid angle) with which Sample(light, point_mm, normal, ·) returns direction
+  // `wi` (unit), given that the ray from point_mm along wi hits the light at distance t_mm (∞ for
+  // the environment).
+  float Pdf(int light,
+            const Eigen::Vector3d& point_mm,
+            const Eigen::Vector3d& normal,
+            const Eigen::Vector3d& wi,
+            double t_mm) const;
+
+  // The nearest emitter (not the environment) on the ray between ray.t_near and t_max.
+  std::optional<EmitterHit> IntersectEmitters(const Ray& ray, double t_max) const;
+
+  // Index of the environment light, or −1 when there is no ambient light.
+  int environment() const { return environment_; }
+  // Radiance of the environment (zero without ambient light).
+  Rgb EnvironmentRadiance() const;
+
+ private:
+  std::vector<scenes::Light> lights_;
+  std::vector<Rgb> radiance_;
+  std::vector<float> pick_probability_;
+  std::vector<float> pick_cdf_;
+  int environment_ = -1;
+};
+
+}  // namespace palletlab::sim

@@ -1,0 +1,254 @@
+#include "sim/renderer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <string>
+#if defined(__SSE3__)
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+#endif
+
+#include "cad/extrusion.h"
+#include "sim/embree_scene.h"
+#include "sim/integrator.h"
+#include "sim/lights.h"
+#include "sim/materials.h"
+#include "sim/sampling.h"
+#include "sim/sensor.h"
+
+namespace palletlab::sim {
+namespace {
+
+cad::TriangleMesh ShiftedZ(const cad::TriangleMesh& mesh, double dz_mm) {
+  Eigen::Isometry3d shift = Eigen::Isometry3d::Identity();
+  shift.translation().z() = dz_mm;
+  return cad::Transformed(mesh, shift);
+}
+
+cad::SectionLoop Rectangle(const Eigen::Vector2d& size_mm) {
+  const double hx = 0.5 * size_mm.x();
+  const double hy = 0.5 * size_mm.y();
+  cad::SectionLoop loop;
+  loop.polygon_mm = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
+  return loop;
+}
+
+// Flush denormals to zero in this thread, as Embree recommends for speed; set in every task so
+// that every worker thread computes alike.
+void SetFlushToZero() {
+#if defined(__SSE3__)
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+#endif
+}
+
+}  // namespace
+
+void RenderInput::Check() const {
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const std::string at = "RenderInput.objects[" + std::to_string(i) + "]";
+    if (objects[i].mesh < 0 || objects[i].mesh >= static_cast<int>(meshes.size()))
+      throw std::invalid_argument(at + ".mesh is out of range");
+    try {
+      objects[i].material.Check();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(at + ": " + e.what());
+    }
+    if (!objects[i].world_from_object.matrix().allFinite())
+      throw std::invalid_argument(at + ".world_from_object is not finite");
+  }
+  if (render.samples_per_pixel < 1)
+    throw std::invalid_argument("RenderInput.render.samples_per_pixel must be >= 1");
+  if (render.max_depth < 0)
+    throw std::invalid_argument("RenderInput.render.max_depth must be >= 0");
+}
+
+void RendererOptions::Check() const {
+  camera_rays.Check();
+  if (tile_size_px < 1) throw std::invalid_argument("RendererOptions.tile_size_px must be >= 1");
+}
+
+cad::TriangleMesh PalletMesh(const scenes::Pallet& pallet) {
+  cad::ExtrusionOptions options;
+  options.outer = Rectangle(pallet.size_mm);
+  options.height_mm = pallet.thickness_mm;
+  return ShiftedZ(cad::Extrude(options).mesh, -pallet.thickness_mm);
+}
+
+cad::TriangleMesh ClutterMesh(const scenes::ClutterItem& item) {
+  cad::ExtrusionOptions options;
+  if (item.shape == scenes::ClutterShape::kBox) {
+    options.outer = Rectangle(item.size_mm.head<2>());
+  } else {
+    options.outer.radius_mm = 0.5 * item.size_mm.x();
+  }
+  options.height_mm = item.size_mm.z();
+  return ShiftedZ(cad::Extrude(options).mesh, -0.5 * item.size_mm.z());
+}
+
+RenderInput BuildRenderInput(const scenes::Scene& scene, const std::vector<PlacedMesh>& parts) {
+  RenderInput input;
+  input.lights = scene.lights;
+  input.sensor = scene.sensor;
+  input.render = scene.render;
+  input.meshes.push_back(PalletMesh(scene.pallet));
+  input.objects.push_back({0,
+                           Eigen::Isometry3d::Identity(),
+                           scenes::ResolveMaterial(scene.pallet.material, scene.materials),
+                           0});
+  std::map<const cad::TriangleMesh*, int> mesh_index;
+  int next_id = 1;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (parts[i].mesh == nullptr)
+      throw std::invalid_argument("BuildRenderInput: parts[" + std::to_string(i) +
+                                  "].mesh is null");
+    auto [it, inserted] = mesh_index.emplace(parts[i].mesh, static_cast<int>(input.meshes.size()));
+    if (inserted) input.meshes.push_back(*parts[i].mesh);
+    input.objects.push_back({it->second, parts[i].world_from_part, parts[i].material, next_id++});
+  }
+  for (const scenes::ClutterItem& item : scene.clutter) {
+    input.meshes.push_back(ClutterMesh(item));
+    input.objects.push_back({static_cast<int>(input.meshes.size()) - 1,
+                             item.world_from_item,
+                             scenes::ResolveMaterial(item.material, scene.materials),
+                             next_id++});
+  }
+  return input;
+}
+
+struct Renderer::Impl {
+  RenderInput input;
+  RendererOptions options;
+  EmbreeScene scene;
+  std::vector<ShadingObject> shading;  // per Embree instance
+  std::vector<int> instance_object;    // Embree instance → objects index
+  std::unique_ptr<LightSet> lights;
+  std::unique_ptr<PathTracer> tracer;
+};
+
+Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  input.Check();
+  options.Check();
+  impl_->input = input;
+  impl_->options = options;
+  std::vector<int> embree_mesh(input.meshes.size(), -1);
+  for (size_t i = 0; i < input.objects.size(); ++i) {
+    const RenderObject& object = input.objects[i];
+    if (embree_mesh[object.mesh] < 0)
+      embree_mesh[object.mesh] = impl_->scene.AddMesh(input.meshes[object.mesh]);
+    const int instance =
+        impl_->scene.AddInstance(embree_mesh[object.mesh], object.world_from_object);
+    if (instance >= static_cast<int>(impl_->instance_object.size())) {
+      impl_->instance_object.resize(instance + 1, -1);
+      impl_->shading.resize(instance + 1, ShadingObject{Bsdf(scenes::Material{})});
+    }
+    impl_->instance_object[instance] = static_cast<int>(i);
+    impl_->shading[instance] =
+        ShadingObject{Bsdf(object.material),
+                      (object.world_from_object.linear() * Eigen::Vector3d::UnitX()).cast<float>()};
+  }
+  impl_->scene.Commit();
+  impl_->lights = std::make_unique<LightSet>(input.lights);
+  PathTracerOptions tracer_options;
+  tracer_options.max_depth = input.render.max_depth;
+  impl_->tracer =
+      std::make_unique<PathTracer>(impl_->scene, impl_->shading, *impl_->lights, tracer_options);
+}
+
+Renderer::~Renderer() = default;
+
+RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_index) const {
+  const auto start = std::chrono::steady_clock::now();
+  const CameraRays rays(camera, impl_->options.camera_rays);
+  const RenderInput& input = impl_->input;
+  const int width = camera.width_px;
+  const int height = camera.height_px;
+  const int spp = input.render.samples_per_pixel;
+  // Stratify the pixel area on a k × k grid when spp is a square, else plain random positions.
+  const int strata = static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
+  const bool stratified = strata * strata == spp;
+  const Eigen::Isometry3d cam_from_world = scenes::CamFromWorld(camera);
+
+  RenderedImage image;
+  image.width = width;
+  image.height = height;
+  image.radiance_rgb.assign(static_cast<size_t>(width) * height * 3, 0.0f);
+  image.depth_mm.assign(static_cast<size_t>(width) * height, 0.0f);
+  image.instance_id.assign(static_cast<size_t>(width) * height, -1);
+
+  const int tile = impl_->options.tile_size_px;
+  const int tiles_x = (width + tile - 1) / tile;
+  const int tiles_y = (height + tile - 1) / tile;
+  std::vector<PathStats> tile_stats(static_cast<size_t>(tiles_x) * tiles_y);
+  std::vector<std::int64_t> tile_camera_rays(tile_stats.size(), 0);
+
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
+    SetFlushToZero();
+    for (int t = range.begin(); t != range.end(); ++t) {
+      PathStats& stats = tile_stats[t];
+      const int x0 = (t % tiles_x) * tile;
+      const int y0 = (t / tiles_x) * tile;
+      for (int y = y0; y < std::min(y0 + tile, height); ++y) {
+        for (int x = x0; x < std::min(x0 + tile, width); ++x) {
+          const std::int64_t pixel = static_cast<std::int64_t>(y) * width + x;
+          // Ground truth through the pixel centre.
+          if (const auto centre_ray = rays.RayThrough(Eigen::Vector2d(x, y))) {
+            ++stats.scene_rays;
+            if (const auto hit = impl_->scene.Intersect(*centre_ray)) {
+              const Eigen::Vector3d point = centre_ray->origin_mm + hit->t * centre_ray->direction;
+              image.depth_mm[pixel] = static_cast<float>((cam_from_world * point).z());
+              image.instance_id[pixel] =
+                  input.objects[impl_->instance_object[hit->instance]].instance_id;
+            }
+          }
+          Rgb sum = Rgb::Zero();
+          for (int s = 0; s < spp; ++s) {
+            PixelSampler sampler(input.render.seed, camera_index, pixel, s);
+            const float u = sampler.Next1D();
+            const float v = sampler.Next1D();
+            const Eigen::Vector2d offset =
+                stratified ? Eigen::Vector2d((s % strata + u) / strata, (s / strata + v) / strata)
+                           : Eigen::Vector2d(u, v);
+            const auto ray =
+                rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
+            if (!ray) continue;
+            ++tile_camera_rays[t];
+            sum += impl_->tracer->Radiance(*ray, sampler, stats);
+          }
+          for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = sum[c] / spp;
+        }
+      }
+    }
+  });
+
+  for (size_t t = 0; t < tile_stats.size(); ++t) {
+    image.stats.camera_rays += tile_camera_rays[t];
+    image.stats.scene_rays += tile_stats[t].scene_rays;
+    image.stats.shadow_rays += tile_stats[t].shadow_rays;
+  }
+  image.channels = input.sensor.rgb ? 3 : 1;
+  image.pixels =
+      ApplySensor(input.sensor, width, height, image.radiance_rgb, input.render.seed, camera_index);
+  image.stats.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return image;
+}
+
+RenderedImage RenderImage(const RenderInput& input,
+                          const scenes::PinholeCamera& camera,
+                          int camera_index) {
+  return Renderer(input).Render(camera, camera_index);
+}
+
+std::ostream& operator<<(std::ostream& os, const RenderStats& stats) {
+  return os << "RenderStats{" << stats.camera_rays << " camera rays, " << stats.scene_rays
+            << " scene rays, " << stats.shadow_rays << " shadow rays, " << stats.seconds << " s}";
+}
+
+}  // namespace palletlab::sim

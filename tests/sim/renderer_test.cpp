@@ -1,0 +1,312 @@
+#include "sim/renderer.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "cad/extrusion.h"
+
+namespace palletlab::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+cad::TriangleMesh Square(double h) {
+  return {{{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}}, {{0, 1, 2}, {0, 2, 3}}};
+}
+
+cad::TriangleMesh UvSphere(double radius_mm, int rings, int segments) {
+  cad::TriangleMesh mesh;
+  mesh.vertices_mm.push_back({0, 0, radius_mm});
+  for (int i = 1; i < rings; ++i) {
+    const double theta = kPi * i / rings;
+    for (int j = 0; j < segments; ++j) {
+      const double phi = 2 * kPi * j / segments;
+      mesh.vertices_mm.push_back(radius_mm * Eigen::Vector3d(std::sin(theta) * std::cos(phi),
+                                                             std::sin(theta) * std::sin(phi),
+                                                             std::cos(theta)));
+    }
+  }
+  mesh.vertices_mm.push_back({0, 0, -radius_mm});
+  const int south = static_cast<int>(mesh.vertices_mm.size()) - 1;
+  const auto ring = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) {
+    mesh.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+    mesh.triangles.push_back({south, ring(rings - 1, j + 1), ring(rings - 1, j)});
+    for (int i = 1; i + 1 < rings; ++i) {
+      mesh.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      mesh.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+  }
+  return mesh;
+}
+
+// A 64 × 64 camera 650 mm above the origin looking straight down, with a mild lens distortion.
+scenes::PinholeCamera TopCamera(bool distorted) {
+  scenes::PinholeCamera camera;
+  camera.width_px = 64;
+  camera.height_px = 64;
+  camera.intrinsics = {140.0, 140.0, 31.5, 31.5};
+  if (distorted) camera.distortion = {-0.2, 0.05, 1e-3, -1e-3, 0.0};
+  camera.world_from_cam.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  camera.world_from_cam.translation() << 0, 0, 650;
+  return camera;
+}
+
+scenes::Light Ambient(double radiance) {
+  scenes::Light light;
+  light.type = scenes::LightType::kAmbient;
+  light.radiance = Eigen::Vector3d::Constant(radiance);
+  return light;
+}
+
+RenderInput OneObject(const cad::TriangleMesh& mesh,
+                      const Eigen::Isometry3d& world_from_object,
+                      const scenes::Material& material) {
+  RenderInput input;
+  input.meshes.push_back(mesh);
+  input.objects.push_back({0, world_from_object, material, 0});
+  input.render.samples_per_pixel = 1;
+  return input;
+}
+
+// Closest intersection of a ray with a mesh, by testing every triangle (Möller–Trumbore, double).
+std::optional<double> BruteForceHit(const cad::TriangleMesh& mesh,
+                                    const Eigen::Vector3d& o,
+                                    const Eigen::Vector3d& d) {
+  std::optional<double> best;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices_mm[t[0]];
+    const Eigen::Vector3d e1 = mesh.vertices_mm[t[1]] - a;
+    const Eigen::Vector3d e2 = mesh.vertices_mm[t[2]] - a;
+    const Eigen::Vector3d p = d.cross(e2);
+    const double det = e1.dot(p);
+    if (std::abs(det) < 1e-15) continue;
+    const Eigen::Vector3d s = o - a;
+    const double u = s.dot(p) / det;
+    const Eigen::Vector3d q = s.cross(e1);
+    const double v = d.dot(q) / det;
+    const double dist = e2.dot(q) / det;
+    if (u < 0 || v < 0 || u + v > 1 || dist <= 0) continue;
+    if (!best || dist < *best) best = dist;
+  }
+  return best;
+}
+
+TEST(Renderer, DepthOfATiltedPlaneIsExactToAHundredthOfAMillimetre) {
+  Eigen::Isometry3d world_from_plane = Eigen::Isometry3d::Identity();
+  world_from_plane.translation() << 5, -3, 20;
+  world_from_plane.rotate(Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 0.3, 0).normalized()));
+  const scenes::PinholeCamera camera = TopCamera(/*distorted=*/true);
+  const RenderedImage image =
+      RenderImage(OneObject(Square(2000), world_from_plane, scenes::Material{}), camera, 0);
+  const Eigen::Vector3d normal = world_from_plane.linear().col(2);
+  const Eigen::Isometry3d cam_from_world = scenes::CamFromWorld(camera);
+  double max_error_mm = 0.0;
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      const auto ray = scenes::BackProjectRay(camera, Eigen::Vector2d(x, y));
+      ASSERT_TRUE(ray.has_value());
+      const double s = normal.dot(world_from_plane.translation() - ray->origin_in_world) /
+                       normal.dot(ray->direction_in_world);
+      const double z = (cam_from_world * (ray->origin_in_world + s * ray->direction_in_world)).z();
+      max_error_mm = std::max(max_error_mm, std::abs(image.depth_mm[y * 64 + x] - z));
+      EXPECT_EQ(image.instance_id[y * 64 + x], 0);
+    }
+  }
+  EXPECT_LT(max_error_mm, 0.01);
+}
+
+TEST(Renderer, DepthOfATessellatedSphereMatchesExactIntersection) {
+  const cad::TriangleMesh sphere = UvSphere(60.0, 48, 96);
+  Eigen::Isometry3d world_from_sphere = Eigen::Isometry3d::Identity();
+  world_from_sphere.translation() << 4, -6, 30;
+  const scenes::PinholeCamera camera = TopCamera(/*distorted=*/false);
+  const RenderedImage image =
+      RenderImage(OneObject(sphere, world_from_sphere, scenes::Material{}), camera, 0);
+  const Eigen::Isometry3d cam_from_world = scenes::CamFromWorld(camera);
+  const cad::TriangleMesh sphere_in_world = cad::Transformed(sphere, world_from_sphere);
+  int on_sphere = 0;
+  double max_error_mm = 0.0;
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      const auto ray = scenes::BackProjectRay(camera, Eigen::Vector2d(x, y));
+      const auto s = BruteForceHit(sphere_in_world, ray->origin_in_world, ray->direction_in_world);
+      const int k = y * 64 + x;
+      if (!s) {
+        EXPECT_EQ(image.instance_id[k], -1);
+        EXPECT_EQ(image.depth_mm[k], 0.0f);
+        continue;
+      }
+      ++on_sphere;
+      EXPECT_EQ(image.instance_id[k], 0);
+      const double z = (cam_from_world * (ray->origin_in_world + *s * ray->direction_in_world)).z();
+      max_error_mm = std::max(max_error_mm, std::abs(image.depth_mm[k] - z));
+    }
+  }
+  EXPECT_GT(on_sphere, 500);
+  EXPECT_LT(max_error_mm, 0.01);
+}
+
+TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
+  scenes::Material white;
+  white.albedo = Eigen::Vector3d::Constant(1.0);
+  RenderInput input = OneObject(UvSphere(60.0, 24, 48), Eigen::Isometry3d::Identity(), white);
+  input.lights = {Ambient(1.0)};
+  input.render.samples_per_pixel = 4;
+  input.render.max_depth = 5;
+  const RenderedImage image = RenderImage(input, TopCamera(false), 0);
+  double max_error = 0.0;
+  int on_sphere = 0;
+  for (int k = 0; k < 64 * 64; ++k) {
+    for (int c = 0; c < 3; ++c)
+      max_error = std::max(max_error, std::abs(image.radiance_rgb[3 * k + c] - 1.0));
+    on_sphere += image.instance_id[k] == 0;
+  }
+  EXPECT_GT(on_sphere, 500);
+  EXPECT_LT(max_error, 0.01);
+}
+
+TEST(Renderer, DiffusePlaneUnderARectangleLightMatchesTheIrradianceIntegral) {
+  scenes::Material grey;
+  grey.albedo = Eigen::Vector3d::Constant(0.5);
+  RenderInput input = OneObject(Square(2000), Eigen::Isometry3d::Identity(), grey);
+  scenes::Light panel;
+  panel.type = scenes::LightType::kRectangle;
+  panel.position_mm = Eigen::Vector3d(250, 0, 300);  // off to the side, out of the camera's view
+  panel.normal = -Eigen::Vector3d::UnitZ();
+  panel.axis = Eigen::Vector3d::UnitX();
+  panel.size_mm = Eigen::Vector2d(200, 100);
+  panel.radiance = Eigen::Vector3d::Constant(3.0);
+  input.lights = {panel};
+  input.render.samples_per_pixel = 64;
+  input.render.max_depth = 1;
+  const scenes::PinholeCamera camera = TopCamera(false);
+  const RenderedImage image = RenderImage(input, camera, 0);
+
+  // E(p) = L ∫ cos θ cos θ' / d² dA over the panel by the midpoint rule at the points the centres
+  // of an 8 × 8 block of pixels see; radiance = albedo / π · E. The block mean averages out the
+  // Monte Carlo noise of single pixels (4096 paths in all).
+  double expected = 0.0;
+  double rendered = 0.0;
+  constexpr int kGrid = 100;
+  for (int y = 28; y < 36; ++y) {
+    for (int x = 28; x < 36; ++x) {
+      const auto ray = scenes::BackProjectRay(camera, Eigen::Vector2d(x, y));
+      const Eigen::Vector3d p =
+          ray->origin_in_world +
+          (-ray->origin_in_world.z() / ray->direction_in_world.z()) * ray->direction_in_world;
+      double irradiance = 0.0;
+      for (int i = 0; i < 2 * kGrid; ++i) {
+        for (int j = 0; j < kGrid; ++j) {
+          const Eigen::Vector3d q(
+              250 + ((i + 0.5) / (2 * kGrid) - 0.5) * 200, ((j + 0.5) / kGrid - 0.5) * 100, 300);
+          const Eigen::Vector3d v = q - p;
+          const double d2 = v.squaredNorm();
+          irradiance += 3.0 * (v.z() * v.z() / d2) / d2 * (200.0 * 100.0 / (2 * kGrid * kGrid));
+        }
+      }
+      expected += 0.5 / kPi * irradiance / 64;
+      rendered += image.radiance_rgb[3 * (y * 64 + x)] / 64.0;
+    }
+  }
+  EXPECT_NEAR(rendered, expected, 0.02 * expected);
+}
+
+TEST(Renderer, RectangleLightSeenDirectlyHasItsRadiance) {
+  RenderInput input = OneObject(Square(2000), Eigen::Isometry3d::Identity(), scenes::Material{});
+  scenes::Light panel;
+  panel.type = scenes::LightType::kRectangle;
+  panel.position_mm = Eigen::Vector3d(0, 0, 200);
+  panel.normal = Eigen::Vector3d::UnitZ();  // facing the camera above
+  panel.axis = Eigen::Vector3d::UnitX();
+  panel.size_mm = Eigen::Vector2d(100, 100);
+  panel.radiance = Eigen::Vector3d(2, 3, 4);
+  input.lights = {panel};
+  input.render.samples_per_pixel = 4;
+  const RenderedImage image = RenderImage(input, TopCamera(false), 0);
+  for (int y = 28; y < 36; ++y) {
+    for (int x = 28; x < 36; ++x) {
+      const int k = y * 64 + x;
+      EXPECT_EQ(image.radiance_rgb[3 * k], 2.0f);
+      EXPECT_EQ(image.radiance_rgb[3 * k + 1], 3.0f);
+      EXPECT_EQ(image.radiance_rgb[3 * k + 2], 4.0f);
+    }
+  }
+  // The panel is not in the ground truth: the plane below it is.
+  EXPECT_EQ(image.instance_id[32 * 64 + 32], 0);
+}
+
+RenderInput SteelBlockOnPallet(int samples_per_pixel) {
+  scenes::Scene scene = scenes::DefaultScene();
+  scene.render.samples_per_pixel = samples_per_pixel;
+  cad::ExtrusionOptions block;
+  block.outer.polygon_mm = {{-40, -25}, {40, -25}, {40, 25}, {-40, 25}};
+  block.height_mm = 30;
+  static const cad::TriangleMesh mesh = cad::Extrude(block).mesh;
+  Eigen::Isometry3d world_from_block = Eigen::Isometry3d::Identity();
+  world_from_block.rotate(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
+  scenes::ClutterItem can;
+  can.shape = scenes::ClutterShape::kCylinder;
+  can.size_mm = Eigen::Vector3d(40, 40, 60);
+  can.world_from_item.translation() << 80, 60, 30;
+  scene.clutter.push_back(can);
+  return BuildRenderInput(scene,
+                          {{&mesh, world_from_block, *scenes::MaterialPreset("steel")},
+                           {&mesh,
+                            Eigen::Translation3d(-90, -50, 0) * Eigen::Isometry3d::Identity(),
+                            *scenes::MaterialPreset("aluminium")}});
+}
+
+TEST(BuildRenderInput, NumbersPalletPartsAndClutterAndSharesMeshes) {
+  const RenderInput input = SteelBlockOnPallet(1);
+  ASSERT_EQ(input.objects.size(), 4u);
+  EXPECT_EQ(input.meshes.size(), 3u);  // pallet, one block mesh for both parts, the can
+  EXPECT_EQ(input.objects[0].instance_id, 0);
+  EXPECT_EQ(input.objects[1].instance_id, 1);
+  EXPECT_EQ(input.objects[2].instance_id, 2);
+  EXPECT_EQ(input.objects[3].instance_id, 3);
+  EXPECT_EQ(input.objects[1].mesh, input.objects[2].mesh);
+  EXPECT_EQ(input.objects[0].material, *scenes::MaterialPreset("pallet"));
+  EXPECT_NEAR(cad::BoundingBox(input.meshes[0]).max_mm.z(), 0.0, 1e-12);  // pallet top at z = 0
+}
+
+TEST(Renderer, ImageIsBitIdenticalForOneAndTwoThreads) {
+  const RenderInput input = SteelBlockOnPallet(4);
+  scenes::PinholeCamera camera = scenes::DefaultScene().rig.left;
+  camera.width_px = 64;
+  camera.height_px = 64;
+  camera.intrinsics = {140.0, 140.0, 31.5, 31.5};
+  camera.distortion = {-0.1, 0.02, 0, 0, 0};
+  const Renderer renderer(input);
+  RenderedImage one;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = renderer.Render(camera, 1);
+  }
+  RenderedImage two;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = renderer.Render(camera, 1);
+  }
+  EXPECT_EQ(one.radiance_rgb, two.radiance_rgb);
+  EXPECT_EQ(one.pixels, two.pixels);
+  EXPECT_EQ(one.depth_mm, two.depth_mm);
+  EXPECT_EQ(one.instance_id, two.instance_id);
+  EXPECT_EQ(one.stats.scene_rays, two.stats.scene_rays);
+  // The parts and the clutter are visible and the image is neither black nor saturated.
+  int parts = 0;
+  for (const int id : one.instance_id) parts += id >= 1;
+  EXPECT_GT(parts, 100);
+  double mean = 0.0;
+  for (const std::uint8_t p : one.pixels) mean += p;
+  mean /= one.pixels.size();
+  EXPECT_GT(mean, 10.0);
+  EXPECT_LT(mean, 245.0);
+}
+
+}  // namespace
+}  // namespace palletlab::sim

@@ -1,0 +1,129 @@
+#include "sim/sensor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace palletlab::sim {
+namespace {
+
+scenes::Sensor Noiseless() {
+  scenes::Sensor sensor;
+  sensor.shot_noise = false;
+  sensor.read_noise_electrons = 0.0;
+  return sensor;
+}
+
+std::vector<float> Constant(int width, int height, float r, float g, float b) {
+  std::vector<float> image;
+  for (int i = 0; i < width * height; ++i) image.insert(image.end(), {r, g, b});
+  return image;
+}
+
+TEST(ApplySensor, WithoutNoiseQuantisationIsExact) {
+  scenes::Sensor sensor = Noiseless();
+  sensor.exposure = 0.8;
+  sensor.gain = 1.25;
+  constexpr int kWidth = 64;
+  std::vector<float> radiance;
+  for (int x = 0; x < kWidth; ++x) {
+    const float v = 1.2f * x / (kWidth - 1);  // up to beyond saturation
+    radiance.insert(radiance.end(), {v, v, v});
+  }
+  const std::vector<std::uint8_t> pixels = ApplySensor(sensor, kWidth, 1, radiance, 1, 0);
+  ASSERT_EQ(pixels.size(), static_cast<size_t>(kWidth));
+  for (int x = 0; x < kWidth; ++x) {
+    const double grey = Luminance(radiance[3 * x], radiance[3 * x + 1], radiance[3 * x + 2]);
+    // Saturation at the full well, then gain, then the 8-bit range.
+    const double electrons_fraction = std::min(0.8 * grey, 1.0);
+    const double expected = std::min(255.0, std::round(1.25 * electrons_fraction * 255.0));
+    EXPECT_EQ(pixels[x], expected) << "x " << x;
+  }
+}
+
+TEST(ApplySensor, GreyIsRec709LuminanceAndRgbKeepsChannels) {
+  scenes::Sensor sensor = Noiseless();
+  const std::vector<float> radiance = Constant(2, 2, 0.2f, 0.6f, 1.0f);
+  const auto grey = ApplySensor(sensor, 2, 2, radiance, 1, 0);
+  EXPECT_EQ(grey[0], std::round(255.0 * (0.2126 * 0.2 + 0.7152 * 0.6 + 0.0722 * 1.0)));
+  sensor.rgb = true;
+  const auto rgb = ApplySensor(sensor, 2, 2, radiance, 1, 0);
+  ASSERT_EQ(rgb.size(), 12u);
+  EXPECT_EQ(rgb[0], 51);
+  EXPECT_EQ(rgb[1], 153);
+  EXPECT_EQ(rgb[2], 255);
+}
+
+// With a full well of 255 electrons one electron is one grey level, so the 8-bit image shows the
+// electron counts themselves.
+TEST(ApplySensor, ShotNoiseVarianceEqualsTheMeanInElectrons) {
+  scenes::Sensor sensor = Noiseless();
+  sensor.shot_noise = true;
+  sensor.full_well_electrons = 255.0;
+  constexpr int kSide = 128;
+  const double mean_electrons = 100.0;
+  const auto pixels = ApplySensor(
+      sensor, kSide, kSide, Constant(kSide, kSide, 100.0f / 255, 100.0f / 255, 100.0f / 255), 3, 0);
+  double sum = 0.0;
+  double sum2 = 0.0;
+  for (const std::uint8_t p : pixels) {
+    sum += p;
+    sum2 += static_cast<double>(p) * p;
+  }
+  const double mean = sum / pixels.size();
+  const double variance = sum2 / pixels.size() - mean * mean;
+  EXPECT_NEAR(mean, mean_electrons, 0.5);
+  EXPECT_NEAR(variance, mean_electrons, 0.05 * mean_electrons);
+}
+
+TEST(ApplySensor, ReadNoiseAddsItsVariance) {
+  scenes::Sensor sensor = Noiseless();
+  sensor.full_well_electrons = 255.0;
+  sensor.read_noise_electrons = 6.0;
+  constexpr int kSide = 128;
+  const auto pixels =
+      ApplySensor(sensor, kSide, kSide, Constant(kSide, kSide, 0.4f, 0.4f, 0.4f), 3, 1);
+  double sum = 0.0;
+  double sum2 = 0.0;
+  for (const std::uint8_t p : pixels) {
+    sum += p;
+    sum2 += static_cast<double>(p) * p;
+  }
+  const double mean = sum / pixels.size();
+  // Gaussian σ² plus the rounding's 1/12.
+  EXPECT_NEAR(sum2 / pixels.size() - mean * mean, 36.0 + 1.0 / 12, 0.05 * 36.0);
+}
+
+TEST(ApplySensor, NoiseIsDeterministicPerCameraAndSeed) {
+  scenes::Sensor sensor;
+  const std::vector<float> radiance = Constant(32, 32, 0.3f, 0.3f, 0.3f);
+  EXPECT_EQ(ApplySensor(sensor, 32, 32, radiance, 5, 0),
+            ApplySensor(sensor, 32, 32, radiance, 5, 0));
+  EXPECT_NE(ApplySensor(sensor, 32, 32, radiance, 5, 0),
+            ApplySensor(sensor, 32, 32, radiance, 5, 1));
+  EXPECT_NE(ApplySensor(sensor, 32, 32, radiance, 5, 0),
+            ApplySensor(sensor, 32, 32, radiance, 6, 0));
+}
+
+TEST(ApplySensor, VignettingDarkensCornersAndBlurKeepsFlatImagesFlat) {
+  scenes::Sensor sensor = Noiseless();
+  sensor.vignetting = 0.4;
+  sensor.defocus_blur_px = 1.5;
+  constexpr int kSide = 33;
+  const auto pixels =
+      ApplySensor(sensor, kSide, kSide, Constant(kSide, kSide, 0.5f, 0.5f, 0.5f), 1, 0);
+  EXPECT_EQ(pixels[16 * kSide + 16], std::round(0.5 * 255));  // centre: no fall-off
+  EXPECT_EQ(pixels[0], std::round(0.5 * 255 * (1 - 0.4)));    // corner: 1 − v
+}
+
+TEST(ApplySensor, RejectsBadInput) {
+  EXPECT_THROW(ApplySensor(scenes::Sensor{}, 4, 4, std::vector<float>(10), 1, 0),
+               std::invalid_argument);
+  scenes::Sensor bad;
+  bad.vignetting = 1.0;
+  EXPECT_THROW(ApplySensor(bad, 1, 1, std::vector<float>(3), 1, 0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace palletlab::sim

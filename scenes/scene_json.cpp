@@ -6,6 +6,7 @@
 
 #include "scenes/camera_json.h"
 #include "scenes/json_reader.h"
+#include "scenes/scene_json_value.h"
 
 namespace palletlab::scenes {
 namespace {
@@ -249,9 +250,7 @@ json RenderToJson(const RenderSettings& r) {
 
 }  // namespace
 
-Scene SceneFromJson(const std::string& text, const std::string& source) {
-  const json root = ParseJsonText(text, source);
-  const JsonLocation at{source, ""};
+Scene SceneFromJsonValue(const json& root, const JsonLocation& at) {
   Scene scene = DefaultScene();
   JsonObjectReader reader(root, at);
   if (const json* v = reader.Find("pallet")) scene.pallet = ReadPallet(*v, at.Child("pallet"));
@@ -272,9 +271,16 @@ Scene SceneFromJson(const std::string& text, const std::string& source) {
   try {
     CheckFields(scene);
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(source + ": " + e.what());
+    // A field check names the field itself; prefix the location only inside a larger file.
+    if (at.path.empty()) throw std::runtime_error(at.file + ": " + e.what());
+    ThrowJsonError(at, e.what());
   }
   return scene;
+}
+
+Scene SceneFromJson(const std::string& text, const std::string& source) {
+  const json root = ParseJsonText(text, source);
+  return SceneFromJsonValue(root, JsonLocation{source, ""});
 }
 
 Scene ReadSceneFile(const std::filesystem::path& file) {
@@ -285,22 +291,23 @@ Scene ReadSceneFile(const std::filesystem::path& file) {
   return SceneFromJson(text.str(), file.string());
 }
 
-std::string SceneToJson(const Scene& scene) {
+json SceneToJsonValue(const Scene& scene) {
   json parts = json::array(), clutter = json::array(), lights = json::array();
   for (const PlacedPart& p : scene.parts) parts.push_back(PlacedPartToJson(p));
   for (const ClutterItem& c : scene.clutter) clutter.push_back(ClutterToJson(c));
   for (const Light& l : scene.lights) lights.push_back(LightToJson(l));
   json materials = json::object();
   for (const auto& [name, m] : scene.materials) materials[name] = MaterialToJson(m);
-  const json root = {{"pallet", PalletToJson(scene.pallet)},
-                     {"parts", parts},
-                     {"clutter", clutter},
-                     {"lights", lights},
-                     {"rig", StereoRigToJson(scene.rig)},
-                     {"sensor", SensorToJson(scene.sensor)},
-                     {"render", RenderToJson(scene.render)},
-                     {"materials", materials}};
-  return root.dump(2) + "\n";
+  return {{"pallet", PalletToJson(scene.pallet)},
+          {"parts", parts},
+          {"clutter", clutter},
+          {"lights", lights},
+          {"rig", StereoRigToJson(scene.rig)},
+          {"sensor", SensorToJson(scene.sensor)},
+          {"render", RenderToJson(scene.render)},
+          {"materials", materials}};
 }
+
+std::string SceneToJson(const Scene& scene) { return SceneToJsonValue(scene).dump(2) + "\n"; }
 
 }  // namespace palletlab::scenes

@@ -1,0 +1,94 @@
+#include "scenes/dataset_spec.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "scenes/scene_generators.h"
+#include "scenes/scene_json.h"
+
+namespace palletlab::scenes {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ErrorOf(const std::string& text, const std::string& source = "spec.json") {
+  try {
+    DatasetSpecFromJson(text, source);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(DatasetSpec, JsonRoundTripIsExactForEveryBuiltIn) {
+  for (const std::string& name : BuiltInDatasetSpecNames()) {
+    DatasetSpec spec = BuiltInDatasetSpec(name);
+    spec.seed = 18446744073709551615ull;
+    spec.base.sensor.gain = 1.0 / 3.0;
+    const std::string text = DatasetSpecToJson(spec);
+    const DatasetSpec read = DatasetSpecFromJson(text, "<" + name + ">");
+    EXPECT_EQ(DatasetSpecToJson(read), text) << name;
+    EXPECT_EQ(read.seed, spec.seed);
+    EXPECT_EQ(read.generator, spec.generator);
+  }
+}
+
+TEST(DatasetSpec, MissingKeysKeepDefaults) {
+  const DatasetSpec spec = DatasetSpecFromJson(R"({"generator": "random_pallet"})", "min.json");
+  EXPECT_EQ(spec.random_pallet.frames, 20);
+  EXPECT_EQ(spec.seed, 1u);
+  EXPECT_EQ(SceneToJson(spec.base), SceneToJson(DefaultScene()));
+  EXPECT_EQ(spec.random_pallet.parts.size(), 20u);
+}
+
+TEST(DatasetSpec, ErrorsNameTheFileAndPath) {
+  EXPECT_THAT(ErrorOf(R"({"generator": "thesis"})"), HasSubstr("spec.json: /generator"));
+  EXPECT_THAT(ErrorOf(R"({"generator": "thesis"})"), HasSubstr("random_pallet"));
+  EXPECT_THAT(ErrorOf(R"({"generator": "sweep", "sweep": {"axis": "colour"}})"),
+              HasSubstr("spec.json: /sweep/axis"));
+  EXPECT_THAT(ErrorOf(R"({"seeed": 3})"), HasSubstr("seeed"));
+  EXPECT_THAT(ErrorOf(R"({"seeed": 3})"), HasSubstr("spec.json"));
+  EXPECT_THAT(ErrorOf(R"({"thesis_protocol": {"yaw_step": 30}})"),
+              HasSubstr("spec.json: /thesis_protocol"));
+  EXPECT_THAT(ErrorOf(R"({"thesis_protocol": {"yaw_step": 30}})"), HasSubstr("yaw_step"));
+  EXPECT_THAT(ErrorOf(R"({"random_pallet": {"parts": [{"part": "pin", "wieght": 2}]}})"),
+              HasSubstr("spec.json: /random_pallet/parts/0"));
+  EXPECT_THAT(ErrorOf(R"({"base": {"sensor": {"gian": 2}}})"),
+              HasSubstr("spec.json: /base/sensor"));
+  EXPECT_THAT(ErrorOf(R"({"sweep": {"rig": {"baseline": 2}}})"), HasSubstr("/sweep/rig"));
+  EXPECT_THAT(ErrorOf(R"({"seed": "one"})"), HasSubstr("spec.json: /seed"));
+  // Range errors of the generator in use name its block.
+  EXPECT_THAT(ErrorOf(R"({"generator": "random_pallet", "random_pallet": {"min_parts": 0}})"),
+              HasSubstr("spec.json: /random_pallet: need 1 <= min_parts"));
+  EXPECT_THAT(ErrorOf(R"({"thesis_protocol": {"parts": ["pinn"]}})"), HasSubstr("pinn"));
+  EXPECT_THAT(ErrorOf(R"({"generator": "sweep", "sweep": {"values": [1]}})"),
+              HasSubstr("target_part"));
+  EXPECT_THROW(BuiltInDatasetSpec("thesis"), std::invalid_argument);
+}
+
+TEST(DatasetSpec, SceneListReadsFilesRelativeToTheSpec) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "palletlab_dataset_spec_test";
+  std::filesystem::create_directories(dir / "scenes");
+  Scene scene = DefaultScene();
+  PlacedPart part;
+  part.part = "pin";
+  part.xy_mm << 3, 4;
+  scene.parts = {part};
+  std::ofstream(dir / "scenes" / "a.json") << SceneToJson(scene);
+  std::ofstream(dir / "spec.json")
+      << R"({"generator": "scenes", "scenes": {"files": ["scenes/a.json", "scenes/a.json"]}})";
+  const DatasetSpec spec = ReadDatasetSpecFile(dir / "spec.json");
+  ASSERT_EQ(FrameCount(spec), 2);
+  const GeneratedFrame frame = GenerateFrame(spec, 1);
+  EXPECT_EQ(SceneToJson(frame.scene), SceneToJson(scene));
+  EXPECT_EQ(frame.labels.at("scene_file"), "scenes/a.json");
+  EXPECT_THROW(ReadDatasetSpecFile(dir / "missing.json"), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace palletlab::scenes

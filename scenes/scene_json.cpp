@@ -250,9 +250,9 @@ json RenderToJson(const RenderSettings& r) {
 
 }  // namespace
 
-Scene SceneFromJsonValue(const json& root, const JsonLocation& at) {
+Scene SceneFromJsonValue(const json& value, const JsonLocation& at) {
   Scene scene = DefaultScene();
-  JsonObjectReader reader(root, at);
+  JsonObjectReader reader(value, at);
   if (const json* v = reader.Find("pallet")) scene.pallet = ReadPallet(*v, at.Child("pallet"));
   reader.OptionalArray<PlacedPart>("parts", scene.parts, ReadPlacedPart)
       .OptionalArray<ClutterItem>("clutter", scene.clutter, ReadClutter)

@@ -306,53 +306,40 @@ std::ostream& operator<<(std::ostream& os, const StablePoseVerification& verific
             << ", valid=" << (verification.valid ? "true" : "false") << "}";
 }
 
-namespace {
-
-// True when some symmetry maps the resting face normal `a` onto `b` (both unit, part frame): a
-// discrete element S with S·a = b, or S followed by a rotation about a continuous axis, which
-// keeps the component along the axis and can reach any normal with the same component.
-bool SymmetryMapsNormal(const SymmetryGroup& symmetries,
-                        const Eigen::Vector3d& a,
-                        const Eigen::Vector3d& b) {
-  constexpr double kTolerance = 1e-6;
-  for (const Eigen::Isometry3d& s : symmetries.discrete) {
-    const Eigen::Vector3d mapped = s.linear() * a;
-    if ((mapped - b).norm() < kTolerance) return true;
-    for (const ContinuousSymmetry& axis : symmetries.continuous) {
-      if (std::abs(axis.axis.dot(mapped) - axis.axis.dot(b)) < kTolerance) return true;
-    }
-  }
-  return false;
-}
-
-}  // namespace
-
-std::vector<StablePose> ComputeStablePoseClasses(const StablePoseOptions& options,
-                                                 const TriangleMesh& mesh,
+std::vector<StablePosition> GroupStablePositions(const std::vector<StablePose>& poses,
                                                  const SymmetryGroup& symmetries) {
-  StablePoseOptions all = options;
-  all.min_probability = 0.0;
-  std::vector<StablePose> classes;
-  for (const StablePose& pose : ComputeStablePoses(all, mesh)) {
-    bool merged = false;
-    for (StablePose& existing : classes) {
-      // Equivalent faces also rest the centre of mass at the same height.
-      if (std::abs(existing.com_height_mm - pose.com_height_mm) < 1e-6 &&
-          SymmetryMapsNormal(symmetries, existing.face_normal_in_part, pose.face_normal_in_part)) {
-        existing.probability += pose.probability;
-        ++existing.equivalent_faces;
-        merged = true;
+  constexpr double kTolerance = 1e-6;
+  auto equivalent = [&](const StablePose& a, const StablePose& b) {
+    if (std::abs(a.com_height_mm - b.com_height_mm) > kTolerance) return false;
+    for (const Eigen::Isometry3d& g : symmetries.discrete) {
+      const Eigen::Vector3d mapped = g.linear() * a.face_normal_in_part;
+      if ((mapped - b.face_normal_in_part).norm() <= kTolerance) return true;
+      for (const ContinuousSymmetry& c : symmetries.continuous) {
+        if (std::abs(mapped.dot(c.axis) - b.face_normal_in_part.dot(c.axis)) <= kTolerance) {
+          return true;
+        }
+      }
+    }
+    return false;
+  };
+  std::vector<StablePosition> positions;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    bool joined = false;
+    for (StablePosition& position : positions) {
+      if (equivalent(poses[position.poses.front()], poses[i])) {
+        position.poses.push_back(static_cast<int>(i));
+        position.probability += poses[i].probability;
+        joined = true;
         break;
       }
     }
-    if (!merged) classes.push_back(pose);
+    if (!joined) positions.push_back({{static_cast<int>(i)}, poses[i].probability});
   }
-  std::stable_sort(classes.begin(), classes.end(), [](const StablePose& a, const StablePose& b) {
-    return a.probability > b.probability;
-  });
-  std::erase_if(classes,
-                [&](const StablePose& p) { return p.probability < options.min_probability; });
-  return classes;
+  std::stable_sort(
+      positions.begin(), positions.end(), [](const StablePosition& a, const StablePosition& b) {
+        return a.probability > b.probability;
+      });
+  return positions;
 }
 
 }  // namespace palletlab::cad

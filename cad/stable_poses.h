@@ -58,9 +58,6 @@ struct StablePose {
   double stability_margin_mm = 0.0;
   // Index of the resting face in ComputeConvexHull(mesh vertices).
   int hull_face_index = -1;
-  // Number of hull faces merged into this pose because a symmetry of the part maps one onto the
-  // other (ComputeStablePoseClasses); 1 for a pose from ComputeStablePoses.
-  int equivalent_faces = 1;
 };
 
 // Stable poses of the solid `mesh` bounds (closed, outward-wound, part frame, mm), sorted by
@@ -70,13 +67,21 @@ struct StablePose {
 std::vector<StablePose> ComputeStablePoses(const StablePoseOptions& options,
                                            const TriangleMesh& mesh);
 
-// Stable poses up to the part's symmetries: faces that a symmetry maps onto each other (the
-// side facets of a tessellated cylinder under its continuous axis, the two ends under a flip, the
-// faces of a cube) are one pose, with their probabilities summed; the representative is the most
-// probable face. Sorted most likely first; `options.min_probability` is applied after merging.
-// This is the list that scenes index with `stable_pose` (thesis §6.2: "stable positions").
-std::vector<StablePose> ComputeStablePoseClasses(const StablePoseOptions& options,
-                                                 const TriangleMesh& mesh,
+// Stable poses that the part's symmetry group maps onto each other (e.g. the faces of a
+// tessellated cylinder's mantle, or the two ends of a pin): one stable position in the sense of
+// thesis §6.2, where a pin has two (lying, standing) however finely it is tessellated.
+struct StablePosition {
+  std::vector<int> poses;    // indices into the poses grouped, ascending
+  double probability = 0.0;  // sum over the poses
+};
+
+// Groups `poses` (as ComputeStablePoses returns them) into stable positions, most likely first
+// (ties: lowest first pose; a position's first pose is its representative). Poses i and j are one
+// position when some discrete symmetry g maps the resting-face normal n_i to n_j, or — for a part
+// with a continuous symmetry about axis a — when g·n_i and n_j make the same angle with a (a
+// rotation about a then maps one onto the other); in both cases the centre of mass must stand
+// equally high. Tolerance 1e-6 on unit normals and mm.
+std::vector<StablePosition> GroupStablePositions(const std::vector<StablePose>& poses,
                                                  const SymmetryGroup& symmetries);
 
 struct StablePoseVerification {

@@ -37,7 +37,7 @@ PartRestShapes BuildRestShapes(const std::string& name) {
     shapes.footprints_in_rest.push_back(ConvexFootprint(projected));
     shapes.heights_mm.push_back(top_mm);
   }
-  shapes.positions = GroupStablePositions(shapes.poses, part->wireframe.symmetries);
+  shapes.positions = cad::GroupStablePositions(shapes.poses, part->wireframe.symmetries);
   return shapes;
 }
 
@@ -80,42 +80,6 @@ double MinCornerToEdgeDistance(const Footprint& a, const Footprint& b) {
 }
 
 }  // namespace
-
-std::vector<StablePosition> GroupStablePositions(const std::vector<cad::StablePose>& poses,
-                                                 const cad::SymmetryGroup& symmetries) {
-  constexpr double kTolerance = 1e-6;
-  auto equivalent = [&](const cad::StablePose& a, const cad::StablePose& b) {
-    if (std::abs(a.com_height_mm - b.com_height_mm) > kTolerance) return false;
-    for (const Eigen::Isometry3d& g : symmetries.discrete) {
-      const Eigen::Vector3d mapped = g.linear() * a.face_normal_in_part;
-      if ((mapped - b.face_normal_in_part).norm() <= kTolerance) return true;
-      for (const cad::ContinuousSymmetry& c : symmetries.continuous) {
-        if (std::abs(mapped.dot(c.axis) - b.face_normal_in_part.dot(c.axis)) <= kTolerance) {
-          return true;
-        }
-      }
-    }
-    return false;
-  };
-  std::vector<StablePosition> positions;
-  for (size_t i = 0; i < poses.size(); ++i) {
-    bool joined = false;
-    for (StablePosition& position : positions) {
-      if (equivalent(poses[position.poses.front()], poses[i])) {
-        position.poses.push_back(static_cast<int>(i));
-        position.probability += poses[i].probability;
-        joined = true;
-        break;
-      }
-    }
-    if (!joined) positions.push_back({{static_cast<int>(i)}, poses[i].probability});
-  }
-  std::stable_sort(
-      positions.begin(), positions.end(), [](const StablePosition& a, const StablePosition& b) {
-        return a.probability > b.probability;
-      });
-  return positions;
-}
 
 const PartRestShapes& CataloguePartRestShapes(const std::string& name) {
   static std::mutex mutex;

@@ -21,14 +21,6 @@ struct Footprint {
   std::vector<Eigen::Vector2d> corners_mm;
 };
 
-// Stable poses that the part's symmetry group maps onto each other (e.g. the faces of a
-// tessellated cylinder's mantle, or the two ends of a pin): one stable position in the sense of
-// thesis §6.2, where a pin has two (lying, standing) however finely it is tessellated.
-struct StablePosition {
-  std::vector<int> poses;    // indices into PartRestShapes::poses, ascending
-  double probability = 0.0;  // sum over the poses
-};
-
 // A catalogue part at rest: its material class, all its stable poses (min_probability 0, most
 // likely first — the indexing of PlacedPart::stable_pose), the footprint of each pose in the
 // rest frame (yaw 0, centre of mass above the origin), and the poses grouped into stable
@@ -40,16 +32,8 @@ struct PartRestShapes {
   std::vector<Footprint> footprints_in_rest;
   std::vector<double> heights_mm;  // top of the part above the pallet per pose, mm
   // Most likely first (ties: lowest first pose); a position's first pose is its representative.
-  std::vector<StablePosition> positions;
+  std::vector<cad::StablePosition> positions;
 };
-
-// Groups `poses` into stable positions: poses i and j are one position when some discrete
-// symmetry g of `symmetries` maps the resting-face normal n_i to n_j, or — for a part with a
-// continuous symmetry about axis a — when g·n_i and n_j make the same angle with a (a rotation
-// about a then maps one onto the other); in both cases the centre of mass must stand equally
-// high. Tolerance 1e-6 on unit normals and mm.
-std::vector<StablePosition> GroupStablePositions(const std::vector<cad::StablePose>& poses,
-                                                 const cad::SymmetryGroup& symmetries);
 
 // The rest shapes of catalogue part `name`, built once per process (thread-safe) from
 // cad::FindCataloguePart with default CatalogueOptions. Throws std::invalid_argument naming the

@@ -159,7 +159,7 @@ GeneratedFrame RandomPalletFrame(const RandomPalletOptions& options,
     for (int attempt = 0; attempt < options.max_attempts_per_part && !accepted; ++attempt) {
       Placement candidate;
       candidate.part.part = name;
-      const StablePosition& position =
+      const cad::StablePosition& position =
           shapes.positions[WeightedIndex(placement_random, position_weights)];
       candidate.part.stable_pose =
           position.poses[UniformIndex(placement_random, static_cast<int>(position.poses.size()))];

@@ -2,7 +2,7 @@
 // realistic stable positions (the most likely ones, at most three, above a probability
 // threshold), turned eight times by 45° about a fixed point on the pallet — one part per frame.
 // A stable position is a class of stable poses equivalent under the part's symmetry
-// (scenes/footprint.h GroupStablePositions), so a tessellated pin has two, not 26. Frames run
+// (cad/stable_poses.h GroupStablePositions), so a tessellated pin has two, not 26. Frames run
 // part by part, position by position, yaw by yaw.
 //
 // Built-in counts (min_pose_probability 0.08, which lies in the wide gap between the position

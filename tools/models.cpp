@@ -82,6 +82,17 @@ cad::Part PartFromMeshFile(const ModelsOptions& options, const std::filesystem::
   return part;
 }
 
+// Stable positions (poses up to the part's symmetries, thesis §6.2) above the probability cut.
+std::vector<cad::StablePosition> StablePositions(const ModelsOptions& options,
+                                                 const cad::Part& part) {
+  std::vector<cad::StablePosition> positions =
+      cad::GroupStablePositions(cad::ComputeStablePoses({}, part.mesh), part.wireframe.symmetries);
+  std::erase_if(positions, [&](const cad::StablePosition& p) {
+    return p.probability < options.min_pose_probability;
+  });
+  return positions;
+}
+
 void ListCatalogue(const ModelsOptions& options) {
   const std::vector<cad::Part> parts =
       cad::BuildCatalogue({.max_sagitta_mm = options.max_sagitta_mm});
@@ -94,12 +105,11 @@ void ListCatalogue(const ModelsOptions& options) {
                            "circles",
                            "seams",
                            "symmetry",
-                           "poses",
-                           "most probable pose");
+                           "positions",
+                           "most probable");
   for (const cad::Part& part : parts) {
     const Eigen::Vector3d size = cad::BoundingBox(part.mesh).Size();
-    const auto poses = cad::ComputeStablePoseClasses(
-        {.min_probability = options.min_pose_probability}, part.mesh, part.wireframe.symmetries);
+    const auto positions = StablePositions(options, part);
     const int seams = CountSeams(part.wireframe);
     std::cout << fmt::format(
         "{:>3}  {:<16} {:<10} {:>22} {:>6} {:>7} {:>5} {:>14} {:>5}  {:.1f} %\n",
@@ -111,8 +121,8 @@ void ListCatalogue(const ModelsOptions& options) {
         part.wireframe.circles.size(),
         seams,
         SymmetryText(part.wireframe.symmetries),
-        poses.size(),
-        poses.empty() ? 0.0 : 100.0 * poses.front().probability);
+        positions.size(),
+        positions.empty() ? 0.0 : 100.0 * positions.front().probability);
   }
   std::cout << parts.size() << " parts; `palletlab models --show NAME` for one part's details\n";
 }
@@ -178,23 +188,27 @@ void ShowPart(const ModelsOptions& options, const cad::Part& part) {
         s.offset_mm.y(),
         s.offset_mm.z());
   }
-  const auto poses = cad::ComputeStablePoseClasses(
-      {.min_probability = options.min_pose_probability}, part.mesh, part.wireframe.symmetries);
-  std::cout << fmt::format("stable poses ({}):\n", poses.size());
-  for (size_t i = 0; i < poses.size(); ++i) {
-    const cad::StablePose& p = poses[i];
+  const std::vector<cad::StablePose> poses = cad::ComputeStablePoses({}, part.mesh);
+  const auto positions = StablePositions(options, part);
+  std::cout << fmt::format(
+      "stable positions ({}, from {} resting faces; index = pose in scene files):\n",
+      positions.size(),
+      poses.size());
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const cad::StablePose& p = poses[positions[i].poses.front()];
     std::cout << fmt::format(
-        "  {:2}: {:6.2f} %  face normal ({:6.3f} {:6.3f} {:6.3f})  centre of mass {:.2f} mm up, "
-        "{}-gon contact, margin {:.2f} mm, {} equivalent faces\n",
+        "  {:2}: {:6.2f} %  pose {:2} (of {} equivalent)  face normal ({:6.3f} {:6.3f} {:6.3f})  "
+        "centre of mass {:.2f} mm up, {}-gon contact, margin {:.2f} mm\n",
         i,
-        100.0 * p.probability,
+        100.0 * positions[i].probability,
+        positions[i].poses.front(),
+        positions[i].poses.size(),
         p.face_normal_in_part.x(),
         p.face_normal_in_part.y(),
         p.face_normal_in_part.z(),
         p.com_height_mm,
         p.contact_polygon_mm.size(),
-        p.stability_margin_mm,
-        p.equivalent_faces);
+        p.stability_margin_mm);
   }
 }
 

@@ -411,33 +411,25 @@ TEST(StablePoseOptions, CheckRejectsOutOfRangeFields) {
 namespace palletlab::cad {
 namespace {
 
-TEST(ComputeStablePoseClasses, CylinderSideFacetsMergeIntoOnePoseUnderItsAxis) {
-  const std::optional<Part> pin = FindCataloguePart({}, "long_shaft");
-  ASSERT_TRUE(pin.has_value());
-  const auto faces = ComputeStablePoses({}, pin->mesh);
-  const auto classes = ComputeStablePoseClasses({}, pin->mesh, pin->wireframe.symmetries);
+TEST(GroupStablePositions, CylinderSideFacetsMergeIntoOnePositionUnderItsAxis) {
+  const std::optional<Part> shaft = FindCataloguePart({}, "long_shaft");
+  ASSERT_TRUE(shaft.has_value());
+  const auto faces = ComputeStablePoses({}, shaft->mesh);
+  const auto positions = GroupStablePositions(faces, shaft->wireframe.symmetries);
   // Lying on its side (all facets) and standing on an end (both ends, by the flip).
-  ASSERT_EQ(classes.size(), 2u);
+  ASSERT_EQ(positions.size(), 2u);
   EXPECT_GT(faces.size(), 20u);
-  EXPECT_GT(classes[0].probability, 0.9);
-  EXPECT_EQ(classes[0].equivalent_faces + classes[1].equivalent_faces,
-            static_cast<int>(faces.size()));
-  EXPECT_EQ(classes[1].equivalent_faces, 2);
-  double total = 0.0;
-  for (const StablePose& p : classes) total += p.probability;
-  EXPECT_NEAR(total, 1.0, 1e-9);
+  EXPECT_GT(positions[0].probability, 0.9);
+  EXPECT_EQ(positions[0].poses.size() + positions[1].poses.size(), faces.size());
+  EXPECT_EQ(positions[1].poses.size(), 2u);
+  EXPECT_NEAR(positions[0].probability + positions[1].probability, 1.0, 1e-9);
 }
 
-TEST(ComputeStablePoseClasses, WithoutSymmetriesNothingMergesAndTheCutAppliesAfterMerging) {
-  const std::optional<Part> pin = FindCataloguePart({}, "long_shaft");
-  ASSERT_TRUE(pin.has_value());
-  const auto faces = ComputeStablePoses({}, pin->mesh);
-  EXPECT_EQ(ComputeStablePoseClasses({}, pin->mesh, SymmetryGroup{}).size(), faces.size());
-  // Each side facet alone is below 10 %, the merged side pose far above it.
-  const auto cut =
-      ComputeStablePoseClasses({.min_probability = 0.1}, pin->mesh, pin->wireframe.symmetries);
-  ASSERT_EQ(cut.size(), 1u);
-  EXPECT_GT(cut[0].equivalent_faces, 20);
+TEST(GroupStablePositions, WithoutSymmetriesEveryFaceIsItsOwnPosition) {
+  const std::optional<Part> shaft = FindCataloguePart({}, "long_shaft");
+  ASSERT_TRUE(shaft.has_value());
+  const auto faces = ComputeStablePoses({}, shaft->mesh);
+  EXPECT_EQ(GroupStablePositions(faces, SymmetryGroup{}).size(), faces.size());
 }
 
 }  // namespace

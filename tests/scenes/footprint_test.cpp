@@ -40,7 +40,7 @@ TEST(Footprint, StablePositionsGroupACylinderMantle) {
   const PartRestShapes& pin = CataloguePartRestShapes("pin");
   ASSERT_EQ(pin.positions.size(), 2u);  // lying and standing
   double sum = 0;
-  for (const StablePosition& p : pin.positions) sum += p.probability;
+  for (const cad::StablePosition& p : pin.positions) sum += p.probability;
   EXPECT_NEAR(sum, 1.0, 1e-9);
   EXPECT_GT(pin.positions[0].poses.size(), 8u);
   EXPECT_THROW(CataloguePartRestShapes("no_such_part"), std::invalid_argument);

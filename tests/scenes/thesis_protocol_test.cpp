@@ -65,7 +65,7 @@ TEST(ThesisProtocol, PositionsAreDistinctAndAboveTheThreshold) {
       }
       // The representative pose belongs to exactly one position: no two used poses share one.
       int owners = 0;
-      for (const StablePosition& position : shapes.positions) {
+      for (const cad::StablePosition& position : shapes.positions) {
         for (size_t j = 0; j < part.stable_poses.size(); ++j) {
           const bool has_i =
               std::count(position.poses.begin(), position.poses.end(), part.stable_poses[i]) > 0;

@@ -31,7 +31,7 @@ TEST(ModelsCommand, ShowsFeaturesSymmetriesAndPosesAndDraws) {
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_THAT(result.out, HasSubstr("circles (4)"));
   EXPECT_THAT(result.out, HasSubstr("1 continuous"));
-  EXPECT_THAT(result.out, HasSubstr("stable poses (2)"));
+  EXPECT_THAT(result.out, HasSubstr("stable positions (2"));
   EXPECT_FALSE(cv::imread(png.string()).empty());
   std::filesystem::remove(png);
 }
@@ -43,7 +43,7 @@ TEST(ModelsCommand, BuildsAModelFromAMeshFile) {
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_THAT(result.out, HasSubstr("imported " + stl));
   EXPECT_THAT(result.out, HasSubstr("extracted"));
-  EXPECT_THAT(result.out, HasSubstr("stable poses"));
+  EXPECT_THAT(result.out, HasSubstr("stable positions"));
 }
 
 TEST(ModelsCommand, UnknownPartOrBrokenFileFailsNamingIt) {

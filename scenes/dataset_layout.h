@@ -110,7 +110,9 @@ struct DatasetModelEntry {
 };
 
 struct DatasetInfo {
-  std::string spec_json = "{}";  // the dataset spec, JSON text (stored as JSON, canonicalised)
+  // The dataset spec, JSON text. Stored as JSON inside dataset.json; read back in nlohmann's
+  // compact form (keys sorted, no spaces).
+  std::string spec_json = "{}";
   std::string generator_version;
   std::uint64_t seed = 0;
   std::vector<DatasetModelEntry> models;

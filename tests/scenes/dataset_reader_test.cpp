@@ -1,0 +1,122 @@
+#include "scenes/dataset_reader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "scenes/dataset_writer.h"
+#include "tests/scenes/dataset_fixtures.h"
+
+namespace palletlab::scenes {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using testing::ReadText;
+using testing::TempFolder;
+using testing::WriteText;
+
+void WriteSmallDataset(const fs::path& folder) {
+  DatasetWriter writer(folder, testing::MakeInfo());
+  writer.WriteCalibration(DefaultRig());
+  for (int im_id = 0; im_id < 2; ++im_id) writer.WriteFrame(testing::MakeFrame(im_id));
+  writer.Finish();
+}
+
+// The message of the runtime_error `open` throws; fails the test when it throws nothing.
+template <typename Open>
+std::string ErrorOf(const Open& open) {
+  try {
+    open();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a std::runtime_error";
+  return "";
+}
+
+void ReplaceInFile(const fs::path& file, const std::string& from, const std::string& to) {
+  std::string text = ReadText(file);
+  const size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  WriteText(file, text.replace(at, from.size(), to));
+}
+
+TEST(DatasetReader, MissingKeyNamesTheFileAndJsonPath) {
+  const TempFolder folder("reader_missing_key");
+  WriteSmallDataset(folder.path());
+  const fs::path file = folder.path() / "test/000000/scene_gt_right.json";
+  ReplaceInFile(file, "\"obj_id\":2", "\"obj_idx\":2");
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.path()); }),
+              AllOf(HasSubstr("scene_gt_right.json"), HasSubstr("/0/1")));
+}
+
+TEST(DatasetReader, WrongTypeNamesTheFileAndJsonPath) {
+  const TempFolder folder("reader_wrong_type");
+  WriteSmallDataset(folder.path());
+  const fs::path file = folder.path() / "test/000000/scene_gt_info_left.json";
+  ReplaceInFile(file, "\"px_count_all\":200", "\"px_count_all\":\"200\"");
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.path()); }),
+              AllOf(HasSubstr("scene_gt_info_left.json"),
+                    HasSubstr("/0/0/px_count_all"),
+                    HasSubstr("integer")));
+}
+
+TEST(DatasetReader, FrameMissingFromOneFileIsAnError) {
+  const TempFolder folder("reader_missing_frame");
+  WriteSmallDataset(folder.path());
+  const fs::path file = folder.path() / "test/000000/features_left.json";
+  const std::string text = ReadText(file);
+  WriteText(file, text.substr(0, text.find(",\n  \"1\"")) + "\n}\n");
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.path()); }),
+              AllOf(HasSubstr("features_left.json"), HasSubstr("im_id 1")));
+}
+
+TEST(DatasetReader, PngThatIsReallyATiffIsRefused) {
+  const TempFolder folder("reader_tiff");
+  WriteSmallDataset(folder.path());
+  const fs::path file = folder.path() / "test/000000/gray_left/000001.png";
+  WriteText(file, std::string("II*\0\x08\0\0\0", 8) + std::string(64, '\0'));
+  const DatasetReader reader(folder.path());
+  EXPECT_THAT(ErrorOf([&] { reader.ReadFrame(1); }),
+              AllOf(HasSubstr("gray_left/000001.png"), HasSubstr("not a PNG")));
+  EXPECT_NO_THROW(reader.ReadFrame(0));
+}
+
+TEST(DatasetReader, TruncatedPngIsRefused) {
+  const TempFolder folder("reader_truncated");
+  WriteSmallDataset(folder.path());
+  const fs::path file = folder.path() / "test/000000/mask_right/000000_000001.png";
+  fs::resize_file(file, fs::file_size(file) - 20);
+  const DatasetReader reader(folder.path());
+  EXPECT_THAT(ErrorOf([&] { reader.ReadFrame(0); }),
+              AllOf(HasSubstr("mask_right/000000_000001.png"), HasSubstr("truncated")));
+}
+
+TEST(DatasetReader, BadDatasetJsonNamesTheFile) {
+  const TempFolder folder("reader_bad_info");
+  WriteSmallDataset(folder.path());
+  ReplaceInFile(folder.path() / "dataset.json", "\"seed\"", "\"sead\"");
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.path()); }),
+              AllOf(HasSubstr("dataset.json"), HasSubstr("seed")));
+}
+
+TEST(DatasetReader, TruthWithoutImagesMatchesTheWrittenFrame) {
+  const TempFolder folder("reader_truth");
+  WriteSmallDataset(folder.path());
+  const DatasetReader reader(folder.path());
+  const FrameTruth truth = reader.ReadFrameTruth(1);
+  const FrameTruth expected = testing::MakeFrame(1);
+  EXPECT_EQ(truth.left.gt, expected.left.gt);
+  EXPECT_EQ(truth.right.gt_info, expected.right.gt_info);
+  EXPECT_EQ(truth.left.features, expected.left.features);
+  EXPECT_EQ(truth.world, expected.world);
+  EXPECT_TRUE(truth.left.gray.pixels.empty());
+  EXPECT_THROW(reader.ReadFrameTruth(7), std::invalid_argument);
+  EXPECT_EQ(reader.ReadCalibration().rig.left.width_px, DefaultRig().left.width_px);
+}
+
+}  // namespace
+}  // namespace palletlab::scenes

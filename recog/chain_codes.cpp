@@ -1,0 +1,278 @@
+#include "recog/chain_codes.h"
+
+#include <algorithm>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "recog/skeleton.h"
+
+namespace palletlab::recog {
+namespace {
+
+constexpr int kNoNode = -1;
+
+struct TracedChain {
+  std::vector<cv::Point> pixels;
+  int first_node = kNoNode;  // node id at pixels.front(), kNoNode for closed chains
+  int last_node = kNoNode;
+  bool closed = false;
+};
+
+int FreemanCode(const cv::Point& step) {
+  for (int c = 0; c < 8; ++c) {
+    if (kFreemanSteps[c] == step) return c;
+  }
+  return -1;
+}
+
+int PolarityOf(const std::vector<cv::Point>& pixels, const cv::Mat& gradient) {
+  if (pixels.size() < 2) return 0;
+  int positive = 0, negative = 0;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const cv::Point d = pixels[std::min(i + 1, pixels.size() - 1)] - pixels[i > 0 ? i - 1 : 0];
+    const cv::Vec2f g = gradient.at<cv::Vec2f>(pixels[i]);
+    const float cross = static_cast<float>(d.x) * g[1] - static_cast<float>(d.y) * g[0];
+    if (cross > 0) ++positive;
+    if (cross < 0) ++negative;
+  }
+  const int total = positive + negative;
+  if (total == 0) return 0;
+  if (4 * positive >= 3 * total) return 1;
+  if (4 * negative >= 3 * total) return -1;
+  return 0;
+}
+
+// Joins b after a, where a ends and b starts in the same junction; pixels of a junction cluster
+// that are not adjacent are bridged by a digital straight line.
+std::vector<cv::Point> Concatenate(const std::vector<cv::Point>& a,
+                                   const std::vector<cv::Point>& b) {
+  std::vector<cv::Point> joined = a;
+  const cv::Point gap = b.front() - a.back();
+  if (gap == cv::Point(0, 0)) {
+    joined.insert(joined.end(), b.begin() + 1, b.end());
+    return joined;
+  }
+  if (std::max(std::abs(gap.x), std::abs(gap.y)) > 1) {
+    cv::LineIterator bridge(a.back(), b.front(), 8);
+    ++bridge;
+    for (int i = 1; i + 1 < bridge.count; ++i, ++bridge) joined.push_back(bridge.pos());
+  }
+  joined.insert(joined.end(), b.begin(), b.end());
+  return joined;
+}
+
+}  // namespace
+
+void ChainOptions::Check() const {
+  if (!(t1 >= 0.0)) throw std::invalid_argument("ChainOptions.t1 must be >= 0");
+  if (!(t2 >= 0.0)) throw std::invalid_argument("ChainOptions.t2 must be >= 0");
+  if (min_pixels < 2) throw std::invalid_argument("ChainOptions.min_pixels must be >= 2");
+}
+
+std::string FreemanString(const std::vector<cv::Point>& pixels) {
+  std::string codes;
+  codes.reserve(pixels.size());
+  for (size_t i = 1; i < pixels.size(); ++i) {
+    const int code = FreemanCode(pixels[i] - pixels[i - 1]);
+    if (code < 0) throw std::invalid_argument("FreemanString: pixels are not 8-connected");
+    codes.push_back(static_cast<char>('0' + code));
+  }
+  return codes;
+}
+
+std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edges) {
+  options.Check();
+  if (edges.strength.empty() || edges.strength.type() != CV_32F ||
+      edges.skeleton.size() != edges.strength.size() ||
+      edges.gradient.size() != edges.strength.size()) {
+    throw std::invalid_argument("ExtractChains: edge map is empty or its images disagree");
+  }
+  const cv::Size size = edges.strength.size();
+  cv::Mat mask = (edges.strength > options.t1) & (edges.skeleton != 0);
+
+  // Nodes: end points (one neighbour) and junction pixels (three or more), the latter grouped
+  // into 8-connected clusters so that a junction a few pixels wide is one node.
+  cv::Mat node = cv::Mat(size, CV_32S, cv::Scalar(kNoNode));
+  int node_count = 0;
+  std::vector<cv::Point> node_pixels;
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) {
+      if (mask.at<uchar>(y, x) == 0) continue;
+      const int neighbours = CountNeighbours(mask, x, y);
+      if (neighbours == 0) {
+        mask.at<uchar>(y, x) = 0;
+      } else if (neighbours != 2) {
+        node_pixels.emplace_back(x, y);
+        node.at<int>(y, x) = neighbours == 1 ? node_count++ : -2;  // -2: junction, unlabelled
+      }
+    }
+  }
+  for (const cv::Point& seed : node_pixels) {
+    if (node.at<int>(seed) != -2) continue;
+    const int id = node_count++;
+    std::vector<cv::Point> stack = {seed};
+    node.at<int>(seed) = id;
+    while (!stack.empty()) {
+      const cv::Point p = stack.back();
+      stack.pop_back();
+      for (const cv::Point& step : kFreemanSteps) {
+        const cv::Point q = p + step;
+        if (q.x < 0 || q.y < 0 || q.x >= size.width || q.y >= size.height) continue;
+        if (node.at<int>(q) == -2) {
+          node.at<int>(q) = id;
+          stack.push_back(q);
+        }
+      }
+    }
+  }
+
+  const auto inside = [&](const cv::Point& p) {
+    return p.x >= 0 && p.y >= 0 && p.x < size.width && p.y < size.height;
+  };
+  cv::Mat visited = cv::Mat::zeros(size, CV_8U);
+  std::vector<TracedChain> traced;
+  // Follows the unique continuation of non-node pixels from `path` until a node or a dead end.
+  const auto follow = [&](std::vector<cv::Point>& path) {
+    while (true) {
+      const cv::Point current = path.back();
+      const cv::Point previous = path[path.size() - 2];
+      bool advanced = false;
+      for (const cv::Point& step : kFreemanSteps) {
+        const cv::Point q = current + step;
+        if (!inside(q) || q == previous || mask.at<uchar>(q) == 0) continue;
+        if (node.at<int>(q) != kNoNode) {
+          path.push_back(q);
+          return;
+        }
+        if (visited.at<uchar>(q) != 0) continue;
+        visited.at<uchar>(q) = 1;
+        path.push_back(q);
+        advanced = true;
+        break;
+      }
+      if (!advanced) return;
+    }
+  };
+  for (const cv::Point& start : node_pixels) {
+    for (const cv::Point& step : kFreemanSteps) {
+      const cv::Point q = start + step;
+      if (!inside(q) || mask.at<uchar>(q) == 0 || node.at<int>(q) != kNoNode ||
+          visited.at<uchar>(q) != 0) {
+        continue;
+      }
+      visited.at<uchar>(q) = 1;
+      TracedChain chain;
+      chain.pixels = {start, q};
+      follow(chain.pixels);
+      chain.first_node = node.at<int>(start);
+      chain.last_node = node.at<int>(chain.pixels.back());
+      traced.push_back(std::move(chain));
+    }
+  }
+  // What is left are loops without nodes.
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) {
+      if (mask.at<uchar>(y, x) == 0 || visited.at<uchar>(y, x) != 0 ||
+          node.at<int>(y, x) != kNoNode) {
+        continue;
+      }
+      visited.at<uchar>(y, x) = 1;
+      TracedChain chain;
+      chain.pixels = {cv::Point(x, y)};
+      for (const cv::Point& step : kFreemanSteps) {
+        const cv::Point q = cv::Point(x, y) + step;
+        if (inside(q) && mask.at<uchar>(q) != 0 && visited.at<uchar>(q) == 0) {
+          visited.at<uchar>(q) = 1;
+          chain.pixels.push_back(q);
+          break;
+        }
+      }
+      if (chain.pixels.size() < 2) continue;
+      follow(chain.pixels);
+      chain.closed = true;
+      traced.push_back(std::move(chain));
+    }
+  }
+
+  // T2: drop chains too weak as a whole (eq. 11).
+  const auto strength_sum = [&](const std::vector<cv::Point>& pixels) {
+    double sum = 0.0;
+    for (const cv::Point& p : pixels) sum += edges.strength.at<float>(p);
+    return sum;
+  };
+  std::erase_if(traced, [&](const TracedChain& chain) {
+    return static_cast<int>(chain.pixels.size()) < options.min_pixels ||
+           !(strength_sum(chain.pixels) > options.t2);
+  });
+
+  // A junction left with exactly two chains (its spur was too weak) is no junction any more:
+  // join the two, so that an edge is not split by noise.
+  bool joined = true;
+  while (joined) {
+    joined = false;
+    std::vector<std::vector<std::pair<int, bool>>> incident(node_count);  // (chain, at its end)
+    for (int i = 0; i < static_cast<int>(traced.size()); ++i) {
+      if (traced[i].closed) continue;
+      incident[traced[i].first_node].emplace_back(i, false);
+      incident[traced[i].last_node].emplace_back(i, true);
+    }
+    for (int id = 0; id < node_count && !joined; ++id) {
+      if (incident[id].size() != 2) continue;
+      auto [a, a_at_end] = incident[id][0];
+      auto [b, b_at_end] = incident[id][1];
+      if (a == b) {  // a loop through a former junction
+        std::vector<cv::Point>& loop = traced[a].pixels;
+        const cv::Point gap = loop.back() - loop.front();
+        if (gap == cv::Point(0, 0)) {
+          loop.pop_back();
+        } else if (std::max(std::abs(gap.x), std::abs(gap.y)) > 1) {
+          loop = Concatenate(loop, {loop.front()});
+          loop.pop_back();
+        }
+        traced[a].closed = true;
+        joined = true;
+        break;
+      }
+      TracedChain& first = traced[a];
+      TracedChain& second = traced[b];
+      if (!a_at_end) {
+        std::reverse(first.pixels.begin(), first.pixels.end());
+        std::swap(first.first_node, first.last_node);
+      }
+      if (b_at_end) {
+        std::reverse(second.pixels.begin(), second.pixels.end());
+        std::swap(second.first_node, second.last_node);
+      }
+      first.pixels = Concatenate(first.pixels, second.pixels);
+      first.last_node = second.last_node;
+      traced.erase(traced.begin() + b);
+      joined = true;
+    }
+  }
+
+  std::vector<Chain> chains;
+  chains.reserve(traced.size());
+  for (TracedChain& t : traced) {
+    Chain chain;
+    chain.pixels = std::move(t.pixels);
+    chain.closed = t.closed;
+    chain.freeman = FreemanString(chain.pixels);
+    chain.strength_sum = strength_sum(chain.pixels);
+    chain.polarity = PolarityOf(chain.pixels, edges.gradient);
+    chains.push_back(std::move(chain));
+  }
+  return chains;
+}
+
+std::ostream& operator<<(std::ostream& os, const Chain& chain) {
+  os << "Chain{" << chain.pixels.size() << " px";
+  if (!chain.pixels.empty()) {
+    os << " from (" << chain.pixels.front().x << ", " << chain.pixels.front().y << ") to ("
+       << chain.pixels.back().x << ", " << chain.pixels.back().y << ")";
+  }
+  return os << ", sum " << chain.strength_sum << ", polarity " << chain.polarity
+            << (chain.closed ? ", closed" : "") << "}";
+}
+
+}  // namespace palletlab::recog

@@ -1,0 +1,51 @@
+// Edge detection for the 2-D primitives (thesis §4.2.2): Gaussian smoothing, edge strength by the
+// blur-minimum morphological operator of Lee, Haralick & Shapiro, edge location by the zero
+// crossings of the nonlinear Laplacian of van Vliet, Young & Beckers, a skeleton of those, and the
+// product of strength and skeleton. The sub-pixel location of every skeleton pixel is kept for the
+// line fit (§4.3.2). Canny (OpenCV) is offered as an alternative detector.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <ostream>
+
+namespace palletlab::recog {
+
+enum class EdgeMethod {
+  kThesis,  // Lee strength × skeleton of nonlinear-Laplacian zero crossings (§4.2.2)
+  kCanny,   // cv::Canny on the smoothed image, strength = gradient magnitude
+};
+
+struct EdgeOptions {
+  EdgeMethod method = EdgeMethod::kThesis;
+  // Standard deviation of the initial Gaussian smoothing, pixels (the thesis gives no value).
+  double sigma_px = 1.0;
+  // Side of the square structuring element of the min/max filters, pixels (odd, ≥ 3).
+  int structuring_element_px = 3;
+  // Canny only: hysteresis thresholds on the L2 Sobel gradient magnitude of the smoothed image,
+  // grey levels per pixel (cv::Canny's Sobel 3×3 is scaled ×8; these are the unscaled values).
+  double canny_low_threshold = 4.0;
+  double canny_high_threshold = 10.0;
+
+  void Check() const;  // throws std::invalid_argument naming the field
+};
+
+struct EdgeMap {
+  // CV_32F, grey levels: edge strength on skeleton pixels, 0 elsewhere (step (5) of §4.2.2).
+  cv::Mat strength;
+  // CV_8U, 255 on the one-pixel-thick (8-connected) skeleton of edge locations, 0 elsewhere.
+  cv::Mat skeleton;
+  // CV_32FC2, pixels: offset (dx, dy) from a skeleton pixel's centre to the sub-pixel edge
+  // location along the gradient; (0, 0) off the skeleton.
+  cv::Mat subpixel_offset;
+  // CV_32FC2, grey levels per pixel: gradient (d/dx, d/dy) of the smoothed image, pointing from
+  // dark to bright; chains and lines take their polarity from it.
+  cv::Mat gradient;
+};
+
+// Detects edges in an 8-bit single-channel image (pixel centres at integer coordinates).
+// Throws std::invalid_argument on an empty or non-CV_8UC1 image or bad options.
+EdgeMap DetectEdges(const EdgeOptions& options, const cv::Mat& image);
+
+std::ostream& operator<<(std::ostream& os, EdgeMethod method);
+
+}  // namespace palletlab::recog

@@ -1,0 +1,308 @@
+#include "recog/ellipse_fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace palletlab::recog {
+namespace {
+
+using Conic = Eigen::Matrix<double, 6, 1>;
+
+double SampsonDistance(const Conic& q, const Eigen::Vector2d& p) {
+  const double x = p.x(), y = p.y();
+  const double value = q[0] * x * x + q[1] * x * y + q[2] * y * y + q[3] * x + q[4] * y + q[5];
+  const double gx = 2 * q[0] * x + q[1] * y + q[3];
+  const double gy = q[1] * x + 2 * q[2] * y + q[4];
+  const double gradient = std::hypot(gx, gy);
+  return gradient > 1e-300 ? std::abs(value) / gradient : std::abs(value);
+}
+
+Conic ConicFromParameters(const Eigen::Vector2d& centre, double a, double b, double angle) {
+  const Eigen::Vector2d u(std::cos(angle), std::sin(angle));
+  const Eigen::Vector2d v(-u.y(), u.x());
+  const Eigen::Matrix2d m = u * u.transpose() / (a * a) + v * v.transpose() / (b * b);
+  const Eigen::Vector2d mc = m * centre;
+  Conic q;
+  q << m(0, 0), 2 * m(0, 1), m(1, 1), -2 * mc.x(), -2 * mc.y(), centre.dot(mc) - 1.0;
+  return q.normalized();
+}
+
+std::optional<Ellipse2d> Finish(const std::vector<Eigen::Vector2d>& points,
+                                std::optional<Ellipse2d> ellipse) {
+  if (ellipse) EvaluateEllipse(points, *ellipse);
+  return ellipse;
+}
+
+// Largest distance of the points from their least-squares line, pixels.
+double LineDeviation(const std::vector<Eigen::Vector2d>& points) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (const auto& p : points) scatter += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(scatter);
+  const Eigen::Vector2d normal = solver.eigenvectors().col(0);
+  double deviation = 0.0;
+  for (const auto& p : points) deviation = std::max(deviation, std::abs(normal.dot(p - mean)));
+  return deviation;
+}
+
+// Length of the longest prefix of codes[begin..] obeying grammar (12) (sense −1, clockwise on
+// screen) or (13) (sense +1). The direction, unwrapped, may step back by one code from its
+// furthest value so far (two alternating codes) but never by two, may advance by one code at a
+// time, and may not turn more than one revolution.
+int GrammarPrefix(const std::string& codes, int begin, int sense) {
+  int unwrapped = 0, furthest = 0, least = 0;
+  int k = begin + 1;
+  for (; k < static_cast<int>(codes.size()); ++k) {
+    int turn = (codes[k] - codes[k - 1] + 8) % 8;  // 0..7
+    if (turn > 4) turn -= 8;                       // −3..4
+    if (turn == 4) break;                          // reversal
+    unwrapped += turn;
+    const int v = sense * unwrapped;
+    if (v > furthest + 1 || v < furthest - 1) break;
+    furthest = std::max(furthest, v);
+    least = std::min(least, v);
+    if (furthest - least > 8) break;
+  }
+  return k - begin;
+}
+
+}  // namespace
+
+std::optional<Ellipse2d> EllipseFromConic(const Conic& conic_in) {
+  Conic q = conic_in;
+  if (!q.allFinite() || q.norm() == 0.0) return std::nullopt;
+  q.normalize();
+  if (q[0] + q[2] < 0) q = -q;
+  const double a = q[0], b = q[1], c = q[2], d = q[3], e = q[4], f = q[5];
+  const double det = a * c - b * b / 4.0;
+  if (!(det > 1e-14 * (a * a + c * c))) return std::nullopt;
+  Eigen::Matrix2d system;
+  system << 2 * a, b, b, 2 * c;
+  const Eigen::Vector2d centre = system.partialPivLu().solve(Eigen::Vector2d(-d, -e));
+  const double at_centre = f + (d * centre.x() + e * centre.y()) / 2.0;
+  if (!(at_centre < 0)) return std::nullopt;
+  Eigen::Matrix2d m;
+  m << a, b / 2, b / 2, c;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(m);
+  const Eigen::Vector2d lambda = solver.eigenvalues();  // ascending
+  if (!(lambda[0] > 0)) return std::nullopt;
+  Ellipse2d ellipse;
+  ellipse.centre_px = centre;
+  ellipse.semi_axes_px =
+      Eigen::Vector2d(std::sqrt(-at_centre / lambda[0]), std::sqrt(-at_centre / lambda[1]));
+  const Eigen::Vector2d major = solver.eigenvectors().col(0);
+  double angle = std::atan2(major.y(), major.x());
+  if (angle < 0) angle += M_PI;
+  if (angle >= M_PI) angle -= M_PI;
+  ellipse.angle_rad = angle;
+  ellipse.conic = q;
+  if (!ellipse.centre_px.allFinite() || !ellipse.semi_axes_px.allFinite()) return std::nullopt;
+  return ellipse;
+}
+
+void EvaluateEllipse(const std::vector<Eigen::Vector2d>& points_px, Ellipse2d& ellipse) {
+  double sum_sq = 0.0;
+  std::array<bool, 36> sector{};
+  const Eigen::Vector2d u(std::cos(ellipse.angle_rad), std::sin(ellipse.angle_rad));
+  const Eigen::Vector2d v(-u.y(), u.x());
+  for (const auto& p : points_px) {
+    sum_sq += std::pow(SampsonDistance(ellipse.conic, p), 2);
+    const Eigen::Vector2d d = p - ellipse.centre_px;
+    const double phi =
+        std::atan2(d.dot(v) / ellipse.semi_axes_px.y(), d.dot(u) / ellipse.semi_axes_px.x());
+    const int bin = std::clamp(static_cast<int>((phi + M_PI) / (2 * M_PI) * 36.0), 0, 35);
+    sector[bin] = true;
+  }
+  ellipse.point_count = static_cast<int>(points_px.size());
+  ellipse.rms_residual_px =
+      points_px.empty() ? 0.0 : std::sqrt(sum_sq / static_cast<double>(points_px.size()));
+  ellipse.arc_coverage = static_cast<double>(std::count(sector.begin(), sector.end(), true)) / 36.0;
+}
+
+std::optional<Ellipse2d> FitEllipseAlgebraic(const std::vector<Eigen::Vector2d>& points_px) {
+  const int n = static_cast<int>(points_px.size());
+  if (n < 6) return std::nullopt;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : points_px) mean += p;
+  mean /= n;
+  double spread = 0.0;
+  for (const auto& p : points_px) spread += (p - mean).squaredNorm();
+  const double scale = std::sqrt(spread / n);
+  if (!(scale > 1e-9)) return std::nullopt;
+  // Eq. (15) with the x² coefficient set to 1: linear least squares in (B, C, D, E, F). Normal
+  // equations are fine at this size once the coordinates are normalised.
+  Eigen::Matrix<double, 5, 5> normal = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
+  for (const auto& p : points_px) {
+    const Eigen::Vector2d q = (p - mean) / scale;
+    Eigen::Matrix<double, 5, 1> row;
+    row << q.x() * q.y(), q.y() * q.y(), q.x(), q.y(), 1.0;
+    normal += row * row.transpose();
+    rhs -= row * (q.x() * q.x());
+  }
+  const Eigen::Matrix<double, 5, 1> solution = normal.ldlt().solve(rhs);
+  Eigen::Matrix3d normalised;
+  normalised << 1.0, solution[0] / 2, solution[2] / 2, solution[0] / 2, solution[1],
+      solution[3] / 2, solution[2] / 2, solution[3] / 2, solution[4];
+  // Back to pixels: q = T p with T = [I/s, −mean/s; 0 1].
+  Eigen::Matrix3d to_normalised = Eigen::Matrix3d::Identity() / scale;
+  to_normalised(0, 2) = -mean.x() / scale;
+  to_normalised(1, 2) = -mean.y() / scale;
+  to_normalised(2, 2) = 1.0;
+  const Eigen::Matrix3d pixel = to_normalised.transpose() * normalised * to_normalised;
+  Conic conic;
+  conic << pixel(0, 0), 2 * pixel(0, 1), pixel(1, 1), 2 * pixel(0, 2), 2 * pixel(1, 2), pixel(2, 2);
+  return Finish(points_px, EllipseFromConic(conic));
+}
+
+std::optional<Ellipse2d> FitEllipseDirect(const std::vector<Eigen::Vector2d>& points_px) {
+  if (points_px.size() < 6) return std::nullopt;
+  std::vector<cv::Point2d> points;
+  points.reserve(points_px.size());
+  for (const auto& p : points_px) points.emplace_back(p.x(), p.y());
+  const cv::RotatedRect box = cv::fitEllipseDirect(points);
+  const double a = box.size.width / 2.0, b = box.size.height / 2.0;
+  if (!(a > 0 && b > 0) || !std::isfinite(a) || !std::isfinite(b)) return std::nullopt;
+  const Conic conic = ConicFromParameters(
+      Eigen::Vector2d(box.center.x, box.center.y), a, b, box.angle * M_PI / 180.0);
+  return Finish(points_px, EllipseFromConic(conic));
+}
+
+std::vector<std::pair<int, int>> SplitByDirectionGrammar(const std::string& freeman) {
+  std::vector<std::pair<int, int>> pieces;
+  const int n = static_cast<int>(freeman.size());
+  int begin = 0;
+  while (begin < n) {
+    const int length =
+        std::max(GrammarPrefix(freeman, begin, +1), GrammarPrefix(freeman, begin, -1));
+    pieces.emplace_back(begin, begin + length);
+    begin += length;
+  }
+  return pieces;
+}
+
+void EllipseOptions::Check() const {
+  if (!(max_rms_px > 0.0)) throw std::invalid_argument("EllipseOptions.max_rms_px <= 0");
+  if (min_points < 6) throw std::invalid_argument("EllipseOptions.min_points must be >= 6");
+  if (!(min_semi_minor_px > 0.0 && max_semi_major_px > min_semi_minor_px)) {
+    throw std::invalid_argument(
+        "EllipseOptions.min_semi_minor_px/max_semi_major_px must satisfy 0 < min < max");
+  }
+  if (!(min_arc_coverage >= 0.0 && min_arc_coverage <= 1.0)) {
+    throw std::invalid_argument("EllipseOptions.min_arc_coverage must be in [0, 1]");
+  }
+  if (!(min_line_deviation_px >= 0.0)) {
+    throw std::invalid_argument("EllipseOptions.min_line_deviation_px < 0");
+  }
+}
+
+std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
+                                      const std::vector<Chain>& chains,
+                                      const EdgeMap& edges) {
+  options.Check();
+  const auto fit = [&](const std::vector<Eigen::Vector2d>& points) {
+    return options.method == EllipseFitMethod::kAlgebraic ? FitEllipseAlgebraic(points)
+                                                          : FitEllipseDirect(points);
+  };
+  const auto plausible = [&](const Ellipse2d& e) {
+    return e.semi_axes_px.y() >= options.min_semi_minor_px &&
+           e.semi_axes_px.x() <= options.max_semi_major_px &&
+           e.rms_residual_px <= options.max_rms_px;
+  };
+
+  // Arcs: grammar pieces that are not straight, with their points and (when plausible) fit.
+  struct Arc {
+    std::vector<Eigen::Vector2d> points;
+    std::vector<int> chains;
+    std::optional<Ellipse2d> ellipse;
+    bool absorbed = false;
+  };
+  std::vector<Arc> arcs;
+  for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
+    const Chain& chain = chains[c];
+    for (const auto& [first, last] : SplitByDirectionGrammar(chain.freeman)) {
+      if (last - first + 1 < options.min_points / 2) continue;
+      Arc arc;
+      arc.chains = {c};
+      for (int i = first; i <= last; ++i) {
+        const cv::Point& pixel = chain.pixels[i];
+        Eigen::Vector2d point(pixel.x, pixel.y);
+        if (options.use_subpixel) {
+          const cv::Vec2f offset = edges.subpixel_offset.at<cv::Vec2f>(pixel);
+          point += Eigen::Vector2d(offset[0], offset[1]);
+        }
+        arc.points.push_back(point);
+      }
+      if (LineDeviation(arc.points) < options.min_line_deviation_px) continue;
+      if (static_cast<int>(arc.points.size()) >= options.min_points) {
+        arc.ellipse = fit(arc.points);
+        if (arc.ellipse && !plausible(*arc.ellipse)) arc.ellipse.reset();
+      }
+      arcs.push_back(std::move(arc));
+    }
+  }
+  // Largest first, so that merging grows from the best-supported ellipses.
+  std::stable_sort(arcs.begin(), arcs.end(), [](const Arc& a, const Arc& b) {
+    return a.points.size() > b.points.size();
+  });
+
+  if (options.merge) {
+    for (size_t i = 0; i < arcs.size(); ++i) {
+      if (arcs[i].absorbed || !arcs[i].ellipse) continue;
+      bool grew = true;
+      while (grew) {
+        grew = false;
+        for (size_t j = 0; j < arcs.size(); ++j) {
+          if (j == i || arcs[j].absorbed) continue;
+          // Cheap test first: the other arc's points near this ellipse, or the other way round.
+          Ellipse2d probe = *arcs[i].ellipse;
+          EvaluateEllipse(arcs[j].points, probe);
+          bool near = probe.rms_residual_px <= 3.0 * options.max_rms_px;
+          if (!near && arcs[j].ellipse) {
+            Ellipse2d reverse = *arcs[j].ellipse;
+            EvaluateEllipse(arcs[i].points, reverse);
+            near = reverse.rms_residual_px <= 3.0 * options.max_rms_px;
+          }
+          if (!near) continue;
+          std::vector<Eigen::Vector2d> united = arcs[i].points;
+          united.insert(united.end(), arcs[j].points.begin(), arcs[j].points.end());
+          const std::optional<Ellipse2d> merged = fit(united);
+          if (!merged || !plausible(*merged)) continue;
+          arcs[i].points = std::move(united);
+          arcs[i].ellipse = merged;
+          arcs[i].chains.insert(arcs[i].chains.end(), arcs[j].chains.begin(), arcs[j].chains.end());
+          arcs[j].absorbed = true;
+          grew = true;
+        }
+      }
+    }
+  }
+
+  std::vector<Ellipse2d> ellipses;
+  for (Arc& arc : arcs) {
+    if (arc.absorbed || !arc.ellipse || arc.ellipse->arc_coverage < options.min_arc_coverage) {
+      continue;
+    }
+    std::sort(arc.chains.begin(), arc.chains.end());
+    arc.chains.erase(std::unique(arc.chains.begin(), arc.chains.end()), arc.chains.end());
+    arc.ellipse->chains = arc.chains;
+    ellipses.push_back(*arc.ellipse);
+  }
+  return ellipses;
+}
+
+std::ostream& operator<<(std::ostream& os, const Ellipse2d& ellipse) {
+  return os << "Ellipse2d{centre (" << ellipse.centre_px.x() << ", " << ellipse.centre_px.y()
+            << "), axes (" << ellipse.semi_axes_px.x() << ", " << ellipse.semi_axes_px.y()
+            << ") px, angle " << ellipse.angle_rad << " rad, rms " << ellipse.rms_residual_px
+            << " px, coverage " << ellipse.arc_coverage << ", " << ellipse.point_count
+            << " points}";
+}
+
+}  // namespace palletlab::recog

@@ -1,0 +1,80 @@
+// Ellipses from chain codes (thesis §4.3.3): chain strings are split with the monotone-direction
+// grammar (12)/(13) so that each piece can belong to one ellipse; each piece gets the algebraic
+// least-squares conic fit of eq. (15); ellipses under an error threshold are accepted and then
+// merged while the union still fits. OpenCV's ellipse-specific fitEllipseDirect is offered for
+// comparison.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "recog/chain_codes.h"
+#include "recog/edges.h"
+
+namespace palletlab::recog {
+
+struct Ellipse2d {
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+  Eigen::Vector2d semi_axes_px = Eigen::Vector2d::Zero();  // (a, b), a ≥ b
+  double angle_rad = 0.0;  // of the major axis from +x towards +y (clockwise on screen), [0, π)
+  // Conic A x² + B xy + C y² + D x + E y + F = 0 in pixels, unit norm, A + C > 0.
+  Eigen::Matrix<double, 6, 1> conic = Eigen::Matrix<double, 6, 1>::Zero();
+  double rms_residual_px = 0.0;  // RMS Sampson (first-order geometric) distance of the points
+  double arc_coverage = 0.0;     // fraction of the 36 ten-degree sectors holding points
+  std::vector<int> chains;       // chains whose points support it (DetectEllipses)
+  int point_count = 0;
+};
+
+// The ellipse of a conic, or nothing when the conic is no real ellipse.
+std::optional<Ellipse2d> EllipseFromConic(const Eigen::Matrix<double, 6, 1>& conic);
+
+// Algebraic least squares of eq. (15) with the x² coefficient fixed to 1, in coordinates centred
+// on the points and scaled to unit RMS radius (for conditioning). Nothing for fewer than 6
+// points or a conic that is not an ellipse. Fills residual and coverage for `points_px`.
+std::optional<Ellipse2d> FitEllipseAlgebraic(const std::vector<Eigen::Vector2d>& points_px);
+
+// The same through cv::fitEllipseDirect (Fitzgibbon's ellipse-specific fit, numerically stable).
+std::optional<Ellipse2d> FitEllipseDirect(const std::vector<Eigen::Vector2d>& points_px);
+
+// Fills rms_residual_px and arc_coverage of `ellipse` for the given points.
+void EvaluateEllipse(const std::vector<Eigen::Vector2d>& points_px, Ellipse2d& ellipse);
+
+// Splits a Freeman string with grammars (12) (clockwise) and (13) (counter-clockwise): from the
+// start, the longest prefix in which the direction only moves monotonically through the
+// sixteen directions (one code, or two neighbouring codes alternating), the piece taken after the
+// longer of the two; repeated on the rest. Returns the pieces as [first, last] pixel index
+// ranges of the chain (a string of n codes has n + 1 pixels; consecutive pieces share a pixel).
+std::vector<std::pair<int, int>> SplitByDirectionGrammar(const std::string& freeman);
+
+enum class EllipseFitMethod { kAlgebraic, kDirect };
+
+struct EllipseOptions {
+  EllipseFitMethod method = EllipseFitMethod::kAlgebraic;  // thesis: algebraic (15)
+  // Acceptance threshold on the RMS Sampson distance per point, pixels (the thesis tuned its
+  // threshold on images and gives no value).
+  double max_rms_px = 0.45;
+  int min_points = 12;  // pieces with fewer pixels are not fitted alone
+  double min_semi_minor_px = 3.0;
+  double max_semi_major_px = 2000.0;
+  double min_arc_coverage = 0.25;  // an accepted ellipse must be seen over this fraction
+  // Pieces this close to a straight line (max distance, pixels) are lines, not ellipses.
+  double min_line_deviation_px = 1.0;
+  bool merge = true;  // merge ellipses (and unaccepted arcs) while the union fits
+  // Fit to sub-pixel edge locations; the thesis fits pixel centres, the sub-pixel location
+  // being biased on curved edges.
+  bool use_subpixel = false;
+
+  void Check() const;  // throws std::invalid_argument naming the field
+};
+
+// Finds ellipses in chains (see the file comment).
+std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
+                                      const std::vector<Chain>& chains,
+                                      const EdgeMap& edges);
+
+std::ostream& operator<<(std::ostream& os, const Ellipse2d& ellipse);
+
+}  // namespace palletlab::recog

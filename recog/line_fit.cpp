@@ -107,6 +107,7 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
     if (static_cast<int>(points.size()) < options.min_pixels) continue;
     const int last_index = static_cast<int>(points.size()) - 1;
 
+    const int first_segment_of_chain = static_cast<int>(segments.size());
     // Ranges still to fit, depth first so that segments come out in chain order.
     std::vector<std::pair<int, int>> pending;
     if (chain.closed) {
@@ -179,6 +180,36 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
       segment.first_pixel = first;
       segment.last_pixel = std::min(last, last_index);
       segments.push_back(segment);
+    }
+    // Reach of the dropped corner points: the chain points between this segment and its
+    // neighbours (or the chain's end), within a few pixels of the end point.
+    const int chain_begin = first_segment_of_chain;
+    const int total = last_index + 1;
+    for (int k = chain_begin; k < static_cast<int>(segments.size()); ++k) {
+      LineSegment2d& s = segments[k];
+      const Eigen::Vector2d u = (s.end_px - s.start_px).normalized();
+      const bool has_previous = k > chain_begin || chain.closed;
+      const bool has_next = k + 1 < static_cast<int>(segments.size()) || chain.closed;
+      const int previous_last = k > chain_begin
+                                    ? segments[k - 1].last_pixel
+                                    : (chain.closed ? segments.back().last_pixel - total : -1);
+      const int next_first =
+          k + 1 < static_cast<int>(segments.size())
+              ? segments[k + 1].first_pixel
+              : (chain.closed ? segments[chain_begin].first_pixel + total : total);
+      constexpr double kNear = 8.0;
+      for (int i = (has_previous ? previous_last + 1 : 0); i < s.first_pixel; ++i) {
+        const Eigen::Vector2d& p = points[(i % total + total) % total];
+        if ((p - s.start_px).norm() <= kNear) {
+          s.start_reach_px = std::max(s.start_reach_px, u.dot(s.start_px - p));
+        }
+      }
+      for (int i = s.last_pixel + 1; i < (has_next ? next_first : total); ++i) {
+        const Eigen::Vector2d& p = points[i % total];
+        if ((p - s.end_px).norm() <= kNear) {
+          s.end_reach_px = std::max(s.end_reach_px, u.dot(p - s.end_px));
+        }
+      }
     }
   }
   return segments;
@@ -359,7 +390,11 @@ LineGraph2d BuildLineGraph(const LineGraphOptions& options,
       const SegmentEnd b{best_j, best_e};
       // The link stands across at the farther of the two ends.
       const Eigen::Vector2d out = outward(a);
-      const double reach = std::max(out.dot(end_point(a)), out.dot(end_point(b)));
+      const auto reach_of = [&](const SegmentEnd& e) {
+        const LineSegment2d& s = segments[e.segment];
+        return out.dot(end_point(e)) + (e.end == 0 ? s.start_reach_px : s.end_reach_px);
+      };
+      const double reach = std::max(reach_of(a), reach_of(b));
       const Eigen::Vector2d on_a = end_point(a) + out * (reach - out.dot(end_point(a)));
       const Eigen::Vector2d on_b =
           end_point(b) + outward(b) * (reach - out.dot(end_point(b))) / outward(b).dot(out);

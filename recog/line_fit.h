@@ -40,6 +40,10 @@ struct LineSegment2d {
   int chain_index = -1;  // chain it was fitted to, −1 for a link added by BuildLineGraph
   int first_pixel = 0;   // range [first_pixel, last_pixel] of the chain's pixels fitted
   int last_pixel = 0;
+  // How far beyond start_px / end_px, along the line, the corner-rounding points dropped by the
+  // fit reached, pixels (≥ 0); BuildLineGraph places a link (Fig. 4-8 bottom) at that reach.
+  double start_reach_px = 0.0;
+  double end_reach_px = 0.0;
 
   double LengthPx() const { return (end_px - start_px).norm(); }
 };

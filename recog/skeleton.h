@@ -11,13 +11,13 @@ namespace palletlab::recog {
 // The 8 neighbour offsets in Freeman order: code c steps by kFreemanSteps[c]; 0 = +x, then
 // counter-clockwise on screen (2 = −y, up), as OpenCV's chain codes.
 inline const std::array<cv::Point, 8> kFreemanSteps = {cv::Point(1, 0),
-                                                           cv::Point(1, -1),
-                                                           cv::Point(0, -1),
-                                                           cv::Point(-1, -1),
-                                                           cv::Point(-1, 0),
-                                                           cv::Point(-1, 1),
-                                                           cv::Point(0, 1),
-                                                           cv::Point(1, 1)};
+                                                       cv::Point(1, -1),
+                                                       cv::Point(0, -1),
+                                                       cv::Point(-1, -1),
+                                                       cv::Point(-1, 0),
+                                                       cv::Point(-1, 1),
+                                                       cv::Point(0, 1),
+                                                       cv::Point(1, 1)};
 
 // Number of set 8-neighbours of (x, y) in a CV_8U mask (outside the image counts as unset).
 int CountNeighbours(const cv::Mat& mask, int x, int y);

@@ -1,0 +1,84 @@
+#include "recog/line_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "tests/recog/drawn_images.h"
+
+namespace palletlab::recog {
+namespace {
+
+using testing::DrawnImage;
+
+LineGraph2d GraphOf(const cv::Mat& image) {
+  const EdgeMap edges = DetectEdges(EdgeOptions{}, image);
+  const std::vector<Chain> chains = ExtractChains(ChainOptions{}, edges);
+  return BuildLineGraph(LineGraphOptions{}, FitLines(LineFitOptions{}, chains, edges));
+}
+
+// End-point error of the segment that best matches the true side a → b (either direction), or
+// infinity when none lies within 3 px at both ends.
+double EndPointError(const std::vector<LineSegment2d>& segments,
+                     const Eigen::Vector2d& a,
+                     const Eigen::Vector2d& b) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const LineSegment2d& s : segments) {
+    const double forward = std::max((s.start_px - a).norm(), (s.end_px - b).norm());
+    const double backward = std::max((s.start_px - b).norm(), (s.end_px - a).norm());
+    best = std::min({best, forward, backward});
+  }
+  return best <= 3.0 ? best : std::numeric_limits<double>::infinity();
+}
+
+TEST(FitLines, SplitsAnLShapedChainAtItsCorner) {
+  DrawnImage drawn(80, 80, 50);
+  drawn.FillPolygon({{20.3, 15.2}, {60.7, 15.2}, {60.7, 58.6}, {20.3, 58.6}}, 190);
+  const EdgeMap edges = DetectEdges(EdgeOptions{}, drawn.Finish(1.0, 2.0, 1));
+  const std::vector<LineSegment2d> segments =
+      FitLines(LineFitOptions{}, ExtractChains(ChainOptions{}, edges), edges);
+  ASSERT_EQ(segments.size(), 4u);
+  for (const LineSegment2d& s : segments) {
+    EXPECT_LT(s.rms_px, 0.1) << s;
+    EXPECT_NE(s.polarity, 0) << s;
+  }
+}
+
+TEST(BuildLineGraph, RecoversPolygonSidesAndRoundedCornersToHalfAPixel) {
+  const std::vector<std::vector<Eigen::Vector2d>> polygons = {
+      {{20.3, 15.2}, {80.7, 22.9}, {70.1, 75.4}, {25.6, 60.2}},
+      {{30.5, 20.5}, {85.2, 50.3}, {20.8, 80.1}},
+      {{50.2, 10.7}, {85.4, 35.3}, {72.6, 80.2}, {28.4, 80.9}, {15.1, 38.6}},
+  };
+  for (size_t k = 0; k < polygons.size(); ++k) {
+    DrawnImage drawn(100, 100, 60);
+    drawn.FillPolygon(polygons[k], 180);
+    const LineGraph2d graph = GraphOf(drawn.Finish(1.0, 2.0, 20 + k));
+    const auto& v = polygons[k];
+    SCOPED_TRACE("polygon " + std::to_string(k));
+    for (size_t i = 0; i < v.size(); ++i) {
+      const double error = EndPointError(graph.segments, v[i], v[(i + 1) % v.size()]);
+      EXPECT_LE(error, 0.5) << "side " << i;
+    }
+    EXPECT_EQ(graph.junctions.size(), v.size());
+    for (const Junction2d& j : graph.junctions) EXPECT_EQ(j.ends.size(), 2u) << j;
+  }
+}
+
+TEST(BuildLineGraph, LinksTheEndsOfAThinBar) {
+  // A thin bar alone: its short end is lost to smoothing; a link joins the parallel sides.
+  DrawnImage drawn(100, 60, 50);
+  drawn.FillPolygon({{10.4, 27.3}, {80.6, 27.3}, {80.6, 31.3}, {10.4, 31.3}}, 200);
+  const LineGraph2d graph = GraphOf(drawn.Finish(1.0, 2.0, 41));
+  EXPECT_LE(EndPointError(graph.segments, {80.6, 27.3}, {80.6, 31.3}), 1.0);
+  EXPECT_LE(EndPointError(graph.segments, {10.4, 27.3}, {10.4, 31.3}), 1.0);
+  EXPECT_LE(EndPointError(graph.segments, {10.4, 27.3}, {80.6, 27.3}), 1.0);
+}
+
+TEST(BuildLineGraph, RejectsBadOptions) {
+  EXPECT_THROW(BuildLineGraph(LineGraphOptions{.max_gap_px = 0}, {}), std::invalid_argument);
+  EXPECT_THROW(FitLines(LineFitOptions{.min_pixels = 1}, {}, EdgeMap{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace palletlab::recog

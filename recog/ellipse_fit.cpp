@@ -72,6 +72,29 @@ int GrammarPrefix(const std::string& codes, int begin, int sense) {
   return k - begin;
 }
 
+// Cuts [first, last] at the local maxima of the turning angle above `max_angle`.
+std::vector<std::pair<int, int>> CutAtCorners(
+    const std::vector<cv::Point>& pixels, int first, int last, int arm, double max_angle) {
+  std::vector<double> turn(last - first + 1, 0.0);
+  for (int i = first + arm; i <= last - arm; ++i) {
+    const cv::Point back = pixels[i] - pixels[i - arm];
+    const cv::Point ahead = pixels[i + arm] - pixels[i];
+    turn[i - first] = std::abs(
+        std::atan2(static_cast<double>(back.cross(ahead)), static_cast<double>(back.dot(ahead))));
+  }
+  std::vector<std::pair<int, int>> pieces;
+  int start = first;
+  for (int i = first + arm; i <= last - arm; ++i) {
+    const double t = turn[i - first];
+    if (t > max_angle && t >= turn[i - 1 - first] && t > turn[i + 1 - first]) {
+      pieces.emplace_back(start, i);
+      start = i;
+    }
+  }
+  pieces.emplace_back(start, last);
+  return pieces;
+}
+
 }  // namespace
 
 std::optional<Ellipse2d> EllipseFromConic(const Conic& conic_in) {
@@ -163,7 +186,7 @@ std::optional<Ellipse2d> FitEllipseAlgebraic(const std::vector<Eigen::Vector2d>&
 
 std::optional<Ellipse2d> FitEllipseDirect(const std::vector<Eigen::Vector2d>& points_px) {
   if (points_px.size() < 6) return std::nullopt;
-  std::vector<cv::Point2d> points;
+  std::vector<cv::Point2f> points;  // fitEllipseDirect takes float or int points only
   points.reserve(points_px.size());
   for (const auto& p : points_px) points.emplace_back(p.x(), p.y());
   const cv::RotatedRect box = cv::fitEllipseDirect(points);
@@ -197,6 +220,9 @@ void EllipseOptions::Check() const {
   if (!(min_arc_coverage >= 0.0 && min_arc_coverage <= 1.0)) {
     throw std::invalid_argument("EllipseOptions.min_arc_coverage must be in [0, 1]");
   }
+  if (!(corner_angle_rad > 0.0) || corner_arm_px < 1) {
+    throw std::invalid_argument("EllipseOptions.corner_angle_rad/corner_arm_px must be > 0");
+  }
   if (!(min_line_deviation_px >= 0.0)) {
     throw std::invalid_argument("EllipseOptions.min_line_deviation_px < 0");
   }
@@ -226,7 +252,14 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   std::vector<Arc> arcs;
   for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
     const Chain& chain = chains[c];
-    for (const auto& [first, last] : SplitByDirectionGrammar(chain.freeman)) {
+    std::vector<std::pair<int, int>> pieces;
+    for (const auto& [begin, end] : SplitByDirectionGrammar(chain.freeman)) {
+      for (const auto& piece : CutAtCorners(
+               chain.pixels, begin, end, options.corner_arm_px, options.corner_angle_rad)) {
+        pieces.push_back(piece);
+      }
+    }
+    for (const auto& [first, last] : pieces) {
       if (last - first + 1 < options.min_points / 2) continue;
       Arc arc;
       arc.chains = {c};

@@ -62,10 +62,17 @@ struct EllipseOptions {
   double min_arc_coverage = 0.25;  // an accepted ellipse must be seen over this fraction
   // Pieces this close to a straight line (max distance, pixels) are lines, not ellipses.
   double min_line_deviation_px = 1.0;
+  // Besides the grammar, pieces are cut at corners: where the direction turns by more than
+  // corner_angle_rad between the chords corner_arm_px pixels back and ahead (a convex shape of a
+  // straight line and an arc obeys the grammar; the merge step rejoins false cuts on small
+  // circles).
+  double corner_angle_rad = 0.7;
+  int corner_arm_px = 4;
   bool merge = true;  // merge ellipses (and unaccepted arcs) while the union fits
-  // Fit to sub-pixel edge locations; the thesis fits pixel centres, the sub-pixel location
-  // being biased on curved edges.
-  bool use_subpixel = false;
+  // Fit to sub-pixel edge locations. The thesis fits pixel centres (the sub-pixel location is
+  // biased on curved edges), but on our drawn tests the sub-pixel points halve the centre error
+  // of partly occluded circles (0.68 px with pixel centres in DetectEllipses tests), so on.
+  bool use_subpixel = true;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

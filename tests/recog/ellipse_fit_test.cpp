@@ -1,0 +1,149 @@
+#include "recog/ellipse_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
+
+#include "tests/recog/drawn_images.h"
+
+namespace palletlab::recog {
+namespace {
+
+using testing::DrawnImage;
+
+std::vector<Ellipse2d> EllipsesOf(const cv::Mat& image, const EllipseOptions& options = {}) {
+  const EdgeMap edges = DetectEdges(EdgeOptions{}, image);
+  return DetectEllipses(options, ExtractChains(ChainOptions{}, edges), edges);
+}
+
+const Ellipse2d* Nearest(const std::vector<Ellipse2d>& ellipses, const Eigen::Vector2d& centre) {
+  const Ellipse2d* best = nullptr;
+  for (const Ellipse2d& e : ellipses) {
+    if (!best || (e.centre_px - centre).norm() < (best->centre_px - centre).norm()) best = &e;
+  }
+  return best;
+}
+
+void ExpectEllipse(const std::vector<Ellipse2d>& ellipses,
+                   const Eigen::Vector2d& centre,
+                   const Eigen::Vector2d& semi_axes) {
+  const Ellipse2d* found = Nearest(ellipses, centre);
+  ASSERT_NE(found, nullptr);
+  EXPECT_LE((found->centre_px - centre).norm(), 0.5) << *found;
+  EXPECT_NEAR(found->semi_axes_px.x(), semi_axes.x(), 1.0) << *found;
+  EXPECT_NEAR(found->semi_axes_px.y(), semi_axes.y(), 1.0) << *found;
+}
+
+std::vector<Eigen::Vector2d> ArcPoints(const Eigen::Vector2d& centre,
+                                       const Eigen::Vector2d& axes,
+                                       double angle,
+                                       double from,
+                                       double to,
+                                       double noise,
+                                       unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0.0, noise);
+  const Eigen::Vector2d u(std::cos(angle), std::sin(angle)), v(-u.y(), u.x());
+  std::vector<Eigen::Vector2d> points;
+  for (double t = from; t <= to; t += 0.02) {
+    points.push_back(centre + axes.x() * std::cos(t) * u + axes.y() * std::sin(t) * v +
+                     Eigen::Vector2d(gauss(rng), gauss(rng)));
+  }
+  return points;
+}
+
+TEST(FitEllipse, AlgebraicAndDirectRecoverExactConic) {
+  const Eigen::Vector2d centre(40.3, 52.7), axes(30.0, 12.5);
+  const auto points = ArcPoints(centre, axes, 0.6, 0.0, 2 * M_PI, 0.0, 1);
+  for (const auto& fit : {FitEllipseAlgebraic(points), FitEllipseDirect(points)}) {
+    ASSERT_TRUE(fit.has_value());
+    EXPECT_NEAR((fit->centre_px - centre).norm(), 0.0, 1e-4) << *fit;
+    EXPECT_NEAR(fit->semi_axes_px.x(), axes.x(), 1e-4);
+    EXPECT_NEAR(fit->semi_axes_px.y(), axes.y(), 1e-4);
+    EXPECT_NEAR(fit->angle_rad, 0.6, 1e-5);
+    EXPECT_LT(fit->rms_residual_px, 1e-5);  // fitEllipseDirect works in float
+    EXPECT_NEAR(fit->arc_coverage, 1.0, 1e-9);
+  }
+}
+
+TEST(FitEllipse, AlgebraicVersusDirectOnNoisyHalfArcs) {
+  // Both fits on the same points; the figures are printed for the report.
+  const Eigen::Vector2d centre(100.0, 100.0), axes(40.0, 25.0);
+  double algebraic_sum = 0.0, direct_sum = 0.0;
+  constexpr int kTrials = 50;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const auto points = ArcPoints(centre, axes, 0.3, 0.0, M_PI, 0.3, 100 + trial);
+    const auto algebraic = FitEllipseAlgebraic(points);
+    const auto direct = FitEllipseDirect(points);
+    ASSERT_TRUE(algebraic && direct);
+    algebraic_sum += (algebraic->centre_px - centre).norm();
+    direct_sum += (direct->centre_px - centre).norm();
+  }
+  std::cout << "half arcs, 0.3 px noise: mean centre error algebraic " << algebraic_sum / kTrials
+            << " px, fitEllipseDirect " << direct_sum / kTrials << " px\n";
+  EXPECT_LT(algebraic_sum / kTrials, 1.0);
+  EXPECT_LT(direct_sum / kTrials, 1.0);
+}
+
+TEST(FitEllipse, RejectsHyperbolaAndTooFewPoints) {
+  std::vector<Eigen::Vector2d> hyperbola;
+  for (double t = -2; t <= 2; t += 0.1) hyperbola.emplace_back(std::cosh(t), std::sinh(t));
+  EXPECT_FALSE(FitEllipseAlgebraic(hyperbola).has_value());
+  EXPECT_FALSE(FitEllipseAlgebraic({{0, 0}, {1, 0}, {0, 1}}).has_value());
+}
+
+TEST(SplitByDirectionGrammar, KeepsACircleAndSplitsAnS) {
+  // The chain of a drawn disc obeys one grammar end to end.
+  DrawnImage drawn(80, 80, 60);
+  drawn.FillEllipse({40.3, 39.6}, {25.0, 25.0}, 0.0, 190);
+  const EdgeMap edges = DetectEdges(EdgeOptions{}, drawn.Finish(1.0, 0.0, 1));
+  const std::vector<Chain> chains = ExtractChains(ChainOptions{}, edges);
+  ASSERT_EQ(chains.size(), 1u);
+  const std::string& codes = chains[0].freeman;
+  EXPECT_EQ(SplitByDirectionGrammar(codes).size(), 1u) << codes;
+  // Half of it followed by the mirrored half turns the other way: two pieces.
+  std::string s_curve = codes.substr(0, codes.size() / 2);
+  for (size_t i = 0; i < codes.size() / 2; ++i) {
+    s_curve.push_back(static_cast<char>('0' + (8 - (codes[i] - '0') + 4) % 8));
+  }
+  EXPECT_GE(SplitByDirectionGrammar(s_curve).size(), 2u);
+}
+
+TEST(DetectEllipses, FindsFullCircleAndEllipseInNoise) {
+  DrawnImage drawn(128, 128, 60);
+  drawn.FillEllipse({40.3, 45.6}, {22.0, 22.0}, 0.0, 190);
+  drawn.FillEllipse({90.2, 80.7}, {28.0, 14.0}, 0.7, 150);
+  const auto ellipses = EllipsesOf(drawn.Finish(1.0, 3.0, 2));
+  EXPECT_EQ(ellipses.size(), 2u);
+  ExpectEllipse(ellipses, {40.3, 45.6}, {22.0, 22.0});
+  ExpectEllipse(ellipses, {90.2, 80.7}, {28.0, 14.0});
+}
+
+TEST(DetectEllipses, FindsPartiallyOccludedCircle) {
+  // 55 % of the circle visible: a block of background grey hides the rest.
+  DrawnImage drawn(128, 128, 60);
+  drawn.FillEllipse({60.4, 64.3}, {30.0, 30.0}, 0.0, 190);
+  drawn.FillPolygon({{69.4, 0}, {128, 0}, {128, 128}, {69.4, 128}}, 110);
+  const auto ellipses = EllipsesOf(drawn.Finish(1.0, 2.0, 3));
+  ExpectEllipse(ellipses, {60.4, 64.3}, {30.0, 30.0});
+}
+
+TEST(DetectEllipses, SeparatesTwoTouchingCircles) {
+  DrawnImage drawn(160, 100, 60);
+  drawn.FillEllipse({50.2, 50.4}, {25.0, 25.0}, 0.0, 190);
+  drawn.FillEllipse({95.2, 50.4}, {20.0, 20.0}, 0.0, 140);
+  const auto ellipses = EllipsesOf(drawn.Finish(1.0, 2.0, 4));
+  EXPECT_EQ(ellipses.size(), 2u);
+  ExpectEllipse(ellipses, {50.2, 50.4}, {25.0, 25.0});
+  ExpectEllipse(ellipses, {95.2, 50.4}, {20.0, 20.0});
+}
+
+TEST(DetectEllipses, FindsNoEllipseOnAPolygon) {
+  DrawnImage drawn(100, 100, 60);
+  drawn.FillPolygon({{20.3, 15.2}, {80.7, 22.9}, {70.1, 75.4}, {25.6, 60.2}}, 180);
+  EXPECT_TRUE(EllipsesOf(drawn.Finish(1.0, 2.0, 5)).empty());
+}
+
+}  // namespace
+}  // namespace palletlab::recog

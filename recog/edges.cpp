@@ -85,6 +85,7 @@ EdgeMap DetectThesis(const EdgeOptions& options, const cv::Mat& smoothed) {
   EdgeMap edges;
   edges.gradient = GradientOf(smoothed);
   edges.skeleton = ZeroCrossings(nll);
+  edges.skeleton.setTo(0, lee <= options.min_strength);
   cv::Mat badness = cv::abs(nll);
   ThinToSkeleton(badness, edges.skeleton);
 
@@ -170,6 +171,7 @@ void EdgeOptions::Check() const {
     throw std::invalid_argument("EdgeOptions.sigma_px must be in (0, 20], got " +
                                 std::to_string(sigma_px));
   }
+  if (!(min_strength >= 0.0)) throw std::invalid_argument("EdgeOptions.min_strength < 0");
   if (structuring_element_px < 3 || structuring_element_px % 2 == 0) {
     throw std::invalid_argument("EdgeOptions.structuring_element_px must be odd and >= 3");
   }

@@ -21,6 +21,10 @@ struct EdgeOptions {
   double sigma_px = 1.0;
   // Side of the square structuring element of the min/max filters, pixels (odd, ≥ 3).
   int structuring_element_px = 3;
+  // Thesis method: zero crossings whose Lee strength is at or below this are not kept, grey
+  // levels. Noise makes zero crossings on about every other pixel of a flat area; keeping this
+  // below the chain threshold T1 (2) leaves the chains unchanged and the thinning fast.
+  double min_strength = 1.0;
   // Canny only: hysteresis thresholds on the L2 Sobel gradient magnitude of the smoothed image,
   // grey levels per pixel (cv::Canny's Sobel 3×3 is scaled ×8; these are the unscaled values).
   double canny_low_threshold = 4.0;

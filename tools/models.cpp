@@ -18,6 +18,7 @@
 #include "cad/part_catalogue.h"
 #include "cad/stable_poses.h"
 #include "cad/symmetry_search.h"
+#include "scenes/model_files.h"
 #include "tools/command.h"
 
 namespace palletlab::tools {
@@ -26,6 +27,7 @@ namespace {
 struct ModelsOptions {
   std::string show;  // catalogue name or mesh file
   std::string draw_png;
+  std::string export_dir;
   std::string units = "default";
   std::string up_axis = "default";
   double max_sagitta_mm = 0.05;
@@ -212,7 +214,21 @@ void ShowPart(const ModelsOptions& options, const cad::Part& part) {
   }
 }
 
+// Writes the BOP models folder: obj_NNNNNN.ply (mm), obj_NNNNNN.wire.json, models_info.json.
+void ExportModels(const ModelsOptions& options, const std::vector<cad::Part>& parts) {
+  scenes::WriteModelFiles(parts, options.export_dir);
+  std::cout << "wrote " << parts.size()
+            << " models (obj_NNNNNN.ply, obj_NNNNNN.wire.json, models_info.json) to "
+            << options.export_dir << "\n";
+}
+
 void Run(const ModelsOptions& options) {
+  if (!options.export_dir.empty()) {
+    if (options.show.empty()) {
+      ExportModels(options, cad::BuildCatalogue({.max_sagitta_mm = options.max_sagitta_mm}));
+      return;
+    }
+  }
   if (options.show.empty()) {
     if (!options.draw_png.empty()) throw std::invalid_argument("--draw needs --show NAME|FILE");
     ListCatalogue(options);
@@ -229,6 +245,10 @@ void Run(const ModelsOptions& options) {
     part = PartFromMeshFile(options, options.show);
   }
   ShowPart(options, *part);
+  if (!options.export_dir.empty()) {
+    if (part->obj_id == 0) part->obj_id = 1;  // a mesh file on its own becomes object 1
+    ExportModels(options, {*part});
+  }
   if (!options.draw_png.empty()) {
     cad::WritePng(cad::DrawLineDrawing({}, part->mesh, part->wireframe), options.draw_png);
     std::cout << "wrote line drawing " << options.draw_png << "\n";
@@ -248,6 +268,10 @@ Command AddModelsCommand(CLI::App& parent) {
       "Catalogue name or mesh file (STL, OBJ, PLY, glTF/GLB, 3MF, OFF, ...) to show in detail");
   app->add_option(
       "--draw", options->draw_png, "Write a line drawing of the shown model to this PNG file");
+  app->add_option("--export",
+                  options->export_dir,
+                  "Write the BOP models folder (obj_NNNNNN.ply in mm, obj_NNNNNN.wire.json, "
+                  "models_info.json) of the whole catalogue, or of the --show model only");
   app->add_option("--units",
                   options->units,
                   "Length unit of a mesh file (default: metres for glTF, mm otherwise)")

@@ -63,3 +63,22 @@ TEST(ModelsCommand, UnknownPartOrBrokenFileFailsNamingIt) {
 
 }  // namespace
 }  // namespace palletlab::tools
+
+namespace palletlab::tools {
+namespace {
+
+TEST(ModelsCommand, ExportsTheBopModelsFolderOfTheCatalogue) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "palletlab_models_test_export";
+  std::filesystem::remove_all(dir);
+  const auto result = testing::RunPalletlab("models --export " + dir.string());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "models_info.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "obj_000001.ply"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "obj_000020.wire.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "obj_000021.ply"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace palletlab::tools

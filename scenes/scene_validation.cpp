@@ -1,0 +1,511 @@
+#include "scenes/scene_validation.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "cad/triangle_intersection.h"
+#include "scenes/pinhole_camera.h"
+
+namespace palletlab::scenes {
+namespace {
+
+using Box = Eigen::AlignedBox3d;
+
+std::string Format(double value, int precision = 2) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(precision);
+  os << value;
+  return os.str();
+}
+
+// A closed triangle mesh in the world frame with a bounding volume hierarchy over its triangles
+// (median split on the longest axis, up to kLeafSize triangles per leaf). Hand-written: the only
+// BVH among our dependencies is Embree's, which stays inside the renderer (DESIGN §6), and these
+// queries (triangle pairs, point distance, ray parity) are short.
+class Solid {
+ public:
+  Solid(std::string field, cad::TriangleMesh mesh)
+      : field_(std::move(field)), mesh_(std::move(mesh)) {
+    triangle_boxes_.reserve(mesh_.triangles.size());
+    for (size_t t = 0; t < mesh_.triangles.size(); ++t) {
+      Box box;
+      for (int k = 0; k < 3; ++k)
+        box.extend(mesh_.vertices_mm[static_cast<size_t>(mesh_.triangles[t][k])]);
+      triangle_boxes_.push_back(box);
+      box_.extend(box);
+    }
+    order_.resize(mesh_.triangles.size());
+    std::iota(order_.begin(), order_.end(), 0);
+    if (!order_.empty()) Build(0, static_cast<int>(order_.size()));
+  }
+
+  const std::string& field() const { return field_; }
+  const cad::TriangleMesh& mesh() const { return mesh_; }
+  const Box& box() const { return box_; }
+  double min_z() const { return box_.min().z(); }
+
+  cad::Triangle3d Triangle(int t) const {
+    const Eigen::Vector3i& f = mesh_.triangles[static_cast<size_t>(t)];
+    return {mesh_.vertices_mm[static_cast<size_t>(f[0])],
+            mesh_.vertices_mm[static_cast<size_t>(f[1])],
+            mesh_.vertices_mm[static_cast<size_t>(f[2])]};
+  }
+
+  // Calls visit(triangle index of this, triangle index of other) for every pair of triangles whose
+  // boxes, grown by `margin`, overlap; stops when visit returns false.
+  template <typename Visit>
+  bool ForEachCandidatePair(const Solid& other, double margin, Visit&& visit) const {
+    if (nodes_.empty() || other.nodes_.empty()) return true;
+    std::vector<std::pair<int, int>> stack{{0, 0}};
+    while (!stack.empty()) {
+      const auto [a, b] = stack.back();
+      stack.pop_back();
+      const Node& na = nodes_[static_cast<size_t>(a)];
+      const Node& nb = other.nodes_[static_cast<size_t>(b)];
+      if (!Grown(na.box, margin).intersects(nb.box)) continue;
+      const bool a_leaf = na.count > 0;
+      const bool b_leaf = nb.count > 0;
+      if (a_leaf && b_leaf) {
+        for (int i = na.first; i < na.first + na.count; ++i) {
+          const int ta = order_[static_cast<size_t>(i)];
+          const Box grown = Grown(triangle_boxes_[static_cast<size_t>(ta)], margin);
+          for (int j = nb.first; j < nb.first + nb.count; ++j) {
+            const int tb = other.order_[static_cast<size_t>(j)];
+            if (!grown.intersects(other.triangle_boxes_[static_cast<size_t>(tb)])) continue;
+            if (!visit(ta, tb)) return false;
+          }
+        }
+      } else if (b_leaf || (!a_leaf && na.box.volume() >= nb.box.volume())) {
+        stack.emplace_back(na.first, b);
+        stack.emplace_back(na.first + 1, b);
+      } else {
+        stack.emplace_back(a, nb.first);
+        stack.emplace_back(a, nb.first + 1);
+      }
+    }
+    return true;
+  }
+
+  // True when some triangle lies within `distance_mm` of `point`.
+  bool IsNearSurface(const Eigen::Vector3d& point, double distance_mm) const {
+    if (nodes_.empty()) return false;
+    std::vector<int> stack{0};
+    while (!stack.empty()) {
+      const Node& node = nodes_[static_cast<size_t>(stack.back())];
+      stack.pop_back();
+      if (node.box.exteriorDistance(point) > distance_mm) continue;
+      if (node.count == 0) {
+        stack.push_back(node.first);
+        stack.push_back(node.first + 1);
+        continue;
+      }
+      for (int i = node.first; i < node.first + node.count; ++i) {
+        if (cad::PointTriangleDistance(point, Triangle(order_[static_cast<size_t>(i)])) <=
+            distance_mm) {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  // Point inside the closed mesh, by the parity of ray crossings, majority of three fixed
+  // directions (a ray grazing an edge or a corner may count a crossing twice or not at all).
+  bool Contains(const Eigen::Vector3d& point) const {
+    if (!box_.contains(point)) return false;
+    static const std::array<Eigen::Vector3d, 3> kDirections = {
+        Eigen::Vector3d(0.5773, 0.5774, 0.5775).normalized(),
+        Eigen::Vector3d(-0.3124, 0.8127, -0.4919).normalized(),
+        Eigen::Vector3d(0.7071, -0.1234, -0.6963).normalized()};
+    int inside_votes = 0;
+    for (const Eigen::Vector3d& direction : kDirections) {
+      if (CountCrossings(point, direction) % 2 == 1) ++inside_votes;
+    }
+    return inside_votes >= 2;
+  }
+
+ private:
+  struct Node {
+    Box box;
+    int first = 0;  // leaf: first index into order_; inner: index of the left child (right = +1)
+    int count = 0;  // leaf: triangle count; inner: 0
+  };
+  static constexpr int kLeafSize = 4;
+
+  static Box Grown(const Box& box, double margin) {
+    return Box(box.min().array() - margin, box.max().array() + margin);
+  }
+
+  int Build(int begin, int end) {
+    const int index = static_cast<int>(nodes_.size());
+    nodes_.emplace_back();
+    Box box;
+    Box centres;
+    for (int i = begin; i < end; ++i) {
+      const Box& tb = triangle_boxes_[static_cast<size_t>(order_[static_cast<size_t>(i)])];
+      box.extend(tb);
+      centres.extend(tb.center());
+    }
+    nodes_[static_cast<size_t>(index)].box = box;
+    if (end - begin <= kLeafSize) {
+      nodes_[static_cast<size_t>(index)].first = begin;
+      nodes_[static_cast<size_t>(index)].count = end - begin;
+      return index;
+    }
+    int axis = 0;
+    centres.sizes().maxCoeff(&axis);
+    const int middle = (begin + end) / 2;
+    std::nth_element(
+        order_.begin() + begin, order_.begin() + middle, order_.begin() + end, [&](int a, int b) {
+          return triangle_boxes_[static_cast<size_t>(a)].center()[axis] <
+                 triangle_boxes_[static_cast<size_t>(b)].center()[axis];
+        });
+    // Children are allocated consecutively: left at first, right at first + 1.
+    const int left = static_cast<int>(nodes_.size());
+    nodes_.emplace_back();
+    nodes_.emplace_back();
+    nodes_[static_cast<size_t>(index)].first = left;
+    BuildInto(left, begin, middle);
+    BuildInto(left + 1, middle, end);
+    return index;
+  }
+
+  void BuildInto(int slot, int begin, int end) {
+    // Build the subtree elsewhere and move its root into the reserved slot.
+    const int built = Build(begin, end);
+    nodes_[static_cast<size_t>(slot)] = nodes_[static_cast<size_t>(built)];
+  }
+
+  int CountCrossings(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const {
+    int crossings = 0;
+    std::vector<int> stack{0};
+    const Eigen::Array3d inverse = direction.array().inverse();
+    while (!stack.empty()) {
+      const Node& node = nodes_[static_cast<size_t>(stack.back())];
+      stack.pop_back();
+      // Slab test of the ray against the node's box.
+      const Eigen::Array3d t0 = (node.box.min().array() - origin.array()) * inverse;
+      const Eigen::Array3d t1 = (node.box.max().array() - origin.array()) * inverse;
+      const double t_near = t0.min(t1).maxCoeff();
+      const double t_far = t0.max(t1).minCoeff();
+      if (t_far < 0.0 || t_near > t_far) continue;
+      if (node.count == 0) {
+        stack.push_back(node.first);
+        stack.push_back(node.first + 1);
+        continue;
+      }
+      for (int i = node.first; i < node.first + node.count; ++i) {
+        if (cad::RayTriangleHit(origin, direction, Triangle(order_[static_cast<size_t>(i)]))) {
+          ++crossings;
+        }
+      }
+    }
+    return crossings;
+  }
+
+  std::string field_;
+  cad::TriangleMesh mesh_;
+  Box box_;
+  std::vector<Box> triangle_boxes_;
+  std::vector<int> order_;
+  std::vector<Node> nodes_;
+};
+
+struct PairContact {
+  bool touching = false;      // some triangles meet within the tolerance
+  bool intersecting = false;  // the solids interpenetrate beyond it
+};
+
+// A triangle pair crosses beyond the tolerance when each triangle reaches more than the
+// tolerance to both sides of the other's plane and their common segment is longer than the
+// tolerance. Resting contacts (coplanar faces, an edge or corner on a face, crossed edges
+// touching at a point) fail one of these; a real interpenetration passes all three.
+bool CrossesBeyond(const cad::TriangleIntersection& hit, double tolerance_mm) {
+  return !hit.coplanar && hit.a_min_distance_mm < 0.0 && hit.a_max_distance_mm > 0.0 &&
+         hit.b_min_distance_mm < 0.0 && hit.b_max_distance_mm > 0.0 &&
+         hit.SegmentLengthMm() > tolerance_mm;
+}
+
+// Some vertex of `inner` inside `outer` and farther than the tolerance from its surface.
+bool HasVertexDeepInside(const Solid& inner, const Solid& outer, double tolerance_mm) {
+  const Box region(outer.box().min().array() + tolerance_mm,
+                   outer.box().max().array() - tolerance_mm);
+  if (region.isEmpty()) return false;
+  for (const Eigen::Vector3d& v : inner.mesh().vertices_mm) {
+    if (!region.contains(v)) continue;
+    if (outer.Contains(v) && !outer.IsNearSurface(v, tolerance_mm)) return true;
+  }
+  return false;
+}
+
+PairContact Contact(const Solid& a, const Solid& b, double tolerance_mm) {
+  PairContact contact;
+  const Box grown(a.box().min().array() - tolerance_mm, a.box().max().array() + tolerance_mm);
+  if (!grown.intersects(b.box())) return contact;
+  a.ForEachCandidatePair(b, tolerance_mm, [&](int ta, int tb) {
+    const std::optional<cad::TriangleIntersection> hit =
+        cad::IntersectTriangles(a.Triangle(ta), b.Triangle(tb), tolerance_mm);
+    if (!hit) return true;
+    contact.touching = true;
+    contact.intersecting = CrossesBeyond(*hit, tolerance_mm);
+    return !contact.intersecting;
+  });
+  if (!contact.intersecting) {
+    contact.intersecting =
+        HasVertexDeepInside(a, b, tolerance_mm) || HasVertexDeepInside(b, a, tolerance_mm);
+  }
+  return contact;
+}
+
+Eigen::Vector3d CentreOfMassInWorld(const ResolvedPart& part) {
+  try {
+    return part.world_from_part * cad::CentreOfMass(part.part->mesh);
+  } catch (const std::invalid_argument&) {
+    // An imported mesh without positive volume: the centre of its bounding box instead.
+    const cad::AxisAlignedBox box = cad::BoundingBox(part.part->mesh);
+    return part.world_from_part * ((box.min_mm + box.max_mm) / 2);
+  }
+}
+
+void CheckCamera(const SceneValidationOptions& options,
+                 const Pallet& pallet,
+                 const PinholeCamera& camera,
+                 const std::string& field,
+                 std::vector<SceneProblem>& problems) {
+  const std::optional<Eigen::Vector2d> centre = Project(camera, Eigen::Vector3d::Zero());
+  if (!centre) {
+    problems.push_back({field, "the pallet centre is behind the camera"});
+    return;
+  }
+  if (!IsInImage(camera, *centre)) {
+    problems.push_back({field,
+                        "the pallet centre projects outside the image, at (" +
+                            Format(centre->x(), 1) + ", " + Format(centre->y(), 1) + ") px"});
+    return;
+  }
+  const Eigen::Vector2d half =
+      pallet.size_mm.cwiseMin(Eigen::Vector2d::Constant(options.view_region_mm)) / 2;
+  const int n = options.view_grid_points;
+  int visible = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector3d point(
+          -half.x() + 2 * half.x() * i / (n - 1), -half.y() + 2 * half.y() * j / (n - 1), 0.0);
+      const std::optional<Eigen::Vector2d> pixel = Project(camera, point);
+      if (pixel && IsInImage(camera, *pixel)) ++visible;
+    }
+  }
+  const double fraction = static_cast<double>(visible) / (n * n);
+  if (fraction < options.min_visible_pallet_fraction) {
+    problems.push_back({field,
+                        "sees only " + Format(100 * fraction, 0) + "% of the " +
+                            Format(2 * half.x(), 0) + " x " + Format(2 * half.y(), 0) +
+                            " mm region around the pallet centre (at least " +
+                            Format(100 * options.min_visible_pallet_fraction, 0) + "% required)"});
+  }
+}
+
+std::vector<Eigen::Vector3d> LightSamplePoints(const Light& light) {
+  std::vector<Eigen::Vector3d> points;
+  switch (light.type) {
+    case LightType::kPoint:
+      points.push_back(light.position_mm);
+      break;
+    case LightType::kTube:
+      for (int k = 0; k <= 8; ++k) {
+        points.push_back(light.position_mm + light.axis * light.length_mm * (k / 8.0 - 0.5));
+      }
+      break;
+    case LightType::kRectangle: {
+      points.push_back(light.position_mm);
+      const Eigen::Vector3d u = light.axis * light.size_mm.x() / 2;
+      const Eigen::Vector3d v = light.normal.cross(light.axis) * light.size_mm.y() / 2;
+      for (const double su : {-1.0, 1.0}) {
+        for (const double sv : {-1.0, 1.0}) points.push_back(light.position_mm + su * u + sv * v);
+      }
+      break;
+    }
+    case LightType::kAmbient:
+      break;
+  }
+  return points;
+}
+
+}  // namespace
+
+void SceneValidationOptions::Check() const {
+  if (!(contact_tolerance_mm > 0.0 && std::isfinite(contact_tolerance_mm))) {
+    throw std::invalid_argument("SceneValidationOptions.contact_tolerance_mm must be positive");
+  }
+  if (!(view_region_mm > 0.0 && std::isfinite(view_region_mm))) {
+    throw std::invalid_argument("SceneValidationOptions.view_region_mm must be positive");
+  }
+  if (view_grid_points < 2 || view_grid_points > 1000) {
+    throw std::invalid_argument("SceneValidationOptions.view_grid_points must lie in [2, 1000]");
+  }
+  if (!(min_visible_pallet_fraction > 0.0 && min_visible_pallet_fraction <= 1.0)) {
+    throw std::invalid_argument(
+        "SceneValidationOptions.min_visible_pallet_fraction must lie in (0, 1]");
+  }
+}
+
+std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& options,
+                                            const Scene& scene,
+                                            const ResolvedScene& resolved) {
+  options.Check();
+  if (resolved.parts.size() != scene.parts.size() ||
+      resolved.clutter.size() != scene.clutter.size()) {
+    throw std::invalid_argument("FindSceneProblems: the resolved scene is not of this scene");
+  }
+  const double tol = options.contact_tolerance_mm;
+  std::vector<SceneProblem> problems;
+
+  std::vector<Solid> parts;
+  parts.reserve(resolved.parts.size());
+  for (const ResolvedPart& part : resolved.parts) {
+    parts.emplace_back("parts[" + std::to_string(part.placement_index) + "]",
+                       cad::Transformed(part.part->mesh, part.world_from_part));
+  }
+  std::vector<Solid> clutter;
+  clutter.reserve(resolved.clutter.size());
+  for (const ResolvedClutter& item : resolved.clutter) {
+    clutter.emplace_back("clutter[" + std::to_string(item.clutter_index) + "]", item.mesh_in_world);
+  }
+  const Solid pallet("pallet", resolved.pallet_mesh_in_world);
+
+  // Contacts between every pair of parts and between parts and clutter.
+  const size_t np = parts.size();
+  const size_t nc = clutter.size();
+  std::vector<std::vector<PairContact>> part_part(np, std::vector<PairContact>(np));
+  std::vector<std::vector<PairContact>> part_clutter(np, std::vector<PairContact>(nc));
+  for (size_t i = 0; i < np; ++i) {
+    for (size_t j = 0; j < i; ++j)
+      part_part[i][j] = part_part[j][i] = Contact(parts[i], parts[j], tol);
+    for (size_t k = 0; k < nc; ++k) part_clutter[i][k] = Contact(parts[i], clutter[k], tol);
+  }
+
+  const Eigen::Vector2d half_pallet = scene.pallet.size_mm / 2;
+  for (size_t i = 0; i < np; ++i) {
+    const Solid& solid = parts[i];
+    const std::string& field = solid.field();
+    for (size_t j = 0; j < i; ++j) {
+      if (part_part[i][j].intersecting)
+        problems.push_back({field, "intersects " + parts[j].field()});
+    }
+    for (size_t k = 0; k < nc; ++k) {
+      if (part_clutter[i][k].intersecting) {
+        problems.push_back({field, "intersects " + clutter[k].field()});
+      }
+    }
+    const double lowest = solid.min_z();
+    if (lowest < -tol) {
+      problems.push_back({field, "sinks " + Format(-lowest, 3) + " mm into the pallet"});
+    } else if (lowest > tol) {
+      bool supported = false;
+      for (size_t j = 0; j < np && !supported; ++j) {
+        supported = j != i && part_part[i][j].touching && parts[j].min_z() < lowest - tol;
+      }
+      for (size_t k = 0; k < nc && !supported; ++k) {
+        supported = part_clutter[i][k].touching && clutter[k].min_z() < lowest - tol;
+      }
+      if (!supported) {
+        problems.push_back(
+            {field,
+             "floats " + Format(lowest, 3) + " mm above the pallet and rests on no other part"});
+      }
+    }
+    double overhang = 0.0;
+    for (const Eigen::Vector3d& v : solid.mesh().vertices_mm) {
+      overhang = std::max(overhang, (v.head<2>().cwiseAbs() - half_pallet).maxCoeff());
+    }
+    if (overhang > tol) {
+      problems.push_back({field, "hangs " + Format(overhang, 3) + " mm off the pallet"});
+    }
+  }
+
+  for (size_t k = 0; k < nc; ++k) {
+    if (Contact(clutter[k], pallet, tol).intersecting) {
+      problems.push_back({clutter[k].field(), "intersects the pallet"});
+    }
+    for (size_t m = 0; m < k; ++m) {
+      if (Contact(clutter[k], clutter[m], tol).intersecting) {
+        problems.push_back({clutter[k].field(), "intersects " + clutter[m].field()});
+      }
+    }
+  }
+
+  CheckCamera(options, scene.pallet, scene.rig.left, "rig.left", problems);
+  CheckCamera(options, scene.pallet, scene.rig.right, "rig.right", problems);
+  if (options.require_parts_in_view) {
+    for (size_t i = 0; i < np; ++i) {
+      const Eigen::Vector3d com = CentreOfMassInWorld(resolved.parts[i]);
+      for (const auto& [camera, name] :
+           {std::pair<const PinholeCamera*, const char*>{&scene.rig.left, "left"},
+            {&scene.rig.right, "right"}}) {
+        const std::optional<Eigen::Vector2d> pixel = Project(*camera, com);
+        if (!pixel || !IsInImage(*camera, *pixel)) {
+          problems.push_back(
+              {parts[i].field(), std::string("is outside the ") + name + " camera's view"});
+        }
+      }
+    }
+  }
+
+  for (size_t l = 0; l < scene.lights.size(); ++l) {
+    const std::string field = "lights[" + std::to_string(l) + "]";
+    std::vector<std::string> inside;
+    for (const Eigen::Vector3d& p : LightSamplePoints(scene.lights[l])) {
+      auto note = [&](const std::string& what) {
+        if (std::find(inside.begin(), inside.end(), what) == inside.end()) inside.push_back(what);
+      };
+      if ((p.head<2>().cwiseAbs() - half_pallet).maxCoeff() < 0.0 && p.z() < 0.0 &&
+          p.z() > -scene.pallet.thickness_mm) {
+        note("the pallet");
+      }
+      for (const Solid& s : parts) {
+        if (s.Contains(p)) note(s.field());
+      }
+      for (const Solid& s : clutter) {
+        if (s.Contains(p)) note(s.field());
+      }
+    }
+    for (const std::string& what : inside) problems.push_back({field, "lies inside " + what});
+  }
+  return problems;
+}
+
+void ValidateScene(const SceneValidationOptions& options,
+                   const Scene& scene,
+                   const ResolvedScene& resolved) {
+  const std::vector<SceneProblem> problems = FindSceneProblems(options, scene, resolved);
+  if (problems.empty()) return;
+  std::string message = "the scene is physically impossible (" + std::to_string(problems.size()) +
+                        (problems.size() == 1 ? " problem):" : " problems):");
+  for (const SceneProblem& problem : problems)
+    message += "\n  " + problem.field + ": " + problem.message;
+  throw std::runtime_error(message);
+}
+
+bool operator==(const SceneProblem& a, const SceneProblem& b) {
+  return a.field == b.field && a.message == b.message;
+}
+
+std::ostream& operator<<(std::ostream& os, const SceneProblem& problem) {
+  return os << problem.field << ": " << problem.message;
+}
+
+std::ostream& operator<<(std::ostream& os, const SceneValidationOptions& options) {
+  return os << "SceneValidationOptions{contact_tolerance_mm " << options.contact_tolerance_mm
+            << ", view_region_mm " << options.view_region_mm << ", view_grid_points "
+            << options.view_grid_points << ", min_visible_pallet_fraction "
+            << options.min_visible_pallet_fraction << ", require_parts_in_view "
+            << options.require_parts_in_view << "}";
+}
+
+}  // namespace palletlab::scenes

@@ -35,7 +35,7 @@ struct ResolveOptions {
   cad::StablePoseOptions stable_poses = {};
   // Folder that relative PlacedPart::mesh_file paths are relative to (the scene file's folder);
   // empty = the current directory.
-  std::filesystem::path base_folder;
+  std::filesystem::path base_folder = {};
   // Tessellation of cylindrical clutter, mm (as CatalogueOptions::max_sagitta_mm), in (0, 1].
   double clutter_max_sagitta_mm = 0.05;
 

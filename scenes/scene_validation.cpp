@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -22,6 +23,30 @@ std::string Format(double value, int precision = 2) {
   os.precision(precision);
   os << value;
   return os.str();
+}
+
+// Vertices of `mesh` and points spread over its triangles: for a triangle of area A,
+// n = clamp(ceil(sqrt(2A) / spacing), 1, 16) and the centroids of the n² sub-triangles of its
+// n-fold subdivision (so slivers get few points).
+std::vector<Eigen::Vector3d> SurfaceSamples(const cad::TriangleMesh& mesh, double spacing_mm) {
+  std::vector<Eigen::Vector3d> samples = mesh.vertices_mm;
+  for (const Eigen::Vector3i& f : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices_mm[static_cast<size_t>(f[0])];
+    const Eigen::Vector3d& b = mesh.vertices_mm[static_cast<size_t>(f[1])];
+    const Eigen::Vector3d& c = mesh.vertices_mm[static_cast<size_t>(f[2])];
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const int n = std::clamp(static_cast<int>(std::ceil(std::sqrt(2 * area) / spacing_mm)), 1, 16);
+    const Eigen::Vector3d u = (b - a) / n;
+    const Eigen::Vector3d v = (c - a) / n;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; i + j < n; ++j) {
+        // Upward sub-triangle (i, j), (i+1, j), (i, j+1) and, where it exists, the downward one.
+        samples.push_back(a + (i + 1.0 / 3) * u + (j + 1.0 / 3) * v);
+        if (i + j + 1 < n) samples.push_back(a + (i + 2.0 / 3) * u + (j + 2.0 / 3) * v);
+      }
+    }
+  }
+  return samples;
 }
 
 // A closed triangle mesh in the world frame with a bounding volume hierarchy over its triangles
@@ -49,6 +74,13 @@ class Solid {
   const cad::TriangleMesh& mesh() const { return mesh_; }
   const Box& box() const { return box_; }
   double min_z() const { return box_.min().z(); }
+
+  // SurfaceSamples of the mesh, computed on the first call (the spacing is the same throughout
+  // one FindSceneProblems call).
+  const std::vector<Eigen::Vector3d>& Samples(double spacing_mm) const {
+    if (!samples_) samples_ = SurfaceSamples(mesh_, spacing_mm);
+    return *samples_;
+  }
 
   cad::Triangle3d Triangle(int t) const {
     const Eigen::Vector3i& f = mesh_.triangles[static_cast<size_t>(t)];
@@ -215,6 +247,7 @@ class Solid {
   std::vector<Box> triangle_boxes_;
   std::vector<int> order_;
   std::vector<Node> nodes_;
+  mutable std::optional<std::vector<Eigen::Vector3d>> samples_;
 };
 
 struct PairContact {
@@ -232,19 +265,22 @@ bool CrossesBeyond(const cad::TriangleIntersection& hit, double tolerance_mm) {
          hit.SegmentLengthMm() > tolerance_mm;
 }
 
-// Some vertex of `inner` inside `outer` and farther than the tolerance from its surface.
-bool HasVertexDeepInside(const Solid& inner, const Solid& outer, double tolerance_mm) {
+// Some sample point of `inner` inside `outer` and farther than the tolerance from its surface.
+bool HasPointDeepInside(const std::vector<Eigen::Vector3d>& inner_samples,
+                        const Solid& outer,
+                        double tolerance_mm) {
   const Box region(outer.box().min().array() + tolerance_mm,
                    outer.box().max().array() - tolerance_mm);
   if (region.isEmpty()) return false;
-  for (const Eigen::Vector3d& v : inner.mesh().vertices_mm) {
-    if (!region.contains(v)) continue;
-    if (outer.Contains(v) && !outer.IsNearSurface(v, tolerance_mm)) return true;
+  for (const Eigen::Vector3d& p : inner_samples) {
+    if (!region.contains(p)) continue;
+    if (outer.Contains(p) && !outer.IsNearSurface(p, tolerance_mm)) return true;
   }
   return false;
 }
 
-PairContact Contact(const Solid& a, const Solid& b, double tolerance_mm) {
+PairContact Contact(const Solid& a, const Solid& b, double tolerance_mm, double spacing_mm) {
+  // Samples are made once per solid, on first use.
   PairContact contact;
   const Box grown(a.box().min().array() - tolerance_mm, a.box().max().array() + tolerance_mm);
   if (!grown.intersects(b.box())) return contact;
@@ -257,8 +293,8 @@ PairContact Contact(const Solid& a, const Solid& b, double tolerance_mm) {
     return !contact.intersecting;
   });
   if (!contact.intersecting) {
-    contact.intersecting =
-        HasVertexDeepInside(a, b, tolerance_mm) || HasVertexDeepInside(b, a, tolerance_mm);
+    contact.intersecting = HasPointDeepInside(a.Samples(spacing_mm), b, tolerance_mm) ||
+                           HasPointDeepInside(b.Samples(spacing_mm), a, tolerance_mm);
   }
   return contact;
 }
@@ -346,6 +382,10 @@ void SceneValidationOptions::Check() const {
   if (!(view_region_mm > 0.0 && std::isfinite(view_region_mm))) {
     throw std::invalid_argument("SceneValidationOptions.view_region_mm must be positive");
   }
+  if (!(surface_sample_spacing_mm > 0.0 && std::isfinite(surface_sample_spacing_mm))) {
+    throw std::invalid_argument(
+        "SceneValidationOptions.surface_sample_spacing_mm must be positive");
+  }
   if (view_grid_points < 2 || view_grid_points > 1000) {
     throw std::invalid_argument("SceneValidationOptions.view_grid_points must lie in [2, 1000]");
   }
@@ -364,6 +404,7 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
     throw std::invalid_argument("FindSceneProblems: the resolved scene is not of this scene");
   }
   const double tol = options.contact_tolerance_mm;
+  const double spacing = options.surface_sample_spacing_mm;
   std::vector<SceneProblem> problems;
 
   std::vector<Solid> parts;
@@ -386,8 +427,9 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
   std::vector<std::vector<PairContact>> part_clutter(np, std::vector<PairContact>(nc));
   for (size_t i = 0; i < np; ++i) {
     for (size_t j = 0; j < i; ++j)
-      part_part[i][j] = part_part[j][i] = Contact(parts[i], parts[j], tol);
-    for (size_t k = 0; k < nc; ++k) part_clutter[i][k] = Contact(parts[i], clutter[k], tol);
+      part_part[i][j] = part_part[j][i] = Contact(parts[i], parts[j], tol, spacing);
+    for (size_t k = 0; k < nc; ++k)
+      part_clutter[i][k] = Contact(parts[i], clutter[k], tol, spacing);
   }
 
   const Eigen::Vector2d half_pallet = scene.pallet.size_mm / 2;
@@ -430,11 +472,11 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
   }
 
   for (size_t k = 0; k < nc; ++k) {
-    if (Contact(clutter[k], pallet, tol).intersecting) {
+    if (Contact(clutter[k], pallet, tol, spacing).intersecting) {
       problems.push_back({clutter[k].field(), "intersects the pallet"});
     }
     for (size_t m = 0; m < k; ++m) {
-      if (Contact(clutter[k], clutter[m], tol).intersecting) {
+      if (Contact(clutter[k], clutter[m], tol, spacing).intersecting) {
         problems.push_back({clutter[k].field(), "intersects " + clutter[m].field()});
       }
     }
@@ -502,6 +544,7 @@ std::ostream& operator<<(std::ostream& os, const SceneProblem& problem) {
 
 std::ostream& operator<<(std::ostream& os, const SceneValidationOptions& options) {
   return os << "SceneValidationOptions{contact_tolerance_mm " << options.contact_tolerance_mm
+            << ", surface_sample_spacing_mm " << options.surface_sample_spacing_mm
             << ", view_region_mm " << options.view_region_mm << ", view_grid_points "
             << options.view_grid_points << ", min_visible_pallet_fraction "
             << options.min_visible_pallet_fraction << ", require_parts_in_view "

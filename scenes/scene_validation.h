@@ -27,6 +27,11 @@ struct SceneValidationOptions {
   // Each camera must see (in front of it and inside its image, occlusion ignored) at least this
   // fraction of those points, in (0, 1].
   double min_visible_pallet_fraction = 0.75;
+  // Besides the vertices, points on every triangle about this far apart (at most 16 per edge, at
+  // least the centroid) are tested for lying inside another solid deeper than the tolerance, mm.
+  // Positive. Catches overlaps whose boundary lies in the faces' planes (aligned boxes), where no
+  // triangle pair crosses transversally.
+  double surface_sample_spacing_mm = 2.0;
   // Every part's centre of mass must project inside both images.
   bool require_parts_in_view = true;
 
@@ -43,8 +48,9 @@ struct SceneProblem {
 
 // Every geometric problem of `scene`, resolved as `resolved` (ResolveScene of the same scene):
 //  - parts[i] intersects parts[j] (j < i) or clutter[k]: a pair of their triangles crosses
-//    transversally beyond the contact tolerance, or a vertex of one lies inside the other deeper
-//    than the tolerance (containment);
+//    transversally beyond the contact tolerance, or a vertex or a surface sample point of one
+//    lies inside the other deeper than the tolerance (containment, and overlaps of aligned faces
+//    where no triangles cross);
 //  - parts[i] sinks below the pallet top (a vertex below −tolerance);
 //  - parts[i] floats: lowest point above the tolerance and touching (within the tolerance) no
 //    part or clutter item that reaches lower;
@@ -56,7 +62,7 @@ struct SceneProblem {
 //  - parts[i] is outside the left / right camera's view (its centre of mass is not in the image);
 //  - lights[i] lies inside a part, a clutter item or the pallet (point: its centre; tube: points
 //    along its axis; rectangle: its centre and corners).
-// Ordered by field kind (parts, clutter, rig, lights) and index.
+// In the order of this list, by index within each kind.
 std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& options,
                                             const Scene& scene,
                                             const ResolvedScene& resolved);

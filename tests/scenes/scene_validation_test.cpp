@@ -69,20 +69,24 @@ TEST(FindSceneProblems, OverlappingParts) {
   EXPECT_THAT(Problems(scene), ElementsAre(SceneProblem{"parts[3]", "intersects parts[0]"}));
 }
 
-TEST(FindSceneProblems, PartInsideAnotherIsAnIntersection) {
+TEST(FindSceneProblems, PartInsideClutterIsAnIntersection) {
+  // No triangles cross: the clutter box contains the block.
   Scene scene = DefaultScene();
   scene.parts.push_back(At("small_block", {0, 0, kBlockHalfHeight}));
-  // A pin inside a block: no triangles cross, one contains the other.
-  Scene inside = scene;
-  PlacedPart pin = At("pin", {0, 0, kBlockHalfHeight});
-  pin.world_from_part->linear() =
-      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  inside.parts.push_back(pin);
-  const cad::AxisAlignedBox pin_box = cad::BoundingBox(Resolver().Catalogue("pin")->part->mesh);
-  ASSERT_LT(pin_box.Size().z(), 30.0);  // fits along the block's 30 mm side
-  ASSERT_LT(pin_box.Size().x(), 15.0);
-  const std::vector<SceneProblem> problems = Problems(inside);
-  EXPECT_THAT(problems, ::testing::Contains(SceneProblem{"parts[1]", "intersects parts[0]"}));
+  ClutterItem crate;
+  crate.size_mm = {100, 100, 100};
+  crate.world_from_item.translation() << 0, 0, 50;
+  scene.clutter.push_back(crate);
+  EXPECT_THAT(Problems(scene), ElementsAre(SceneProblem{"parts[0]", "intersects clutter[0]"}));
+}
+
+TEST(FindSceneProblems, AlignedPartsOverlappingByLessThanAFace) {
+  // Every face of the overlap lies in a face plane of one of the blocks, so no triangle pair
+  // crosses transversally; points sampled on the faces find the overlap.
+  Scene scene = DefaultScene();
+  scene.parts.push_back(At("small_block", {-15, 0, kBlockHalfHeight}));
+  scene.parts.push_back(At("small_block", {14.5, 5, kBlockHalfHeight}));
+  EXPECT_THAT(Problems(scene), ElementsAre(SceneProblem{"parts[1]", "intersects parts[0]"}));
 }
 
 TEST(FindSceneProblems, PartSunkIntoThePallet) {
@@ -119,9 +123,8 @@ TEST(FindSceneProblems, PartsTouchingExactlyAndStackedAreAllowed) {
   scene.parts[1] = At("small_block", {15 - 0.005, 0, kBlockHalfHeight});
   EXPECT_THAT(Problems(scene), IsEmpty());
   scene.parts[1] = At("small_block", {15 - 0.5, 0, kBlockHalfHeight});
-  EXPECT_THAT(Problems(scene),
-              ElementsAre(SceneProblem{"parts[1]", "intersects parts[0]"},
-                          SceneProblem{"parts[2]", "intersects parts[1]"}));
+  // parts[2] and parts[3] still only touch parts[1] (coplanar faces).
+  EXPECT_THAT(Problems(scene), ElementsAre(SceneProblem{"parts[1]", "intersects parts[0]"}));
 }
 
 TEST(FindSceneProblems, CameraLookingAwayFromThePallet) {
@@ -134,8 +137,8 @@ TEST(FindSceneProblems, CameraLookingAwayFromThePallet) {
   // With a part, the part is also out of that camera's view.
   scene.parts.push_back(Catalogue("pin", 0, 0, {0, 0}));
   EXPECT_THAT(Problems(scene),
-              ElementsAre(SceneProblem{"parts[0]", "is outside the left camera's view"},
-                          SceneProblem{"rig.left", "the pallet centre is behind the camera"}));
+              ElementsAre(SceneProblem{"rig.left", "the pallet centre is behind the camera"},
+                          SceneProblem{"parts[0]", "is outside the left camera's view"}));
 }
 
 TEST(FindSceneProblems, CameraSeeingTooLittleOfThePallet) {
@@ -246,10 +249,20 @@ TEST(FindSceneProblems, ThirtyPartsTiming) {
     packed.parts.push_back(
         At("small_block", {-75 + 30.0 * (i % 6), -40 + 20.0 * (i / 6), kBlockHalfHeight}));
   }
+  // Finely tessellated upright pins (about 10k triangles each), each touching its neighbours
+  // along a line of vertices: every neighbouring pair gets the full triangle test.
+  PartResolver fine(ResolveOptions{.catalogue = {.max_sagitta_mm = 0.0005}});
+  const cad::AxisAlignedBox pin_box = cad::BoundingBox(fine.Catalogue("pin")->part->mesh);
+  const double d = pin_box.Size().x();
+  Scene pins = DefaultScene();
+  for (int i = 0; i < 30; ++i) {
+    pins.parts.push_back(At("pin", {d * (i % 6 - 2.5), d * (i / 6 - 2), -pin_box.min_mm.z()}));
+  }
   const SceneValidationOptions options{.require_parts_in_view = false};
-  for (const auto& [scene, label] :
-       {std::pair<const Scene*, const char*>{&spread, "spread"}, {&packed, "packed"}}) {
-    const ResolvedScene resolved = ResolveScene(Resolver(), *scene);
+  for (const auto& [scene, label] : {std::pair<const Scene*, const char*>{&spread, "spread"},
+                                     {&packed, "packed"},
+                                     {&pins, "fine_pins"}}) {
+    const ResolvedScene resolved = ResolveScene(scene == &pins ? fine : Resolver(), *scene);
     size_t triangles = 0;
     for (const ResolvedPart& p : resolved.parts) triangles += p.part->mesh.triangles.size();
     const auto start = std::chrono::steady_clock::now();

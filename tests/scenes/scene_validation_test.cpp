@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <numbers>
 
 #include "cad/part_catalogue.h"
 #include "scenes/scene_geometry.h"
@@ -131,7 +132,7 @@ TEST(FindSceneProblems, CameraLookingAwayFromThePallet) {
   Scene scene = DefaultScene();
   scene.rig.left.world_from_cam.linear() =
       scene.rig.left.world_from_cam.linear() *
-      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   EXPECT_THAT(Problems(scene),
               ElementsAre(SceneProblem{"rig.left", "the pallet centre is behind the camera"}));
   // With a part, the part is also out of that camera's view.

@@ -133,7 +133,7 @@ ResolvedScene ResolveScene(PartResolver& resolver, const Scene& scene) {
   for (size_t i = 0; i < scene.clutter.size(); ++i) {
     resolved.clutter.push_back(ResolvedClutter{
         .mesh_in_world =
-            ClutterMeshInWorld(scene.clutter[i], resolver.options().clutter_max_sagitta_mm),
+            ClutterMeshInWorld(scene.clutter[i], resolver.Options().clutter_max_sagitta_mm),
         .material = scene.clutter[i].material,
         .clutter_index = static_cast<int>(i)});
   }

@@ -62,12 +62,12 @@ class PartResolver {
  public:
   explicit PartResolver(ResolveOptions options);
 
-  const ResolveOptions& options() const { return options_; }
+  const ResolveOptions& Options() const { return options_; }
 
   // The catalogue part `name`; throws std::invalid_argument naming the known parts for an
   // unknown name.
   std::shared_ptr<const ResolvedModel> Catalogue(const std::string& name);
-  // The mesh in `file` (relative to options().base_folder unless absolute), scaled by
+  // The mesh in `file` (relative to Options().base_folder unless absolute), scaled by
   // `scale_to_mm`. Throws std::runtime_error naming the file when it cannot be imported.
   std::shared_ptr<const ResolvedModel> MeshFile(const std::filesystem::path& file,
                                                 double scale_to_mm);

@@ -70,10 +70,10 @@ class Solid {
     if (!order_.empty()) Build(0, static_cast<int>(order_.size()));
   }
 
-  const std::string& field() const { return field_; }
-  const cad::TriangleMesh& mesh() const { return mesh_; }
-  const Box& box() const { return box_; }
-  double min_z() const { return box_.min().z(); }
+  const std::string& Field() const { return field_; }
+  const cad::TriangleMesh& Mesh() const { return mesh_; }
+  const Box& Bounds() const { return box_; }
+  double MinZ() const { return box_.min().z(); }
 
   // SurfaceSamples of the mesh, computed on the first call (the spacing is the same throughout
   // one FindSceneProblems call).
@@ -269,8 +269,8 @@ bool CrossesBeyond(const cad::TriangleIntersection& hit, double tolerance_mm) {
 bool HasPointDeepInside(const std::vector<Eigen::Vector3d>& inner_samples,
                         const Solid& outer,
                         double tolerance_mm) {
-  const Box region(outer.box().min().array() + tolerance_mm,
-                   outer.box().max().array() - tolerance_mm);
+  const Box region(outer.Bounds().min().array() + tolerance_mm,
+                   outer.Bounds().max().array() - tolerance_mm);
   if (region.isEmpty()) return false;
   for (const Eigen::Vector3d& p : inner_samples) {
     if (!region.contains(p)) continue;
@@ -282,8 +282,8 @@ bool HasPointDeepInside(const std::vector<Eigen::Vector3d>& inner_samples,
 PairContact Contact(const Solid& a, const Solid& b, double tolerance_mm, double spacing_mm) {
   // Samples are made once per solid, on first use.
   PairContact contact;
-  const Box grown(a.box().min().array() - tolerance_mm, a.box().max().array() + tolerance_mm);
-  if (!grown.intersects(b.box())) return contact;
+  const Box grown(a.Bounds().min().array() - tolerance_mm, a.Bounds().max().array() + tolerance_mm);
+  if (!grown.intersects(b.Bounds())) return contact;
   a.ForEachCandidatePair(b, tolerance_mm, [&](int ta, int tb) {
     const std::optional<cad::TriangleIntersection> hit =
         cad::IntersectTriangles(a.Triangle(ta), b.Triangle(tb), tolerance_mm);
@@ -435,26 +435,26 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
   const Eigen::Vector2d half_pallet = scene.pallet.size_mm / 2;
   for (size_t i = 0; i < np; ++i) {
     const Solid& solid = parts[i];
-    const std::string& field = solid.field();
+    const std::string& field = solid.Field();
     for (size_t j = 0; j < i; ++j) {
       if (part_part[i][j].intersecting)
-        problems.push_back({field, "intersects " + parts[j].field()});
+        problems.push_back({field, "intersects " + parts[j].Field()});
     }
     for (size_t k = 0; k < nc; ++k) {
       if (part_clutter[i][k].intersecting) {
-        problems.push_back({field, "intersects " + clutter[k].field()});
+        problems.push_back({field, "intersects " + clutter[k].Field()});
       }
     }
-    const double lowest = solid.min_z();
+    const double lowest = solid.MinZ();
     if (lowest < -tol) {
       problems.push_back({field, "sinks " + Format(-lowest, 3) + " mm into the pallet"});
     } else if (lowest > tol) {
       bool supported = false;
       for (size_t j = 0; j < np && !supported; ++j) {
-        supported = j != i && part_part[i][j].touching && parts[j].min_z() < lowest - tol;
+        supported = j != i && part_part[i][j].touching && parts[j].MinZ() < lowest - tol;
       }
       for (size_t k = 0; k < nc && !supported; ++k) {
-        supported = part_clutter[i][k].touching && clutter[k].min_z() < lowest - tol;
+        supported = part_clutter[i][k].touching && clutter[k].MinZ() < lowest - tol;
       }
       if (!supported) {
         problems.push_back(
@@ -463,7 +463,7 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
       }
     }
     double overhang = 0.0;
-    for (const Eigen::Vector3d& v : solid.mesh().vertices_mm) {
+    for (const Eigen::Vector3d& v : solid.Mesh().vertices_mm) {
       overhang = std::max(overhang, (v.head<2>().cwiseAbs() - half_pallet).maxCoeff());
     }
     if (overhang > tol) {
@@ -473,11 +473,11 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
 
   for (size_t k = 0; k < nc; ++k) {
     if (Contact(clutter[k], pallet, tol, spacing).intersecting) {
-      problems.push_back({clutter[k].field(), "intersects the pallet"});
+      problems.push_back({clutter[k].Field(), "intersects the pallet"});
     }
     for (size_t m = 0; m < k; ++m) {
       if (Contact(clutter[k], clutter[m], tol, spacing).intersecting) {
-        problems.push_back({clutter[k].field(), "intersects " + clutter[m].field()});
+        problems.push_back({clutter[k].Field(), "intersects " + clutter[m].Field()});
       }
     }
   }
@@ -493,7 +493,7 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
         const std::optional<Eigen::Vector2d> pixel = Project(*camera, com);
         if (!pixel || !IsInImage(*camera, *pixel)) {
           problems.push_back(
-              {parts[i].field(), std::string("is outside the ") + name + " camera's view"});
+              {parts[i].Field(), std::string("is outside the ") + name + " camera's view"});
         }
       }
     }
@@ -511,10 +511,10 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
         note("the pallet");
       }
       for (const Solid& s : parts) {
-        if (s.Contains(p)) note(s.field());
+        if (s.Contains(p)) note(s.Field());
       }
       for (const Solid& s : clutter) {
-        if (s.Contains(p)) note(s.field());
+        if (s.Contains(p)) note(s.Field());
       }
     }
     for (const std::string& what : inside) problems.push_back({field, "lies inside " + what});

@@ -20,7 +20,7 @@ using palletlab::testing::IsNear;
 using palletlab::testing::IsometryNear;
 using ::testing::HasSubstr;
 
-PlacedPart Catalogue(const std::string& name, int pose, double yaw_deg, Eigen::Vector2d xy) {
+PlacedPart Catalogue(const std::string& name, int pose, double yaw_deg, const Eigen::Vector2d& xy) {
   PlacedPart p;
   p.part = name;
   p.stable_pose = pose;

@@ -18,7 +18,7 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 
-PlacedPart Catalogue(const std::string& name, int pose, double yaw_deg, Eigen::Vector2d xy) {
+PlacedPart Catalogue(const std::string& name, int pose, double yaw_deg, const Eigen::Vector2d& xy) {
   PlacedPart p;
   p.part = name;
   p.stable_pose = pose;
@@ -240,24 +240,30 @@ TEST(FindSceneProblems, ThirtyPartsTiming) {
   Scene spread = DefaultScene();
   spread.pallet.size_mm = {1200, 1000};
   for (int i = 0; i < 30; ++i) {
+    const int column = i % 6;
+    const int row = i / 6;
     spread.parts.push_back(Catalogue(names[static_cast<size_t>(i) % names.size()],
                                      0,
                                      17.0 * i,
-                                     {-500 + 200.0 * (i % 6), -400 + 200.0 * (i / 6)}));
+                                     {-500 + 200.0 * column, -400 + 200.0 * row}));
   }
   Scene packed = DefaultScene();
   for (int i = 0; i < 30; ++i) {
+    const int column = i % 6;
+    const int row = i / 6;
     packed.parts.push_back(
-        At("small_block", {-75 + 30.0 * (i % 6), -40 + 20.0 * (i / 6), kBlockHalfHeight}));
+        At("small_block", {-75 + 30.0 * column, -40 + 20.0 * row, kBlockHalfHeight}));
   }
-  // Finely tessellated upright pins (about 10k triangles each), each touching its neighbours
+  // Finely tessellated upright pins (about 1.8k triangles each), each touching its neighbours
   // along a line of vertices: every neighbouring pair gets the full triangle test.
   PartResolver fine(ResolveOptions{.catalogue = {.max_sagitta_mm = 0.0005}});
   const cad::AxisAlignedBox pin_box = cad::BoundingBox(fine.Catalogue("pin")->part->mesh);
   const double d = pin_box.Size().x();
   Scene pins = DefaultScene();
   for (int i = 0; i < 30; ++i) {
-    pins.parts.push_back(At("pin", {d * (i % 6 - 2.5), d * (i / 6 - 2), -pin_box.min_mm.z()}));
+    const int column = i % 6;
+    const int row = i / 6;
+    pins.parts.push_back(At("pin", {d * (column - 2.5), d * (row - 2), -pin_box.min_mm.z()}));
   }
   const SceneValidationOptions options{.require_parts_in_view = false};
   for (const auto& [scene, label] : {std::pair<const Scene*, const char*>{&spread, "spread"},

@@ -467,4 +467,9 @@ std::ostream& operator<<(std::ostream& os, const DatasetSpec& spec) {
   return os << "}";
 }
 
+bool IsDatasetSpecJson(const std::string& text) {
+  const nlohmann::json root = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  return root.is_object() && root.contains("generator");
+}
+
 }  // namespace palletlab::scenes

@@ -166,6 +166,10 @@ DatasetSpec DatasetSpecFromJson(const std::string& text,
                                 const std::string& source,
                                 const std::filesystem::path& base_dir = {});
 DatasetSpec ReadDatasetSpecFile(const std::filesystem::path& file);
+
+// True when `text` is a JSON object with a top-level "generator" key (a dataset spec rather than
+// a scene); false for anything else, including text that is not JSON.
+bool IsDatasetSpecJson(const std::string& text);
 // Writes the generator, seed, base scene and the options block of the generator in use.
 std::string DatasetSpecToJson(const DatasetSpec& spec);
 

@@ -73,7 +73,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   std::vector<Command> commands = {palletlab::tools::AddRunCommand(app),
-                                   palletlab::tools::AddModelsCommand(app)};
+                                   palletlab::tools::AddModelsCommand(app),
+                                   palletlab::tools::AddSceneCommand(app)};
 
   try {
     app.parse(argc, argv);

@@ -63,7 +63,7 @@ TEST(PalletlabCommand, BadLogLevelIsRejected) {
 
 TEST(PalletlabCommand, EverySubcommandHasHelp) {
   const auto help = RunPalletlab("--help");
-  for (const char* verb : {"run", "models"}) {
+  for (const char* verb : {"run", "models", "scene"}) {
     const auto result = RunPalletlab(std::string(verb) + " --help");
     EXPECT_EQ(result.exit_code, 0) << verb << ": " << result.err;
     EXPECT_THAT(result.out, HasSubstr("Usage: palletlab " + std::string(verb)));

@@ -119,12 +119,12 @@ Scene DefaultScene() {
     tube.axis = Eigen::Vector3d::UnitX();
     tube.radius_mm = 13.0;
     tube.length_mm = 1200.0;
-    tube.radiance = Eigen::Vector3d::Constant(10.0);
+    tube.radiance = Eigen::Vector3d::Constant(60.0);
     scene.lights.push_back(tube);
   }
   Light ambient;
   ambient.type = LightType::kAmbient;
-  ambient.radiance = Eigen::Vector3d::Constant(0.05);
+  ambient.radiance = Eigen::Vector3d::Constant(0.15);
   scene.lights.push_back(ambient);
   return scene;
 }

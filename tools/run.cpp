@@ -1,28 +1,200 @@
 // `palletlab run`: the main job on a built-in default. It runs as much of the loop of DESIGN §1
-// (generate → recognise → score → report) as the project has built, and says which stages are
-// still missing.
+// (generate → render → recognise → score → report) as the project has built, writes everything
+// under one folder, and says plainly which stages are not built yet.
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "cad/part_catalogue.h"
+#include "recog/chain_codes.h"
+#include "recog/edges.h"
+#include "recog/ellipse_fit.h"
+#include "recog/line_fit.h"
+#include "scenes/dataset_spec.h"
+#include "scenes/material.h"
+#include "scenes/model_files.h"
+#include "scenes/scene_generators.h"
+#include "scenes/scene_geometry.h"
+#include "scenes/scene_json.h"
+#include "scenes/scene_validation.h"
+#include "sim/renderer.h"
 #include "tools/command.h"
+#include "tools/progress_bar.h"
 
 namespace palletlab::tools {
 namespace {
 
 struct RunOptions {
   std::string out_dir = "palletlab-out";
+  std::string spec = "thesis_protocol";
+  int render_frames = 2;
+  int samples_per_pixel = 16;
 };
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void WriteImage(const std::filesystem::path& file, const cv::Mat& image) {
+  std::filesystem::create_directories(file.parent_path());
+  if (!cv::imwrite(file.string(), image))
+    throw std::runtime_error(file.string() + ": cannot write");
+}
+
+cv::Mat GreyMat(const sim::RenderedImage& image) {
+  if (image.channels != 1) throw std::logic_error("run: expected a grey image");
+  return cv::Mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()))
+      .clone();
+}
+
+// Renders the stereo pair of `scene` (resolved as `resolved`); returns left and right grey images.
+std::pair<cv::Mat, cv::Mat> RenderPair(const scenes::Scene& scene,
+                                       const scenes::ResolvedScene& resolved) {
+  std::vector<sim::PlacedMesh> placed;
+  for (const scenes::ResolvedPart& part : resolved.parts) {
+    placed.push_back({&part.part->mesh,
+                      part.world_from_part,
+                      scenes::ResolveMaterial(part.material, scene.materials)});
+  }
+  const sim::Renderer renderer(sim::BuildRenderInput(scene, placed));
+  return {GreyMat(renderer.Render(scene.rig.left, 0)),
+          GreyMat(renderer.Render(scene.rig.right, 1))};
+}
+
+struct PrimitivesSummary {
+  int lines = 0;
+  int ellipses = 0;
+  double seconds = 0.0;
+};
+
+// The 2-D stage of the recogniser on one image, drawn over it (lines green, ellipses red).
+PrimitivesSummary DetectPrimitives(const cv::Mat& grey, cv::Mat& overlay) {
+  const auto start = std::chrono::steady_clock::now();
+  const recog::EdgeMap edges = recog::DetectEdges({}, grey);
+  const std::vector<recog::Chain> chains = recog::ExtractChains({}, edges);
+  const std::vector<recog::LineSegment2d> lines = recog::FitLines({}, chains, edges);
+  const std::vector<recog::Ellipse2d> ellipses = recog::DetectEllipses({}, chains, edges);
+  PrimitivesSummary summary{
+      static_cast<int>(lines.size()), static_cast<int>(ellipses.size()), SecondsSince(start)};
+  cv::cvtColor(grey, overlay, cv::COLOR_GRAY2BGR);
+  for (const recog::LineSegment2d& l : lines) {
+    cv::line(overlay,
+             cv::Point2d(l.start_px.x(), l.start_px.y()),
+             cv::Point2d(l.end_px.x(), l.end_px.y()),
+             cv::Scalar(0, 220, 0),
+             1,
+             cv::LINE_AA);
+  }
+  for (const recog::Ellipse2d& e : ellipses) {
+    cv::ellipse(overlay,
+                cv::RotatedRect(cv::Point2f(e.centre_px.x(), e.centre_px.y()),
+                                cv::Size2f(2 * e.semi_axes_px.x(), 2 * e.semi_axes_px.y()),
+                                static_cast<float>(e.angle_rad * 180.0 / 3.14159265358979)),
+                cv::Scalar(0, 0, 255),
+                1,
+                cv::LINE_AA);
+  }
+  return summary;
+}
 
 void Run(const RunOptions& options) {
   const std::filesystem::path out(options.out_dir);
   std::filesystem::create_directories(out);
-  std::cout << "palletlab run: output folder " << std::filesystem::absolute(out).string() << "\n"
-            << "  generate   not built yet (sim issue)\n"
-            << "  recognise  not built yet (recog issues)\n"
-            << "  score      not built yet (scoring issue)\n";
+  std::cout << "palletlab run: everything goes to " << std::filesystem::absolute(out).string()
+            << "\n";
+
+  // The dataset spec first, so a bad spec fails before anything is written.
+  // (Generate, below, expands it and validates every frame.)
+  auto start = std::chrono::steady_clock::now();
+  scenes::DatasetSpec spec = std::filesystem::exists(options.spec)
+                                 ? scenes::ReadDatasetSpecFile(options.spec)
+                                 : scenes::BuiltInDatasetSpec(options.spec);
+  spec.base.render.samples_per_pixel = options.samples_per_pixel;
+
+  // Models: the catalogue as a BOP models folder.
+  auto models_start = std::chrono::steady_clock::now();
+  const std::vector<cad::Part> catalogue = cad::BuildCatalogue({});
+  scenes::WriteModelFiles(catalogue, out / "models");
+  std::cout << fmt::format("  models     {} parts written to models/ ({:.1f} s)\n",
+                           catalogue.size(),
+                           SecondsSince(models_start));
+
+  // Generate: every frame of the spec, validated, written as a scene file.
+  const std::vector<scenes::GeneratedFrame> frames = scenes::ExpandDatasetSpec(spec);
+  scenes::PartResolver resolver({});
+  std::filesystem::create_directories(out / "scenes");
+  int problems = 0;
+  for (const scenes::GeneratedFrame& frame : frames) {
+    scenes::Scene scene = frame.scene;
+    scene.render.samples_per_pixel = options.samples_per_pixel;
+    problems += static_cast<int>(
+        scenes::FindSceneProblems({}, scene, scenes::ResolveScene(resolver, scene)).size());
+    std::ofstream(out / "scenes" / fmt::format("{:06}.json", frame.frame_index))
+        << scenes::SceneToJson(scene);
+  }
+  if (problems > 0)
+    throw std::runtime_error(fmt::format("{} problems in the generated scenes", problems));
+  std::cout << fmt::format(
+      "  generate   {} frames of {} ({}), all valid, scene files in scenes/ ({:.1f} s)\n",
+      frames.size(),
+      options.spec,
+      spec.generator,
+      SecondsSince(start));
+
+  // Render, and the 2-D primitives of the recogniser, on the first frames.
+  const int count = std::min<int>(options.render_frames, static_cast<int>(frames.size()));
+  ProgressBar bar("rendering", count, "pairs");
+  double render_seconds = 0.0;
+  PrimitivesSummary primitives_total;
+  for (int i = 0; i < count; ++i) {
+    scenes::Scene scene = frames[i].scene;
+    scene.render.samples_per_pixel = options.samples_per_pixel;
+    start = std::chrono::steady_clock::now();
+    const auto [left, right] = RenderPair(scene, scenes::ResolveScene(resolver, scene));
+    render_seconds += SecondsSince(start);
+    const std::string stem = fmt::format("{:06}", frames[i].frame_index);
+    WriteImage(out / "render" / (stem + "_left.png"), left);
+    WriteImage(out / "render" / (stem + "_right.png"), right);
+    cv::Mat pair;
+    cv::hconcat(left, right, pair);
+    WriteImage(out / "render" / (stem + "_pair.png"), pair);
+    for (const auto& [side, image] : {std::pair{"left", left}, std::pair{"right", right}}) {
+      cv::Mat overlay;
+      const PrimitivesSummary s = DetectPrimitives(image, overlay);
+      primitives_total.lines += s.lines;
+      primitives_total.ellipses += s.ellipses;
+      primitives_total.seconds += s.seconds;
+      WriteImage(out / "primitives" / (stem + "_" + side + ".png"), overlay);
+    }
+    bar.Update(i + 1);
+  }
+  bar.Finish();
+  if (count > 0) {
+    std::cout << fmt::format(
+        "  render     {} stereo pairs at {} spp, {:.1f} s per pair, in render/\n",
+        count,
+        options.samples_per_pixel,
+        render_seconds / count);
+    std::cout << fmt::format(
+        "  primitives {} lines and {} ellipses in {} images, {:.1f} ms per image, overlays in "
+        "primitives/\n",
+        primitives_total.lines,
+        primitives_total.ellipses,
+        2 * count,
+        1000.0 * primitives_total.seconds / (2 * count));
+  }
+  std::cout << "  not built yet: ground-truth features and the BOP dataset writer in the renderer "
+               "(sim issue),\n"
+               "  stereo, matching and recognition (recog issues), scoring and the report (scoring "
+               "issue)\n";
 }
 
 }  // namespace
@@ -30,8 +202,18 @@ void Run(const RunOptions& options) {
 Command AddRunCommand(CLI::App& parent) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* app = parent.add_subcommand(
-      "run", "The main job: generate the built-in default dataset, recognise it, score it, report");
+      "run",
+      "The main job: generate the built-in default dataset, render, recognise, score, report");
   app->add_option("--out", options->out_dir, "Output folder (created if missing)")
+      ->capture_default_str();
+  app->add_option("--spec", options->spec, "Dataset spec: a built-in name or a spec file")
+      ->capture_default_str();
+  app->add_option(
+         "--render-frames", options->render_frames, "Frames of the spec to render as stereo pairs")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_option("--spp", options->samples_per_pixel, "Samples per pixel of the renderer")
+      ->check(CLI::Range(1, 4096))
       ->capture_default_str();
   return {app, [options] { Run(*options); }};
 }

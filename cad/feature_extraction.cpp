@@ -266,9 +266,9 @@ class Extractor {
     AddPiece(piece);
   }
 
-  std::vector<std::pair<int, int>>& lines() { return lines_; }
-  std::vector<Arc>& arcs() { return arcs_; }
-  int polyline_runs_removed() const { return polyline_runs_removed_; }
+  std::vector<std::pair<int, int>>& Lines() { return lines_; }
+  std::vector<Arc>& Arcs() { return arcs_; }
+  int PolylineRunsRemoved() const { return polyline_runs_removed_; }
 
  private:
   std::vector<Eigen::Vector3d> Points(const std::vector<int>& ids,
@@ -486,7 +486,7 @@ FeatureExtractionResult ExtractWireframe(const FeatureExtractionOptions& options
   }
 
   // 4. Arcs of one circle merged; a circle kept when its arcs span enough of it.
-  std::vector<Arc>& arcs = extractor.arcs();
+  std::vector<Arc>& arcs = extractor.Arcs();
   std::vector<bool> grouped(arcs.size(), false);
   std::vector<Circle3d> circles;
   for (size_t i = 0; i < arcs.size(); ++i) {
@@ -523,7 +523,7 @@ FeatureExtractionResult ExtractWireframe(const FeatureExtractionOptions& options
   }
 
   // 5. Lines: collinear lines meeting at a vertex no other line uses become one; short lines go.
-  std::vector<std::pair<int, int>> lines = extractor.lines();
+  std::vector<std::pair<int, int>> lines = extractor.Lines();
   bool merged = true;
   while (merged) {
     merged = false;
@@ -566,7 +566,7 @@ FeatureExtractionResult ExtractWireframe(const FeatureExtractionOptions& options
     model.edges.push_back(WireframeEdge{.start = model_index[a], .end = model_index[b]});
   }
   model.circles = std::move(circles);
-  result.polyline_runs_removed = extractor.polyline_runs_removed();
+  result.polyline_runs_removed = extractor.PolylineRunsRemoved();
   result.lines = static_cast<int>(model.edges.size());
   result.circles = static_cast<int>(model.circles.size());
   return result;

@@ -339,7 +339,7 @@ class WireWriter {
   void Raw(const void* data, std::size_t size) {
     bytes_.append(static_cast<const char*>(data), size);
   }
-  const std::string& bytes() const { return bytes_; }
+  const std::string& Bytes() const { return bytes_; }
 
  private:
   std::string bytes_;
@@ -393,14 +393,14 @@ std::string SerializeRaw(const RawMesh& raw) {
   for (const Eigen::Vector3d& v : raw.mesh.vertices_mm) wire.Raw(v.data(), 3 * sizeof(double));
   wire.U64(raw.mesh.triangles.size());
   for (const Eigen::Vector3i& t : raw.mesh.triangles) wire.Raw(t.data(), 3 * sizeof(int));
-  return wire.bytes();
+  return wire.Bytes();
 }
 
 std::string SerializeError(const std::string& message) {
   WireWriter wire;
   wire.U64(kWireError);
   wire.Text(message);
-  return wire.bytes();
+  return wire.Bytes();
 }
 
 RawMesh DeserializeRaw(const std::filesystem::path& file, const std::string& bytes) {

@@ -52,7 +52,7 @@ Eigen::Isometry3d Rotation(const Eigen::Vector3d& axis, double angle_rad) {
 
 // Moves the solid so that its bounding-box centre is the origin (symmetries are conjugated by
 // the shift, cad/wireframe_model.h).
-Part MakePart(std::string name, MaterialClass material, GeneratedSolid solid) {
+Part MakePart(std::string name, MaterialClass material, const GeneratedSolid& solid) {
   const AxisAlignedBox box = BoundingBox(solid.mesh);
   Eigen::Isometry3d centred_from_solid = Eigen::Isometry3d::Identity();
   centred_from_solid.translation() = -0.5 * (box.min_mm + box.max_mm);
@@ -84,7 +84,7 @@ SectionLoop Polygon(std::vector<Eigen::Vector2d> corners) {
   return SectionLoop{.polygon_mm = std::move(corners)};
 }
 
-SectionLoop Circle(Eigen::Vector2d centre_mm, double radius_mm) {
+SectionLoop Circle(const Eigen::Vector2d& centre_mm, double radius_mm) {
   return SectionLoop{.centre_mm = centre_mm, .radius_mm = radius_mm};
 }
 

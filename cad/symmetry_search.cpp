@@ -79,7 +79,7 @@ class SelfMatcher {
     if (!features_.empty()) centroid_mm_ /= static_cast<double>(features_.size());
   }
 
-  const std::vector<Feature>& features() const { return features_; }
+  const std::vector<Feature>& Features() const { return features_; }
 
   bool Similar(const Feature& a, const Feature& b) const {
     return a.circle == b.circle &&
@@ -158,7 +158,7 @@ class SelfMatcher {
 // Every circle on one axis and every line on it too: a solid of revolution.
 std::optional<SymmetryGroup> ContinuousGroup(const SymmetrySearchOptions& options,
                                              const SelfMatcher& matcher) {
-  const std::vector<Feature>& features = matcher.features();
+  const std::vector<Feature>& features = matcher.Features();
   const double tol = options.distance_tolerance_mm;
   const double cos_angle = std::cos(options.angle_tolerance_deg * kDegToRad);
   const auto first_circle =
@@ -217,7 +217,7 @@ void SymmetrySearchOptions::Check() const {
 SymmetryGroup FindSymmetries(const SymmetrySearchOptions& options, const WireframeModel& model) {
   options.Check();
   const SelfMatcher matcher(options, Features(model));
-  const std::vector<Feature>& features = matcher.features();
+  const std::vector<Feature>& features = matcher.Features();
   if (features.empty()) return SymmetryGroup{};
   if (std::optional<SymmetryGroup> continuous = ContinuousGroup(options, matcher)) {
     return *continuous;

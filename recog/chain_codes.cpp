@@ -31,7 +31,7 @@ int PolarityOf(const std::vector<cv::Point>& pixels, const cv::Mat& gradient) {
   int positive = 0, negative = 0;
   for (size_t i = 0; i < pixels.size(); ++i) {
     const cv::Point d = pixels[std::min(i + 1, pixels.size() - 1)] - pixels[i > 0 ? i - 1 : 0];
-    const cv::Vec2f g = gradient.at<cv::Vec2f>(pixels[i]);
+    const cv::Vec2f& g = gradient.at<cv::Vec2f>(pixels[i]);
     const float cross = static_cast<float>(d.x) * g[1] - static_cast<float>(d.y) * g[0];
     if (cross > 0) ++positive;
     if (cross < 0) ++negative;

@@ -113,7 +113,7 @@ std::optional<Ellipse2d> EllipseFromConic(const Conic& conic_in) {
   Eigen::Matrix2d m;
   m << a, b / 2, b / 2, c;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(m);
-  const Eigen::Vector2d lambda = solver.eigenvalues();  // ascending
+  const Eigen::Vector2d& lambda = solver.eigenvalues();  // ascending
   if (!(lambda[0] > 0)) return std::nullopt;
   Ellipse2d ellipse;
   ellipse.centre_px = centre;

@@ -241,7 +241,7 @@ LineGraph2d BuildLineGraph(const LineGraphOptions& options,
     std::vector<int> split;  // segments passing through, split here
   };
   std::vector<Building> building;
-  std::vector<int> junction_of(2 * n, -1);  // index 2·segment + end
+  std::vector<int> junction_of(2 * segments.size(), -1);  // index 2·segment + end
   const auto key = [](const SegmentEnd& e) { return 2 * e.segment + e.end; };
   // Least-squares point nearest to all lines of a junction.
   const auto locate = [&](const Building& b) {

@@ -18,7 +18,7 @@ constexpr std::size_t kMaxJsonBytes = std::size_t{1} << 28;
 
 json MatrixToJson16(const Eigen::Isometry3d& transform) {
   json out = json::array();
-  const Eigen::Matrix4d m = transform.matrix();
+  const Eigen::Matrix4d& m = transform.matrix();
   for (int row = 0; row < 4; ++row) {
     for (int col = 0; col < 4; ++col) out.push_back(m(row, col));
   }

@@ -83,7 +83,7 @@ std::optional<Ray> CameraRays::RayThrough(const Eigen::Vector2d& pixel) const {
 }
 
 double MaxUndistortionTableError(const CameraRays& rays, int samples_per_axis) {
-  const scenes::PinholeCamera& camera = rays.camera();
+  const scenes::PinholeCamera& camera = rays.Camera();
   double max_error_px = 0.0;
   for (int j = 0; j < samples_per_axis; ++j) {
     for (int i = 0; i < samples_per_axis; ++i) {

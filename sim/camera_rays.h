@@ -42,7 +42,7 @@ class CameraRays {
   // Unit direction in the camera frame through the distorted pixel position `pixel`.
   std::optional<Eigen::Vector3d> DirectionInCam(const Eigen::Vector2d& pixel) const;
 
-  const scenes::PinholeCamera& camera() const { return camera_; }
+  const scenes::PinholeCamera& Camera() const { return camera_; }
 
  private:
   scenes::PinholeCamera camera_;

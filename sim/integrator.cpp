@@ -63,7 +63,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats
     // Emission reached by this ray: an emitter in front of the first surface, or the environment.
     const std::optional<EmitterHit> emitter = lights_.IntersectEmitters(ray, t_hit);
     if (emitter || !hit) {
-      const int light = emitter ? emitter->light : lights_.environment();
+      const int light = emitter ? emitter->light : lights_.Environment();
       if (light >= 0) {
         const Rgb le = emitter ? emitter->radiance : lights_.EnvironmentRadiance();
         float weight = 1.0f;
@@ -92,7 +92,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats
     const Eigen::Vector3f wo = frame.ToLocal((-ray.direction).cast<float>());
 
     // Next-event estimation: one light, chosen by power, one sample on it.
-    if (!bsdf.IsDelta() && !lights_.empty()) {
+    if (!bsdf.IsDelta() && !lights_.Empty()) {
       float pick_pdf = 0.0f;
       const int light = lights_.Pick(sampler.Next1D(), pick_pdf);
       const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());

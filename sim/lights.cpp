@@ -101,7 +101,7 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
 
 int LightSet::Pick(float u, float& pick_pdf) const {
   int i = 0;
-  while (i + 1 < size() && u >= pick_cdf_[i]) ++i;
+  while (i + 1 < Size() && u >= pick_cdf_[i]) ++i;
   pick_pdf = pick_probability_[i];
   return i;
 }
@@ -244,7 +244,7 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
     if (best && t >= best->t) return;
     best = EmitterHit{light, t, emitting ? radiance_[light] : Rgb::Zero()};
   };
-  for (int i = 0; i < size(); ++i) {
+  for (int i = 0; i < Size(); ++i) {
     const scenes::Light& l = lights_[i];
     switch (l.type) {
       case scenes::LightType::kAmbient:

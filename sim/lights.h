@@ -39,8 +39,8 @@ class LightSet {
   // Throws std::invalid_argument for a light with non-positive size.
   explicit LightSet(const std::vector<scenes::Light>& lights);
 
-  int size() const { return static_cast<int>(lights_.size()); }
-  bool empty() const { return lights_.empty(); }
+  int Size() const { return static_cast<int>(lights_.size()); }
+  bool Empty() const { return lights_.empty(); }
 
   // Chooses a light from a uniform number; `pick_pdf` receives its probability.
   int Pick(float u, float& pick_pdf) const;
@@ -67,7 +67,7 @@ class LightSet {
   std::optional<EmitterHit> IntersectEmitters(const Ray& ray, double t_max) const;
 
   // Index of the environment light, or −1 when there is no ambient light.
-  int environment() const { return environment_; }
+  int Environment() const { return environment_; }
   // Radiance of the environment (zero without ambient light).
   Rgb EnvironmentRadiance() const;
 

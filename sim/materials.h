@@ -68,7 +68,7 @@ class Bsdf {
   bool IsDelta() const { return model_ == scenes::MaterialModel::kGlass && smooth_; }
   // True for glass, which lets light through and is therefore two-sided in a different way.
   bool IsTransmissive() const { return model_ == scenes::MaterialModel::kGlass; }
-  scenes::MaterialModel model() const { return model_; }
+  scenes::MaterialModel Model() const { return model_; }
 
  private:
   scenes::MaterialModel model_;

@@ -212,8 +212,10 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
             PixelSampler sampler(input.render.seed, camera_index, pixel, s);
             const float u = sampler.Next1D();
             const float v = sampler.Next1D();
+            // Sample s jitters within stratum (column, row) of the strata x strata grid.
+            const int column = s % strata, row = s / strata;
             const Eigen::Vector2d offset =
-                stratified ? Eigen::Vector2d((s % strata + u) / strata, (s / strata + v) / strata)
+                stratified ? Eigen::Vector2d((column + u) / strata, (row + v) / strata)
                            : Eigen::Vector2d(u, v);
             const auto ray =
                 rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));

@@ -51,12 +51,14 @@ class PixelSampler {
   // Next uniform double in [0, 1) from the top 53 bits.
   double NextDouble() { return static_cast<double>(NextBits() >> 11) * 0x1.0p-53; }
 
-  std::uint64_t dimension() const { return dimension_; }
+  std::uint64_t Dimension() const { return dimension_; }
 
   // UniformRandomBitGenerator interface, so std:: distributions can draw from the stream.
   using result_type = std::uint64_t;
+  // NOLINTBEGIN(readability-identifier-naming): the standard requires these names.
   static constexpr result_type min() { return 0; }
   static constexpr result_type max() { return ~result_type{0}; }
+  // NOLINTEND(readability-identifier-naming)
   result_type operator()() { return NextBits(); }
 
  private:

@@ -29,7 +29,7 @@ class GltfIoTest : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(folder_.parent_path()); }
   std::filesystem::path Write(const std::string& name, const std::string& bytes) {
-    const std::filesystem::path file = folder_ / name;
+    std::filesystem::path file = folder_ / name;
     std::ofstream(file, std::ios::binary) << bytes;
     return file;
   }

@@ -74,7 +74,7 @@ TEST(DrawLineDrawing, BadOptionsAndEmptyMeshAreRejected) {
 TEST(WritePng, WritesAFileOpenCvReadsBack) {
   const std::filesystem::path file =
       std::filesystem::temp_directory_path() / "palletlab_line_drawing_test.png";
-  RgbImage image{32, 16, std::vector<std::uint8_t>(32 * 16 * 3, 0)};
+  RgbImage image{32, 16, std::vector<std::uint8_t>(std::size_t{32} * 16 * 3, 0)};
   image.rgb[0] = 255;  // top-left pixel red
   WritePng(image, file);
   const cv::Mat back = cv::imread(file.string(), cv::IMREAD_COLOR);

@@ -31,7 +31,7 @@ class MeshImportTest : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(folder_.parent_path()); }
   std::filesystem::path Write(const std::string& name, const std::string& bytes) {
-    const std::filesystem::path file = folder_ / name;
+    std::filesystem::path file = folder_ / name;
     std::ofstream(file, std::ios::binary) << bytes;
     return file;
   }
@@ -162,7 +162,7 @@ TEST_F(MeshImportTest, TruncatedBinaryStl) {
   stl.replace(0, 5, "solid");  // binary STLs often start so; must not be taken for ASCII
   const std::uint32_t count = 1000;
   stl.append(reinterpret_cast<const char*>(&count), 4);
-  stl.append(std::string(50 * 10, '\0'));
+  stl.append(std::string(std::size_t{50} * 10, '\0'));
   ExpectError(Write("truncated.stl", stl), "truncated or corrupt binary STL");
 }
 

@@ -21,7 +21,7 @@ class PlyIoTest : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(folder_); }
   std::filesystem::path Write(const std::string& name, const std::string& bytes) {
-    const std::filesystem::path file = folder_ / name;
+    std::filesystem::path file = folder_ / name;
     std::ofstream(file, std::ios::binary) << bytes;
     return file;
   }

@@ -67,7 +67,7 @@ TEST(TriangulatePolygon, HexagonWithCircularHoleAndPlateWithSevenHoles) {
     points.emplace_back(20 * std::cos(k * std::numbers::pi / 3),
                         20 * std::sin(k * std::numbers::pi / 3));
   }
-  const auto circle = [&](Eigen::Vector2d centre, double radius, int n) {
+  const auto circle = [&](const Eigen::Vector2d& centre, double radius, int n) {
     std::vector<int> ring;
     for (int k = n - 1; k >= 0; --k) {  // clockwise
       ring.push_back(static_cast<int>(points.size()));

@@ -35,8 +35,9 @@ Scene DrawScene(unsigned seed) {
   std::shuffle(cells.begin(), cells.end(), rng);
   Scene scene;
   for (int k = 0; k < 30; ++k) {
-    const Eigen::Vector2d centre(42.5 + 85.0 * (cells[k] % 6) + 6 * (unit(rng) - 0.5),
-                                 42.5 + 85.0 * (cells[k] / 6) + 6 * (unit(rng) - 0.5));
+    const int column = cells[k] % 6, row = cells[k] / 6;  // of the 6 x 6 grid of cells
+    const Eigen::Vector2d centre(42.5 + 85.0 * column + 6 * (unit(rng) - 0.5),
+                                 42.5 + 85.0 * row + 6 * (unit(rng) - 0.5));
     const double grey = unit(rng) < 0.5 ? 20 + 30 * unit(rng) : 150 + 80 * unit(rng);
     if (k < 20) {
       const int n = 3 + k % 3;

@@ -32,8 +32,8 @@ TEST(BopResults, CsvRoundTripIsExact) {
 
 TEST(BopResults, FileRoundTripIsExact) {
   const testing::TempFolder folder("bop_results");
-  WriteResultsCsv(SomeResults(), folder.path() / "results.csv");
-  EXPECT_EQ(ReadResultsCsv(folder.path() / "results.csv"), SomeResults());
+  WriteResultsCsv(SomeResults(), folder.Path() / "results.csv");
+  EXPECT_EQ(ReadResultsCsv(folder.Path() / "results.csv"), SomeResults());
 }
 
 TEST(BopResults, ErrorsNameTheFileAndLine) {

@@ -33,7 +33,7 @@ Eigen::MatrixXd Read(const cv::FileStorage& storage, const std::string& key) {
 TEST(CalibrationFile, OpenCvFileStorageReadsEveryValueExactly) {
   const StereoRig rig = DistortedRig();
   const testing::TempFolder folder("calibration_opencv");
-  const std::filesystem::path file = folder.path() / "calibration.yml";
+  const std::filesystem::path file = folder.Path() / "calibration.yml";
   WriteCalibrationFile(rig, file);
   cv::FileStorage storage(file.string(), cv::FileStorage::READ);
   ASSERT_TRUE(storage.isOpened());

@@ -46,19 +46,19 @@ void ReplaceInFile(const fs::path& file, const std::string& from, const std::str
 
 TEST(DatasetReader, MissingKeyNamesTheFileAndJsonPath) {
   const TempFolder folder("reader_missing_key");
-  WriteSmallDataset(folder.path());
-  const fs::path file = folder.path() / "test/000000/scene_gt_right.json";
+  WriteSmallDataset(folder.Path());
+  const fs::path file = folder.Path() / "test/000000/scene_gt_right.json";
   ReplaceInFile(file, "\"obj_id\":2", "\"obj_idx\":2");
-  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.path()); }),
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.Path()); }),
               AllOf(HasSubstr("scene_gt_right.json"), HasSubstr("/0/1")));
 }
 
 TEST(DatasetReader, WrongTypeNamesTheFileAndJsonPath) {
   const TempFolder folder("reader_wrong_type");
-  WriteSmallDataset(folder.path());
-  const fs::path file = folder.path() / "test/000000/scene_gt_info_left.json";
+  WriteSmallDataset(folder.Path());
+  const fs::path file = folder.Path() / "test/000000/scene_gt_info_left.json";
   ReplaceInFile(file, "\"px_count_all\":200", "\"px_count_all\":\"200\"");
-  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.path()); }),
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.Path()); }),
               AllOf(HasSubstr("scene_gt_info_left.json"),
                     HasSubstr("/0/0/px_count_all"),
                     HasSubstr("integer")));
@@ -66,20 +66,20 @@ TEST(DatasetReader, WrongTypeNamesTheFileAndJsonPath) {
 
 TEST(DatasetReader, FrameMissingFromOneFileIsAnError) {
   const TempFolder folder("reader_missing_frame");
-  WriteSmallDataset(folder.path());
-  const fs::path file = folder.path() / "test/000000/features_left.json";
+  WriteSmallDataset(folder.Path());
+  const fs::path file = folder.Path() / "test/000000/features_left.json";
   const std::string text = ReadText(file);
   WriteText(file, text.substr(0, text.find(",\n  \"1\"")) + "\n}\n");
-  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.path()); }),
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.Path()); }),
               AllOf(HasSubstr("features_left.json"), HasSubstr("im_id 1")));
 }
 
 TEST(DatasetReader, PngThatIsReallyATiffIsRefused) {
   const TempFolder folder("reader_tiff");
-  WriteSmallDataset(folder.path());
-  const fs::path file = folder.path() / "test/000000/gray_left/000001.png";
+  WriteSmallDataset(folder.Path());
+  const fs::path file = folder.Path() / "test/000000/gray_left/000001.png";
   WriteText(file, std::string("II*\0\x08\0\0\0", 8) + std::string(64, '\0'));
-  const DatasetReader reader(folder.path());
+  const DatasetReader reader(folder.Path());
   EXPECT_THAT(ErrorOf([&] { reader.ReadFrame(1); }),
               AllOf(HasSubstr("gray_left/000001.png"), HasSubstr("not a PNG")));
   EXPECT_NO_THROW(reader.ReadFrame(0));
@@ -87,26 +87,26 @@ TEST(DatasetReader, PngThatIsReallyATiffIsRefused) {
 
 TEST(DatasetReader, TruncatedPngIsRefused) {
   const TempFolder folder("reader_truncated");
-  WriteSmallDataset(folder.path());
-  const fs::path file = folder.path() / "test/000000/mask_right/000000_000001.png";
+  WriteSmallDataset(folder.Path());
+  const fs::path file = folder.Path() / "test/000000/mask_right/000000_000001.png";
   fs::resize_file(file, fs::file_size(file) - 20);
-  const DatasetReader reader(folder.path());
+  const DatasetReader reader(folder.Path());
   EXPECT_THAT(ErrorOf([&] { reader.ReadFrame(0); }),
               AllOf(HasSubstr("mask_right/000000_000001.png"), HasSubstr("truncated")));
 }
 
 TEST(DatasetReader, BadDatasetJsonNamesTheFile) {
   const TempFolder folder("reader_bad_info");
-  WriteSmallDataset(folder.path());
-  ReplaceInFile(folder.path() / "dataset.json", "\"seed\"", "\"sead\"");
-  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.path()); }),
+  WriteSmallDataset(folder.Path());
+  ReplaceInFile(folder.Path() / "dataset.json", "\"seed\"", "\"sead\"");
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.Path()); }),
               AllOf(HasSubstr("dataset.json"), HasSubstr("seed")));
 }
 
 TEST(DatasetReader, TruthWithoutImagesMatchesTheWrittenFrame) {
   const TempFolder folder("reader_truth");
-  WriteSmallDataset(folder.path());
-  const DatasetReader reader(folder.path());
+  WriteSmallDataset(folder.Path());
+  const DatasetReader reader(folder.Path());
   const FrameTruth truth = reader.ReadFrameTruth(1);
   const FrameTruth expected = testing::MakeFrame(1);
   EXPECT_EQ(truth.left.gt, expected.left.gt);

@@ -43,8 +43,8 @@ void ExpectSameFrame(const FrameTruth& actual, const FrameTruth& expected) {
 
 TEST(DatasetWriter, WriteThenReadGivesBackEveryFrameExactly) {
   const TempFolder folder("dataset_round_trip");
-  WriteFrames(folder.path(), 0, kFrames, true);
-  const DatasetReader reader(folder.path());
+  WriteFrames(folder.Path(), 0, kFrames, true);
+  const DatasetReader reader(folder.Path());
   DatasetInfo expected_info = MakeInfo();
   expected_info.library_versions = LibraryVersions();
   EXPECT_EQ(reader.Info(), expected_info);
@@ -55,22 +55,22 @@ TEST(DatasetWriter, WriteThenReadGivesBackEveryFrameExactly) {
     SCOPED_TRACE("im_id " + std::to_string(im_id));
     ExpectSameFrame(reader.ReadFrame(im_id), MakeFrame(im_id));
   }
-  EXPECT_TRUE(fs::exists(folder.path() / "test/000001/gray_right/000005.png"));
-  EXPECT_TRUE(fs::exists(folder.path() / "test/000000/mask_visib_left/000002_000001.png"));
-  EXPECT_TRUE(fs::exists(folder.path() / "test/000000/scenes/000002.json"));
+  EXPECT_TRUE(fs::exists(folder.Path() / "test/000001/gray_right/000005.png"));
+  EXPECT_TRUE(fs::exists(folder.Path() / "test/000000/mask_visib_left/000002_000001.png"));
+  EXPECT_TRUE(fs::exists(folder.Path() / "test/000000/scenes/000002.json"));
 }
 
 TEST(DatasetWriter, FolderFilesHaveBopKeysAndPlainIntegerImIds) {
   const TempFolder folder("dataset_bop_keys");
-  WriteFrames(folder.path(), 0, 2, true);
-  const std::string gt = testing::ReadText(folder.path() / "test/000000/scene_gt_left.json");
+  WriteFrames(folder.Path(), 0, 2, true);
+  const std::string gt = testing::ReadText(folder.Path() / "test/000000/scene_gt_left.json");
   EXPECT_THAT(gt, HasSubstr("\n  \"0\": [{\"cam_R_m2c\":["));
   EXPECT_THAT(gt, HasSubstr("\"cam_t_m2c\":[0.0,0.2857142857142857,900.0],\"obj_id\":1}"));
   const std::string camera =
-      testing::ReadText(folder.path() / "test/000000/scene_camera_right.json");
+      testing::ReadText(folder.Path() / "test/000000/scene_camera_right.json");
   EXPECT_THAT(camera, HasSubstr("\"1\": {\"cam_K\":[81.0,0.0,31.5,0.0,80.5,23.5,0.0,0.0,1.0]"));
   EXPECT_THAT(camera, HasSubstr("\"depth_scale\":0.1"));
-  const std::string info = testing::ReadText(folder.path() / "test/000000/scene_gt_info_left.json");
+  const std::string info = testing::ReadText(folder.Path() / "test/000000/scene_gt_info_left.json");
   for (const char* key : {"bbox_obj",
                           "bbox_visib",
                           "px_count_all",
@@ -85,9 +85,9 @@ TEST(DatasetWriter, FolderFilesHaveBopKeysAndPlainIntegerImIds) {
 TEST(DatasetWriter, ParallelWritesGiveTheFilesOfASequentialRun) {
   const TempFolder sequential("dataset_sequential");
   const TempFolder parallel("dataset_parallel");
-  WriteFrames(sequential.path(), 0, kFrames, true);
+  WriteFrames(sequential.Path(), 0, kFrames, true);
   {
-    DatasetWriter writer(parallel.path(), MakeInfo());
+    DatasetWriter writer(parallel.Path(), MakeInfo());
     writer.WriteCalibration(DefaultRig());
     std::vector<std::thread> threads;
     for (int t = 0; t < 3; ++t) {
@@ -100,24 +100,24 @@ TEST(DatasetWriter, ParallelWritesGiveTheFilesOfASequentialRun) {
     for (std::thread& thread : threads) thread.join();
     writer.Finish();
   }
-  EXPECT_TRUE(ReadTree(parallel.path()) == ReadTree(sequential.path()));
+  EXPECT_TRUE(ReadTree(parallel.Path()) == ReadTree(sequential.Path()));
 }
 
 TEST(DatasetWriter, ResumeAfterInterruptionGivesByteIdenticalFiles) {
   const TempFolder reference("dataset_uninterrupted");
   const TempFolder resumed("dataset_resumed");
-  WriteFrames(reference.path(), 0, kFrames, true);
+  WriteFrames(reference.Path(), 0, kFrames, true);
 
   constexpr int kDone = 3;
-  WriteFrames(resumed.path(), 0, kDone, false);  // "killed" after 3 frames, before Finish
+  WriteFrames(resumed.Path(), 0, kDone, false);  // "killed" after 3 frames, before Finish
   // What a kill during frame 3 leaves: some of its images, a half-written staging file under a
   // temporary name, and a stale temporary of a folder file.
-  const fs::path scene = resumed.path() / "test/000000";
+  const fs::path scene = resumed.Path() / "test/000000";
   testing::WriteText(scene / "gray_left/000003.png", "partial");
   testing::WriteText(scene / ".frames/.000003.json.Ab12Cd", "{\"scene_camera_le");
   testing::WriteText(scene / ".manifest.json.x9Y8z7", "{");
 
-  DatasetWriter writer(resumed.path(), MakeInfo());
+  DatasetWriter writer(resumed.Path(), MakeInfo());
   EXPECT_EQ(writer.ResumeReport().finished_frames, kDone);
   EXPECT_EQ(writer.ResumeReport().removed_temporaries, 2);
   EXPECT_TRUE(writer.ResumeReport().redone.empty()) << writer.ResumeReport();
@@ -129,8 +129,8 @@ TEST(DatasetWriter, ResumeAfterInterruptionGivesByteIdenticalFiles) {
   }
   writer.Finish();
 
-  const auto expected = ReadTree(reference.path());
-  const auto actual = ReadTree(resumed.path());
+  const auto expected = ReadTree(reference.Path());
+  const auto actual = ReadTree(resumed.Path());
   EXPECT_EQ(actual.size(), expected.size());
   for (const auto& [path, bytes] : expected) {
     ASSERT_TRUE(actual.count(path)) << path;
@@ -141,13 +141,13 @@ TEST(DatasetWriter, ResumeAfterInterruptionGivesByteIdenticalFiles) {
 TEST(DatasetWriter, CorruptFrameIsDetectedAndRedone) {
   const TempFolder reference("dataset_reference");
   const TempFolder damaged("dataset_damaged");
-  WriteFrames(reference.path(), 0, kFrames, true);
-  WriteFrames(damaged.path(), 0, kFrames, true);
+  WriteFrames(reference.Path(), 0, kFrames, true);
+  WriteFrames(damaged.Path(), 0, kFrames, true);
   // Truncate an image of frame 5 after its manifest entry was written.
-  const fs::path png = damaged.path() / "test/000001/depth_right/000005.png";
+  const fs::path png = damaged.Path() / "test/000001/depth_right/000005.png";
   fs::resize_file(png, fs::file_size(png) / 2);
 
-  DatasetWriter writer(damaged.path(), MakeInfo());
+  DatasetWriter writer(damaged.Path(), MakeInfo());
   EXPECT_EQ(writer.ResumeReport().finished_frames, kFrames - 1);
   ASSERT_EQ(writer.ResumeReport().redone.size(), 1u);
   EXPECT_THAT(writer.ResumeReport().redone[0], HasSubstr("im_id 5"));
@@ -156,16 +156,16 @@ TEST(DatasetWriter, CorruptFrameIsDetectedAndRedone) {
   EXPECT_TRUE(writer.IsFrameDone(4));
   writer.WriteFrame(MakeFrame(5));
   writer.Finish();
-  EXPECT_TRUE(ReadTree(damaged.path()) == ReadTree(reference.path()));
+  EXPECT_TRUE(ReadTree(damaged.Path()) == ReadTree(reference.Path()));
 }
 
 TEST(DatasetWriter, RefusesToResumeADatasetOfAnotherSpec) {
   const TempFolder folder("dataset_other_spec");
-  WriteFrames(folder.path(), 0, 1, true);
+  WriteFrames(folder.Path(), 0, 1, true);
   DatasetInfo other = MakeInfo();
   other.seed = 43;
   try {
-    DatasetWriter writer(folder.path(), other);
+    DatasetWriter writer(folder.Path(), other);
     FAIL() << "expected an error";
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr("dataset.json"));
@@ -175,13 +175,13 @@ TEST(DatasetWriter, RefusesToResumeADatasetOfAnotherSpec) {
 
 TEST(DatasetWriter, SecondWriterOnTheSameFolderIsRefused) {
   const TempFolder folder("dataset_locked");
-  const DatasetWriter first(folder.path(), MakeInfo());
-  EXPECT_THROW(DatasetWriter(folder.path(), MakeInfo()), std::runtime_error);
+  const DatasetWriter first(folder.Path(), MakeInfo());
+  EXPECT_THROW(DatasetWriter(folder.Path(), MakeInfo()), std::runtime_error);
 }
 
 TEST(DatasetWriter, RejectsAFrameWithInconsistentInstances) {
   const TempFolder folder("dataset_bad_frame");
-  DatasetWriter writer(folder.path(), MakeInfo());
+  DatasetWriter writer(folder.Path(), MakeInfo());
   FrameTruth frame = MakeFrame(0);
   frame.right.masks.pop_back();
   EXPECT_THROW(writer.WriteFrame(frame), std::invalid_argument);

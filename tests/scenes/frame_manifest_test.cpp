@@ -40,15 +40,15 @@ TEST(FrameManifest, MalformedHashNamesFileAndPath) {
 
 TEST(FrameManifest, FindMismatchReportsMissingAndChangedFiles) {
   const testing::TempFolder folder("manifest_mismatch");
-  testing::WriteText(folder.path() / "a.txt", "alpha");
-  testing::WriteText(folder.path() / "b.txt", "beta");
-  const ManifestEntry entry = HashFiles(folder.path(), {"a.txt", "b.txt"});
+  testing::WriteText(folder.Path() / "a.txt", "alpha");
+  testing::WriteText(folder.Path() / "b.txt", "beta");
+  const ManifestEntry entry = HashFiles(folder.Path(), {"a.txt", "b.txt"});
   EXPECT_EQ(entry.file_hashes.at("a.txt"), Fnv1a64("alpha"));
-  EXPECT_EQ(FindMismatch(entry, folder.path()), std::nullopt);
-  testing::WriteText(folder.path() / "b.txt", "bet");
-  EXPECT_THAT(FindMismatch(entry, folder.path()).value_or(""), HasSubstr("b.txt: content hash"));
-  std::filesystem::remove(folder.path() / "a.txt");
-  EXPECT_THAT(FindMismatch(entry, folder.path()).value_or(""), HasSubstr("a.txt: no such file"));
+  EXPECT_EQ(FindMismatch(entry, folder.Path()), std::nullopt);
+  testing::WriteText(folder.Path() / "b.txt", "bet");
+  EXPECT_THAT(FindMismatch(entry, folder.Path()).value_or(""), HasSubstr("b.txt: content hash"));
+  std::filesystem::remove(folder.Path() / "a.txt");
+  EXPECT_THAT(FindMismatch(entry, folder.Path()).value_or(""), HasSubstr("a.txt: no such file"));
 }
 
 }  // namespace

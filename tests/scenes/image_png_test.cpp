@@ -32,9 +32,9 @@ TEST(ImagePng, GrayAndDepthRoundTripExactly) {
 TEST(ImagePng, FilesRoundTripAndOpenCvReadsThem) {
   const testing::TempFolder folder("image_png_files");
   const DepthImage depth = testing::Pattern<std::uint16_t>(1, 65535 / 300);
-  WritePngFile(depth, folder.path() / "depth.png");
-  EXPECT_EQ(ReadDepthPngFile(folder.path() / "depth.png"), depth);
-  const cv::Mat mat = cv::imread((folder.path() / "depth.png").string(), cv::IMREAD_UNCHANGED);
+  WritePngFile(depth, folder.Path() / "depth.png");
+  EXPECT_EQ(ReadDepthPngFile(folder.Path() / "depth.png"), depth);
+  const cv::Mat mat = cv::imread((folder.Path() / "depth.png").string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(mat.type(), CV_16UC1);
   EXPECT_EQ(mat.at<std::uint16_t>(7, 11), depth.At(11, 7));
 }

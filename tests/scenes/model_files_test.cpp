@@ -81,9 +81,9 @@ TEST(ModelFiles, ModelsInfoHasBopKeysAndOmitsTheIdentity) {
 TEST(ModelFiles, FolderRoundTripKeepsWireframesExactlyAndMeshesAsFloat) {
   const testing::TempFolder folder("model_files");
   const std::vector<cad::Part> parts = {BoxPart(1), CylinderLikePart()};
-  WriteModelFiles(parts, folder.path() / "models");
-  EXPECT_TRUE(std::filesystem::exists(folder.path() / "models/obj_000002.ply"));
-  const std::vector<cad::Part> read = ReadModelFiles(folder.path() / "models");
+  WriteModelFiles(parts, folder.Path() / "models");
+  EXPECT_TRUE(std::filesystem::exists(folder.Path() / "models/obj_000002.ply"));
+  const std::vector<cad::Part> read = ReadModelFiles(folder.Path() / "models");
   ASSERT_EQ(read.size(), 2u);
   for (size_t i = 0; i < parts.size(); ++i) {
     SCOPED_TRACE(parts[i].name);
@@ -135,7 +135,7 @@ TEST(ModelFiles, BadWireFileNamesFileAndPath) {
 
 TEST(ModelFiles, DuplicateObjIdsAreRefused) {
   const testing::TempFolder folder("model_files_duplicate");
-  EXPECT_THROW(WriteModelFiles({BoxPart(1), BoxPart(1)}, folder.path()), std::invalid_argument);
+  EXPECT_THROW(WriteModelFiles({BoxPart(1), BoxPart(1)}, folder.Path()), std::invalid_argument);
 }
 
 }  // namespace

@@ -133,8 +133,8 @@ TEST(LightSet, AmbientLightsMergeIntoOneEnvironment) {
   scenes::Light b = a;
   b.radiance = Eigen::Vector3d(1, 1, 1);
   const LightSet lights({a, Tube(), b});
-  ASSERT_EQ(lights.size(), 2);
-  ASSERT_GE(lights.environment(), 0);
+  ASSERT_EQ(lights.Size(), 2);
+  ASSERT_GE(lights.Environment(), 0);
   EXPECT_NEAR(lights.EnvironmentRadiance()[2], 1.3f, 1e-6f);
   EXPECT_NEAR(lights.PickProbability(0) + lights.PickProbability(1), 1.0f, 1e-6f);
   EXPECT_GE(lights.PickProbability(0), 0.05f - 1e-6f);

@@ -210,7 +210,7 @@ TEST(Renderer, DiffusePlaneUnderARectangleLightMatchesTheIrradianceIntegral) {
         }
       }
       expected += 0.5 / kPi * irradiance / 64;
-      rendered += image.radiance_rgb[3 * (y * 64 + x)] / 64.0;
+      rendered += image.radiance_rgb[3 * static_cast<std::size_t>(y * 64 + x)] / 64.0;
     }
   }
   EXPECT_NEAR(rendered, expected, 0.02 * expected);
@@ -230,7 +230,7 @@ TEST(Renderer, RectangleLightSeenDirectlyHasItsRadiance) {
   const RenderedImage image = RenderImage(input, TopCamera(false), 0);
   for (int y = 28; y < 36; ++y) {
     for (int x = 28; x < 36; ++x) {
-      const int k = y * 64 + x;
+      const std::size_t k = static_cast<std::size_t>(y) * 64 + x;
       EXPECT_EQ(image.radiance_rgb[3 * k], 2.0f);
       EXPECT_EQ(image.radiance_rgb[3 * k + 1], 3.0f);
       EXPECT_EQ(image.radiance_rgb[3 * k + 2], 4.0f);

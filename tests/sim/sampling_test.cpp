@@ -13,7 +13,7 @@ namespace {
 TEST(PixelSampler, NumbersDoNotDependOnEvaluationOrder) {
   constexpr int kPixels = 256;
   constexpr int kDims = 8;
-  std::vector<float> forward(kPixels * kDims);
+  std::vector<float> forward(std::size_t{kPixels} * kDims);
   for (int p = 0; p < kPixels; ++p) {
     PixelSampler sampler(7, 1, p, 3);
     for (int d = 0; d < kDims; ++d) forward[p * kDims + d] = sampler.Next1D();

@@ -34,7 +34,8 @@ TEST(ApplySensor, WithoutNoiseQuantisationIsExact) {
   const std::vector<std::uint8_t> pixels = ApplySensor(sensor, kWidth, 1, radiance, 1, 0);
   ASSERT_EQ(pixels.size(), static_cast<size_t>(kWidth));
   for (int x = 0; x < kWidth; ++x) {
-    const double grey = Luminance(radiance[3 * x], radiance[3 * x + 1], radiance[3 * x + 2]);
+    const std::size_t i = 3 * static_cast<std::size_t>(x);
+    const double grey = Luminance(radiance[i], radiance[i + 1], radiance[i + 2]);
     // Saturation at the full well, then gain, then the 8-bit range.
     const double electrons_fraction = std::min(0.8 * grey, 1.0);
     const double expected = std::min(255.0, std::round(1.25 * electrons_fraction * 255.0));

@@ -1,0 +1,144 @@
+// Dataset generation end to end on a tiny spec (3 frames of 64 × 48 px at 1 sample per pixel):
+// the reader reads it back, and the bytes do not depend on threads, shards or resumption.
+#include "sim/dataset_generation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "scenes/dataset_reader.h"
+#include "scenes/default_rig.h"
+#include "tests/scenes/dataset_fixtures.h"
+
+namespace palletlab::sim {
+namespace {
+
+using scenes::testing::TempFolder;
+
+scenes::DatasetSpec TinySpec() {
+  scenes::DatasetSpec spec;
+  spec.generator = "random_pallet";
+  spec.seed = 11;
+  scenes::DefaultRigOptions rig;
+  rig.width_px = 64;
+  rig.height_px = 48;
+  rig.margin_px = 2;
+  spec.base.rig = scenes::DefaultRig(rig);
+  spec.base.render.samples_per_pixel = 1;
+  spec.random_pallet.frames = 3;
+  spec.random_pallet.parts = {{"small_block", 1.0}, {"l_bracket", 1.0}};
+  spec.random_pallet.min_parts = 1;
+  spec.random_pallet.max_parts = 2;
+  return spec;
+}
+
+// Every file under `folder` but the writer's lock, by relative path.
+std::map<std::string, std::string> Files(const std::filesystem::path& folder) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(folder)) {
+    if (!entry.is_regular_file() || entry.path().filename() == ".writer.lock") continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::stringstream bytes;
+    bytes << in.rdbuf();
+    files[std::filesystem::relative(entry.path(), folder).string()] = bytes.str();
+  }
+  return files;
+}
+
+DatasetGenerationOptions Options(const std::filesystem::path& folder, int threads) {
+  DatasetGenerationOptions options;
+  options.out_folder = folder.string();
+  options.threads = threads;
+  options.ground_truth.exact_samples_per_axis = 2;
+  return options;
+}
+
+void ExpectSameFiles(const std::map<std::string, std::string>& expected,
+                     const std::map<std::string, std::string>& actual) {
+  ASSERT_EQ(expected.size(), actual.size());
+  for (const auto& [name, bytes] : expected) {
+    ASSERT_TRUE(actual.count(name)) << name;
+    EXPECT_TRUE(actual.at(name) == bytes) << name << " differs";
+  }
+}
+
+TEST(DatasetGeneration, WritesADatasetThatReadsBackAndIsTheSameForAnyThreadCountShardOrResume) {
+  const scenes::DatasetSpec spec = TinySpec();
+  const TempFolder one("dsgen_one"), two("dsgen_two"), sharded("dsgen_shard");
+
+  int last_done = -1, last_total = -1;
+  const DatasetGenerationResult result =
+      GenerateDataset(Options(one.path(), 1), spec, [&](int done, int total) {
+        last_done = done;
+        last_total = total;
+      });
+  EXPECT_EQ(result.frames_total, 3);
+  EXPECT_EQ(result.frames_written, 3);
+  EXPECT_EQ(result.frames_skipped, 0);
+  EXPECT_EQ(last_done, 3);
+  EXPECT_EQ(last_total, 3);
+
+  const scenes::DatasetReader reader(one.path());
+  EXPECT_THAT(reader.FrameIds(), ::testing::ElementsAre(0, 1, 2));
+  for (int im_id : reader.FrameIds()) {
+    const scenes::FrameTruth frame = reader.ReadFrame(im_id);
+    EXPECT_EQ(frame.left.gray.width_px, 64);
+    EXPECT_EQ(frame.left.gray.height_px, 48);
+    ASSERT_FALSE(frame.world.empty());
+    EXPECT_EQ(frame.left.gt.size(), frame.world.size());
+    EXPECT_EQ(frame.right.features.size(), frame.world.size());
+    for (const scenes::GtInfo& info : frame.left.gt_info) {
+      EXPECT_GE(info.px_count_all, info.px_count_visib);
+    }
+  }
+  EXPECT_FALSE(reader.ReadModels().empty());
+  const std::map<std::string, std::string> reference = Files(one.path());
+
+  GenerateDataset(Options(two.path(), 2), spec);
+  ExpectSameFiles(reference, Files(two.path()));
+
+  DatasetGenerationOptions shard = Options(sharded.path(), 2);
+  shard.shard_count = 2;
+  shard.shard_index = 1;
+  EXPECT_EQ(GenerateDataset(shard, spec).frames_written, 1);
+  shard.shard_index = 0;
+  shard.resume = true;
+  EXPECT_EQ(GenerateDataset(shard, spec).frames_written, 2);
+  ExpectSameFiles(reference, Files(sharded.path()));
+
+  // Resuming after losing one frame's image redoes just that frame.
+  std::filesystem::remove(two.path() / "test/000000" / scenes::GrayFile(scenes::Side::kRight, 1));
+  DatasetGenerationOptions resume = Options(two.path(), 2);
+  resume.resume = true;
+  const DatasetGenerationResult resumed = GenerateDataset(resume, spec);
+  EXPECT_EQ(resumed.frames_written, 1);
+  EXPECT_EQ(resumed.frames_skipped, 2);
+  ExpectSameFiles(reference, Files(two.path()));
+}
+
+TEST(DatasetGeneration, RefusesANonEmptyFolderWithoutResume) {
+  const TempFolder folder("dsgen_refuse");
+  std::ofstream(folder.path() / "something.txt") << "x";
+  EXPECT_THROW(GenerateDataset(Options(folder.path(), 1), TinySpec()), std::runtime_error);
+}
+
+TEST(DatasetGeneration, FramesSubsetAndBadOptions) {
+  const TempFolder folder("dsgen_subset");
+  DatasetGenerationOptions options = Options(folder.path(), 2);
+  options.frames = std::make_pair(1, 2);
+  const DatasetGenerationResult result = GenerateDataset(options, TinySpec());
+  EXPECT_EQ(result.frames_selected, 1);
+  EXPECT_EQ(result.frames_written, 1);
+  EXPECT_THAT(scenes::DatasetReader(folder.path()).FrameIds(), ::testing::ElementsAre(1));
+
+  options.shard_index = 2;
+  options.shard_count = 2;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace palletlab::sim

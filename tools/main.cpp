@@ -74,7 +74,9 @@ int main(int argc, char** argv) {
 
   std::vector<Command> commands = {palletlab::tools::AddRunCommand(app),
                                    palletlab::tools::AddModelsCommand(app),
-                                   palletlab::tools::AddSceneCommand(app)};
+                                   palletlab::tools::AddSceneCommand(app),
+                                   palletlab::tools::AddDatasetCommand(app),
+                                   palletlab::tools::AddRenderCommand(app)};
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,111 @@
+// `palletlab dataset` and `palletlab render` as a user runs them, on tiny specs (64 × 48 px, one
+// sample per pixel).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "scenes/dataset_reader.h"
+#include "scenes/dataset_spec.h"
+#include "scenes/default_rig.h"
+#include "scenes/scene_json.h"
+#include "tests/scenes/dataset_fixtures.h"
+#include "tests/testing/run_command.h"
+
+namespace palletlab::tools {
+namespace {
+
+using scenes::testing::TempFolder;
+using ::testing::HasSubstr;
+using testing::RunPalletlab;
+
+scenes::StereoRig SmallRig() {
+  scenes::DefaultRigOptions rig;
+  rig.width_px = 64;
+  rig.height_px = 48;
+  rig.margin_px = 2;
+  return scenes::DefaultRig(rig);
+}
+
+std::filesystem::path WriteTinySpec(const std::filesystem::path& folder) {
+  scenes::DatasetSpec spec;
+  spec.generator = "random_pallet";
+  spec.seed = 3;
+  spec.base.rig = SmallRig();
+  spec.base.render.samples_per_pixel = 1;
+  spec.random_pallet.frames = 2;
+  spec.random_pallet.parts = {{"small_block", 1.0}};
+  spec.random_pallet.min_parts = 1;
+  spec.random_pallet.max_parts = 1;
+  const std::filesystem::path file = folder / "tiny_spec.json";
+  std::ofstream(file) << scenes::DatasetSpecToJson(spec);
+  return file;
+}
+
+TEST(DatasetCommand, WritesRefusesANonEmptyFolderAndResumes) {
+  const TempFolder folder("dataset_cmd");
+  const std::filesystem::path spec = WriteTinySpec(folder.path());
+  const std::filesystem::path out = folder.path() / "out";
+  const std::string args = "dataset " + spec.string() + " --out " + out.string() + " --threads 2";
+
+  const auto first = RunPalletlab(args);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_THAT(first.out, HasSubstr("2 frames written"));
+  EXPECT_THAT(first.out, HasSubstr("s per stereo pair"));
+  EXPECT_THAT(scenes::DatasetReader(out).FrameIds(), ::testing::ElementsAre(0, 1));
+
+  const auto again = RunPalletlab(args);
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_THAT(again.err, HasSubstr("not empty"));
+  EXPECT_THAT(again.err, HasSubstr("--resume"));
+
+  const auto resumed = RunPalletlab(args + " --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_THAT(resumed.out, HasSubstr("0 frames written, 2 already done"));
+}
+
+TEST(DatasetCommand, HelpAndBadArguments) {
+  const auto help = RunPalletlab("dataset --help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* option : {"--out", "--resume", "--shard", "--threads", "--spp", "--frames"}) {
+    EXPECT_THAT(help.out, HasSubstr(option));
+  }
+  const TempFolder folder("dataset_cmd_bad");
+  const std::string out = (folder.path() / "out").string();
+  const auto no_out = RunPalletlab("dataset thesis_protocol");
+  EXPECT_EQ(no_out.exit_code, 2);
+  const auto shard = RunPalletlab("dataset thesis_protocol --out " + out + " --shard 2/2");
+  EXPECT_EQ(shard.exit_code, 1);
+  EXPECT_THAT(shard.err, HasSubstr("--shard"));
+  const auto frames = RunPalletlab("dataset thesis_protocol --out " + out + " --frames 5");
+  EXPECT_EQ(frames.exit_code, 1);
+  EXPECT_THAT(frames.err, HasSubstr("--frames"));
+  const auto unknown = RunPalletlab("dataset no_such_spec --out " + out);
+  EXPECT_EQ(unknown.exit_code, 1);
+}
+
+TEST(RenderCommand, RendersOneSceneWithAPreview) {
+  const TempFolder folder("render_cmd");
+  scenes::Scene scene = scenes::DefaultScene();
+  scene.rig = SmallRig();
+  scenes::PlacedPart part;
+  part.part = "small_block";
+  scene.parts.push_back(part);
+  const std::filesystem::path file = folder.path() / "scene.json";
+  std::ofstream(file) << scenes::SceneToJson(scene);
+  const std::filesystem::path out = folder.path() / "out";
+  const auto result =
+      RunPalletlab("render " + file.string() + " --out " + out.string() + " --spp 1");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_THAT(result.out, HasSubstr("1 parts"));
+  const cv::Mat preview = cv::imread((out / "preview.png").string());
+  ASSERT_FALSE(preview.empty());
+  EXPECT_EQ(preview.cols, 128);
+  EXPECT_EQ(preview.rows, 48);
+  EXPECT_THAT(scenes::DatasetReader(out).FrameIds(), ::testing::ElementsAre(0));
+}
+
+}  // namespace
+}  // namespace palletlab::tools

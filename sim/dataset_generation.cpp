@@ -1,5 +1,6 @@
 #include "sim/dataset_generation.h"
 
+#include <spdlog/spdlog.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -64,9 +65,12 @@ scenes::ViewTruth RenderView(const Renderer& renderer,
                              int camera_index,
                              const GroundTruthOptions& ground_truth,
                              const FeatureVisibilityOptions& features) {
+  const auto start = std::chrono::steady_clock::now();
   const RenderedImage image = renderer.Render(camera, camera_index);
+  const double render_s = SecondsSince(start);
   ViewGroundTruth truth =
       ComputeViewGroundTruth(truth_scenes, obj_ids, camera, image, ground_truth);
+  const double truth_s = SecondsSince(start) - render_s;
   scenes::ViewTruth view;
   view.camera = truth.camera;
   view.gt = std::move(truth.gt);
@@ -82,6 +86,11 @@ scenes::ViewTruth RenderView(const Renderer& renderer,
                                                     camera,
                                                     features));
   }
+  spdlog::debug("camera {}: render {:.2f} s, masks and visibility {:.2f} s, features {:.2f} s",
+                camera_index,
+                render_s,
+                truth_s,
+                SecondsSince(start) - render_s - truth_s);
   return view;
 }
 

@@ -101,7 +101,9 @@ void Run(const DatasetCommandOptions& options) {
       result.frames_selected,
       result.seconds);
   if (result.frames_written > 0) {
-    std::cout << fmt::format(", {:.2f} s per stereo pair",
+    // Wall clock per pair (what a long run costs), and the work in one pair (frames overlap).
+    std::cout << fmt::format(", {:.2f} s per stereo pair ({:.2f} s of work in each)",
+                             result.seconds / result.frames_written,
                              result.render_seconds / result.frames_written);
   }
   std::cout << "\n";

@@ -64,7 +64,7 @@ struct Sampler {
 
   // The visible pixel of a sample point, or nothing (see the header for the test).
   std::optional<Eigen::Vector2d> Visible(const Eigen::Vector3d& point_in_world) const {
-    const auto pixel = Pixel(point_in_world);
+    auto pixel = Pixel(point_in_world);
     if (!pixel || !scenes::IsInImage(camera, *pixel)) return std::nullopt;
     Ray ray;
     ray.origin_mm = centre_in_world;

@@ -196,8 +196,10 @@ ViewGroundTruth ComputeViewGroundTruth(const GroundTruthScenes& scenes,
               if (alone.Occluded(*ray)) mask.At(x, y) = 255;
             }
             for (int s = 0; s < k * k; ++s) {
-              const Eigen::Vector2d position(x - 0.5 + (s % k + 0.5) / k,
-                                             y - 0.5 + (s / k + 0.5) / k);
+              const int column = s % k;
+              const int row = s / k;
+              const Eigen::Vector2d position(x - 0.5 + (column + 0.5) / k,
+                                             y - 0.5 + (row + 0.5) / k);
               const auto ray = rays.RayThrough(position);
               if (!ray || !alone.Occluded(*ray)) continue;
               ++row_all[y];

@@ -39,7 +39,7 @@ std::filesystem::path WriteTinySpec(const std::filesystem::path& folder) {
   spec.random_pallet.parts = {{"small_block", 1.0}};
   spec.random_pallet.min_parts = 1;
   spec.random_pallet.max_parts = 1;
-  const std::filesystem::path file = folder / "tiny_spec.json";
+  std::filesystem::path file = folder / "tiny_spec.json";
   std::ofstream(file) << scenes::DatasetSpecToJson(spec);
   return file;
 }

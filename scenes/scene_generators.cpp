@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "scenes/frame_random.h"
 #include "scenes/random_pallet.h"
 #include "scenes/scene_json.h"
 #include "scenes/sweep.h"
@@ -35,7 +36,9 @@ GeneratedFrame GenerateFrame(const DatasetSpec& spec, int frame_index) {
     return frame;
   }
   Scene base = spec.base;
-  base.render.seed = spec.seed;
+  // Each frame its own render noise, derived from (dataset seed, frame index, purpose) as all
+  // randomness is (DESIGN §2), so frame k renders the same alone, in a shard or in a full run.
+  base.render.seed = FrameStreamKey(spec.seed, frame_index, "render");
   if (spec.generator == "thesis_protocol") {
     return ThesisProtocolFrame(spec.thesis_protocol, base, frame_index);
   }

@@ -31,13 +31,15 @@ nlohmann::json WithoutAxisFields(const Scene& scene, const std::string& axis) {
 TEST(Sweep, EveryBuiltInSweepChangesOnlyItsAxis) {
   for (const std::string& axis : SweepAxisNames()) {
     const DatasetSpec spec = BuiltInDatasetSpec("sweep_" + axis);
+    // The render seed differs per frame by design (one noise realisation per frame).
     Scene base = spec.base;
-    base.render.seed = spec.seed;
     const nlohmann::json expected = WithoutAxisFields(base, axis);
     const std::vector<GeneratedFrame> frames = ExpandDatasetSpec(spec);
     ASSERT_GE(frames.size(), 4u) << axis;
     for (const GeneratedFrame& frame : frames) {
-      EXPECT_EQ(WithoutAxisFields(frame.scene, axis), expected) << axis << " " << frame;
+      Scene seeded = frame.scene;
+      seeded.render.seed = base.render.seed;
+      EXPECT_EQ(WithoutAxisFields(seeded, axis), expected) << axis << " " << frame;
       EXPECT_EQ(frame.labels.at("sweep_axis"), axis);
       EXPECT_EQ(frame.labels.at("sweep_value"),
                 LabelNumber(spec.sweep.Values()[frame.frame_index]));

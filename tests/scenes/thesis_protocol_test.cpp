@@ -9,6 +9,7 @@
 #include <map>
 
 #include "scenes/footprint.h"
+#include "scenes/frame_random.h"
 #include "scenes/scene_json.h"
 
 namespace palletlab::scenes {
@@ -96,7 +97,7 @@ TEST(ThesisProtocol, FramesTurnByFortyFiveDegreesAboutTheFixedPoint) {
     EXPECT_EQ(frame.labels.at("part"), part.part);
     EXPECT_EQ(frame.labels.at("stable_pose"), std::to_string(part.stable_pose));
     EXPECT_EQ(frame.labels.at("yaw_deg"), LabelNumber(part.yaw_deg));
-    EXPECT_EQ(frame.scene.render.seed, spec.seed);
+    EXPECT_EQ(frame.scene.render.seed, FrameStreamKey(spec.seed, static_cast<int>(k), "render"));
     // Within a series of eight, only the yaw changes.
     if (k % 8 != 0) {
       EXPECT_EQ(part.part, frames[k - 1].scene.parts[0].part);

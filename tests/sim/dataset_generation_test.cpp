@@ -72,7 +72,7 @@ TEST(DatasetGeneration, WritesADatasetThatReadsBackAndIsTheSameForAnyThreadCount
 
   int last_done = -1, last_total = -1;
   const DatasetGenerationResult result =
-      GenerateDataset(Options(one.path(), 1), spec, [&](int done, int total) {
+      GenerateDataset(Options(one.Path(), 1), spec, [&](int done, int total) {
         last_done = done;
         last_total = total;
       });
@@ -82,7 +82,7 @@ TEST(DatasetGeneration, WritesADatasetThatReadsBackAndIsTheSameForAnyThreadCount
   EXPECT_EQ(last_done, 3);
   EXPECT_EQ(last_total, 3);
 
-  const scenes::DatasetReader reader(one.path());
+  const scenes::DatasetReader reader(one.Path());
   EXPECT_THAT(reader.FrameIds(), ::testing::ElementsAre(0, 1, 2));
   for (int im_id : reader.FrameIds()) {
     const scenes::FrameTruth frame = reader.ReadFrame(im_id);
@@ -96,44 +96,44 @@ TEST(DatasetGeneration, WritesADatasetThatReadsBackAndIsTheSameForAnyThreadCount
     }
   }
   EXPECT_FALSE(reader.ReadModels().empty());
-  const std::map<std::string, std::string> reference = Files(one.path());
+  const std::map<std::string, std::string> reference = Files(one.Path());
 
-  GenerateDataset(Options(two.path(), 2), spec);
-  ExpectSameFiles(reference, Files(two.path()));
+  GenerateDataset(Options(two.Path(), 2), spec);
+  ExpectSameFiles(reference, Files(two.Path()));
 
-  DatasetGenerationOptions shard = Options(sharded.path(), 2);
+  DatasetGenerationOptions shard = Options(sharded.Path(), 2);
   shard.shard_count = 2;
   shard.shard_index = 1;
   EXPECT_EQ(GenerateDataset(shard, spec).frames_written, 1);
   shard.shard_index = 0;
   shard.resume = true;
   EXPECT_EQ(GenerateDataset(shard, spec).frames_written, 2);
-  ExpectSameFiles(reference, Files(sharded.path()));
+  ExpectSameFiles(reference, Files(sharded.Path()));
 
   // Resuming after losing one frame's image redoes just that frame.
-  std::filesystem::remove(two.path() / "test/000000" / scenes::GrayFile(scenes::Side::kRight, 1));
-  DatasetGenerationOptions resume = Options(two.path(), 2);
+  std::filesystem::remove(two.Path() / "test/000000" / scenes::GrayFile(scenes::Side::kRight, 1));
+  DatasetGenerationOptions resume = Options(two.Path(), 2);
   resume.resume = true;
   const DatasetGenerationResult resumed = GenerateDataset(resume, spec);
   EXPECT_EQ(resumed.frames_written, 1);
   EXPECT_EQ(resumed.frames_skipped, 2);
-  ExpectSameFiles(reference, Files(two.path()));
+  ExpectSameFiles(reference, Files(two.Path()));
 }
 
 TEST(DatasetGeneration, RefusesANonEmptyFolderWithoutResume) {
   const TempFolder folder("dsgen_refuse");
-  std::ofstream(folder.path() / "something.txt") << "x";
-  EXPECT_THROW(GenerateDataset(Options(folder.path(), 1), TinySpec()), std::runtime_error);
+  std::ofstream(folder.Path() / "something.txt") << "x";
+  EXPECT_THROW(GenerateDataset(Options(folder.Path(), 1), TinySpec()), std::runtime_error);
 }
 
 TEST(DatasetGeneration, FramesSubsetAndBadOptions) {
   const TempFolder folder("dsgen_subset");
-  DatasetGenerationOptions options = Options(folder.path(), 2);
+  DatasetGenerationOptions options = Options(folder.Path(), 2);
   options.frames = std::make_pair(1, 2);
   const DatasetGenerationResult result = GenerateDataset(options, TinySpec());
   EXPECT_EQ(result.frames_selected, 1);
   EXPECT_EQ(result.frames_written, 1);
-  EXPECT_THAT(scenes::DatasetReader(folder.path()).FrameIds(), ::testing::ElementsAre(1));
+  EXPECT_THAT(scenes::DatasetReader(folder.Path()).FrameIds(), ::testing::ElementsAre(1));
 
   options.shard_index = 2;
   options.shard_count = 2;

@@ -46,8 +46,8 @@ std::filesystem::path WriteTinySpec(const std::filesystem::path& folder) {
 
 TEST(DatasetCommand, WritesRefusesANonEmptyFolderAndResumes) {
   const TempFolder folder("dataset_cmd");
-  const std::filesystem::path spec = WriteTinySpec(folder.path());
-  const std::filesystem::path out = folder.path() / "out";
+  const std::filesystem::path spec = WriteTinySpec(folder.Path());
+  const std::filesystem::path out = folder.Path() / "out";
   const std::string args = "dataset " + spec.string() + " --out " + out.string() + " --threads 2";
 
   const auto first = RunPalletlab(args);
@@ -73,7 +73,7 @@ TEST(DatasetCommand, HelpAndBadArguments) {
     EXPECT_THAT(help.out, HasSubstr(option));
   }
   const TempFolder folder("dataset_cmd_bad");
-  const std::string out = (folder.path() / "out").string();
+  const std::string out = (folder.Path() / "out").string();
   const auto no_out = RunPalletlab("dataset thesis_protocol");
   EXPECT_EQ(no_out.exit_code, 2);
   const auto shard = RunPalletlab("dataset thesis_protocol --out " + out + " --shard 2/2");
@@ -93,9 +93,9 @@ TEST(RenderCommand, RendersOneSceneWithAPreview) {
   scenes::PlacedPart part;
   part.part = "small_block";
   scene.parts.push_back(part);
-  const std::filesystem::path file = folder.path() / "scene.json";
+  const std::filesystem::path file = folder.Path() / "scene.json";
   std::ofstream(file) << scenes::SceneToJson(scene);
-  const std::filesystem::path out = folder.path() / "out";
+  const std::filesystem::path out = folder.Path() / "out";
   const auto result =
       RunPalletlab("render " + file.string() + " --out " + out.string() + " --spp 1");
   ASSERT_EQ(result.exit_code, 0) << result.err;

@@ -14,7 +14,7 @@ using ::testing::HasSubstr;
 using testing::RunPalletlab;
 
 std::filesystem::path WriteTemp(const std::string& name, const std::string& text) {
-  const std::filesystem::path file = std::filesystem::temp_directory_path() / name;
+  std::filesystem::path file = std::filesystem::temp_directory_path() / name;
   std::ofstream(file) << text;
   return file;
 }

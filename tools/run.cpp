@@ -18,6 +18,7 @@
 #include "recog/edges.h"
 #include "recog/ellipse_fit.h"
 #include "recog/line_fit.h"
+#include "scenes/dataset_layout.h"
 #include "scenes/dataset_spec.h"
 #include "scenes/material.h"
 #include "scenes/model_files.h"
@@ -25,7 +26,7 @@
 #include "scenes/scene_geometry.h"
 #include "scenes/scene_json.h"
 #include "scenes/scene_validation.h"
-#include "sim/renderer.h"
+#include "sim/dataset_generation.h"
 #include "tools/command.h"
 #include "tools/progress_bar.h"
 
@@ -47,26 +48,6 @@ void WriteImage(const std::filesystem::path& file, const cv::Mat& image) {
   std::filesystem::create_directories(file.parent_path());
   if (!cv::imwrite(file.string(), image))
     throw std::runtime_error(file.string() + ": cannot write");
-}
-
-cv::Mat GreyMat(const sim::RenderedImage& image) {
-  if (image.channels != 1) throw std::logic_error("run: expected a grey image");
-  return cv::Mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()))
-      .clone();
-}
-
-// Renders the stereo pair of `scene` (resolved as `resolved`); returns left and right grey images.
-std::pair<cv::Mat, cv::Mat> RenderPair(const scenes::Scene& scene,
-                                       const scenes::ResolvedScene& resolved) {
-  std::vector<sim::PlacedMesh> placed;
-  for (const scenes::ResolvedPart& part : resolved.parts) {
-    placed.push_back({&part.part->mesh,
-                      part.world_from_part,
-                      scenes::ResolveMaterial(part.material, scene.materials)});
-  }
-  const sim::Renderer renderer(sim::BuildRenderInput(scene, placed));
-  return {GreyMat(renderer.Render(scene.rig.left, 0)),
-          GreyMat(renderer.Render(scene.rig.right, 1))};
 }
 
 struct PrimitivesSummary {
@@ -149,52 +130,64 @@ void Run(const RunOptions& options) {
       spec.generator,
       SecondsSince(start));
 
-  // Render, and the 2-D primitives of the recogniser, on the first frames.
+  // Render the first frames into a BOP dataset with full ground truth (sim/dataset_generation),
+  // then run the 2-D primitives of the recogniser on their images.
   const int count = std::min<int>(options.render_frames, static_cast<int>(frames.size()));
-  ProgressBar bar("rendering", count, "pairs");
-  double render_seconds = 0.0;
-  PrimitivesSummary primitives_total;
-  for (int i = 0; i < count; ++i) {
-    scenes::Scene scene = frames[i].scene;
-    scene.render.samples_per_pixel = options.samples_per_pixel;
-    start = std::chrono::steady_clock::now();
-    const auto [left, right] = RenderPair(scene, scenes::ResolveScene(resolver, scene));
-    render_seconds += SecondsSince(start);
-    const std::string stem = fmt::format("{:06}", frames[i].frame_index);
-    WriteImage(out / "render" / (stem + "_left.png"), left);
-    WriteImage(out / "render" / (stem + "_right.png"), right);
-    cv::Mat pair;
-    cv::hconcat(left, right, pair);
-    WriteImage(out / "render" / (stem + "_pair.png"), pair);
-    for (const auto& [side, image] : {std::pair{"left", left}, std::pair{"right", right}}) {
-      cv::Mat overlay;
-      const PrimitivesSummary s = DetectPrimitives(image, overlay);
-      primitives_total.lines += s.lines;
-      primitives_total.ellipses += s.ellipses;
-      primitives_total.seconds += s.seconds;
-      WriteImage(out / "primitives" / (stem + "_" + side + ".png"), overlay);
-    }
-    bar.Update(i + 1);
-  }
-  bar.Finish();
   if (count > 0) {
+    sim::DatasetGenerationOptions generation;
+    generation.out_folder = (out / "dataset").string();
+    generation.resume = true;  // a second run reuses the frames a first one finished
+    generation.frames = std::pair{0, count};
+    generation.samples_per_pixel = options.samples_per_pixel;
+    ProgressBar bar("rendering", count, "pairs");
+    const sim::DatasetGenerationResult result =
+        sim::GenerateDataset(generation, spec, [&](int done, int /*total*/) { bar.Update(done); });
+    bar.Finish();
     std::cout << fmt::format(
-        "  render     {} stereo pairs at {} spp, {:.1f} s per pair, in render/\n",
+        "  render     {} stereo pairs at {} spp into dataset/ (BOP layout: images, depth, masks, "
+        "poses, visible features), {} rendered now, {} already there, {:.1f} s per pair\n",
         count,
         options.samples_per_pixel,
-        render_seconds / count);
+        result.frames_written,
+        result.frames_skipped,
+        result.frames_written > 0 ? result.seconds / result.frames_written : 0.0);
+
+    PrimitivesSummary primitives_total;
+    for (int i = 0; i < count; ++i) {
+      const std::string stem = fmt::format("{:06}", frames[i].frame_index);
+      const int im_id = frames[i].frame_index;
+      const std::filesystem::path scene_folder =
+          out / "dataset" /
+          scenes::SceneFolder(scenes::SceneIdOfFrame(im_id, scenes::kDefaultFramesPerScene));
+      cv::Mat images[2];
+      for (const int side : {0, 1}) {
+        const std::string name = side == 0 ? "left" : "right";
+        const scenes::Side view = side == 0 ? scenes::Side::kLeft : scenes::Side::kRight;
+        images[side] = cv::imread((scene_folder / scenes::GrayFile(view, im_id)).string(),
+                                  cv::IMREAD_GRAYSCALE);
+        if (images[side].empty())
+          throw std::runtime_error("cannot read the rendered " + name + " image of frame " + stem);
+        cv::Mat overlay;
+        const PrimitivesSummary s = DetectPrimitives(images[side], overlay);
+        primitives_total.lines += s.lines;
+        primitives_total.ellipses += s.ellipses;
+        primitives_total.seconds += s.seconds;
+        WriteImage(out / "primitives" / (stem + "_" + name + ".png"), overlay);
+      }
+      cv::Mat pair;
+      cv::hconcat(images[0], images[1], pair);
+      WriteImage(out / "preview" / (stem + "_pair.png"), pair);
+    }
     std::cout << fmt::format(
         "  primitives {} lines and {} ellipses in {} images, {:.1f} ms per image, overlays in "
-        "primitives/\n",
+        "primitives/, stereo pairs side by side in preview/\n",
         primitives_total.lines,
         primitives_total.ellipses,
         2 * count,
         1000.0 * primitives_total.seconds / (2 * count));
   }
-  std::cout << "  not built yet: ground-truth features and the BOP dataset writer in the renderer "
-               "(sim issue),\n"
-               "  stereo, matching and recognition (recog issues), scoring and the report (scoring "
-               "issue)\n";
+  std::cout << "  not built yet: stereo, matching and recognition (recog issues), scoring and the "
+               "report (scoring issue)\n";
 }
 
 }  // namespace

@@ -6,8 +6,11 @@ target_compile_options(palletlab_flags INTERFACE -Wall -Wextra -Wpedantic -Wshad
                                                  $<$<BOOL:${PALLETLAB_WERROR}>:-Werror>)
 target_compile_features(palletlab_flags INTERFACE cxx_std_20)
 if(PALLETLAB_SANITIZE)
+  # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::regex, std::function) when
+  # the sanitizers instrument optimised code; the Release build keeps the warning.
   target_compile_options(palletlab_flags INTERFACE -fsanitize=address,undefined
-                                                   -fno-omit-frame-pointer -fno-sanitize-recover=all)
+                                                   -fno-omit-frame-pointer -fno-sanitize-recover=all
+                                                   -Wno-maybe-uninitialized)
   target_link_options(palletlab_flags INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -14,10 +14,7 @@
 #include <string>
 
 #include "cad/part_catalogue.h"
-#include "recog/chain_codes.h"
-#include "recog/edges.h"
-#include "recog/ellipse_fit.h"
-#include "recog/line_fit.h"
+#include "recog/primitives.h"
 #include "scenes/dataset_layout.h"
 #include "scenes/dataset_spec.h"
 #include "scenes/material.h"
@@ -55,36 +52,6 @@ struct PrimitivesSummary {
   int ellipses = 0;
   double seconds = 0.0;
 };
-
-// The 2-D stage of the recogniser on one image, drawn over it (lines green, ellipses red).
-PrimitivesSummary DetectPrimitives(const cv::Mat& grey, cv::Mat& overlay) {
-  const auto start = std::chrono::steady_clock::now();
-  const recog::EdgeMap edges = recog::DetectEdges({}, grey);
-  const std::vector<recog::Chain> chains = recog::ExtractChains({}, edges);
-  const std::vector<recog::LineSegment2d> lines = recog::FitLines({}, chains, edges);
-  const std::vector<recog::Ellipse2d> ellipses = recog::DetectEllipses({}, chains, edges);
-  PrimitivesSummary summary{
-      static_cast<int>(lines.size()), static_cast<int>(ellipses.size()), SecondsSince(start)};
-  cv::cvtColor(grey, overlay, cv::COLOR_GRAY2BGR);
-  for (const recog::LineSegment2d& l : lines) {
-    cv::line(overlay,
-             cv::Point2d(l.start_px.x(), l.start_px.y()),
-             cv::Point2d(l.end_px.x(), l.end_px.y()),
-             cv::Scalar(0, 220, 0),
-             1,
-             cv::LINE_AA);
-  }
-  for (const recog::Ellipse2d& e : ellipses) {
-    cv::ellipse(overlay,
-                cv::RotatedRect(cv::Point2f(e.centre_px.x(), e.centre_px.y()),
-                                cv::Size2f(2 * e.semi_axes_px.x(), 2 * e.semi_axes_px.y()),
-                                static_cast<float>(e.angle_rad * 180.0 / 3.14159265358979)),
-                cv::Scalar(0, 0, 255),
-                1,
-                cv::LINE_AA);
-  }
-  return summary;
-}
 
 void Run(const RunOptions& options) {
   const std::filesystem::path out(options.out_dir);
@@ -167,12 +134,12 @@ void Run(const RunOptions& options) {
                                   cv::IMREAD_GRAYSCALE);
         if (images[side].empty())
           throw std::runtime_error("cannot read the rendered " + name + " image of frame " + stem);
-        cv::Mat overlay;
-        const PrimitivesSummary s = DetectPrimitives(images[side], overlay);
-        primitives_total.lines += s.lines;
-        primitives_total.ellipses += s.ellipses;
-        primitives_total.seconds += s.seconds;
-        WriteImage(out / "primitives" / (stem + "_" + name + ".png"), overlay);
+        const recog::ImagePrimitives found = recog::DetectPrimitives({}, images[side]);
+        primitives_total.lines += static_cast<int>(found.lines.segments.size());
+        primitives_total.ellipses += static_cast<int>(found.ellipses.size());
+        primitives_total.seconds += found.times.TotalSeconds();
+        WriteImage(out / "primitives" / (stem + "_" + name + ".png"),
+                   recog::DrawPrimitives(images[side], found));
       }
       cv::Mat pair;
       cv::hconcat(images[0], images[1], pair);

@@ -1,0 +1,77 @@
+#include "recog/primitives.h"
+
+#include <chrono>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+namespace palletlab::recog {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+cv::Point2d ToCv(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
+
+}  // namespace
+
+void PrimitiveOptions::Check() const {
+  // Each step's message already names its options struct and field.
+  edges.Check();
+  chains.Check();
+  lines.Check();
+  line_graph.Check();
+  ellipses.Check();
+}
+
+ImagePrimitives DetectPrimitives(const PrimitiveOptions& options, const cv::Mat& grey) {
+  options.Check();
+  ImagePrimitives result;
+  auto start = Clock::now();
+  const EdgeMap edges = DetectEdges(options.edges, grey);
+  result.times.edges_s = SecondsSince(start);
+
+  start = Clock::now();
+  const std::vector<Chain> chains = ExtractChains(options.chains, edges);
+  result.times.chains_s = SecondsSince(start);
+
+  start = Clock::now();
+  result.lines = BuildLineGraph(options.line_graph, FitLines(options.lines, chains, edges));
+  result.times.lines_s = SecondsSince(start);
+
+  start = Clock::now();
+  result.ellipses = DetectEllipses(options.ellipses, chains, edges);
+  result.times.ellipses_s = SecondsSince(start);
+  return result;
+}
+
+cv::Mat DrawPrimitives(const cv::Mat& grey, const ImagePrimitives& primitives) {
+  cv::Mat overlay;
+  cv::cvtColor(grey, overlay, cv::COLOR_GRAY2BGR);
+  const cv::Scalar green(0, 220, 0);
+  const cv::Scalar red(0, 0, 255);
+  for (const LineSegment2d& line : primitives.lines.segments) {
+    cv::line(overlay, ToCv(line.start_px), ToCv(line.end_px), green, 1, cv::LINE_AA);
+    cv::circle(overlay, ToCv(line.start_px), 2, green, 1, cv::LINE_AA);
+    cv::circle(overlay, ToCv(line.end_px), 2, green, 1, cv::LINE_AA);
+  }
+  for (const Ellipse2d& e : primitives.ellipses) {
+    const cv::RotatedRect box(
+        cv::Point2f(static_cast<float>(e.centre_px.x()), static_cast<float>(e.centre_px.y())),
+        cv::Size2f(static_cast<float>(2 * e.semi_axes_px.x()),
+                   static_cast<float>(2 * e.semi_axes_px.y())),
+        static_cast<float>(e.angle_rad * 180.0 / std::numbers::pi));
+    cv::ellipse(overlay, box, red, 1, cv::LINE_AA);
+  }
+  return overlay;
+}
+
+std::ostream& operator<<(std::ostream& os, const ImagePrimitives& primitives) {
+  return os << "ImagePrimitives{" << primitives.lines.segments.size() << " lines, "
+            << primitives.lines.junctions.size() << " junctions, " << primitives.ellipses.size()
+            << " ellipses, " << primitives.times.TotalSeconds() << " s}";
+}
+
+}  // namespace palletlab::recog

@@ -1,0 +1,50 @@
+// The whole 2-D stage of the recogniser on one image (thesis §4.2.2–4.3.3, DESIGN §4.3 steps
+// 1–4): edges → chain codes → straight lines with their junction graph → ellipses. One options
+// struct gathers the options of every step so that commands and experiments set them in one place.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <ostream>
+#include <vector>
+
+#include "recog/chain_codes.h"
+#include "recog/edges.h"
+#include "recog/ellipse_fit.h"
+#include "recog/line_fit.h"
+
+namespace palletlab::recog {
+
+struct PrimitiveOptions {
+  EdgeOptions edges;
+  ChainOptions chains;
+  LineFitOptions lines;
+  LineGraphOptions line_graph;
+  EllipseOptions ellipses;
+
+  void Check() const;  // throws std::invalid_argument naming the options struct and field
+};
+
+struct StageTimes {
+  double edges_s = 0.0;
+  double chains_s = 0.0;
+  double lines_s = 0.0;
+  double ellipses_s = 0.0;
+  double TotalSeconds() const { return edges_s + chains_s + lines_s + ellipses_s; }
+};
+
+struct ImagePrimitives {
+  LineGraph2d lines;  // fitted segments and their junctions
+  std::vector<Ellipse2d> ellipses;
+  StageTimes times;  // wall-clock seconds of each step (single thread)
+};
+
+// Runs the 2-D stage on an 8-bit single-channel image. Throws std::invalid_argument on an empty
+// or non-CV_8UC1 image or bad options.
+ImagePrimitives DetectPrimitives(const PrimitiveOptions& options, const cv::Mat& grey);
+
+// Draws the primitives over the image (BGR): lines green with their end points, ellipses red.
+cv::Mat DrawPrimitives(const cv::Mat& grey, const ImagePrimitives& primitives);
+
+std::ostream& operator<<(std::ostream& os, const ImagePrimitives& primitives);
+
+}  // namespace palletlab::recog

@@ -2,12 +2,12 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstring>
 #include <fstream>
 
 #include "tests/testing/eigen_matchers.h"
+#include "tests/testing/temp_folder.h"
 
 namespace palletlab::cad {
 namespace {
@@ -20,18 +20,8 @@ constexpr std::size_t kMaxTriangles = std::size_t{1} << 22;
 
 class GltfIoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    folder_ = std::filesystem::temp_directory_path() /
-              ("palletlab_gltf_" + std::to_string(::getpid()) + "_" +
-               ::testing::UnitTest::GetInstance()->current_test_info()->name()) /
-              "models";
-    std::filesystem::create_directories(folder_);
-  }
-  void TearDown() override { std::filesystem::remove_all(folder_.parent_path()); }
   std::filesystem::path Write(const std::string& name, const std::string& bytes) {
-    std::filesystem::path file = folder_ / name;
-    std::ofstream(file, std::ios::binary) << bytes;
-    return file;
+    return temp_.Write("models/" + name, bytes);
   }
   // A one-triangle glTF whose buffer is the external file `uri` of `byte_length` bytes.
   std::string TriangleGltf(const std::string& uri, int byte_length) {
@@ -47,7 +37,8 @@ class GltfIoTest : public ::testing::Test {
     const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
     return std::string(reinterpret_cast<const char*>(xyz), sizeof(xyz));
   }
-  std::filesystem::path folder_;
+  const ::palletlab::testing::TempFolder temp_{"gltf_" + ::palletlab::testing::CurrentTestName()};
+  const std::filesystem::path folder_ = temp_.Subfolder("models");
 };
 
 TriangleMesh Tetrahedron() {

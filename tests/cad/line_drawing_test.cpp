@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "cad/part_catalogue.h"
+#include "tests/testing/temp_folder.h"
 
 namespace palletlab::cad {
 namespace {
@@ -72,8 +73,8 @@ TEST(DrawLineDrawing, BadOptionsAndEmptyMeshAreRejected) {
 }
 
 TEST(WritePng, WritesAFileOpenCvReadsBack) {
-  const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / "palletlab_line_drawing_test.png";
+  const palletlab::testing::TempFolder temp("line_drawing");
+  const std::filesystem::path file = temp.Path() / "drawing.png";
   RgbImage image{32, 16, std::vector<std::uint8_t>(std::size_t{32} * 16 * 3, 0)};
   image.rgb[0] = 255;  // top-left pixel red
   WritePng(image, file);
@@ -82,7 +83,6 @@ TEST(WritePng, WritesAFileOpenCvReadsBack) {
   EXPECT_EQ(back.cols, 32);
   EXPECT_EQ(back.rows, 16);
   EXPECT_EQ(back.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 255));
-  std::filesystem::remove(file);
   EXPECT_THROW(WritePng(RgbImage{2, 2, {}}, file), std::invalid_argument);
 }
 

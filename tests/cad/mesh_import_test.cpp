@@ -2,7 +2,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstring>
 #include <fstream>
@@ -10,6 +9,7 @@
 #include "cad/gltf_io.h"
 #include "cad/ply_io.h"
 #include "tests/testing/eigen_matchers.h"
+#include "tests/testing/temp_folder.h"
 
 namespace palletlab::cad {
 namespace {
@@ -22,18 +22,8 @@ const std::filesystem::path kModels = "/usr/share/assimp/models";
 
 class MeshImportTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    folder_ = std::filesystem::temp_directory_path() /
-              ("palletlab_import_" + std::to_string(::getpid()) + "_" +
-               ::testing::UnitTest::GetInstance()->current_test_info()->name()) /
-              "models";
-    std::filesystem::create_directories(folder_);
-  }
-  void TearDown() override { std::filesystem::remove_all(folder_.parent_path()); }
   std::filesystem::path Write(const std::string& name, const std::string& bytes) {
-    std::filesystem::path file = folder_ / name;
-    std::ofstream(file, std::ios::binary) << bytes;
-    return file;
+    return temp_.Write("models/" + name, bytes);
   }
   // Expects ImportMesh to throw a runtime_error naming `file` and containing `reason`.
   void ExpectError(const std::filesystem::path& file,
@@ -47,7 +37,8 @@ class MeshImportTest : public ::testing::Test {
       EXPECT_THAT(e.what(), HasSubstr(reason)) << file;
     }
   }
-  std::filesystem::path folder_;
+  const ::palletlab::testing::TempFolder temp_{"import_" + ::palletlab::testing::CurrentTestName()};
+  const std::filesystem::path folder_ = temp_.Subfolder("models");
 };
 
 const std::string kCubeObj =

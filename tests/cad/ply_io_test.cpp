@@ -7,25 +7,18 @@
 #include <random>
 
 #include "cad/mesh_repair.h"
+#include "tests/testing/temp_folder.h"
 
 namespace palletlab::cad {
 namespace {
 
 class PlyIoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    folder_ = std::filesystem::temp_directory_path() /
-              ("palletlab_ply_" + std::to_string(::getpid()) + "_" +
-               ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(folder_);
-  }
-  void TearDown() override { std::filesystem::remove_all(folder_); }
   std::filesystem::path Write(const std::string& name, const std::string& bytes) {
-    std::filesystem::path file = folder_ / name;
-    std::ofstream(file, std::ios::binary) << bytes;
-    return file;
+    return temp_.Write(name, bytes);
   }
-  std::filesystem::path folder_;
+  const ::palletlab::testing::TempFolder temp_{"ply_" + ::palletlab::testing::CurrentTestName()};
+  const std::filesystem::path folder_ = temp_.Path();
 };
 
 // Random float-representable vertices (so float32 storage is exact) and random triangles.

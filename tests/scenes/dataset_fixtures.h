@@ -12,29 +12,14 @@
 
 #include "scenes/dataset_layout.h"
 #include "scenes/default_rig.h"
+#include "tests/testing/temp_folder.h"
 
 namespace palletlab::scenes::testing {
 
 inline constexpr int kWidth = 64;
 inline constexpr int kHeight = 48;
 
-// A temporary folder removed at the end of the test; in /dev/shm when there is one, because the
-// writer fsyncs every file and a disk would make the tests slow.
-class TempFolder {
- public:
-  explicit TempFolder(const std::string& name)
-      : path_((std::filesystem::is_directory("/dev/shm") ? std::filesystem::path("/dev/shm")
-                                                         : std::filesystem::temp_directory_path()) /
-              ("palletlab_" + name + "_" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempFolder() { std::filesystem::remove_all(path_); }
-  const std::filesystem::path& Path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+using palletlab::testing::TempFolder;
 
 template <typename Pixel>
 Image<Pixel> Pattern(int seed, int scale) {

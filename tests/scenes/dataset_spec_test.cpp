@@ -8,6 +8,7 @@
 
 #include "scenes/scene_generators.h"
 #include "scenes/scene_json.h"
+#include "tests/testing/temp_folder.h"
 
 namespace palletlab::scenes {
 namespace {
@@ -70,8 +71,8 @@ TEST(DatasetSpec, ErrorsNameTheFileAndPath) {
 }
 
 TEST(DatasetSpec, SceneListReadsFilesRelativeToTheSpec) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / "palletlab_dataset_spec_test";
+  const palletlab::testing::TempFolder temp("dataset_spec");
+  const std::filesystem::path& dir = temp.Path();
   std::filesystem::create_directories(dir / "scenes");
   Scene scene = DefaultScene();
   PlacedPart part;
@@ -87,7 +88,6 @@ TEST(DatasetSpec, SceneListReadsFilesRelativeToTheSpec) {
   EXPECT_EQ(SceneToJson(frame.scene), SceneToJson(scene));
   EXPECT_EQ(frame.labels.at("scene_file"), "scenes/a.json");
   EXPECT_THROW(ReadDatasetSpecFile(dir / "missing.json"), std::runtime_error);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "cad/triangle_mesh.h"
 #include "scenes/placement.h"
 #include "tests/testing/eigen_matchers.h"
+#include "tests/testing/temp_folder.h"
 
 namespace palletlab::scenes {
 namespace {
@@ -122,9 +123,8 @@ TEST(ResolveScene, UnknownCataloguePartNamesTheField) {
 }
 
 TEST(ResolveScene, MeshFilePartGetsFeaturesSymmetriesAndAnIdAfterTheCatalogue) {
-  const std::filesystem::path folder = std::filesystem::temp_directory_path() /
-                                       ("palletlab_scene_geometry_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(folder);
+  const palletlab::testing::TempFolder temp("scene_geometry");
+  const std::filesystem::path& folder = temp.Path();
   // A 40 × 20 × 10 box written in centimetres.
   cad::TriangleMesh box_cm = BoxMesh(Eigen::Vector3d(4, 2, 1));
   cad::WritePly(box_cm, folder / "brick.ply", cad::PlyFormat::kAscii);

@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 
 #include "tests/testing/run_command.h"
+#include "tests/testing/temp_folder.h"
 
 namespace palletlab::tools {
 namespace {
@@ -13,10 +13,10 @@ namespace {
 using ::testing::HasSubstr;
 using testing::RunPalletlab;
 
+// Scene files written by the tests, removed at exit.
 std::filesystem::path WriteTemp(const std::string& name, const std::string& text) {
-  std::filesystem::path file = std::filesystem::temp_directory_path() / name;
-  std::ofstream(file) << text;
-  return file;
+  static const testing::TempFolder folder("scene_command");
+  return folder.Write(name, text);
 }
 
 TEST(SceneCommand, ThesisProtocolExpandsToAbout200FramesWithCountsPerPart) {

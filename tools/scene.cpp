@@ -6,14 +6,13 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <numbers>
-#include <sstream>
 #include <string>
 
+#include "cad/file_io.h"
 #include "cad/part_catalogue.h"
 #include "scenes/dataset_spec.h"
 #include "scenes/pinhole_camera.h"
@@ -39,13 +38,8 @@ struct SceneOptions {
   std::string write_scenes_dir;
 };
 
-std::string Slurp(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+// A scene or spec file larger than this is not a hand-written file; refuse it rather than parse.
+constexpr std::size_t kMaxSceneFileBytes = std::size_t{64} << 20;
 
 void PrintCamera(const char* name, const scenes::PinholeCamera& camera) {
   const Eigen::Vector3d centre = scenes::CentreInWorld(camera);
@@ -245,7 +239,7 @@ void Run(const SceneOptions& options) {
     PrintSpec(options, scenes::BuiltInDatasetSpec(options.target), "built-in " + options.target);
     return;
   }
-  const std::string text = Slurp(file);
+  const std::string text = cad::ReadFileCapped(file, kMaxSceneFileBytes);
   if (scenes::IsDatasetSpecJson(text)) {
     PrintSpec(options, scenes::ReadDatasetSpecFile(file), file.string());
     return;

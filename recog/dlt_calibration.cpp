@@ -281,6 +281,10 @@ DecomposedCamera DecomposeProjectionMatrix(const ProjectionMatrix& P) {
   const Eigen::Vector3d signs = K.diagonal().array().sign();
   K = K * signs.asDiagonal();
   R = signs.asDiagonal() * R;
+  // RQDecomp3x3 returns R orthonormal to about 1e-8 only; snap it to the nearest rotation.
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  R = svd.matrixU() * svd.matrixV().transpose();
+  K = M * R.transpose();  // M = K R exactly again with the snapped R
   const double scale = K(2, 2);
   const Eigen::Vector3d t = K.inverse() * Q.col(3);
   K /= scale;

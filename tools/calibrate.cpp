@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -29,6 +30,7 @@
 #include "cad/file_io.h"
 #include "recog/blob_centroid.h"
 #include "recog/dlt_calibration.h"
+#include "recog/rigid_fit.h"
 #include "scenes/calibration_file.h"
 #include "scenes/default_rig.h"
 #include "sim/calibration_targets.h"
@@ -41,8 +43,8 @@ namespace {
 
 struct CalibrateCommandOptions {
   std::vector<int> cube_sizes = {2, 3, 4, 5};
-  double cube_side_mm = 160.0;
-  std::vector<double> cube_centre_mm = {0.0, 0.0, 80.0};
+  double cube_side_mm = 140.0;
+  std::vector<double> cube_centre_mm = {0.0, -20.0, 70.0};
   int evaluation_points = 50;
   double robot_error_mm = 0.1;
   std::uint64_t seed = 1;
@@ -120,15 +122,26 @@ double Mean(const std::vector<double>& values) {
   return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
 }
 
-// Mean distance between triangulations of `left`/`right` with (Pl, Pr) and `truth`.
+// Mean distance between triangulations of `left`/`right` with (Pl, Pr) and `truth`; with
+// `align`, after the least-squares rigid transform of the triangulated points onto the truth.
 double MeanTriangulationError(const recog::ProjectionMatrix& Pl,
                               const recog::ProjectionMatrix& Pr,
                               const std::vector<Eigen::Vector2d>& left,
                               const std::vector<Eigen::Vector2d>& right,
-                              const std::vector<Eigen::Vector3d>& truth) {
+                              const std::vector<Eigen::Vector3d>& truth,
+                              bool align = false) {
+  std::vector<Eigen::Vector3d> measured;
+  for (size_t i = 0; i < truth.size(); ++i)
+    measured.push_back(recog::TriangulateLinear(Pl, Pr, left[i], right[i]));
+  Eigen::Isometry3d truth_from_measured = Eigen::Isometry3d::Identity();
+  if (align) {
+    const auto fit = recog::FitRigidTransform(measured, truth);
+    if (!fit) return std::numeric_limits<double>::quiet_NaN();
+    truth_from_measured = fit->target_from_source;
+  }
   std::vector<double> errors;
   for (size_t i = 0; i < truth.size(); ++i)
-    errors.push_back((recog::TriangulateLinear(Pl, Pr, left[i], right[i]) - truth[i]).norm());
+    errors.push_back((truth_from_measured * measured[i] - truth[i]).norm());
   return Mean(errors);
 }
 
@@ -159,11 +172,15 @@ nlohmann::json MatrixJson(const Eigen::MatrixXd& m) {
 // The modern peer: a rendered chessboard sequence, each camera by cv::calibrateCamera, the pair by
 // cv::stereoCalibrate with those intrinsics fixed. Its frame is the left camera, so its 3-D
 // errors compare with the truth mapped into the true left camera frame.
-Row ChessboardStereo(const CalibrateCommandOptions& options,
-                     const scenes::StereoRig& rig,
-                     const scenes::Sensor& sensor,
-                     const std::vector<Eigen::Vector3d>& eval_true,
-                     const Observations& eval_obs) {
+// Two rows: the errors as they come, and after the best rigid alignment to the truth. The
+// chessboard's frame is its estimated left camera, so its points carry the error of that frame (a
+// principal point off by 1 px moves them by 0.6 mm); a robot would need a hand-eye calibration
+// first. The aligned errors separate the reconstruction's shape error from that frame error.
+std::vector<Row> ChessboardStereo(const CalibrateCommandOptions& options,
+                                  const scenes::StereoRig& rig,
+                                  const scenes::Sensor& sensor,
+                                  const std::vector<Eigen::Vector3d>& eval_true,
+                                  const Observations& eval_obs) {
   const auto start = std::chrono::steady_clock::now();
   const sim::ChessboardOptions board;
   const std::vector<Eigen::Isometry3d> poses =
@@ -183,7 +200,12 @@ Row ChessboardStereo(const CalibrateCommandOptions& options,
   for (size_t v = 0; v < poses.size(); ++v) {
     spdlog::info("chessboard view {}/{}", v + 1, poses.size());
     render.seed = Seed(options.seed, kChessboard, 1, v);
-    const sim::Renderer renderer(sim::ChessboardRenderInput(board, poses[v], 1.0, sensor, render));
+    // A slightly soft lens (0.8 px defocus) steadies cornerSubPix against the anti-aliasing noise
+    // of few samples per pixel (tests/sim/chessboard_calibration_test.cpp).
+    scenes::Sensor board_sensor = sensor;
+    board_sensor.defocus_blur_px = 0.8;
+    const sim::Renderer renderer(
+        sim::ChessboardRenderInput(board, poses[v], 1.0, board_sensor, render));
     std::vector<cv::Point2f> corners[2];
     bool found = true;
     for (int c = 0; c < 2 && found; ++c) {
@@ -226,8 +248,15 @@ Row ChessboardStereo(const CalibrateCommandOptions& options,
   row.points = static_cast<int>(object_points.size() * object.size());
   for (int c = 0; c < 2; ++c) {
     std::vector<cv::Mat> rvecs, tvecs;
-    cv::calibrateCamera(
-        object_points, image_points[c], size, K[c], D[c], rvecs, tvecs, cv::CALIB_FIX_K3);
+    cv::calibrateCamera(object_points,
+                        image_points[c],
+                        size,
+                        K[c],
+                        D[c],
+                        rvecs,
+                        tvecs,
+                        // No tangential term in the lens; estimating it moves cx by ~2 px.
+                        cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST);
     std::vector<double> distances;
     for (size_t v = 0; v < object_points.size(); ++v) {
       std::vector<cv::Point2f> projected;
@@ -292,7 +321,22 @@ Row ChessboardStereo(const CalibrateCommandOptions& options,
   row.calibration_only_mm = MeanTriangulationError(
       row.P_left, row.P_right, undistort(0, exact_left), undistort(1, exact_right), truth_in_left);
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return row;
+  Row aligned = row;
+  aligned.method = "chess+align";
+  aligned.error_vs_true_mm = MeanTriangulationError(row.P_left,
+                                                    row.P_right,
+                                                    undistort(0, eval_obs.left),
+                                                    undistort(1, eval_obs.right),
+                                                    truth_in_left,
+                                                    true);
+  aligned.error_vs_commanded_mm = aligned.error_vs_true_mm;
+  aligned.calibration_only_mm = MeanTriangulationError(row.P_left,
+                                                       row.P_right,
+                                                       undistort(0, exact_left),
+                                                       undistort(1, exact_right),
+                                                       truth_in_left,
+                                                       true);
+  return {row, aligned};
 }
 
 std::string Cell(double value, const char* format = "{:.3f}") {
@@ -335,7 +379,7 @@ void Run(const CalibrateCommandOptions& options) {
   Observations eval_obs_no_error;
   for (double sigma : robot_errors) {
     const std::uint64_t error_key = sigma > 0 ? 1 : 0;
-    const std::vector<Eigen::Vector3d> eval_true = WithPositioningError(
+    const std::vector<Eigen::Vector3d> eval_true = sim::WithPositioningError(
         eval_commanded, sigma, Seed(options.seed, kEvaluationError, error_key, 0));
     spdlog::info(
         "robot error {} mm: rendering the LED at {} evaluation points", sigma, eval_true.size());
@@ -390,7 +434,9 @@ void Run(const CalibrateCommandOptions& options) {
   }
   if (options.chessboard_views > 0) {
     spdlog::info("chessboard: rendering {} stereo views", options.chessboard_views);
-    rows.push_back(ChessboardStereo(options, rig, sensor, eval_true_no_error, eval_obs_no_error));
+    for (const Row& row :
+         ChessboardStereo(options, rig, sensor, eval_true_no_error, eval_obs_no_error))
+      rows.push_back(row);
   }
 
   // The table.
@@ -433,13 +479,13 @@ void Run(const CalibrateCommandOptions& options) {
   for (const Row& row : rows) {
     int n = 0;
     while (n * n * n < row.points && n < 11) ++n;
-    const bool cube = row.method != "chessboard" && n * n * n == row.points;
+    const bool cube = row.method.rfind("DLT", 0) == 0 && n * n * n == row.points;
     const auto thesis = cube ? kThesis.find(n) : kThesis.end();
     const bool has_thesis = thesis != kThesis.end();
     out << fmt::format(
         "{:<10} {:>6} {:>6} | {:>7} {:>7} {:>11} | {:>9} {:>9} {:>9} {:>9}\n",
         row.method,
-        row.method == "chessboard" ? std::string("-") : Cell(row.robot_error_mm, "{:.1f}"),
+        cube ? Cell(row.robot_error_mm, "{:.1f}") : std::string("-"),
         cube ? fmt::format("{}^3", n) : fmt::format("{}", row.points),
         Cell(row.reprojection_left_px),
         Cell(row.reprojection_right_px),
@@ -453,7 +499,8 @@ void Run(const CalibrateCommandOptions& options) {
   out << "3-D cmd: triangulated LED vs the commanded robot position (the thesis's measure); 3-D "
          "true: vs the LED's true position; calib only: exact projections of the evaluation "
          "points by the simulator's true matrices, triangulated with the calibrated pair. "
-         "Chessboard 3-D errors are in the left camera frame, its points are corners.\n";
+         "Chessboard: 3-D errors in its left camera frame, its points are the board corners of all "
+         "views; chess+align: after the best rigid alignment to the truth.\n";
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out << fmt::format("{:.1f} s\n", seconds);
@@ -484,7 +531,7 @@ void Run(const CalibrateCommandOptions& options) {
       r["mean_error_vs_commanded_mm"] = row.error_vs_commanded_mm;
       r["mean_error_vs_true_mm"] = row.error_vs_true_mm;
       r["mean_error_calibration_only_mm"] = row.calibration_only_mm;
-      r["frame"] = row.method == "chessboard" ? "left_camera" : "world";
+      r["frame"] = row.method.rfind("DLT", 0) == 0 ? "world" : "left_camera";
       r["P_left"] = MatrixJson(row.P_left);
       r["P_right"] = MatrixJson(row.P_right);
       json_rows.push_back(r);

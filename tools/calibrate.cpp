@@ -454,7 +454,7 @@ void Run(const CalibrateCommandOptions& options) {
       options.seed);
   out << "Table 4-4 (mean reprojection distance on the calibration points, px) and Table 4-5 "
          "(mean 3-D error at the evaluation points, mm)\n";
-  out << fmt::format("{:<10} {:>6} {:>6} | {:>7} {:>7} {:>11} | {:>9} {:>9} {:>9} {:>9}\n",
+  out << fmt::format("{:<11} {:>5} {:>6} | {:>7} {:>7} {:>11} | {:>9} {:>9} {:>9} {:>9}\n",
                      "method",
                      "robot",
                      "points",
@@ -465,7 +465,7 @@ void Run(const CalibrateCommandOptions& options) {
                      "3-D true",
                      "calib",
                      "thesis");
-  out << fmt::format("{:<10} {:>6} {:>6} | {:>7} {:>7} {:>11} | {:>9} {:>9} {:>9} {:>9}\n",
+  out << fmt::format("{:<11} {:>5} {:>6} | {:>7} {:>7} {:>11} | {:>9} {:>9} {:>9} {:>9}\n",
                      "",
                      "mm",
                      "",
@@ -483,7 +483,7 @@ void Run(const CalibrateCommandOptions& options) {
     const auto thesis = cube ? kThesis.find(n) : kThesis.end();
     const bool has_thesis = thesis != kThesis.end();
     out << fmt::format(
-        "{:<10} {:>6} {:>6} | {:>7} {:>7} {:>11} | {:>9} {:>9} {:>9} {:>9}\n",
+        "{:<11} {:>5} {:>6} | {:>7} {:>7} {:>11} | {:>9} {:>9} {:>9} {:>9}\n",
         row.method,
         cube ? Cell(row.robot_error_mm, "{:.1f}") : std::string("-"),
         cube ? fmt::format("{}^3", n) : fmt::format("{}", row.points),

@@ -12,6 +12,7 @@ namespace {
 using ::testing::ElementsAre;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+const Eigen::Vector3d kZero = Eigen::Vector3d::Zero();
 
 TEST(MatchGreedy, HigherScoreChoosesFirstAndThresholdIsStrict) {
   // Estimate 1 scores higher and takes instance 0 (its best); estimate 0 gets instance 1.
@@ -29,8 +30,8 @@ TEST(MatchGreedy, HigherScoreChoosesFirstAndThresholdIsStrict) {
 
 TEST(TopEstimatesPerObject, KeepsAsManyPerObjectAsTargets) {
   const std::vector<MatchEstimate> estimates = {
-      {3, 0.1, {}}, {3, 0.9, {}}, {3, 0.5, {}}, {4, 0.3, {}}, {5, 1.0, {}}};
-  const std::vector<MatchTruth> truths = {{3, true, {}}, {3, true, {}}, {4, false, {}}};
+      {3, 0.1, kZero}, {3, 0.9, kZero}, {3, 0.5, kZero}, {4, 0.3, kZero}, {5, 1.0, kZero}};
+  const std::vector<MatchTruth> truths = {{3, true, kZero}, {3, true, kZero}, {4, false, kZero}};
   EXPECT_THAT(TopEstimatesPerObject(estimates, truths), ElementsAre(1, 2));
 }
 
@@ -44,7 +45,7 @@ TEST(ClassifyIdentity, OnePartPerImageIsTheThesisCount) {
   EXPECT_THAT(both.truth_charged, ElementsAre(0, -1));
   EXPECT_THAT(both.no_detection, ElementsAre(false));
   // Only a wrong part: incorrect, not no detection.
-  const IdentityResult wrong = ClassifyIdentity({{11, 0.5, {}}}, truth);
+  const IdentityResult wrong = ClassifyIdentity({{11, 0.5, kZero}}, truth);
   EXPECT_THAT(wrong.correct, ElementsAre(false));
   EXPECT_THAT(wrong.no_detection, ElementsAre(false));
   EXPECT_EQ(wrong.incorrect, 1);

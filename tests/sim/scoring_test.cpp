@@ -55,6 +55,23 @@ class ScoringTest : public ::testing::Test {
 
 scenes::testing::TempFolder* ScoringTest::folder_ = nullptr;
 
+const ScoringOptions& Defaults() {
+  static const ScoringOptions options;
+  return options;
+}
+
+ScoringOptions WithoutVsd() {
+  ScoringOptions options;
+  options.compute_vsd = false;
+  return options;
+}
+
+ScoringOptions BadVisibility() {
+  ScoringOptions options;
+  options.min_visib_fract = 2.0;
+  return options;
+}
+
 void ExpectPerfect(const ScoreReport& report) {
   ASSERT_GT(report.overall.targets, 0);
   EXPECT_EQ(report.overall.correct, report.overall.targets);
@@ -77,7 +94,7 @@ void ExpectPerfect(const ScoreReport& report) {
 
 TEST_F(ScoringTest, TruthAgainstItselfIsPerfect) {
   const std::vector<scenes::BopResult> truth = Truth();
-  const ScoreReport report = ScoreResults({}, Folder(), truth);
+  const ScoreReport report = ScoreResults(Defaults(), Folder(), truth);
   ExpectPerfect(report);
   for (const TargetScore& target : report.targets) {
     EXPECT_NEAR(target.pose->add_mm, 0.0, 1e-6) << target;
@@ -118,14 +135,14 @@ TEST_F(ScoringTest, TruthComposedWithEachSymmetryIsPerfect) {
       result.cam_t_m2c_mm = pose.translation();
     }
     SCOPED_TRACE("symmetry " + std::to_string(k));
-    ExpectPerfect(ScoreResults({}, Folder(), results));
+    ExpectPerfect(ScoreResults(Defaults(), Folder(), results));
   }
 }
 
 TEST_F(ScoringTest, ShiftedPoseGivesTheShiftAndTheAbsoluteRecallStep) {
   std::vector<scenes::BopResult> results = Truth();
   for (scenes::BopResult& result : results) result.cam_t_m2c_mm += Eigen::Vector3d(0, 3, 0);
-  const ScoreReport report = ScoreResults({.compute_vsd = false}, Folder(), results);
+  const ScoreReport report = ScoreResults(WithoutVsd(), Folder(), results);
   EXPECT_EQ(report.overall.correct, report.overall.targets);
   for (const TargetScore& target : report.targets) {
     ASSERT_TRUE(target.pose);
@@ -157,7 +174,7 @@ TEST_F(ScoringTest, WrongPartAndMissingEstimatesCountAsTheThesisDefines) {
     if (obj_id != true_obj) wrong_obj = obj_id;
   }
   results[0].obj_id = wrong_obj;
-  const ScoreReport report = ScoreResults({.compute_vsd = false}, Folder(), results);
+  const ScoreReport report = ScoreResults(WithoutVsd(), Folder(), results);
   const int frame0_targets = report.frames[0].targets;
   EXPECT_EQ(report.frames[0].no_detection, frame0_targets);
   EXPECT_EQ(report.frames[1].incorrect, 1);
@@ -170,7 +187,7 @@ TEST_F(ScoringTest, ResultsNamingUnknownFramesOrPartsAreErrorsWithTheCsvLine) {
   std::vector<scenes::BopResult> results = Truth();
   results[0].im_id = 77;
   try {
-    ScoreResults({}, Folder(), results);
+    ScoreResults(Defaults(), Folder(), results);
     FAIL() << "no error";
   } catch (const std::runtime_error& error) {
     EXPECT_THAT(error.what(), HasSubstr("CSV line 2"));
@@ -181,14 +198,14 @@ TEST_F(ScoringTest, ResultsNamingUnknownFramesOrPartsAreErrorsWithTheCsvLine) {
   EXPECT_THROW(
       {
         try {
-          ScoreResults({}, Folder(), results);
+          ScoreResults(Defaults(), Folder(), results);
         } catch (const std::runtime_error& error) {
           EXPECT_THAT(error.what(), HasSubstr("CSV line 3"));
           throw;
         }
       },
       std::runtime_error);
-  EXPECT_THROW(ScoreResults({.min_visib_fract = 2.0}, Folder(), Truth()), std::invalid_argument);
+  EXPECT_THROW(ScoreResults(BadVisibility(), Folder(), Truth()), std::invalid_argument);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <stdexcept>
 
@@ -299,6 +300,20 @@ std::string WireframePath(const cad::WireframeModel& wireframe,
   return path;
 }
 
+// The image at `scale` of its size, area-averaged (OpenCV); the image itself at scale 1.
+scenes::GrayImage Downscaled(const scenes::GrayImage& image, double scale) {
+  if (scale >= 1.0) return image;
+  const cv::Mat source(
+      image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+  cv::Mat small;
+  cv::resize(source, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  scenes::GrayImage out = scenes::MakeImage<std::uint8_t>(small.cols, small.rows);
+  for (int y = 0; y < small.rows; ++y) {
+    for (int x = 0; x < small.cols; ++x) out.At(x, y) = small.at<std::uint8_t>(y, x);
+  }
+  return out;
+}
+
 }  // namespace
 
 void ReportHtmlOptions::Check() const {
@@ -306,6 +321,8 @@ void ReportHtmlOptions::Check() const {
     throw std::invalid_argument("ReportHtmlOptions::gallery_frames must be >= 0");
   if (histogram_bins < 1)
     throw std::invalid_argument("ReportHtmlOptions::histogram_bins must be >= 1");
+  if (!(gallery_image_scale > 0.0 && gallery_image_scale <= 1.0))
+    throw std::invalid_argument("ReportHtmlOptions::gallery_image_scale must be in (0, 1]");
 }
 
 std::vector<std::string> ReportSectionIds() {
@@ -567,7 +584,7 @@ std::string ReportHtml(const ReportHtmlOptions& options,
           "href='data:image/png;base64,{2}'/>",
           w,
           h,
-          Base64(scenes::EncodePng(view->gray)));
+          Base64(scenes::EncodePng(Downscaled(view->gray, options.gallery_image_scale))));
       const double stroke = std::max(1.0, w / 384.0);
       for (size_t g = 0; g < truth.world.size(); ++g) {
         const auto wire = wireframes.find(truth.world[g].obj_id);

@@ -21,6 +21,10 @@ struct ReportHtmlOptions {
   std::string dataset_name;               // the dataset folder, shown in the heading
   int gallery_frames = 24;                // frames in the gallery, worst first; >= 0
   int histogram_bins = 20;                // bins of each error histogram; >= 1
+  // The gallery's images are embedded at this fraction of their resolution (area-averaged) and
+  // drawn at full size, so a 512 × 512 pair costs ~1/4 of the bytes; the wireframes stay exact.
+  // In (0, 1].
+  double gallery_image_scale = 0.5;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

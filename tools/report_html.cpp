@@ -44,7 +44,7 @@ td.diag{background:#cfc}td.off{background:#fcc}td.none{background:#eee}
 .card b{display:block;font-size:1.4em}
 .charts{display:flex;flex-wrap:wrap;gap:1em}
 .frame{border:1px solid #ccc;margin:.6em 0;padding:.4em}
-.frame svg{width:384px;height:auto;margin-right:.4em;background:#000}
+.frame svg{margin-right:.4em;background:#000}
 .legend span{margin-right:1em}
 #script-errors{color:#b00}
 )";
@@ -300,16 +300,23 @@ std::string WireframePath(const cad::WireframeModel& wireframe,
   return path;
 }
 
-// The image at `scale` of its size, area-averaged (OpenCV); the image itself at scale 1.
-scenes::GrayImage Downscaled(const scenes::GrayImage& image, double scale) {
-  if (scale >= 1.0) return image;
+// The crop (cx, cy, cw, ch) of the image, area-averaged down (OpenCV) when it is larger than
+// `max_px` on a side (it is shown at that size; more pixels would only cost bytes).
+scenes::GrayImage CroppedAndScaled(
+    const scenes::GrayImage& image, int cx, int cy, int cw, int ch, int max_px) {
   const cv::Mat source(
       image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
-  cv::Mat small;
-  cv::resize(source, small, cv::Size(), scale, scale, cv::INTER_AREA);
-  scenes::GrayImage out = scenes::MakeImage<std::uint8_t>(small.cols, small.rows);
-  for (int y = 0; y < small.rows; ++y) {
-    for (int x = 0; x < small.cols; ++x) out.At(x, y) = small.at<std::uint8_t>(y, x);
+  cv::Mat region = source(cv::Rect(cx, cy, cw, ch));
+  cv::Mat shown;
+  const double scale = std::min(1.0, static_cast<double>(max_px) / std::max(cw, ch));
+  if (scale < 1.0) {
+    cv::resize(region, shown, cv::Size(), scale, scale, cv::INTER_AREA);
+  } else {
+    shown = region.clone();
+  }
+  scenes::GrayImage out = scenes::MakeImage<std::uint8_t>(shown.cols, shown.rows);
+  for (int y = 0; y < shown.rows; ++y) {
+    for (int x = 0; x < shown.cols; ++x) out.At(x, y) = shown.at<std::uint8_t>(y, x);
   }
   return out;
 }
@@ -321,8 +328,8 @@ void ReportHtmlOptions::Check() const {
     throw std::invalid_argument("ReportHtmlOptions::gallery_frames must be >= 0");
   if (histogram_bins < 1)
     throw std::invalid_argument("ReportHtmlOptions::histogram_bins must be >= 1");
-  if (!(gallery_image_scale > 0.0 && gallery_image_scale <= 1.0))
-    throw std::invalid_argument("ReportHtmlOptions::gallery_image_scale must be in (0, 1]");
+  if (gallery_image_px < 16)
+    throw std::invalid_argument("ReportHtmlOptions::gallery_image_px must be >= 16");
 }
 
 std::vector<std::string> ReportSectionIds() {
@@ -560,12 +567,16 @@ std::string ReportHtml(const ReportHtmlOptions& options,
   for (size_t i = 0; i < shown; ++i) {
     const sim::FrameScore& frame = *order[i];
     const scenes::FrameTruth truth = dataset.ReadFrame(frame.im_id);
+    std::string parts_in_frame;
+    for (const scenes::GtPose& gt : truth.left.gt)
+      parts_in_frame += (parts_in_frame.empty() ? "" : ", ") + name_of(gt.obj_id);
     html += fmt::format(
-        "<div class='frame' id='frame-{}'><b>frame {}</b> (scene {}): {} targets, {} correct, "
+        "<div class='frame' id='frame-{}'><b>frame {}</b> (scene {}; {}): {} targets, {} correct, "
         "{} incorrect, {} no detection, AR {}{}<br>",
         frame.im_id,
         frame.im_id,
         frame.scene_id,
+        EscapeHtml(parts_in_frame),
         frame.targets,
         frame.correct,
         frame.incorrect,
@@ -577,15 +588,35 @@ std::string ReportHtml(const ReportHtmlOptions& options,
     for (const auto* view : {&truth.left, &truth.right}) {
       const scenes::PinholeCamera camera = CameraOfView(
           view == &truth.left ? calibration.rig.left : calibration.rig.right, view->camera);
+      // Crop to the instances (their unoccluded boxes, padded), so small parts are visible.
       const int w = view->gray.width_px, h = view->gray.height_px;
+      int x0 = w, y0 = h, x1 = 0, y1 = 0;
+      for (const scenes::GtInfo& info : view->gt_info) {
+        if (info.bbox_obj[2] <= 0 || info.bbox_obj[3] <= 0) continue;
+        x0 = std::min(x0, info.bbox_obj[0]);
+        y0 = std::min(y0, info.bbox_obj[1]);
+        x1 = std::max(x1, info.bbox_obj[0] + info.bbox_obj[2]);
+        y1 = std::max(y1, info.bbox_obj[1] + info.bbox_obj[3]);
+      }
+      if (x1 <= x0 || y1 <= y0) x0 = 0, y0 = 0, x1 = w, y1 = h;
+      const int side = std::max({x1 - x0, y1 - y0, std::min({w, h, 96})});
+      const int crop = std::min(std::max(w, h), side + std::max(16, side / 3));
+      const int cw = std::min(w, crop), ch = std::min(h, crop);
+      const int cx = std::clamp((x0 + x1) / 2 - cw / 2, 0, w - cw);
+      const int cy = std::clamp((y0 + y1) / 2 - ch / 2, 0, h - ch);
       html += fmt::format(
-          "<svg xmlns='http://www.w3.org/2000/svg' viewBox='-0.5 -0.5 {0} {1}' width='{0}' "
-          "height='{1}'><image x='-0.5' y='-0.5' width='{0}' height='{1}' "
-          "href='data:image/png;base64,{2}'/>",
-          w,
-          h,
-          Base64(scenes::EncodePng(Downscaled(view->gray, options.gallery_image_scale))));
-      const double stroke = std::max(1.0, w / 384.0);
+          "<svg xmlns='http://www.w3.org/2000/svg' viewBox='{0} {1} {2} {3}' width='{4}' "
+          "height='{5}'><image x='{0}' y='{1}' width='{2}' height='{3}' "
+          "href='data:image/png;base64,{6}'/>",
+          cx - 0.5,
+          cy - 0.5,
+          cw,
+          ch,
+          options.gallery_image_px,
+          options.gallery_image_px * ch / cw,
+          Base64(scenes::EncodePng(
+              CroppedAndScaled(view->gray, cx, cy, cw, ch, options.gallery_image_px))));
+      const double stroke = 1.5 * std::max(cw, ch) / options.gallery_image_px;
       for (size_t g = 0; g < truth.world.size(); ++g) {
         const auto wire = wireframes.find(truth.world[g].obj_id);
         if (wire == wireframes.end()) continue;

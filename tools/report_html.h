@@ -21,10 +21,9 @@ struct ReportHtmlOptions {
   std::string dataset_name;               // the dataset folder, shown in the heading
   int gallery_frames = 24;                // frames in the gallery, worst first; >= 0
   int histogram_bins = 20;                // bins of each error histogram; >= 1
-  // The gallery's images are embedded at this fraction of their resolution (area-averaged) and
-  // drawn at full size, so a 512 × 512 pair costs ~1/4 of the bytes; the wireframes stay exact.
-  // In (0, 1].
-  double gallery_image_scale = 0.5;
+  // Each gallery image shows the region around the frame's instances, drawn this many pixels
+  // wide and embedded at no more than this resolution (keeps the file small). >= 16.
+  int gallery_image_px = 384;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

@@ -112,7 +112,7 @@ std::string SummaryText(const ScoreCommandOptions& options, const sim::ScoreRepo
   json["dataset"] = std::filesystem::absolute(options.dataset).string();
   json["results"] = options.results;
   json["results_count"] = report.results_total;
-  json["frames"] = report.frames.size();
+  json["frame_count"] = report.frames.size();
   json["seconds"] = report.seconds;
   json["thresholds"] = {{"min_visib_fract", o.min_visib_fract},
                         {"vsd_delta_mm", o.vsd.delta_mm},

@@ -208,5 +208,33 @@ TEST_F(ScoringTest, ResultsNamingUnknownFramesOrPartsAreErrorsWithTheCsvLine) {
   EXPECT_THROW(ScoreResults(BadVisibility(), Folder(), Truth()), std::invalid_argument);
 }
 
+TEST(Scoring, SweepDatasetsAreStratifiedByTheirAxis) {
+  const scenes::testing::TempFolder folder("scoring_sweep");
+  scenes::DatasetSpec spec = scenes::BuiltInDatasetSpec("sweep_occlusion");
+  scenes::DefaultRigOptions rig;
+  rig.width_px = 96;
+  rig.height_px = 72;
+  rig.margin_px = 2;
+  spec.base.rig = scenes::DefaultRig(rig);
+  spec.base.render.samples_per_pixel = 1;
+  spec.sweep.values = {-60.0, 60.0};
+  DatasetGenerationOptions options;
+  options.out_folder = (folder.Path() / "dataset").string();
+  options.ground_truth.exact_samples_per_axis = 1;
+  GenerateDataset(options, spec);
+  const std::vector<scenes::BopResult> truth =
+      ResultsFromTruth(scenes::DatasetReader(folder.Path() / "dataset"));
+  const ScoreReport report = ScoreResults(WithoutVsd(), folder.Path() / "dataset", truth);
+  EXPECT_EQ(report.sweep_axis, "occlusion");
+  ASSERT_EQ(report.frames.size(), 2u);
+  EXPECT_EQ(report.frames[0].sweep_value, std::optional<double>(-60.0));
+  EXPECT_EQ(report.frames[1].sweep_value, std::optional<double>(60.0));
+  std::set<std::string> labels;
+  for (const Stratum& stratum : report.strata) {
+    if (stratum.axis == "occlusion") labels.insert(stratum.label);
+  }
+  EXPECT_THAT(labels, ::testing::ElementsAre("-60", "60"));
+}
+
 }  // namespace
 }  // namespace palletlab::sim

@@ -186,8 +186,9 @@ void Run(const ScoreCommandOptions& options) {
   std::vector<scenes::BopResult> results = options.results == "truth"
                                                ? sim::ResultsFromTruth(dataset)
                                                : scenes::ReadResultsCsv(options.results);
-  if (options.perturb_mm > 0 || options.perturb_deg > 0 || options.perturb_wrong > 0 ||
-      options.perturb_drop > 0) {
+  const bool perturbed = options.perturb_mm > 0 || options.perturb_deg > 0 ||
+                         options.perturb_wrong > 0 || options.perturb_drop > 0;
+  if (perturbed) {
     std::vector<int> obj_ids;
     for (const auto& [obj_id, info] : dataset.ReadModelsInfo()) obj_ids.push_back(obj_id);
     results = Perturbed(options, results, obj_ids);
@@ -203,6 +204,15 @@ void Run(const ScoreCommandOptions& options) {
   cad::WriteFileAtomically(out / "summary.json", SummaryText(options, report));
   ReportHtmlOptions html;
   html.results_name = options.results;
+  if (perturbed) {
+    html.results_name +=
+        fmt::format(", perturbed (σ {} mm, {}°; {} wrong part, {} dropped; seed {})",
+                    options.perturb_mm,
+                    options.perturb_deg,
+                    options.perturb_wrong,
+                    options.perturb_drop,
+                    options.perturb_seed);
+  }
   html.dataset_name = options.dataset;
   html.gallery_frames = options.gallery_frames;
   cad::WriteFileAtomically(out / "report.html", ReportHtml(html, report, results, dataset));
@@ -210,8 +220,8 @@ void Run(const ScoreCommandOptions& options) {
   const sim::RecallSummary& s = report.overall;
   std::cout << fmt::format(
       "palletlab score: {} frames, {} targets, {} estimates: {} correct ({:.1f} %), {} incorrect, "
-      "{} no detection; AR {:.3f} (VSD {:.3f}, MSSD {:.3f}, MSPD {:.3f}); median errors {:.3f}° "
-      "{:.3f} mm; {:.1f} s\n  {}\n",
+      "{} no detection; AR {:.3f} (VSD {}, MSSD {:.3f}, MSPD {:.3f}); median errors {:.3f}° "
+      "{:.3f} mm; {:.2f} s\n  {}\n",
       report.frames.size(),
       s.targets,
       report.results_total,
@@ -220,7 +230,7 @@ void Run(const ScoreCommandOptions& options) {
       s.incorrect,
       s.no_detection,
       s.ar,
-      s.ar_vsd,
+      std::isfinite(s.ar_vsd) ? fmt::format("{:.3f}", s.ar_vsd) : std::string("not computed"),
       s.ar_mssd,
       s.ar_mspd,
       s.median_rotation_deg,

@@ -598,7 +598,12 @@ std::string ReportHtml(const ReportHtmlOptions& options,
         x1 = std::max(x1, info.bbox_obj[0] + info.bbox_obj[2]);
         y1 = std::max(y1, info.bbox_obj[1] + info.bbox_obj[3]);
       }
-      if (x1 <= x0 || y1 <= y0) x0 = 0, y0 = 0, x1 = w, y1 = h;
+      if (x1 <= x0 || y1 <= y0) {
+        x0 = 0;
+        y0 = 0;
+        x1 = w;
+        y1 = h;
+      }
       const int side = std::max({x1 - x0, y1 - y0, std::min({w, h, 96})});
       const int crop = std::min(std::max(w, h), side + std::max(16, side / 3));
       const int cw = std::min(w, crop), ch = std::min(h, crop);

@@ -76,16 +76,17 @@ TEST(RenderDistanceMap, BoxFaceMatchesTheAnalyticDistanceAndDepthConverts) {
   Eigen::Isometry3d cam_from_part = Eigen::Isometry3d::Identity();
   cam_from_part.translation() = Eigen::Vector3d(0, 0, 500);
   const DistanceMap map = RenderDistanceMap(rays, box, cam_from_part);
+  constexpr size_t kCentre = size_t{23} * 64 + 31;  // pixel (31, 23)
   ASSERT_EQ(map.width, 64);
   // Pixel (31, 23) is 0.5 px off the axis in x and y: distance 495 / cos of its ray's angle.
   const Eigen::Vector3d ray(-0.5 / 800.0, -0.5 / 800.0, 1.0);
-  EXPECT_NEAR(map.distance_mm[23 * 64 + 31], 495.0 * ray.norm(), 1e-3);
+  EXPECT_NEAR(map.distance_mm[kCentre], 495.0 * ray.norm(), 1e-3);
   EXPECT_EQ(map.distance_mm[0], 0.0f);  // the corner ray misses (the box spans about ±16 px)
   // A depth PNG of z = 495 mm everywhere becomes the same distance along the rays.
   scenes::DepthImage depth = scenes::MakeImage<std::uint16_t>(64, 48);
   for (auto& value : depth.pixels) value = 4950;
   const DistanceMap from_depth = DistanceMapFromDepth(rays, depth, 0.1);
-  EXPECT_NEAR(from_depth.distance_mm[23 * 64 + 31], 495.0 * ray.norm(), 1e-3);
+  EXPECT_NEAR(from_depth.distance_mm[kCentre], 495.0 * ray.norm(), 1e-3);
   camera.world_from_cam.translation().x() = 1.0;
   EXPECT_THROW(RenderDistanceMap(CameraRays(camera), box, cam_from_part), std::invalid_argument);
 }

@@ -90,8 +90,13 @@ IdentityResult ClassifyIdentity(const std::vector<MatchEstimate>& estimates,
     result.correct[g] = truths[g].is_target;
   }
   std::vector<bool> charged(truths.size(), false);
+  result.duplicate.assign(estimates.size(), false);
   for (size_t e = 0; e < estimates.size(); ++e) {
     if (matched[e]) continue;
+    for (const MatchTruth& truth : truths) {
+      if (truth.obj_id == estimates[e].obj_id) result.duplicate[e] = true;
+    }
+    if (result.duplicate[e]) continue;
     ++result.incorrect;
     double nearest = infinity;
     for (size_t g = 0; g < truths.size(); ++g) {

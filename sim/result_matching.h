@@ -41,16 +41,19 @@ std::vector<int> TopEstimatesPerObject(const std::vector<MatchEstimate>& estimat
 
 // Thesis §6.1 per image, with several instances: an estimate is matched (greedy by score) to
 // the nearest unmatched instance of its object; a target so matched is correct. An unmatched
-// estimate is incorrect and is charged to the nearest target of any object (the row of the
-// confusion matrix; −1 when the image has no target). A target neither correct nor charged an
-// incorrect estimate is "no detection". Estimates matched to non-targets are ignored. For one
-// part per image this is exactly the thesis's count.
+// estimate of a part that is in the image (all its instances taken) is a duplicate: the right
+// part, so not incorrect in the thesis's sense (BOP would call it a false positive). Any other
+// unmatched estimate is incorrect and is charged to the nearest target of any object (the row
+// of the confusion matrix; −1 when the image has no target). A target neither correct nor
+// charged an incorrect estimate is "no detection". Estimates matched to non-targets are
+// ignored. For one part per image this is exactly the thesis's count.
 struct IdentityResult {
   std::vector<int> estimate_of_truth;  // per instance: matched estimate, −1 for none
-  std::vector<int> truth_charged;      // per estimate: −1 if matched, else the target charged
+  std::vector<int> truth_charged;      // per estimate: the target charged if incorrect, else −1
+  std::vector<bool> duplicate;         // per estimate
   std::vector<bool> correct;           // per instance (false for non-targets)
   std::vector<bool> no_detection;      // per instance (false for non-targets)
-  int incorrect = 0;                   // estimates matched to no instance
+  int incorrect = 0;                   // estimates of parts not in the image
 };
 
 IdentityResult ClassifyIdentity(const std::vector<MatchEstimate>& estimates,

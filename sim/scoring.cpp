@@ -270,9 +270,10 @@ ScoreReport ScoreResults(const ScoringOptions& options,
           to_target = truths[g].is_target;
         }
       }
-      frame.estimate_status.push_back(!matched    ? EstimateStatus::kIncorrect
-                                      : to_target ? EstimateStatus::kCorrect
-                                                  : EstimateStatus::kIgnored);
+      frame.estimate_status.push_back(identity.duplicate[k] ? EstimateStatus::kDuplicate
+                                      : !matched            ? EstimateStatus::kIncorrect
+                                      : to_target           ? EstimateStatus::kCorrect
+                                                            : EstimateStatus::kIgnored);
     }
 
     // Distance maps for VSD: the test depth and, lazily, each instance at its true pose.
@@ -486,6 +487,8 @@ std::ostream& operator<<(std::ostream& os, EstimateStatus status) {
       return os << "incorrect";
     case EstimateStatus::kIgnored:
       return os << "ignored";
+    case EstimateStatus::kDuplicate:
+      return os << "duplicate";
   }
   return os << "EstimateStatus(" << static_cast<int>(status) << ")";
 }

@@ -78,7 +78,8 @@ struct TargetScore {
 };
 
 // How an estimate fared.
-enum class EstimateStatus { kCorrect, kIncorrect, kIgnored };  // ignored: matched a non-target
+// ignored: matched a non-target; duplicate: another estimate of a part already matched.
+enum class EstimateStatus { kCorrect, kIncorrect, kIgnored, kDuplicate };
 
 struct FrameScore {
   int im_id = 0;

@@ -556,7 +556,8 @@ std::string ReportHtml(const ReportHtmlOptions& options,
   const size_t shown = std::min(order.size(), static_cast<size_t>(options.gallery_frames));
   html += fmt::format(
       "<section id='gallery'><h2>Frames, worst first ({} of {})</h2><p class='legend'>"
-      "<span style='color:#0c0'>━ correct</span><span style='color:#f22'>━ incorrect</span>"
+      "<span style='color:#0c0'>━ correct</span><span style='color:#f22'>━ incorrect</span><span "
+      "style='color:#0cc'>━ duplicate</span>"
       "<span style='color:#aaa'>━ ignored (matched a non-target)</span><span style='color:#ff0;"
       "background:#444'>┅ ground truth</span></p>",
       shown,
@@ -637,9 +638,11 @@ std::string ReportHtml(const ReportHtmlOptions& options,
         const scenes::BopResult& result = results[frame.estimates[k]];
         const auto wire = wireframes.find(result.obj_id);
         if (wire == wireframes.end()) continue;
-        const char* colour = frame.estimate_status[k] == sim::EstimateStatus::kCorrect     ? "#0c0"
-                             : frame.estimate_status[k] == sim::EstimateStatus::kIncorrect ? "#f22"
-                                                                                           : "#aaa";
+        const sim::EstimateStatus status = frame.estimate_status[k];
+        const char* colour = status == sim::EstimateStatus::kCorrect     ? "#0c0"
+                             : status == sim::EstimateStatus::kIncorrect ? "#f22"
+                             : status == sim::EstimateStatus::kDuplicate ? "#0cc"
+                                                                         : "#aaa";
         html += fmt::format(
             "<path d='{}' fill='none' stroke='{}' stroke-width='{:.1f}'><title>{} (score {:.3g})"
             "</title></path>",

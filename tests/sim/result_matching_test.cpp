@@ -49,6 +49,13 @@ TEST(ClassifyIdentity, OnePartPerImageIsTheThesisCount) {
   EXPECT_THAT(wrong.correct, ElementsAre(false));
   EXPECT_THAT(wrong.no_detection, ElementsAre(false));
   EXPECT_EQ(wrong.incorrect, 1);
+  // The right part twice: correct, the second a duplicate, not incorrect.
+  const IdentityResult twice =
+      ClassifyIdentity({{10, 0.5, {1, 0, 600}}, {10, 0.4, {50, 0, 600}}}, truth);
+  EXPECT_THAT(twice.correct, ElementsAre(true));
+  EXPECT_THAT(twice.duplicate, ElementsAre(false, true));
+  EXPECT_EQ(twice.incorrect, 0);
+  EXPECT_THAT(twice.truth_charged, ElementsAre(-1, -1));
   // Nothing: no detection.
   const IdentityResult none = ClassifyIdentity({}, truth);
   EXPECT_THAT(none.no_detection, ElementsAre(true));

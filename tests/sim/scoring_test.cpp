@@ -171,8 +171,12 @@ TEST_F(ScoringTest, WrongPartAndMissingEstimatesCountAsTheThesisDefines) {
   true_obj = results[0].obj_id;
   const scenes::DatasetReader dataset(Folder());
   for (const auto& [obj_id, info] : dataset.ReadModelsInfo()) {
-    if (obj_id != true_obj) wrong_obj = obj_id;
+    // A part absent from the frame (the same part twice would be a duplicate, not incorrect).
+    bool in_frame = false;
+    for (const scenes::BopResult& result : results) in_frame |= result.obj_id == obj_id;
+    if (!in_frame) wrong_obj = obj_id;
   }
+  ASSERT_NE(wrong_obj, 0) << "every model is in frame 1";
   results[0].obj_id = wrong_obj;
   const ScoreReport report = ScoreResults(WithoutVsd(), Folder(), results);
   const int frame0_targets = report.frames[0].targets;

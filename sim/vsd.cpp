@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -40,9 +41,37 @@ DistanceMap RenderDistanceMap(const CameraRays& rays,
   map.width = camera.width_px;
   map.height = camera.height_px;
   map.distance_mm.assign(static_cast<size_t>(map.width) * map.height, 0.0f);
-  tbb::parallel_for(tbb::blocked_range<int>(0, map.height), [&](const tbb::blocked_range<int>& r) {
+  // Only pixels inside the projected box of the vertices (plus a margin for the curvature of
+  // distorted edges) can see the part; the whole image when a vertex is behind the camera.
+  int x0 = map.width, y0 = map.height, x1 = -1, y1 = -1;
+  bool whole_image = false;
+  for (const Eigen::Vector3d& vertex : mesh.vertices_mm) {
+    const std::optional<Eigen::Vector2d> pixel =
+        scenes::ProjectInCam(camera, cam_from_part * vertex);
+    if (!pixel || !pixel->allFinite()) {
+      whole_image = true;
+      break;
+    }
+    x0 = std::min(x0, static_cast<int>(std::floor(std::max(pixel->x(), -1e6))));
+    y0 = std::min(y0, static_cast<int>(std::floor(std::max(pixel->y(), -1e6))));
+    x1 = std::max(x1, static_cast<int>(std::ceil(std::min(pixel->x(), 1e6))));
+    y1 = std::max(y1, static_cast<int>(std::ceil(std::min(pixel->y(), 1e6))));
+  }
+  constexpr int kMarginPx = 3;
+  if (whole_image) {
+    x0 = 0;
+    y0 = 0;
+    x1 = map.width - 1;
+    y1 = map.height - 1;
+  }
+  x0 = std::max(0, x0 - kMarginPx);
+  y0 = std::max(0, y0 - kMarginPx);
+  x1 = std::min(map.width - 1, x1 + kMarginPx);
+  y1 = std::min(map.height - 1, y1 + kMarginPx);
+  if (x1 < x0 || y1 < y0) return map;
+  tbb::parallel_for(tbb::blocked_range<int>(y0, y1 + 1), [&](const tbb::blocked_range<int>& r) {
     for (int y = r.begin(); y < r.end(); ++y) {
-      for (int x = 0; x < map.width; ++x) {
+      for (int x = x0; x <= x1; ++x) {
         const std::optional<Ray> ray = rays.RayThrough(Eigen::Vector2d(x, y));
         if (!ray) continue;
         const std::optional<RayHit> hit = scene.Intersect(*ray);

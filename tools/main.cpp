@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddSceneCommand(app),
                                    palletlab::tools::AddDatasetCommand(app),
                                    palletlab::tools::AddRenderCommand(app),
-                                   palletlab::tools::AddCalibrateCommand(app)};
+                                   palletlab::tools::AddCalibrateCommand(app),
+                                   palletlab::tools::AddScoreCommand(app)};
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,347 @@
+#include "recog/hypothesis_generation.h"
+
+#include <cmath>
+#include <optional>
+
+#include "recog/rigid_fit.h"
+#include "recog/symmetric_pose.h"
+
+namespace palletlab::recog {
+namespace {
+
+using Points = std::vector<Eigen::Vector3d>;
+
+bool SimilarLength(const MatcherOptions& options, double observed_mm, double model_mm) {
+  return std::abs(observed_mm - model_mm) <= options.max_relative_length_difference * model_mm;
+}
+
+// Four points spanning a frame at `origin` with the unit directions u and w (and their normal),
+// `scale_mm` long: the feature points of a corner or a circle (§5.3).
+Points FramePoints(const Eigen::Vector3d& origin,
+                   const Eigen::Vector3d& u,
+                   const Eigen::Vector3d& w,
+                   double scale_mm) {
+  const Eigen::Vector3d normal = u.cross(w).normalized();
+  return {origin, origin + scale_mm * u, origin + scale_mm * w, origin + scale_mm * normal};
+}
+
+// Collects the hypotheses of one start feature and one model (feature pairs of §5.3).
+class PairCollector {
+ public:
+  PairCollector(const MatcherOptions& options,
+                const ObservedWireframe& observed,
+                const MatcherModel& model,
+                int model_index,
+                int start_feature,
+                int budget)
+      : options_(options),
+        observed_(observed),
+        model_(model),
+        model_index_(model_index),
+        start_feature_(start_feature),
+        budget_(budget) {}
+
+  const std::vector<Hypothesis>& Hypotheses() const { return hypotheses_; }
+
+  void Add(const Points& model_points, const Points& observed_points, int unresolved_circle = -1) {
+    if (static_cast<int>(hypotheses_.size()) >= budget_) return;
+    const std::optional<RigidFitResult> fit = FitRigidTransform(model_points, observed_points);
+    if (!fit) return;
+    hypotheses_.push_back({model_index_,
+                           fit->target_from_source,
+                           start_feature_,
+                           unresolved_circle >= 0,
+                           unresolved_circle});
+  }
+
+  void Corner(const StartFeature& feature) {
+    const auto& v = observed_.vertices_mm;
+    const ObservedEdge& a = observed_.edges[feature.first];
+    const ObservedEdge& b = observed_.edges[feature.second];
+    const Eigen::Vector3d corner = v[feature.shared_vertex];
+    const Eigen::Vector3d a_end = v[a.start == feature.shared_vertex ? a.end : a.start];
+    const Eigen::Vector3d b_end = v[b.start == feature.shared_vertex ? b.end : b.start];
+    const double length_a = (a_end - corner).norm();
+    const double length_b = (b_end - corner).norm();
+    const Eigen::Vector3d ua = (a_end - corner).normalized();
+    const Eigen::Vector3d ub = (b_end - corner).normalized();
+    const double cosine = ua.dot(ub);
+    if (std::abs(cosine) > 0.999) return;  // collinear edges fix no rotation
+    for (const ModelCorner& model_corner : model_.corners) {
+      const ModelLine& ma = model_.lines[model_corner.first];
+      const ModelLine& mb = model_.lines[model_corner.second];
+      if (!SimilarLength(options_, length_a, ma.length_mm) ||
+          !SimilarLength(options_, length_b, mb.length_mm) ||
+          std::abs(cosine - model_corner.cosine) > options_.max_cosine_difference ||
+          std::abs(model_corner.cosine) > 0.999) {
+        continue;
+      }
+      const Eigen::Vector3d& m_corner = model_.wireframe.vertices_mm[model_corner.vertex];
+      const Eigen::Vector3d ma_end =
+          ma.start_vertex == model_corner.vertex ? ma.end_mm : ma.start_mm;
+      const Eigen::Vector3d mb_end =
+          mb.start_vertex == model_corner.vertex ? mb.end_mm : mb.start_mm;
+      const double scale = std::min(ma.length_mm, mb.length_mm);
+      Add(FramePoints(
+              m_corner, (ma_end - m_corner).normalized(), (mb_end - m_corner).normalized(), scale),
+          FramePoints(corner, ua, ub, scale));
+    }
+  }
+
+  void EdgePair(const StartFeature& feature) {
+    const auto& v = observed_.vertices_mm;
+    const ObservedEdge& a = observed_.edges[feature.first];
+    const ObservedEdge& b = observed_.edges[feature.second];
+    const Points observed_points = {v[a.start], v[a.end], v[b.start], v[b.end]};
+    const double length_a = (v[a.end] - v[a.start]).norm();
+    const double length_b = (v[b.end] - v[b.start]).norm();
+    const Eigen::Vector3d da = (v[a.end] - v[a.start]).normalized();
+    const Eigen::Vector3d db = (v[b.end] - v[b.start]).normalized();
+    const double cosine = da.dot(db);
+    // Not in the thesis: the distance of the edge midpoints must be similar too, which prunes
+    // most of the O(E²) model pairs at no risk (it is invariant under the mapping).
+    const double midpoint_distance =
+        (0.5 * (v[a.start] + v[a.end]) - 0.5 * (v[b.start] + v[b.end])).norm();
+    for (size_t i = 0; i < model_.lines.size(); ++i) {
+      const ModelLine& ma = model_.lines[i];
+      if (!SimilarLength(options_, length_a, ma.length_mm)) continue;
+      for (size_t j = 0; j < model_.lines.size(); ++j) {
+        const ModelLine& mb = model_.lines[j];
+        if (i == j || !SimilarLength(options_, length_b, mb.length_mm)) continue;
+        const double model_midpoint_distance =
+            (0.5 * (ma.start_mm + ma.end_mm) - 0.5 * (mb.start_mm + mb.end_mm)).norm();
+        const double tolerance =
+            options_.max_relative_length_difference * std::max(ma.length_mm, mb.length_mm) +
+            2.0 * options_.scale_mm;
+        if (std::abs(midpoint_distance - model_midpoint_distance) > tolerance) continue;
+        const Eigen::Vector3d mda = (ma.end_mm - ma.start_mm).normalized();
+        const Eigen::Vector3d mdb = (mb.end_mm - mb.start_mm).normalized();
+        // The end-point correspondence is unknown: both orientations of each edge (eq. 41 with
+        // the directions as matched).
+        for (int flip_a = 0; flip_a < 2; ++flip_a) {
+          for (int flip_b = 0; flip_b < 2; ++flip_b) {
+            const double model_cosine = (flip_a == flip_b ? 1.0 : -1.0) * mda.dot(mdb);
+            if (std::abs(cosine - model_cosine) > options_.max_cosine_difference) continue;
+            const Points model_points = {flip_a ? ma.end_mm : ma.start_mm,
+                                         flip_a ? ma.start_mm : ma.end_mm,
+                                         flip_b ? mb.end_mm : mb.start_mm,
+                                         flip_b ? mb.start_mm : mb.end_mm};
+            Add(model_points, observed_points);
+          }
+        }
+      }
+    }
+  }
+
+  void Circle(const StartFeature& feature) {
+    const cad::Circle3d& circle = observed_.circles[feature.first].circle;
+    const Eigen::Vector3d n = circle.normal.normalized();
+    for (size_t m = 0; m < model_.wireframe.circles.size(); ++m) {
+      const cad::Circle3d& model_circle = model_.wireframe.circles[m];
+      if (!SimilarLength(options_, circle.radius_mm, model_circle.radius_mm)) continue;
+      const Eigen::Vector3d mn = model_circle.normal.normalized();
+      const Eigen::Vector3d mu = mn.unitOrthogonal();
+      // Two hypotheses, one per sign of the normal; the rotation about it stays unresolved.
+      for (const double sign : {1.0, -1.0}) {
+        const Eigen::Vector3d on = sign * n;
+        const Eigen::Vector3d ou = on.unitOrthogonal();
+        Add(FramePoints(model_circle.centre_mm, mn, mu, model_circle.radius_mm),
+            FramePoints(circle.centre_mm, on, ou, model_circle.radius_mm),
+            static_cast<int>(m));
+      }
+    }
+  }
+
+  // s5: a line and a circle. Invariants under the mapping: the angle between line and circle
+  // axis and the distance ρ of the centre from the line; the pose comes from the centre, the
+  // normal, the foot of the perpendicular from the centre onto the line and the line direction,
+  // all independent of where the observed edge is cut off.
+  void LineCircle(const StartFeature& feature) {
+    const auto& v = observed_.vertices_mm;
+    const ObservedEdge& edge = observed_.edges[feature.first];
+    const cad::Circle3d& circle = observed_.circles[feature.second].circle;
+    const Eigen::Vector3d a1 = v[edge.start];
+    const Eigen::Vector3d d = (v[edge.end] - a1).normalized();
+    const double length = (v[edge.end] - a1).norm();
+    const Eigen::Vector3d n = circle.normal.normalized();
+    const Eigen::Vector3d foot = a1 + (circle.centre_mm - a1).dot(d) * d;
+    const double rho = (circle.centre_mm - foot).norm();
+    const double cosine = n.dot(d);
+    for (const cad::Circle3d& model_circle : model_.wireframe.circles) {
+      if (!SimilarLength(options_, circle.radius_mm, model_circle.radius_mm)) continue;
+      const Eigen::Vector3d mn = model_circle.normal.normalized();
+      for (const ModelLine& line : model_.lines) {
+        if (!SimilarLength(options_, length, line.length_mm)) continue;
+        const Eigen::Vector3d md = (line.end_mm - line.start_mm).normalized();
+        const Eigen::Vector3d m_foot =
+            line.start_mm + (model_circle.centre_mm - line.start_mm).dot(md) * md;
+        const double m_rho = (model_circle.centre_mm - m_foot).norm();
+        const double model_cosine = mn.dot(md);
+        if (std::abs(std::abs(cosine) - std::abs(model_cosine)) > options_.max_cosine_difference ||
+            std::abs(rho - m_rho) > 2.0 * options_.scale_mm) {
+          continue;
+        }
+        // Both orientations of the observed edge; the normal's sign follows from the angle,
+        // unless the line is nearly perpendicular to the axis, where both signs are tried.
+        for (const double line_sign : {1.0, -1.0}) {
+          for (const double normal_sign : {1.0, -1.0}) {
+            const double signed_cosine = line_sign * normal_sign * cosine;
+            if (std::abs(signed_cosine - model_cosine) > options_.max_cosine_difference) continue;
+            const double scale = model_circle.radius_mm;
+            const Points model_points = {model_circle.centre_mm,
+                                         model_circle.centre_mm + scale * mn,
+                                         m_foot,
+                                         m_foot + scale * md};
+            const Points observed_points = {circle.centre_mm,
+                                            circle.centre_mm + scale * normal_sign * n,
+                                            foot,
+                                            foot + scale * line_sign * d};
+            Add(model_points, observed_points);
+          }
+        }
+      }
+    }
+  }
+
+ private:
+  const MatcherOptions& options_;
+  const ObservedWireframe& observed_;
+  const MatcherModel& model_;
+  int model_index_;
+  int start_feature_;
+  int budget_;
+  std::vector<Hypothesis> hypotheses_;
+};
+
+bool SameUpToSymmetry(const MatcherOptions& options,
+                      const MatcherModel& model,
+                      const Hypothesis& a,
+                      const Hypothesis& b) {
+  const PoseDifference difference =
+      MinimalPoseDifference(model.wireframe.symmetries, a.cam_from_part, b.cam_from_part);
+  return difference.rotation_rad <= options.symmetry_max_angle_rad &&
+         difference.translation_mm <= options.symmetry_max_translation_mm;
+}
+
+// Runs the start features in preference order until options.used_start_features of them found
+// feature pairs; appends to `result`.
+void GenerateFrom(const MatcherOptions& options,
+                  const ObservedWireframe& observed,
+                  const std::vector<MatcherModel>& models,
+                  const std::vector<StartFeature>& start_features,
+                  std::vector<int>& pairs_per_model,
+                  GenerationResult& result) {
+  for (const StartFeature& feature : start_features) {
+    if (result.stats.used_start_features >= options.used_start_features) break;
+    const int feature_index = static_cast<int>(result.start_features.size());
+    result.start_features.push_back(feature);
+    ++result.stats.start_features;
+    bool used = false;
+    for (size_t m = 0; m < models.size(); ++m) {
+      const int budget = options.max_feature_pairs_per_model - pairs_per_model[m];
+      if (budget <= 0) continue;
+      PairCollector collector(
+          options, observed, models[m], static_cast<int>(m), feature_index, budget);
+      switch (feature.kind) {
+        case StartFeatureKind::kCorner:
+          collector.Corner(feature);
+          break;
+        case StartFeatureKind::kEdgePair:
+          collector.EdgePair(feature);
+          break;
+        case StartFeatureKind::kCircle:
+          collector.Circle(feature);
+          break;
+        case StartFeatureKind::kLineCircle:
+          collector.LineCircle(feature);
+          break;
+      }
+      pairs_per_model[m] += static_cast<int>(collector.Hypotheses().size());
+      result.stats.feature_pairs += static_cast<int>(collector.Hypotheses().size());
+      used = used || !collector.Hypotheses().empty();
+      // Symmetry removal right after estimation (§5.1, §5.6.1): compare with every earlier
+      // hypothesis of the same model.
+      for (const Hypothesis& hypothesis : collector.Hypotheses()) {
+        bool duplicate = false;
+        for (const Hypothesis& earlier : result.hypotheses) {
+          if (earlier.model == hypothesis.model &&
+              earlier.rotation_unresolved == hypothesis.rotation_unresolved &&
+              SameUpToSymmetry(options, models[m], earlier, hypothesis)) {
+            duplicate = true;
+            break;
+          }
+        }
+        if (duplicate) {
+          ++result.stats.symmetric_duplicates;
+        } else {
+          result.hypotheses.push_back(hypothesis);
+        }
+      }
+    }
+    if (used) ++result.stats.used_start_features;
+  }
+}
+
+}  // namespace
+
+GenerationResult GenerateHypotheses(const MatcherOptions& options,
+                                    const ObservedWireframe& observed,
+                                    const std::vector<MatcherModel>& models) {
+  options.Check();
+  GenerationResult result;
+  std::vector<int> pairs_per_model(models.size(), 0);
+  GenerateFrom(options,
+               observed,
+               models,
+               SelectStartFeatures(options, observed, /*pairs_without_common_vertex=*/false),
+               pairs_per_model,
+               result);
+  // s2 only when s1 gives no feature pair (§5.9.3).
+  const bool s1_used = [&] {
+    for (const Hypothesis& h : result.hypotheses) {
+      if (result.start_features[h.start_feature].kind == StartFeatureKind::kCorner) return true;
+    }
+    return false;
+  }();
+  if (options.use_s2 && !s1_used && observed.edges.size() >= 2) {
+    MatcherOptions s2_options = options;
+    s2_options.use_s3 = false;
+    s2_options.use_s5 = false;
+    // The s2 features get their own quota of used start features.
+    GenerationResult s2_result;
+    s2_result.start_features = result.start_features;
+    GenerateFrom(s2_options,
+                 observed,
+                 models,
+                 SelectStartFeatures(s2_options, observed, /*pairs_without_common_vertex=*/true),
+                 pairs_per_model,
+                 s2_result);
+    s2_result.hypotheses.insert(
+        s2_result.hypotheses.begin(), result.hypotheses.begin(), result.hypotheses.end());
+    s2_result.stats.start_features += result.stats.start_features;
+    s2_result.stats.used_start_features += result.stats.used_start_features;
+    s2_result.stats.feature_pairs += result.stats.feature_pairs;
+    s2_result.stats.symmetric_duplicates += result.stats.symmetric_duplicates;
+    s2_result.stats.used_s2 = true;
+    result = std::move(s2_result);
+  }
+  return result;
+}
+
+std::ostream& operator<<(std::ostream& os, const Hypothesis& hypothesis) {
+  const Eigen::AngleAxisd rotation(hypothesis.cam_from_part.linear());
+  return os << "Hypothesis{model " << hypothesis.model << ", t=("
+            << hypothesis.cam_from_part.translation().transpose() << ") mm, R=" << rotation.angle()
+            << " rad about (" << rotation.axis().transpose() << "), start "
+            << hypothesis.start_feature << (hypothesis.rotation_unresolved ? ", unresolved" : "")
+            << "}";
+}
+
+std::ostream& operator<<(std::ostream& os, const GenerationStats& stats) {
+  return os << "GenerationStats{start features " << stats.start_features << " (used "
+            << stats.used_start_features << (stats.used_s2 ? ", s2" : "") << "), feature pairs "
+            << stats.feature_pairs << ", symmetric duplicates " << stats.symmetric_duplicates
+            << "}";
+}
+
+}  // namespace palletlab::recog

@@ -1,0 +1,185 @@
+#include "recog/hypothesis_testing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace palletlab::recog {
+namespace {
+
+// Signed distance of `point` to the torus of thickness r around `circle` (eq. 72–76).
+double TorusDistance(const cad::Circle3d& circle,
+                     const Eigen::Vector3d& unit_normal,
+                     const Eigen::Vector3d& point,
+                     double r) {
+  const Eigen::Vector3d offset = point - circle.centre_mm;
+  const double d1 = unit_normal.dot(offset);             // to the plane
+  const double d2 = (offset - d1 * unit_normal).norm();  // to the axis
+  const double d3 = d2 - circle.radius_mm;               // to the cylinder
+  return std::sqrt(d1 * d1 + d3 * d3) - r;               // d4 − r
+}
+
+Eigen::Vector3d ClosestOnCircle(const cad::Circle3d& circle,
+                                const Eigen::Vector3d& unit_normal,
+                                const Eigen::Vector3d& point) {
+  Eigen::Vector3d radial = point - circle.centre_mm;
+  radial -= unit_normal.dot(radial) * unit_normal;
+  if (radial.norm() < 1e-12) radial = unit_normal.unitOrthogonal();
+  return circle.centre_mm + circle.radius_mm * radial.normalized();
+}
+
+}  // namespace
+
+PreparedObservation PrepareObservation(const MatcherOptions& options,
+                                       const ObservedWireframe& observed) {
+  options.Check();
+  PreparedObservation prepared;
+  for (const ObservedEdge& edge : observed.edges) {
+    const Eigen::Vector3d a = observed.vertices_mm.at(edge.start);
+    const Eigen::Vector3d b = observed.vertices_mm.at(edge.end);
+    prepared.edge_starts_mm.push_back(a);
+    prepared.edge_ends_mm.push_back(b);
+    prepared.feature_lengths_mm.push_back((b - a).norm());
+  }
+  for (const ObservedCircle& observed_circle : observed.circles) {
+    const cad::Circle3d& circle = observed_circle.circle;
+    const Eigen::Vector3d n = circle.normal.normalized();
+    const Eigen::Vector3d u = n.unitOrthogonal();
+    const Eigen::Vector3d w = n.cross(u);
+    std::vector<Eigen::Vector3d> points;
+    for (int k = 0; k <= options.circle_segments; ++k) {
+      const double angle = 2.0 * std::numbers::pi * k / options.circle_segments;
+      points.push_back(circle.centre_mm +
+                       circle.radius_mm * (std::cos(angle) * u + std::sin(angle) * w));
+    }
+    prepared.circle_points_mm.push_back(std::move(points));
+    prepared.circle_radii_mm.push_back(circle.radius_mm);
+    prepared.feature_lengths_mm.push_back(2.0 * std::numbers::pi * circle.radius_mm);
+  }
+  for (const double length : prepared.feature_lengths_mm) prepared.total_length_mm += length;
+  return prepared;
+}
+
+HypothesisMatch TestHypothesis(const MatcherOptions& options,
+                               const PreparedObservation& observation,
+                               const MatcherModel& model,
+                               const Eigen::Isometry3d& cam_from_part,
+                               const std::optional<TablePlane>& table_in_cam) {
+  const Eigen::Isometry3d part_from_cam = cam_from_part.inverse();
+  const double r = options.scale_mm;
+  const size_t edge_count = observation.edge_starts_mm.size();
+  HypothesisMatch match;
+  match.evidence_mm.assign(observation.feature_lengths_mm.size(), 0.0);
+
+  // Straight edges (§5.5.2): the best model edge for each observed edge.
+  for (size_t e = 0; e < edge_count; ++e) {
+    const Eigen::Vector3d a_obs = part_from_cam * observation.edge_starts_mm[e];
+    const Eigen::Vector3d b_obs = part_from_cam * observation.edge_ends_mm[e];
+    double best_overlap = 0.0;
+    Eigen::Vector3d best_a = Eigen::Vector3d::Zero();
+    Eigen::Vector3d best_b = Eigen::Vector3d::Zero();
+    for (const ModelLine& line : model.lines) {
+      const Eigen::Vector3d v = (line.end_mm - line.start_mm) / line.length_mm;  // eq. 64
+      const double lambda_a = (a_obs - line.start_mm).dot(v);                    // eq. 65
+      const double lambda_b = (b_obs - line.start_mm).dot(v);
+      const Eigen::Vector3d a_proj = line.start_mm + lambda_a * v;  // eq. 66
+      const Eigen::Vector3d b_proj = line.start_mm + lambda_b * v;
+      if ((a_obs - a_proj).norm() >= r || (b_obs - b_proj).norm() >= r) continue;  // eq. 67–68
+      const double t_low = std::min(lambda_a, lambda_b) / line.length_mm;
+      const double t_high = std::max(lambda_a, lambda_b) / line.length_mm;
+      if (t_low <= -options.lower_end_point_limit || t_high >= options.upper_end_point_limit) {
+        continue;  // eq. 69–70
+      }
+      // eq. 71, limited to the model edge so that support never exceeds the model length.
+      const double overlap = (std::min(t_high, 1.0) - std::max(t_low, 0.0)) * line.length_mm;
+      if (overlap > best_overlap) {
+        best_overlap = overlap;
+        best_a = a_proj;
+        best_b = b_proj;
+      }
+    }
+    if (best_overlap <= 0.0) continue;
+    ++match.matched_edges;
+    match.support_mm += best_overlap;
+    match.evidence_mm[e] = best_overlap;
+    match.model_points_mm.push_back(best_a);
+    match.observed_points_mm.push_back(observation.edge_starts_mm[e]);
+    match.model_points_mm.push_back(best_b);
+    match.observed_points_mm.push_back(observation.edge_ends_mm[e]);
+    match.weights.push_back(0.5 * best_overlap);
+    match.weights.push_back(0.5 * best_overlap);
+  }
+
+  // Circles (§5.5.3): the best model circle for each observed circle.
+  for (size_t c = 0; c < observation.circle_points_mm.size(); ++c) {
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(observation.circle_points_mm[c].size());
+    for (const Eigen::Vector3d& p : observation.circle_points_mm[c])
+      points.push_back(part_from_cam * p);
+    const double observed_radius = observation.circle_radii_mm[c];
+    double best_length = 0.0;
+    int best_circle = -1;
+    for (size_t m = 0; m < model.wireframe.circles.size(); ++m) {
+      const cad::Circle3d& circle = model.wireframe.circles[m];
+      const double ratio = circle.radius_mm / observed_radius;  // eq. 77
+      if (!(ratio > 1.0 / options.max_radius_ratio && ratio < options.max_radius_ratio)) continue;
+      const Eigen::Vector3d n = circle.normal.normalized();
+      double length = 0.0;
+      bool previous_inside = TorusDistance(circle, n, points.front(), r) < 0.0;
+      for (size_t k = 1; k < points.size(); ++k) {
+        const bool inside = TorusDistance(circle, n, points[k], r) < 0.0;
+        if (inside && previous_inside) length += (points[k] - points[k - 1]).norm();  // eq. 78
+        previous_inside = inside;
+      }
+      if (length > best_length) {
+        best_length = length;
+        best_circle = static_cast<int>(m);
+      }
+    }
+    if (best_circle < 0) continue;
+    ++match.matched_circles;
+    match.support_mm += best_length;
+    match.evidence_mm[edge_count + c] = best_length;
+    const cad::Circle3d& circle = model.wireframe.circles[best_circle];
+    const Eigen::Vector3d n = circle.normal.normalized();
+    // One pair per inside segment start, weighted by its length.
+    bool previous_inside = TorusDistance(circle, n, points.front(), r) < 0.0;
+    for (size_t k = 1; k < points.size(); ++k) {
+      const bool inside = TorusDistance(circle, n, points[k], r) < 0.0;
+      if (inside && previous_inside) {
+        match.model_points_mm.push_back(ClosestOnCircle(circle, n, points[k - 1]));
+        match.observed_points_mm.push_back(observation.circle_points_mm[c][k - 1]);
+        match.weights.push_back((points[k] - points[k - 1]).norm());
+      }
+      previous_inside = inside;
+    }
+  }
+
+  // World information (§5.7.2): the lowest model point relative to the table.
+  if (table_in_cam) {
+    const Eigen::Vector3d up_in_part = part_from_cam.linear() * table_in_cam->normal();
+    const Eigen::Vector3d table_point_in_part =
+        part_from_cam * (-table_in_cam->offset() * table_in_cam->normal());
+    const double lowest = LowestHeight(model, up_in_part, table_point_in_part);
+    match.lowest_height_mm = lowest;
+    match.within_table_limits =
+        lowest > -options.table_below_factor * r && lowest < options.table_above_factor * r;
+    // eq. 87 for the lowest point, the one that decides whether the part rests on the table.
+    match.table_score = lowest < 0.0 ? options.table_weight_below * lowest * lowest
+                                     : options.table_weight_above * lowest * lowest;
+  }
+  return match;
+}
+
+std::ostream& operator<<(std::ostream& os, const HypothesisMatch& match) {
+  os << "HypothesisMatch{support " << match.support_mm << " mm, " << match.matched_edges
+     << " edges, " << match.matched_circles << " circles, " << match.weights.size() << " pairs";
+  if (match.lowest_height_mm) {
+    os << ", lowest " << *match.lowest_height_mm << " mm"
+       << (match.within_table_limits ? "" : " (outside table limits)") << ", table score "
+       << match.table_score;
+  }
+  return os << "}";
+}
+
+}  // namespace palletlab::recog

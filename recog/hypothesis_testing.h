@@ -1,0 +1,66 @@
+// Hypothesis testing (thesis §5.5, §5.7.2): the section O ∩ F(M) of the observation and the
+// mapped model — observed straight edges inside the cylinder of radius r around a model edge with
+// their end points within the end-point limits (§5.5.2, eq. 64–71), observed circles whose
+// approximating segments lie inside the torus of thickness r around a model circle with radii
+// within ζ (§5.5.3, eq. 72–78) — its support in mm, the evidence each observed feature gives,
+// the point pairs for refinement (§5.8), and the table heights and score (eq. 85–87).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <ostream>
+#include <vector>
+
+#include "recog/matcher_model.h"
+#include "recog/matcher_options.h"
+#include "recog/observed_wireframe.h"
+
+namespace palletlab::recog {
+
+// The observation prepared once for all hypotheses, left camera frame, mm.
+struct PreparedObservation {
+  std::vector<Eigen::Vector3d> edge_starts_mm;
+  std::vector<Eigen::Vector3d> edge_ends_mm;
+  // options.circle_segments + 1 points per circle (the first repeated at the end).
+  std::vector<std::vector<Eigen::Vector3d>> circle_points_mm;
+  std::vector<double> circle_radii_mm;
+  // Length of each feature, edges first, then circles (circumference): ‖O‖ is their sum.
+  std::vector<double> feature_lengths_mm;
+  double total_length_mm = 0.0;
+};
+
+PreparedObservation PrepareObservation(const MatcherOptions& options,
+                                       const ObservedWireframe& observed);
+
+// The table (pallet top) in the left camera frame: unit normal pointing up, away from the
+// supporting side (thesis §5.7.2).
+using TablePlane = Eigen::Hyperplane<double, 3>;
+
+struct HypothesisMatch {
+  double support_mm = 0.0;  // Σ matched lengths (eq. 71 and 78)
+  // Support given by each observed feature (edges first, then circles), mm.
+  std::vector<double> evidence_mm;
+  int matched_edges = 0;
+  int matched_circles = 0;
+  // Point pairs for refinement: model points (part frame) ↔ observed points (camera frame),
+  // weighted by the matched length they stand for.
+  std::vector<Eigen::Vector3d> model_points_mm;
+  std::vector<Eigen::Vector3d> observed_points_mm;
+  std::vector<double> weights;
+  // With a table: height of the lowest model point above it (mm), whether it lies within the
+  // limits of eq. 85–86, and the score of eq. 87 (a penalty: lower is better).
+  std::optional<double> lowest_height_mm;
+  bool within_table_limits = true;
+  double table_score = 0.0;
+};
+
+// Tests `cam_from_part` of `model` against the observation.
+HypothesisMatch TestHypothesis(const MatcherOptions& options,
+                               const PreparedObservation& observation,
+                               const MatcherModel& model,
+                               const Eigen::Isometry3d& cam_from_part,
+                               const std::optional<TablePlane>& table_in_cam);
+
+std::ostream& operator<<(std::ostream& os, const HypothesisMatch& match);
+
+}  // namespace palletlab::recog

@@ -1,0 +1,61 @@
+// A model as the wireframe matcher uses it (thesis §5.2, eq. 38: M = (G_m, C_m, S_m)): the
+// part's wireframe with what hypothesis generation and testing derive from it once — the visible
+// straight edges (seams removed, Fig. 5-10), the corners for preference function s1, the vertex
+// degrees for s2, the model length for δ1 and the part-frame bounding box for the rigidity check.
+#pragma once
+
+#include <Eigen/Core>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "cad/wireframe_model.h"
+
+namespace palletlab::recog {
+
+// A visible straight model edge, part frame, mm.
+struct ModelLine {
+  int edge = 0;  // index into WireframeModel::edges
+  int start_vertex = 0;
+  int end_vertex = 0;
+  Eigen::Vector3d start_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d end_mm = Eigen::Vector3d::Zero();
+  double length_mm = 0.0;
+};
+
+// Two visible model edges sharing the vertex `vertex` (the model side of s1), ordered: (first,
+// second) and (second, first) are both listed.
+struct ModelCorner {
+  int vertex = 0;
+  int first = 0;        // index into MatcherModel::lines
+  int second = 0;       // index into MatcherModel::lines
+  double cosine = 0.0;  // of the angle between the edges, both directed away from the vertex
+};
+
+struct MatcherModel {
+  std::string name;
+  int obj_id = 0;
+  cad::WireframeModel wireframe;  // part frame, mm
+  std::vector<ModelLine> lines;
+  std::vector<ModelCorner> corners;
+  std::vector<int> vertex_degree;                        // visible edges at each vertex
+  double length_mm = 0.0;                                // cad::VisibleFeatureLength
+  Eigen::Vector3d box_min_mm = Eigen::Vector3d::Zero();  // of vertices and circles, part frame
+  Eigen::Vector3d box_max_mm = Eigen::Vector3d::Zero();
+};
+
+// Throws std::invalid_argument when an edge refers to a missing vertex, a circle has a
+// non-positive radius or the model has no visible feature.
+MatcherModel PrepareModel(const std::string& name,
+                          int obj_id,
+                          const cad::WireframeModel& wireframe);
+
+// The lowest point of the model's vertices and circles above the plane with unit normal
+// `up_in_part` through `point_in_part`, mm (negative below).
+double LowestHeight(const MatcherModel& model,
+                    const Eigen::Vector3d& up_in_part,
+                    const Eigen::Vector3d& point_in_part);
+
+std::ostream& operator<<(std::ostream& os, const MatcherModel& model);
+
+}  // namespace palletlab::recog

@@ -1,0 +1,104 @@
+// Options of the wireframe matcher (thesis chapter 5): every parameter of Table 5-1 with the
+// thesis's value as default, plus the limits of §5.11 (start features, feature pairs) and the few
+// choices the thesis left open (circle approximation, symmetry-equality thresholds, s5, the
+// second-best reject of §7.6.4, threads, debug statistics).
+#pragma once
+
+#include <ostream>
+
+namespace palletlab::recog {
+
+struct MatcherOptions {
+  // Scale r (Table 5-1, §5.9.2): radius of the matching cylinder and torus, mm. Default 4.
+  double scale_mm = 4.0;
+
+  // Start preference functions (§5.3). s1: two edges sharing an end point; s2: two edges without
+  // a common end point, used only when s1 finds no start feature (§5.9.3); s3: one circle.
+  bool use_s1 = true;
+  bool use_s2 = true;
+  bool use_s3 = true;
+  // s5: a straight line and a circle (eq. 44). The thesis left it unimplemented; default off so
+  // that the defaults are the thesis's (measured in the report of the recognize command).
+  bool use_s5 = false;
+
+  // Δl: largest relative difference of the lengths (radii) of similar features. Default 0.3.
+  double max_relative_length_difference = 0.3;
+  // Δa: largest difference of the cosines of the angle between two edges. Default 0.2.
+  double max_cosine_difference = 0.2;
+  // Start features with the highest preference that are considered (§5.11.1). Default 10.
+  int max_start_features = 10;
+  // Of those, how many that have similar model features are used. Default 3.
+  int used_start_features = 3;
+  // Feature pairs (hence hypotheses) per model at most. Default 1000.
+  int max_feature_pairs_per_model = 1000;
+
+  // End-point limits l1/l and l2/l (eq. 69–70): the end points of a matched observed edge
+  // projected onto the model edge, as a fraction of its length, must lie within
+  // [−lower_end_point_limit, upper_end_point_limit]. Defaults 0.3 and 1.2 (Table 5-1).
+  double lower_end_point_limit = 0.3;
+  double upper_end_point_limit = 1.2;
+
+  // ζ: largest ratio of the radii of matching circles (eq. 77). Default 1.3.
+  double max_radius_ratio = 1.3;
+  // n_s: straight segments approximating an observed circle in the torus test (§5.5.3). Default
+  // 36 (10° each): the torus section converges well before that at r = 4 mm.
+  int circle_segments = 36;
+
+  // Not in the thesis: a hypothesis from a single circle (s3) is tested at this many rotations
+  // about the circle's axis and the best supported one kept, which resolves the rotation when
+  // other features (bolt holes, edges) fix it. 0 leaves the rotation as generated (the
+  // thesis's behaviour). Skipped for a model that is a solid of revolution about that axis.
+  // Default 36 (10° steps: a feature 25 mm from the axis is then at most 2.2 mm off, inside r).
+  int unresolved_rotation_steps = 36;
+
+  // δ1: reject a hypothesis whose support is below this fraction of the model length
+  // (cad::VisibleFeatureLength, eq. 82). Default 0.01.
+  double min_support_fraction = 0.01;
+  // δ2: two hypotheses conflict when their shared evidence exceeds this fraction of the total
+  // observed length (eq. 83). Default 0: any shared evidence.
+  double max_overlap_fraction = 0.0;
+  // δ3: when the supports of two conflicting hypotheses differ by less than this relative amount,
+  // the table score decides (eq. 84). Default 0.05. Also the largest relative volume overlap of
+  // two accepted parts in the rigidity check (§5.7.2).
+  double close_support_fraction = 0.05;
+
+  // Table limits (§5.7.2, eq. 85–86), applied when the caller gives the table plane: the lowest
+  // model point may lie at most table_below_factor · r below and table_above_factor · r above
+  // the table surface. Defaults 5 and 10.
+  double table_below_factor = 5.0;
+  double table_above_factor = 10.0;
+  // α and β of the table score (eq. 87): weights of a lowest point below resp. above the table.
+  // Defaults 0.1 and 0.01.
+  double table_weight_below = 0.1;
+  double table_weight_above = 0.01;
+
+  // Rounds of pose refinement from all matched point pairs, each followed by removal (§5.8).
+  // Default 3.
+  int refinement_rounds = 3;
+
+  // Two hypotheses of one model are the same up to a symmetry (§5.6.1) when, for some symmetry,
+  // their translations differ by less than this (mm) and their rotations by less than
+  // symmetry_max_angle_rad. Defaults r and 0.1 rad (5.7°).
+  double symmetry_max_translation_mm = 4.0;
+  double symmetry_max_angle_rad = 0.1;
+
+  // Second-best check (thesis §7.6.4, never implemented there): reject an accepted hypothesis
+  // when a conflicting hypothesis of another model has at least (1 − second_best_margin) of its
+  // support. Default off; margin 0.01 (the "less than 1 %" of §7.6.4).
+  bool second_best_check = false;
+  double second_best_margin = 0.01;
+
+  // Threads for hypothesis testing (tbb::parallel_for); 1 runs serially, 0 uses all cores. The
+  // result does not depend on it.
+  int num_threads = 0;
+  // Log per-stage statistics (counts, timings) through spdlog at info level (§5.11.1's debugging
+  // mode). The statistics are in MatcherResult either way.
+  bool debug = false;
+
+  // Throws std::invalid_argument naming MatcherOptions and the field.
+  void Check() const;
+};
+
+std::ostream& operator<<(std::ostream& os, const MatcherOptions& options);
+
+}  // namespace palletlab::recog

@@ -1,0 +1,397 @@
+#include "recog/wireframe_matcher.h"
+
+#include <spdlog/spdlog.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <numbers>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "recog/rigid_fit.h"
+
+namespace palletlab::recog {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Runs body(i) for i in [0, count); every i writes only its own slot, so the result is the same
+// for any thread count.
+template <typename Body>
+void ForEachHypothesis(int num_threads, size_t count, const Body& body) {
+  if (num_threads == 1 || count < 2) {
+    for (size_t i = 0; i < count; ++i) body(i);
+    return;
+  }
+  tbb::task_arena arena(num_threads == 0 ? tbb::task_arena::automatic : num_threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                        for (size_t i = range.begin(); i != range.end(); ++i) body(i);
+                      });
+  });
+}
+
+double SharedEvidence(const HypothesisMatch& a, const HypothesisMatch& b) {
+  double shared = 0.0;
+  for (size_t f = 0; f < a.evidence_mm.size(); ++f)
+    shared += std::min(a.evidence_mm[f], b.evidence_mm[f]);
+  return shared;
+}
+
+// The state of one hypothesis through the testing stages.
+struct Candidate {
+  Hypothesis hypothesis;
+  HypothesisMatch match;
+  bool alive = true;
+  double rival_support_mm = 0.0;  // best conflicting hypothesis of another model (§7.6.4)
+};
+
+class Removal {
+ public:
+  Removal(const MatcherOptions& options,
+          const std::vector<MatcherModel>& models,
+          const PreparedObservation& observation,
+          bool has_table,
+          MatcherStats& stats)
+      : options_(options),
+        models_(models),
+        observation_(observation),
+        has_table_(has_table),
+        stats_(stats) {}
+
+  // Bad matches (eq. 82, 85–86), then conflicts (eq. 83–84).
+  void Run(std::vector<Candidate>& candidates) const {
+    for (Candidate& c : candidates) {
+      if (!c.alive) continue;
+      if (c.match.support_mm <
+              options_.min_support_fraction * models_[c.hypothesis.model].length_mm ||
+          c.match.support_mm <= 0.0) {
+        c.alive = false;
+        ++stats_.rejected_support;
+      } else if (!c.match.within_table_limits) {
+        c.alive = false;
+        ++stats_.rejected_table;
+      }
+    }
+    ResolveConflicts(candidates);
+  }
+
+  // Greedy in order of support: a candidate survives only if it wins against every kept
+  // hypothesis it shares evidence with; if it wins against all of them they are dropped.
+  void ResolveConflicts(std::vector<Candidate>& candidates) const {
+    const std::vector<size_t> order = BySupport(candidates);
+    std::vector<size_t> kept;
+    const double threshold = options_.max_overlap_fraction * observation_.total_length_mm;
+    for (const size_t c : order) {
+      std::vector<size_t> conflicts;
+      bool wins_all = true;
+      for (const size_t k : kept) {
+        if (SharedEvidence(candidates[c].match, candidates[k].match) <= threshold) continue;
+        conflicts.push_back(k);
+        if (!Beats(candidates[c], candidates[k])) wins_all = false;
+      }
+      for (const size_t k : conflicts) {
+        const size_t winner = wins_all ? c : k;
+        const size_t loser = wins_all ? k : c;
+        if (candidates[winner].hypothesis.model != candidates[loser].hypothesis.model) {
+          candidates[winner].rival_support_mm =
+              std::max(candidates[winner].rival_support_mm, candidates[loser].match.support_mm);
+        }
+      }
+      if (!wins_all) {
+        candidates[c].alive = false;
+        ++stats_.rejected_conflict;
+        continue;
+      }
+      for (const size_t k : conflicts) {
+        candidates[k].alive = false;
+        ++stats_.rejected_conflict;
+        kept.erase(std::find(kept.begin(), kept.end(), k));
+      }
+      kept.push_back(c);
+    }
+  }
+
+  // Rigidity (§5.7.2): no two accepted parts in the same space, tested on their bounding boxes.
+  void Rigidity(std::vector<Candidate>& candidates) const {
+    const std::vector<size_t> order = BySupport(candidates);
+    std::vector<size_t> kept;
+    for (const size_t c : order) {
+      bool collides = false;
+      for (const size_t k : kept) {
+        if (BoxOverlap(candidates[c], candidates[k]) > options_.close_support_fraction) {
+          collides = true;
+          break;
+        }
+      }
+      if (collides) {
+        candidates[c].alive = false;
+        ++stats_.rejected_rigidity;
+      } else {
+        kept.push_back(c);
+      }
+    }
+  }
+
+  void SecondBest(std::vector<Candidate>& candidates) const {
+    for (Candidate& c : candidates) {
+      if (c.alive &&
+          c.rival_support_mm >= (1.0 - options_.second_best_margin) * c.match.support_mm) {
+        c.alive = false;
+        ++stats_.rejected_second_best;
+      }
+    }
+  }
+
+ private:
+  static std::vector<size_t> BySupport(const std::vector<Candidate>& candidates) {
+    std::vector<size_t> order;
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (candidates[i].alive) order.push_back(i);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return candidates[a].match.support_mm > candidates[b].match.support_mm;
+    });
+    return order;
+  }
+
+  // eq. 84: the better supported wins unless the supports are within δ3; then the table score.
+  bool Beats(const Candidate& challenger, const Candidate& holder) const {
+    const double s_c = challenger.match.support_mm;
+    const double s_h = holder.match.support_mm;
+    const double relative = (s_h - s_c) / std::max(s_h, s_c);
+    if (relative > options_.close_support_fraction) return false;
+    if (has_table_ && challenger.match.table_score < holder.match.table_score) return true;
+    return false;
+  }
+
+  // Largest fraction of either box's volume inside the other, from a 6×6×6 grid of cell
+  // centres (oriented boxes: the exact intersection volume would need a polyhedron clipper).
+  double BoxOverlap(const Candidate& a, const Candidate& b) const {
+    return std::max(InsideFraction(a, b), InsideFraction(b, a));
+  }
+
+  double InsideFraction(const Candidate& a, const Candidate& b) const {
+    constexpr int kCells = 6;
+    const MatcherModel& ma = models_[a.hypothesis.model];
+    const MatcherModel& mb = models_[b.hypothesis.model];
+    const Eigen::Isometry3d b_from_a =
+        b.hypothesis.cam_from_part.inverse() * a.hypothesis.cam_from_part;
+    const Eigen::Vector3d size = ma.box_max_mm - ma.box_min_mm;
+    int inside = 0;
+    for (int i = 0; i < kCells; ++i) {
+      for (int j = 0; j < kCells; ++j) {
+        for (int k = 0; k < kCells; ++k) {
+          const Eigen::Vector3d cell((i + 0.5) / kCells, (j + 0.5) / kCells, (k + 0.5) / kCells);
+          const Eigen::Vector3d p = b_from_a * (ma.box_min_mm + size.cwiseProduct(cell));
+          if ((p.array() > mb.box_min_mm.array()).all() &&
+              (p.array() < mb.box_max_mm.array()).all()) {
+            ++inside;
+          }
+        }
+      }
+    }
+    return static_cast<double>(inside) / (kCells * kCells * kCells);
+  }
+
+  const MatcherOptions& options_;
+  const std::vector<MatcherModel>& models_;
+  const PreparedObservation& observation_;
+  bool has_table_;
+  MatcherStats& stats_;
+};
+
+// Whether the model is a solid of revolution about the axis of its circle `circle_index`, so that
+// the rotation about it needs no resolving.
+bool RevolvesAbout(const MatcherModel& model, int circle_index) {
+  const cad::Circle3d& circle = model.wireframe.circles[circle_index];
+  const Eigen::Vector3d n = circle.normal.normalized();
+  for (const cad::ContinuousSymmetry& axis : model.wireframe.symmetries.continuous) {
+    const Eigen::Vector3d k = axis.axis.normalized();
+    if (k.cross(n).norm() < 1e-6 && (circle.centre_mm - axis.offset_mm).cross(k).norm() < 1e-6) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// Tests the hypothesis; one from a single circle at options.unresolved_rotation_steps rotations
+// about the circle's axis, keeping the best supported (the first on ties). Returns the tests run.
+int TestCandidate(const MatcherOptions& options,
+                  const PreparedObservation& observation,
+                  const MatcherModel& model,
+                  const std::optional<TablePlane>& table_in_cam,
+                  bool resolve_rotation,
+                  Candidate& c) {
+  c.match = TestHypothesis(options, observation, model, c.hypothesis.cam_from_part, table_in_cam);
+  if (!resolve_rotation || !c.hypothesis.rotation_unresolved ||
+      options.unresolved_rotation_steps < 2 || RevolvesAbout(model, c.hypothesis.model_circle)) {
+    return 1;
+  }
+  const cad::Circle3d& circle = model.wireframe.circles[c.hypothesis.model_circle];
+  const Eigen::Isometry3d generated = c.hypothesis.cam_from_part;
+  double lowest_support = c.match.support_mm;
+  for (int step = 1; step < options.unresolved_rotation_steps; ++step) {
+    const double angle = 2.0 * std::numbers::pi * step / options.unresolved_rotation_steps;
+    Eigen::Isometry3d about_axis = Eigen::Isometry3d::Identity();
+    about_axis.linear() = Eigen::AngleAxisd(angle, circle.normal.normalized()).toRotationMatrix();
+    about_axis.translation() = circle.centre_mm - about_axis.linear() * circle.centre_mm;
+    const Eigen::Isometry3d pose = generated * about_axis;
+    HypothesisMatch match = TestHypothesis(options, observation, model, pose, table_in_cam);
+    lowest_support = std::min(lowest_support, match.support_mm);
+    if (match.support_mm > c.match.support_mm) {
+      c.match = std::move(match);
+      c.hypothesis.cam_from_part = pose;
+    }
+  }
+  // Resolved when the rotation made a difference to the support.
+  if (c.match.support_mm > lowest_support) c.hypothesis.rotation_unresolved = false;
+  return options.unresolved_rotation_steps;
+}
+
+}  // namespace
+
+std::vector<MatcherModel> PrepareModels(const std::vector<cad::Part>& parts) {
+  std::vector<MatcherModel> models;
+  models.reserve(parts.size());
+  for (const cad::Part& part : parts)
+    models.push_back(PrepareModel(part.name, part.obj_id, part.wireframe));
+  return models;
+}
+
+WireframeMatcher::WireframeMatcher(const MatcherOptions& options, std::vector<MatcherModel> models)
+    : options_(options), models_(std::move(models)) {
+  options_.Check();
+}
+
+MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
+                                      const std::optional<TablePlane>& table_in_cam) const {
+  const Clock::time_point start = Clock::now();
+  MatcherResult result;
+  MatcherStats& stats = result.stats;
+
+  const GenerationResult generation = GenerateHypotheses(options_, observed, models_);
+  stats.generation = generation.stats;
+  stats.hypotheses = static_cast<int>(generation.hypotheses.size());
+  const PreparedObservation observation = PrepareObservation(options_, observed);
+  stats.generation_s = SecondsSince(start);
+
+  std::vector<Candidate> candidates;
+  candidates.reserve(generation.hypotheses.size());
+  for (const Hypothesis& h : generation.hypotheses) candidates.push_back({h, {}, true, 0.0});
+  std::vector<int> tests(candidates.size(), 0);
+  const auto test_all = [&](bool resolve_rotation) {
+    ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
+      Candidate& c = candidates[i];
+      if (!c.alive) return;
+      tests[i] += TestCandidate(
+          options_, observation, models_[c.hypothesis.model], table_in_cam, resolve_rotation, c);
+    });
+  };
+
+  Clock::time_point stage = Clock::now();
+  test_all(/*resolve_rotation=*/true);
+  stats.testing_s = SecondsSince(stage);
+
+  const Removal removal(options_, models_, observation, table_in_cam.has_value(), stats);
+  stage = Clock::now();
+  removal.Run(candidates);
+  stats.removal_s += SecondsSince(stage);
+
+  // Refinement (§5.8): re-estimate from all matched point pairs, re-test, remove; three times.
+  for (int round = 0; round < options_.refinement_rounds; ++round) {
+    stage = Clock::now();
+    std::vector<char> failed(candidates.size(), 0);
+    ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
+      Candidate& c = candidates[i];
+      if (!c.alive) return;
+      const std::optional<RigidFitResult> fit =
+          FitRigidTransform(c.match.model_points_mm, c.match.observed_points_mm, c.match.weights);
+      if (!fit) {
+        failed[i] = 1;
+        return;
+      }
+      c.hypothesis.cam_from_part = fit->target_from_source;
+    });
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (failed[i]) {
+        candidates[i].alive = false;
+        ++stats.rejected_refinement;
+      }
+    }
+    test_all(/*resolve_rotation=*/false);
+    stats.refinement_s += SecondsSince(stage);
+    stage = Clock::now();
+    removal.Run(candidates);
+    stats.removal_s += SecondsSince(stage);
+  }
+
+  stage = Clock::now();
+  removal.Rigidity(candidates);
+  if (options_.second_best_check) removal.SecondBest(candidates);
+  stats.removal_s += SecondsSince(stage);
+
+  for (const Candidate& c : candidates) {
+    if (!c.alive) continue;
+    const MatcherModel& model = models_[c.hypothesis.model];
+    result.parts.push_back({c.hypothesis.model,
+                            model.obj_id,
+                            model.name,
+                            c.hypothesis.cam_from_part,
+                            c.match.support_mm / model.length_mm,
+                            c.match.support_mm,
+                            c.hypothesis.rotation_unresolved});
+  }
+  std::stable_sort(
+      result.parts.begin(), result.parts.end(), [](const MatchedPart& a, const MatchedPart& b) {
+        return a.support_mm > b.support_mm;
+      });
+  stats.accepted = static_cast<int>(result.parts.size());
+  stats.tests = std::accumulate(tests.begin(), tests.end(), 0);
+  stats.total_s = SecondsSince(start);
+  if (options_.debug) {
+    std::ostringstream text;
+    text << stats;
+    spdlog::info("matcher: {} observed edges, {} circles; {}",
+                 observed.edges.size(),
+                 observed.circles.size(),
+                 text.str());
+  }
+  return result;
+}
+
+TablePlane TableInCamera(const Eigen::Isometry3d& cam_from_world) {
+  const Eigen::Vector3d normal = cam_from_world.linear() * Eigen::Vector3d::UnitZ();
+  return TablePlane(normal, cam_from_world.translation());
+}
+
+std::ostream& operator<<(std::ostream& os, const MatchedPart& part) {
+  const Eigen::AngleAxisd rotation(part.cam_from_part.linear());
+  return os << "MatchedPart{model " << part.model << " '" << part.name << "' obj " << part.obj_id
+            << ", t=(" << part.cam_from_part.translation().transpose()
+            << ") mm, R=" << rotation.angle() << " rad about (" << rotation.axis().transpose()
+            << "), score " << part.score << ", support " << part.support_mm << " mm"
+            << (part.rotation_unresolved ? ", unresolved" : "") << "}";
+}
+
+std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
+  return os << "MatcherStats{" << stats.generation << ", hypotheses " << stats.hypotheses
+            << ", tests " << stats.tests << ", rejected: support " << stats.rejected_support
+            << ", table " << stats.rejected_table << ", conflict " << stats.rejected_conflict
+            << ", refinement " << stats.rejected_refinement << ", rigidity "
+            << stats.rejected_rigidity << ", second best " << stats.rejected_second_best
+            << "; accepted " << stats.accepted << "; times generation " << stats.generation_s
+            << " s, testing " << stats.testing_s << " s, refinement " << stats.refinement_s
+            << " s, removal " << stats.removal_s << " s, total " << stats.total_s << " s}";
+}
+
+}  // namespace palletlab::recog

@@ -1,0 +1,300 @@
+#include "recog/wireframe_matcher.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "cad/part_catalogue.h"
+#include "recog/symmetric_pose.h"
+#include "tests/testing/eigen_matchers.h"
+
+namespace palletlab::recog {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::vector<cad::Part>& Catalogue() {
+  static const std::vector<cad::Part> parts = cad::BuildCatalogue({});
+  return parts;
+}
+
+const std::vector<MatcherModel>& Models() {
+  static const std::vector<MatcherModel> models = PrepareModels(Catalogue());
+  return models;
+}
+
+Eigen::Isometry3d RandomPose(std::mt19937& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
+                      .normalized()
+                      .toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(50.0 * normal(rng), 50.0 * normal(rng), 650.0);
+  return pose;
+}
+
+struct ObservationOptions {
+  double drop_edge_fraction = 0.0;
+  double noise_mm = 0.0;
+};
+
+// The visible features of `part` under `cam_from_part`, appended to `observed`, perturbed and
+// thinned out as asked.
+void AddObservation(const cad::Part& part,
+                    const Eigen::Isometry3d& cam_from_part,
+                    const ObservationOptions& options,
+                    std::mt19937& rng,
+                    ObservedWireframe& observed) {
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const int first_vertex = static_cast<int>(observed.vertices_mm.size());
+  for (const Eigen::Vector3d& v : part.wireframe.vertices_mm) {
+    observed.vertices_mm.push_back(
+        cam_from_part * v + options.noise_mm * Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  }
+  for (const cad::WireframeEdge& edge : part.wireframe.edges) {
+    if (edge.seam) continue;
+    if (uniform(rng) < options.drop_edge_fraction) continue;
+    ObservedEdge observed_edge;
+    observed_edge.start = first_vertex + edge.start;
+    observed_edge.end = first_vertex + edge.end;
+    observed.edges.push_back(observed_edge);
+  }
+  for (const cad::Circle3d& circle : part.wireframe.circles) {
+    ObservedCircle observed_circle;
+    observed_circle.circle.centre_mm =
+        cam_from_part * circle.centre_mm +
+        options.noise_mm * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    observed_circle.circle.normal =
+        (cam_from_part.linear() * circle.normal +
+         options.noise_mm / circle.radius_mm * Eigen::Vector3d(noise(rng), noise(rng), noise(rng)))
+            .normalized();
+    observed_circle.circle.radius_mm = circle.radius_mm + options.noise_mm * noise(rng);
+    observed.circles.push_back(observed_circle);
+  }
+}
+
+const MatchedPart* FindPart(const MatcherResult& result, int obj_id) {
+  for (const MatchedPart& part : result.parts) {
+    if (part.obj_id == obj_id) return &part;
+  }
+  return nullptr;
+}
+
+TEST(WireframeMatcher, RecoversTheTransformOfEveryCatalogueModel) {
+  const WireframeMatcher matcher(MatcherOptions{}, Models());
+  std::mt19937 rng(11);
+  for (const cad::Part& part : Catalogue()) {
+    const Eigen::Isometry3d truth = RandomPose(rng);
+    ObservedWireframe observed;
+    AddObservation(part, truth, {}, rng, observed);
+    const MatcherResult result = matcher.Match(observed);
+    ASSERT_FALSE(result.parts.empty()) << part.name << ": " << result.stats;
+    const MatchedPart& best = result.parts.front();
+    EXPECT_EQ(best.name, part.name) << result.stats;
+    const PoseDifference error =
+        MinimalPoseDifference(part.wireframe.symmetries, best.cam_from_part, truth);
+    EXPECT_LT(error.rotation_rad, 1e-6) << part.name << " " << error;
+    EXPECT_LT(error.translation_mm, 1e-6) << part.name << " " << error;
+    EXPECT_EQ(result.parts.size(), 1u) << part.name << ": " << result.parts.back();
+  }
+}
+
+TEST(HypothesisGeneration, SymmetricPartsGiveOneHypothesisPerSymmetryClass) {
+  std::mt19937 rng(5);
+  for (const char* name : {"small_block", "hex_prism_bore", "flange", "pin", "l_bracket"}) {
+    const auto part = cad::FindCataloguePart({}, name);
+    ASSERT_TRUE(part.has_value());
+    const std::vector<MatcherModel> models = {PrepareModel(part->name, 1, part->wireframe)};
+    cad::WireframeModel asymmetric = part->wireframe;
+    asymmetric.symmetries = cad::SymmetryGroup{};
+    const std::vector<MatcherModel> asymmetric_models = {PrepareModel(part->name, 1, asymmetric)};
+    const Eigen::Isometry3d truth = RandomPose(rng);
+    ObservedWireframe observed;
+    AddObservation(*part, truth, {}, rng, observed);
+    const MatcherOptions options;
+    const GenerationResult with = GenerateHypotheses(options, observed, models);
+    const GenerationResult without = GenerateHypotheses(options, observed, asymmetric_models);
+    // No two hypotheses are the same up to a symmetry.
+    for (size_t i = 0; i < with.hypotheses.size(); ++i) {
+      for (size_t j = i + 1; j < with.hypotheses.size(); ++j) {
+        if (with.hypotheses[i].rotation_unresolved != with.hypotheses[j].rotation_unresolved) {
+          continue;
+        }
+        const PoseDifference d = MinimalPoseDifference(part->wireframe.symmetries,
+                                                       with.hypotheses[i].cam_from_part,
+                                                       with.hypotheses[j].cam_from_part);
+        EXPECT_TRUE(d.rotation_rad > options.symmetry_max_angle_rad ||
+                    d.translation_mm > options.symmetry_max_translation_mm)
+            << name << " hypotheses " << i << ", " << j << ": " << d;
+      }
+    }
+    // The class of the true pose is there exactly once (resolved start features only).
+    int true_class = 0;
+    for (const Hypothesis& h : with.hypotheses) {
+      const PoseDifference d =
+          MinimalPoseDifference(part->wireframe.symmetries, h.cam_from_part, truth);
+      if (!h.rotation_unresolved && d.rotation_rad < 1e-6 && d.translation_mm < 1e-6) ++true_class;
+    }
+    if (part->wireframe.symmetries.continuous.empty()) {
+      EXPECT_EQ(true_class, 1) << name;
+    }
+    // Without the symmetry group, the symmetric copies stay.
+    if (part->wireframe.symmetries.discrete.size() > 1 ||
+        !part->wireframe.symmetries.continuous.empty()) {
+      EXPECT_LT(with.hypotheses.size(), without.hypotheses.size()) << name;
+    }
+    EXPECT_GT(with.stats.symmetric_duplicates, 0) << name;
+  }
+}
+
+TEST(WireframeMatcher, FindsBothPartsOfATwoPartScene) {
+  const WireframeMatcher matcher(MatcherOptions{}, Models());
+  const auto bracket = cad::FindCataloguePart({}, "l_bracket");
+  const auto hex = cad::FindCataloguePart({}, "hex_prism_bore");
+  std::mt19937 rng(3);
+  Eigen::Isometry3d bracket_pose = RandomPose(rng);
+  Eigen::Isometry3d hex_pose = RandomPose(rng);
+  bracket_pose.translation() = Eigen::Vector3d(-80, 0, 650);
+  hex_pose.translation() = Eigen::Vector3d(80, 20, 640);
+  ObservedWireframe observed;
+  AddObservation(*bracket, bracket_pose, {.noise_mm = 0.3}, rng, observed);
+  AddObservation(*hex, hex_pose, {.noise_mm = 0.3}, rng, observed);
+  const MatcherResult result = matcher.Match(observed);
+  ASSERT_EQ(result.parts.size(), 2u) << result.stats;
+  const MatchedPart* found_bracket = FindPart(result, bracket->obj_id);
+  const MatchedPart* found_hex = FindPart(result, hex->obj_id);
+  ASSERT_NE(found_bracket, nullptr);
+  ASSERT_NE(found_hex, nullptr);
+  const PoseDifference bracket_error = MinimalPoseDifference(
+      bracket->wireframe.symmetries, found_bracket->cam_from_part, bracket_pose);
+  const PoseDifference hex_error =
+      MinimalPoseDifference(hex->wireframe.symmetries, found_hex->cam_from_part, hex_pose);
+  EXPECT_LT(bracket_error.rotation_rad, 0.02) << bracket_error;
+  EXPECT_LT(bracket_error.translation_mm, 0.5) << bracket_error;
+  EXPECT_LT(hex_error.rotation_rad, 0.02) << hex_error;
+  EXPECT_LT(hex_error.translation_mm, 0.5) << hex_error;
+}
+
+TEST(WireframeMatcher, RecognisesWithThirtyPercentOfEdgesMissingAndOneMillimetreNoise) {
+  const WireframeMatcher matcher(MatcherOptions{}, Models());
+  std::mt19937 rng(17);
+  int recognised = 0;
+  int parts_with_edges = 0;
+  for (const cad::Part& part : Catalogue()) {
+    const Eigen::Isometry3d truth = RandomPose(rng);
+    ObservedWireframe observed;
+    AddObservation(part, truth, {.drop_edge_fraction = 0.3, .noise_mm = 1.0}, rng, observed);
+    if (observed.edges.empty() && observed.circles.empty()) continue;
+    ++parts_with_edges;
+    const MatcherResult result = matcher.Match(observed);
+    if (result.parts.empty() || result.parts.front().name != part.name) {
+      ADD_FAILURE() << part.name << " not recognised: "
+                    << (result.parts.empty() ? std::string("nothing") : result.parts.front().name)
+                    << "; " << result.stats;
+      continue;
+    }
+    const PoseDifference error =
+        MinimalPoseDifference(part.wireframe.symmetries, result.parts.front().cam_from_part, truth);
+    EXPECT_LT(error.rotation_rad, 0.05) << part.name << " " << error;
+    EXPECT_LT(error.translation_mm, 2.0) << part.name << " " << error;
+    ++recognised;
+  }
+  EXPECT_EQ(recognised, parts_with_edges);
+}
+
+TEST(WireframeMatcher, ParallelTestingGivesTheSerialResult) {
+  std::mt19937 rng(23);
+  ObservedWireframe observed;
+  const auto bracket = cad::FindCataloguePart({}, "l_bracket");
+  const auto spool = cad::FindCataloguePart({}, "spool");
+  Eigen::Isometry3d a = RandomPose(rng);
+  Eigen::Isometry3d b = RandomPose(rng);
+  a.translation() = Eigen::Vector3d(-70, 0, 650);
+  b.translation() = Eigen::Vector3d(70, 0, 650);
+  AddObservation(*bracket, a, {.drop_edge_fraction = 0.2, .noise_mm = 0.5}, rng, observed);
+  AddObservation(*spool, b, {.drop_edge_fraction = 0.2, .noise_mm = 0.5}, rng, observed);
+  const WireframeMatcher serial(MatcherOptions{.num_threads = 1}, Models());
+  const WireframeMatcher parallel(MatcherOptions{.num_threads = 4}, Models());
+  const MatcherResult s = serial.Match(observed);
+  const MatcherResult p = parallel.Match(observed);
+  ASSERT_EQ(s.parts.size(), p.parts.size());
+  ASSERT_FALSE(s.parts.empty());
+  for (size_t i = 0; i < s.parts.size(); ++i) {
+    EXPECT_EQ(s.parts[i].obj_id, p.parts[i].obj_id);
+    EXPECT_EQ(s.parts[i].support_mm, p.parts[i].support_mm);
+    EXPECT_EQ(s.parts[i].cam_from_part.matrix(), p.parts[i].cam_from_part.matrix())
+        << s.parts[i] << " vs " << p.parts[i];
+  }
+  EXPECT_EQ(s.stats.tests, p.stats.tests);
+  EXPECT_EQ(s.stats.rejected_conflict, p.stats.rejected_conflict);
+}
+
+TEST(WireframeMatcher, UsesTheTableToRejectPosesBelowIt) {
+  // A block lying on the table, seen from 650 mm above; the same observation with a table 200 mm
+  // higher leaves the block far below it.
+  const auto block = cad::FindCataloguePart({}, "stepped_block");
+  Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
+  cam_from_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cam_from_world.translation() = Eigen::Vector3d(0, 0, 650);
+  Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
+  world_from_part.translation() = Eigen::Vector3d(0, 0, 15);  // 60 × 40 × 30, centred
+  std::mt19937 rng(2);
+  ObservedWireframe observed;
+  AddObservation(*block, cam_from_world * world_from_part, {}, rng, observed);
+  const WireframeMatcher matcher(MatcherOptions{}, Models());
+  const MatcherResult on_table = matcher.Match(observed, TableInCamera(cam_from_world));
+  ASSERT_FALSE(on_table.parts.empty());
+  EXPECT_EQ(on_table.parts.front().name, "stepped_block");
+  Eigen::Isometry3d raised = Eigen::Isometry3d::Identity();
+  raised.translation() = Eigen::Vector3d(0, 0, -200);  // world z = 200 is the new table
+  const MatcherResult below = matcher.Match(observed, TableInCamera(cam_from_world * raised));
+  EXPECT_TRUE(below.parts.empty()) << below.parts.front();
+  EXPECT_GT(below.stats.rejected_table, 0);
+}
+
+TEST(MatcherOptions, CheckNamesTheBadField) {
+  EXPECT_NO_THROW(MatcherOptions{}.Check());
+  const auto message = [](const MatcherOptions& options) {
+    try {
+      options.Check();
+    } catch (const std::invalid_argument& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  };
+  EXPECT_THAT(message({.scale_mm = 0.0}), HasSubstr("MatcherOptions.scale_mm"));
+  EXPECT_THAT(message({.max_start_features = 0}), HasSubstr("MatcherOptions.max_start_features"));
+  EXPECT_THAT(message({.upper_end_point_limit = 0.5}),
+              HasSubstr("MatcherOptions.upper_end_point_limit"));
+  EXPECT_THAT(message({.max_radius_ratio = 0.9}), HasSubstr("MatcherOptions.max_radius_ratio"));
+  EXPECT_THAT(message({.num_threads = -1}), HasSubstr("MatcherOptions.num_threads"));
+  EXPECT_THROW(WireframeMatcher(MatcherOptions{.refinement_rounds = -1}, {}),
+               std::invalid_argument);
+}
+
+TEST(MatcherOptions, DefaultsAreThoseOfTable51) {
+  const MatcherOptions options;
+  EXPECT_EQ(options.scale_mm, 4.0);
+  EXPECT_EQ(options.max_relative_length_difference, 0.3);
+  EXPECT_EQ(options.max_cosine_difference, 0.2);
+  EXPECT_EQ(options.max_start_features, 10);
+  EXPECT_EQ(options.used_start_features, 3);
+  EXPECT_EQ(options.max_feature_pairs_per_model, 1000);
+  EXPECT_EQ(options.lower_end_point_limit, 0.3);
+  EXPECT_EQ(options.upper_end_point_limit, 1.2);
+  EXPECT_EQ(options.max_radius_ratio, 1.3);
+  EXPECT_EQ(options.min_support_fraction, 0.01);
+  EXPECT_EQ(options.max_overlap_fraction, 0.0);
+  EXPECT_EQ(options.close_support_fraction, 0.05);
+  EXPECT_EQ(options.table_below_factor, 5.0);
+  EXPECT_EQ(options.table_above_factor, 10.0);
+  EXPECT_EQ(options.table_weight_below, 0.1);
+  EXPECT_EQ(options.table_weight_above, 0.01);
+  EXPECT_EQ(options.refinement_rounds, 3);
+}
+
+}  // namespace
+}  // namespace palletlab::recog

@@ -19,15 +19,6 @@ double TorusDistance(const cad::Circle3d& circle,
   return std::sqrt(d1 * d1 + d3 * d3) - r;               // d4 − r
 }
 
-Eigen::Vector3d ClosestOnCircle(const cad::Circle3d& circle,
-                                const Eigen::Vector3d& unit_normal,
-                                const Eigen::Vector3d& point) {
-  Eigen::Vector3d radial = point - circle.centre_mm;
-  radial -= unit_normal.dot(radial) * unit_normal;
-  if (radial.norm() < 1e-12) radial = unit_normal.unitOrthogonal();
-  return circle.centre_mm + circle.radius_mm * radial.normalized();
-}
-
 }  // namespace
 
 PreparedObservation PrepareObservation(const MatcherOptions& options,
@@ -54,6 +45,8 @@ PreparedObservation PrepareObservation(const MatcherOptions& options,
     }
     prepared.circle_points_mm.push_back(std::move(points));
     prepared.circle_radii_mm.push_back(circle.radius_mm);
+    prepared.circle_centres_mm.push_back(circle.centre_mm);
+    prepared.circle_normals.push_back(n);
     prepared.feature_lengths_mm.push_back(2.0 * std::numbers::pi * circle.radius_mm);
   }
   for (const double length : prepared.feature_lengths_mm) prepared.total_length_mm += length;
@@ -76,6 +69,7 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
     const Eigen::Vector3d a_obs = part_from_cam * observation.edge_starts_mm[e];
     const Eigen::Vector3d b_obs = part_from_cam * observation.edge_ends_mm[e];
     double best_overlap = 0.0;
+    double best_distance = 0.0;
     Eigen::Vector3d best_a = Eigen::Vector3d::Zero();
     Eigen::Vector3d best_b = Eigen::Vector3d::Zero();
     for (const ModelLine& line : model.lines) {
@@ -92,8 +86,13 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
       }
       // eq. 71, limited to the model edge so that support never exceeds the model length.
       const double overlap = (std::min(t_high, 1.0) - std::max(t_low, 0.0)) * line.length_mm;
-      if (overlap > best_overlap) {
+      // Ties (parallel model edges both containing the observed one, e.g. at a chamfer) go to
+      // the nearer edge.
+      const double distance = (a_obs - a_proj).norm() + (b_obs - b_proj).norm();
+      if (overlap > best_overlap + 1e-9 ||
+          (overlap > best_overlap - 1e-9 && overlap > 0.0 && distance < best_distance)) {
         best_overlap = overlap;
+        best_distance = distance;
         best_a = a_proj;
         best_b = b_proj;
       }
@@ -118,6 +117,7 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
       points.push_back(part_from_cam * p);
     const double observed_radius = observation.circle_radii_mm[c];
     double best_length = 0.0;
+    double best_distance = 0.0;
     int best_circle = -1;
     for (size_t m = 0; m < model.wireframe.circles.size(); ++m) {
       const cad::Circle3d& circle = model.wireframe.circles[m];
@@ -125,14 +125,20 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
       if (!(ratio > 1.0 / options.max_radius_ratio && ratio < options.max_radius_ratio)) continue;
       const Eigen::Vector3d n = circle.normal.normalized();
       double length = 0.0;
-      bool previous_inside = TorusDistance(circle, n, points.front(), r) < 0.0;
+      double distance = 0.0;  // Σ torus distances, to break ties between concentric circles
+      double previous_distance = TorusDistance(circle, n, points.front(), r);
       for (size_t k = 1; k < points.size(); ++k) {
-        const bool inside = TorusDistance(circle, n, points[k], r) < 0.0;
-        if (inside && previous_inside) length += (points[k] - points[k - 1]).norm();  // eq. 78
-        previous_inside = inside;
+        const double d = TorusDistance(circle, n, points[k], r);
+        if (d < 0.0 && previous_distance < 0.0) {
+          length += (points[k] - points[k - 1]).norm();  // eq. 78
+          distance += d + r;
+        }
+        previous_distance = d;
       }
-      if (length > best_length) {
+      if (length > best_length + 1e-9 ||
+          (length > best_length - 1e-9 && length > 0.0 && distance < best_distance)) {
         best_length = length;
+        best_distance = distance;
         best_circle = static_cast<int>(m);
       }
     }
@@ -140,19 +146,27 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
     ++match.matched_circles;
     match.support_mm += best_length;
     match.evidence_mm[edge_count + c] = best_length;
+    // Point pairs (§5.8), differing from the thesis's segment end points: the centre and the
+    // axis point c + R n, which fix the circle's position and tilt in one step, and one point on
+    // the circle at the current rotation with a small weight, so that a single circle still
+    // gives three points. Closest points on the circle would resist every rotation about the
+    // circle's axis (their pairing is fixed during a fit) and converge slowly.
     const cad::Circle3d& circle = model.wireframe.circles[best_circle];
     const Eigen::Vector3d n = circle.normal.normalized();
-    // One pair per inside segment start, weighted by its length.
-    bool previous_inside = TorusDistance(circle, n, points.front(), r) < 0.0;
-    for (size_t k = 1; k < points.size(); ++k) {
-      const bool inside = TorusDistance(circle, n, points[k], r) < 0.0;
-      if (inside && previous_inside) {
-        match.model_points_mm.push_back(ClosestOnCircle(circle, n, points[k - 1]));
-        match.observed_points_mm.push_back(observation.circle_points_mm[c][k - 1]);
-        match.weights.push_back((points[k] - points[k - 1]).norm());
-      }
-      previous_inside = inside;
-    }
+    const double sign =
+        (cam_from_part.linear() * n).dot(observation.circle_normals[c]) >= 0.0 ? 1.0 : -1.0;
+    const Eigen::Vector3d u = n.unitOrthogonal();
+    match.model_points_mm.push_back(circle.centre_mm);
+    match.observed_points_mm.push_back(observation.circle_centres_mm[c]);
+    match.weights.push_back(0.5 * best_length);
+    match.model_points_mm.push_back(circle.centre_mm + circle.radius_mm * sign * n);
+    match.observed_points_mm.push_back(observation.circle_centres_mm[c] +
+                                       circle.radius_mm * observation.circle_normals[c]);
+    match.weights.push_back(0.5 * best_length);
+    match.model_points_mm.push_back(circle.centre_mm + circle.radius_mm * u);
+    match.observed_points_mm.push_back(observation.circle_centres_mm[c] +
+                                       circle.radius_mm * (cam_from_part.linear() * u));
+    match.weights.push_back(1e-4 * best_length);
   }
 
   // World information (§5.7.2): the lowest model point relative to the table.

@@ -24,6 +24,8 @@ struct PreparedObservation {
   // options.circle_segments + 1 points per circle (the first repeated at the end).
   std::vector<std::vector<Eigen::Vector3d>> circle_points_mm;
   std::vector<double> circle_radii_mm;
+  std::vector<Eigen::Vector3d> circle_centres_mm;
+  std::vector<Eigen::Vector3d> circle_normals;  // unit
   // Length of each feature, edges first, then circles (circumference): ‖O‖ is their sum.
   std::vector<double> feature_lengths_mm;
   double total_length_mm = 0.0;

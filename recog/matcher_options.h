@@ -72,6 +72,19 @@ struct MatcherOptions {
   double table_weight_below = 0.1;
   double table_weight_above = 0.01;
 
+  // Not in the thesis: decide conflicts only after the first refinement round (bad matches are
+  // still removed before it). A pose from one start feature is a few millimetres off at the far
+  // end of a part, so before refinement the right model can lose to a wrong one that happens to
+  // fit better; refining every surviving hypothesis once costs a second test of each. false is
+  // the thesis's order (Fig. 5-3). Default true.
+  bool refine_before_conflicts = true;
+
+  // Not in the thesis: after a pass of generation and testing, the whole procedure is repeated
+  // on the observed features no accepted hypothesis explains, up to this many passes, so that a
+  // scene may hold more parts than the used start features reach (with 3 start features, all
+  // may come from one part, §5.11.1). 1 is the thesis's single pass. Default 3.
+  int max_passes = 3;
+
   // Rounds of pose refinement from all matched point pairs, each followed by removal (§5.8).
   // Default 3.
   int refinement_rounds = 3;

@@ -68,8 +68,8 @@ class Removal {
         has_table_(has_table),
         stats_(stats) {}
 
-  // Bad matches (eq. 82, 85–86), then conflicts (eq. 83–84).
-  void Run(std::vector<Candidate>& candidates) const {
+  // Bad matches (eq. 82, 85–86), then conflicts (eq. 83–84) unless `bad_only`.
+  void Run(std::vector<Candidate>& candidates, bool bad_only = false) const {
     for (Candidate& c : candidates) {
       if (!c.alive) continue;
       if (c.match.support_mm <
@@ -82,7 +82,7 @@ class Removal {
         ++stats_.rejected_table;
       }
     }
-    ResolveConflicts(candidates);
+    if (!bad_only) ResolveConflicts(candidates);
   }
 
   // Greedy in order of support: a candidate survives only if it wins against every kept
@@ -170,8 +170,13 @@ class Removal {
     const double s_h = holder.match.support_mm;
     const double relative = (s_h - s_c) / std::max(s_h, s_c);
     if (relative > options_.close_support_fraction) return false;
-    if (has_table_ && challenger.match.table_score < holder.match.table_score) return true;
-    return false;
+    if (has_table_ && challenger.match.table_score != holder.match.table_score) {
+      return challenger.match.table_score < holder.match.table_score;
+    }
+    // Not in the thesis: without a table decision, the model explained more completely wins
+    // (support relative to the model length), e.g. a long shaft over a pin on one end circle.
+    return challenger.match.support_mm / models_[challenger.hypothesis.model].length_mm >
+           holder.match.support_mm / models_[holder.hypothesis.model].length_mm;
   }
 
   // Largest fraction of either box's volume inside the other, from a 6×6×6 grid of cell
@@ -273,45 +278,54 @@ WireframeMatcher::WireframeMatcher(const MatcherOptions& options, std::vector<Ma
   options_.Check();
 }
 
-MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
-                                      const std::optional<TablePlane>& table_in_cam) const {
-  const Clock::time_point start = Clock::now();
-  MatcherResult result;
-  MatcherStats& stats = result.stats;
+namespace {
 
-  const GenerationResult generation = GenerateHypotheses(options_, observed, models_);
-  stats.generation = generation.stats;
-  stats.hypotheses = static_cast<int>(generation.hypotheses.size());
-  const PreparedObservation observation = PrepareObservation(options_, observed);
-  stats.generation_s = SecondsSince(start);
+// One pass of Fig. 5-3 on `observed`: generation, testing, removal, refinement with removal.
+// Returns the surviving hypotheses (evidence indexed by `observed`'s features).
+std::vector<Candidate> RunPass(const MatcherOptions& options,
+                               const std::vector<MatcherModel>& models,
+                               const ObservedWireframe& observed,
+                               const std::optional<TablePlane>& table_in_cam,
+                               MatcherStats& stats) {
+  Clock::time_point stage = Clock::now();
+  const GenerationResult generation = GenerateHypotheses(options, observed, models);
+  stats.generation.start_features += generation.stats.start_features;
+  stats.generation.used_start_features += generation.stats.used_start_features;
+  stats.generation.used_s2 = stats.generation.used_s2 || generation.stats.used_s2;
+  stats.generation.feature_pairs += generation.stats.feature_pairs;
+  stats.generation.symmetric_duplicates += generation.stats.symmetric_duplicates;
+  stats.hypotheses += static_cast<int>(generation.hypotheses.size());
+  const PreparedObservation observation = PrepareObservation(options, observed);
+  stats.generation_s += SecondsSince(stage);
 
   std::vector<Candidate> candidates;
   candidates.reserve(generation.hypotheses.size());
   for (const Hypothesis& h : generation.hypotheses) candidates.push_back({h, {}, true, 0.0});
   std::vector<int> tests(candidates.size(), 0);
   const auto test_all = [&](bool resolve_rotation) {
-    ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
+    ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
       if (!c.alive) return;
       tests[i] += TestCandidate(
-          options_, observation, models_[c.hypothesis.model], table_in_cam, resolve_rotation, c);
+          options, observation, models[c.hypothesis.model], table_in_cam, resolve_rotation, c);
     });
   };
 
-  Clock::time_point stage = Clock::now();
-  test_all(/*resolve_rotation=*/true);
-  stats.testing_s = SecondsSince(stage);
-
-  const Removal removal(options_, models_, observation, table_in_cam.has_value(), stats);
   stage = Clock::now();
-  removal.Run(candidates);
+  test_all(/*resolve_rotation=*/true);
+  stats.testing_s += SecondsSince(stage);
+
+  const Removal removal(options, models, observation, table_in_cam.has_value(), stats);
+  stage = Clock::now();
+  removal.Run(candidates,
+              /*bad_only=*/options.refine_before_conflicts && options.refinement_rounds > 0);
   stats.removal_s += SecondsSince(stage);
 
   // Refinement (§5.8): re-estimate from all matched point pairs, re-test, remove; three times.
-  for (int round = 0; round < options_.refinement_rounds; ++round) {
+  for (int round = 0; round < options.refinement_rounds; ++round) {
     stage = Clock::now();
     std::vector<char> failed(candidates.size(), 0);
-    ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
+    ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
       if (!c.alive) return;
       const std::optional<RigidFitResult> fit =
@@ -334,13 +348,92 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     removal.Run(candidates);
     stats.removal_s += SecondsSince(stage);
   }
+  stats.tests += std::accumulate(tests.begin(), tests.end(), 0);
+  std::vector<Candidate> alive;
+  for (Candidate& c : candidates) {
+    if (c.alive) alive.push_back(std::move(c));
+  }
+  return alive;
+}
 
-  stage = Clock::now();
-  removal.Rigidity(candidates);
-  if (options_.second_best_check) removal.SecondBest(candidates);
+// The features of `observed` that give no evidence to any of `accepted` (evidence indexed by
+// `observed`), with `edge_origin`/`circle_origin` mapping them back to the original indices.
+ObservedWireframe Unexplained(const ObservedWireframe& observed,
+                              const std::vector<Candidate>& accepted,
+                              std::vector<int>& edge_origin,
+                              std::vector<int>& circle_origin) {
+  ObservedWireframe residual;
+  residual.vertices_mm = observed.vertices_mm;
+  std::vector<int> new_edge_origin;
+  std::vector<int> new_circle_origin;
+  const size_t edge_count = observed.edges.size();
+  const auto explained = [&](size_t feature) {
+    for (const Candidate& c : accepted) {
+      if (c.match.evidence_mm[feature] > 0.0) return true;
+    }
+    return false;
+  };
+  for (size_t e = 0; e < edge_count; ++e) {
+    if (explained(e)) continue;
+    residual.edges.push_back(observed.edges[e]);
+    new_edge_origin.push_back(edge_origin[e]);
+  }
+  for (size_t c = 0; c < observed.circles.size(); ++c) {
+    if (explained(edge_count + c)) continue;
+    residual.circles.push_back(observed.circles[c]);
+    new_circle_origin.push_back(circle_origin[c]);
+  }
+  edge_origin = std::move(new_edge_origin);
+  circle_origin = std::move(new_circle_origin);
+  return residual;
+}
+
+}  // namespace
+
+MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
+                                      const std::optional<TablePlane>& table_in_cam) const {
+  const Clock::time_point start = Clock::now();
+  MatcherResult result;
+  MatcherStats& stats = result.stats;
+
+  // Passes on what the accepted hypotheses leave unexplained (options.max_passes).
+  std::vector<Candidate> accepted;
+  ObservedWireframe remaining = observed;
+  std::vector<int> edge_origin(observed.edges.size());
+  std::vector<int> circle_origin(observed.circles.size());
+  std::iota(edge_origin.begin(), edge_origin.end(), 0);
+  std::iota(circle_origin.begin(), circle_origin.end(), 0);
+  for (int pass = 0; pass < options_.max_passes; ++pass) {
+    if (remaining.edges.empty() && remaining.circles.empty()) break;
+    ++stats.passes;
+    std::vector<Candidate> found = RunPass(options_, models_, remaining, table_in_cam, stats);
+    if (found.empty()) break;
+    remaining = Unexplained(remaining, found, edge_origin, circle_origin);
+    for (Candidate& c : found) accepted.push_back(std::move(c));
+  }
+
+  // The accepted hypotheses of all passes scored against the whole observation, so that the
+  // rigidity check compares like with like.
+  const PreparedObservation observation = PrepareObservation(options_, observed);
+  if (stats.passes > 1) {
+    ForEachHypothesis(options_.num_threads, accepted.size(), [&](size_t i) {
+      Candidate& c = accepted[i];
+      c.match = TestHypothesis(options_,
+                               observation,
+                               models_[c.hypothesis.model],
+                               c.hypothesis.cam_from_part,
+                               table_in_cam);
+    });
+    stats.tests += static_cast<int>(accepted.size());
+  }
+
+  const Clock::time_point stage = Clock::now();
+  const Removal removal(options_, models_, observation, table_in_cam.has_value(), stats);
+  removal.Rigidity(accepted);
+  if (options_.second_best_check) removal.SecondBest(accepted);
   stats.removal_s += SecondsSince(stage);
 
-  for (const Candidate& c : candidates) {
+  for (const Candidate& c : accepted) {
     if (!c.alive) continue;
     const MatcherModel& model = models_[c.hypothesis.model];
     result.parts.push_back({c.hypothesis.model,
@@ -356,7 +449,6 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
         return a.support_mm > b.support_mm;
       });
   stats.accepted = static_cast<int>(result.parts.size());
-  stats.tests = std::accumulate(tests.begin(), tests.end(), 0);
   stats.total_s = SecondsSince(start);
   if (options_.debug) {
     std::ostringstream text;
@@ -384,14 +476,15 @@ std::ostream& operator<<(std::ostream& os, const MatchedPart& part) {
 }
 
 std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
-  return os << "MatcherStats{" << stats.generation << ", hypotheses " << stats.hypotheses
-            << ", tests " << stats.tests << ", rejected: support " << stats.rejected_support
-            << ", table " << stats.rejected_table << ", conflict " << stats.rejected_conflict
-            << ", refinement " << stats.rejected_refinement << ", rigidity "
-            << stats.rejected_rigidity << ", second best " << stats.rejected_second_best
-            << "; accepted " << stats.accepted << "; times generation " << stats.generation_s
-            << " s, testing " << stats.testing_s << " s, refinement " << stats.refinement_s
-            << " s, removal " << stats.removal_s << " s, total " << stats.total_s << " s}";
+  return os << "MatcherStats{" << stats.generation << ", passes " << stats.passes << ", hypotheses "
+            << stats.hypotheses << ", tests " << stats.tests << ", rejected: support "
+            << stats.rejected_support << ", table " << stats.rejected_table << ", conflict "
+            << stats.rejected_conflict << ", refinement " << stats.rejected_refinement
+            << ", rigidity " << stats.rejected_rigidity << ", second best "
+            << stats.rejected_second_best << "; accepted " << stats.accepted
+            << "; times generation " << stats.generation_s << " s, testing " << stats.testing_s
+            << " s, refinement " << stats.refinement_s << " s, removal " << stats.removal_s
+            << " s, total " << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

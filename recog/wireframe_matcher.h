@@ -32,7 +32,8 @@ struct MatchedPart {
 };
 
 struct MatcherStats {
-  GenerationStats generation;
+  GenerationStats generation;  // summed over the passes
+  int passes = 0;
   int hypotheses = 0;            // after symmetry removal
   int tests = 0;                 // TestHypothesis calls, all rounds
   int rejected_support = 0;      // below δ1 (eq. 82)

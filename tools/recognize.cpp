@@ -1,0 +1,319 @@
+// `palletlab recognize --dataset DIR --out results.csv`: runs the wireframe matcher (thesis
+// chapter 5) on every frame of a dataset and writes BOP results (poses in the left camera frame)
+// plus a JSON of per-image details. The observation comes from a source: `truth` builds it from
+// the ground truth (features visible in both views, optional noise), `stereo` will run
+// DetectPrimitives on both images and reconstruct the wireframe once the stereo stage exists.
+// With ground truth present it prints the thesis's §6.1 counts (correct / incorrect / no
+// detection) and the median pose errors (minimised over the part's symmetries).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cad/file_io.h"
+#include "recog/symmetric_pose.h"
+#include "recog/truth_observation.h"
+#include "recog/wireframe_matcher.h"
+#include "scenes/bop_results.h"
+#include "scenes/dataset_reader.h"
+#include "scenes/model_files.h"
+#include "tools/command.h"
+
+namespace palletlab::tools {
+namespace {
+
+struct RecognizeCommandOptions {
+  std::string dataset_dir;
+  std::string models_dir;  // empty: the dataset's models/
+  std::string out_csv;
+  std::string details_json;  // empty: next to --out with .json
+  std::string observations = "truth";
+  double noise_mm = 0.0;
+  std::uint64_t seed = 1;
+  double min_visible_fraction = 0.5;
+  std::string frames;  // "a:b", empty = all
+  bool s5 = false;
+  bool second_best = false;
+  bool no_table = false;
+  int threads = 1;
+  bool debug = false;
+};
+
+// Makes the observation of one frame. A new source is one more case in MakeSource.
+using ObservationSource = std::function<recog::ObservedWireframe(const scenes::FrameTruth&)>;
+
+ObservationSource MakeSource(const RecognizeCommandOptions& options,
+                             const std::map<int, const cad::Part*>& part_by_obj_id) {
+  if (options.observations == "truth") {
+    recog::TruthObservationOptions truth;
+    truth.min_visible_fraction = options.min_visible_fraction;
+    truth.noise_mm = options.noise_mm;
+    truth.seed = options.seed;
+    truth.Check();
+    return [truth, &part_by_obj_id](const scenes::FrameTruth& frame) {
+      return recog::TruthObservation(truth, frame, part_by_obj_id);
+    };
+  }
+  if (options.observations == "stereo") {
+    // To add: DetectPrimitives on frame.left.gray and frame.right.gray (read the frame with
+    // DatasetReader::ReadFrame), then ReconstructWireframe with the calibration.
+    throw std::runtime_error("observation source 'stereo' needs the stereo stage (recog/stereo.h)");
+  }
+  throw std::runtime_error("unknown observation source '" + options.observations +
+                           "' (truth or stereo)");
+}
+
+Eigen::Isometry3d Pose(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation_mm) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = rotation;
+  pose.translation() = translation_mm;
+  return pose;
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+std::pair<int, int> FrameRange(const std::string& text) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) throw std::runtime_error("--frames must be a:b, got " + text);
+  return {std::stoi(text.substr(0, colon)), std::stoi(text.substr(colon + 1))};
+}
+
+void Run(const RecognizeCommandOptions& options) {
+  const scenes::DatasetReader reader(options.dataset_dir);
+  const std::vector<cad::Part> parts =
+      options.models_dir.empty() ? reader.ReadModels() : scenes::ReadModelFiles(options.models_dir);
+  std::map<int, const cad::Part*> part_by_obj_id;
+  for (const cad::Part& part : parts) part_by_obj_id[part.obj_id] = &part;
+  const ObservationSource observe = MakeSource(options, part_by_obj_id);
+
+  recog::MatcherOptions matcher_options;
+  matcher_options.use_s5 = options.s5;
+  matcher_options.second_best_check = options.second_best;
+  matcher_options.num_threads = options.threads;
+  matcher_options.debug = options.debug;
+  const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
+
+  std::vector<int> frame_ids = reader.FrameIds();
+  if (!options.frames.empty()) {
+    const auto [first, last] = FrameRange(options.frames);
+    std::erase_if(frame_ids, [&](int id) { return id < first || id >= last; });
+  }
+
+  std::vector<scenes::BopResult> results;
+  nlohmann::json images = nlohmann::json::array();
+  int correct = 0, incorrect = 0, no_detection = 0, with_wrong_part = 0, with_truth = 0;
+  std::vector<double> rotation_errors_deg, translation_errors_mm, times_s;
+  for (const int im_id : frame_ids) {
+    const scenes::FrameTruth frame = reader.ReadFrameTruth(im_id);
+    const recog::ObservedWireframe observed = observe(frame);
+    std::optional<recog::TablePlane> table;
+    if (!options.no_table) {
+      table =
+          recog::TableInCamera(Pose(frame.left.camera.cam_R_w2c, frame.left.camera.cam_t_w2c_mm));
+    }
+    const recog::MatcherResult result = matcher.Match(observed, table);
+    const recog::MatcherStats& stats = result.stats;
+    times_s.push_back(stats.total_s);
+
+    nlohmann::json detections = nlohmann::json::array();
+    for (const recog::MatchedPart& found : result.parts) {
+      scenes::BopResult bop;
+      bop.scene_id = reader.SceneIdOf(im_id);
+      bop.im_id = im_id;
+      bop.obj_id = found.obj_id;
+      bop.score = found.score;
+      bop.cam_R_m2c = found.cam_from_part.linear();
+      bop.cam_t_m2c_mm = found.cam_from_part.translation();
+      bop.time_s = stats.total_s;
+      results.push_back(bop);
+      detections.push_back({{"obj_id", found.obj_id},
+                            {"name", found.name},
+                            {"score", found.score},
+                            {"support_mm", found.support_mm},
+                            {"rotation_unresolved", found.rotation_unresolved}});
+    }
+
+    // §6.1: correct when a right part is among the accepted hypotheses, incorrect when only
+    // wrong parts are, no detection when none is.
+    std::string outcome = "no truth";
+    nlohmann::json errors = nlohmann::json::array();
+    if (!frame.left.gt.empty()) {
+      ++with_truth;
+      bool right = false, wrong = false;
+      for (const recog::MatchedPart& found : result.parts) {
+        const bool in_truth =
+            std::any_of(frame.left.gt.begin(), frame.left.gt.end(), [&](const scenes::GtPose& gt) {
+              return gt.obj_id == found.obj_id;
+            });
+        (in_truth ? right : wrong) = true;
+      }
+      if (wrong) ++with_wrong_part;
+      if (right) {
+        ++correct;
+        outcome = "correct";
+      } else if (wrong) {
+        ++incorrect;
+        outcome = "incorrect";
+      } else {
+        ++no_detection;
+        outcome = "no detection";
+      }
+      // Pose error of each ground-truth instance against the best accepted part of its obj_id.
+      for (const scenes::GtPose& gt : frame.left.gt) {
+        for (const recog::MatchedPart& found : result.parts) {
+          if (found.obj_id != gt.obj_id) continue;
+          const recog::PoseDifference error =
+              recog::MinimalPoseDifference(part_by_obj_id.at(gt.obj_id)->wireframe.symmetries,
+                                           found.cam_from_part,
+                                           Pose(gt.cam_R_m2c, gt.cam_t_m2c_mm));
+          rotation_errors_deg.push_back(error.rotation_rad * 180.0 / std::numbers::pi);
+          translation_errors_mm.push_back(error.translation_mm);
+          errors.push_back({{"obj_id", gt.obj_id},
+                            {"rotation_deg", error.rotation_rad * 180.0 / std::numbers::pi},
+                            {"translation_mm", error.translation_mm},
+                            {"rotation_unresolved", found.rotation_unresolved}});
+          break;
+        }
+      }
+    }
+    images.push_back({{"im_id", im_id},
+                      {"scene_id", reader.SceneIdOf(im_id)},
+                      {"outcome", outcome},
+                      {"observed_edges", observed.edges.size()},
+                      {"observed_circles", observed.circles.size()},
+                      {"start_features", stats.generation.start_features},
+                      {"used_start_features", stats.generation.used_start_features},
+                      {"feature_pairs", stats.generation.feature_pairs},
+                      {"symmetric_duplicates", stats.generation.symmetric_duplicates},
+                      {"hypotheses", stats.hypotheses},
+                      {"tests", stats.tests},
+                      {"passes", stats.passes},
+                      {"rejected",
+                       {{"support", stats.rejected_support},
+                        {"table", stats.rejected_table},
+                        {"conflict", stats.rejected_conflict},
+                        {"refinement", stats.rejected_refinement},
+                        {"rigidity", stats.rejected_rigidity},
+                        {"second_best", stats.rejected_second_best}}},
+                      {"accepted", stats.accepted},
+                      {"times_s",
+                       {{"generation", stats.generation_s},
+                        {"testing", stats.testing_s},
+                        {"refinement", stats.refinement_s},
+                        {"removal", stats.removal_s},
+                        {"total", stats.total_s}}},
+                      {"detections", detections},
+                      {"errors", errors}});
+  }
+
+  scenes::WriteResultsCsv(results, options.out_csv);
+  double mean_s = 0.0, max_s = 0.0;
+  for (const double t : times_s) {
+    mean_s += t;
+    max_s = std::max(max_s, t);
+  }
+  if (!times_s.empty()) mean_s /= static_cast<double>(times_s.size());
+  const nlohmann::json summary = {{"images", frame_ids.size()},
+                                  {"observations", options.observations},
+                                  {"noise_mm", options.noise_mm},
+                                  {"s5", options.s5},
+                                  {"second_best", options.second_best},
+                                  {"table", !options.no_table},
+                                  {"correct", correct},
+                                  {"incorrect", incorrect},
+                                  {"no_detection", no_detection},
+                                  {"images_with_a_wrong_part", with_wrong_part},
+                                  {"median_rotation_error_deg", Median(rotation_errors_deg)},
+                                  {"median_translation_error_mm", Median(translation_errors_mm)},
+                                  {"mean_time_s", mean_s},
+                                  {"max_time_s", max_s}};
+  std::filesystem::path details = options.details_json;
+  if (details.empty()) details = std::filesystem::path(options.out_csv).replace_extension(".json");
+  cad::WriteFileAtomically(details,
+                           nlohmann::json{{"summary", summary}, {"images", images}}.dump(1) + "\n");
+
+  std::cout << fmt::format("palletlab recognize: {} images, {} detections → {} ({})\n",
+                           frame_ids.size(),
+                           results.size(),
+                           options.out_csv,
+                           details.string());
+  if (with_truth > 0) {
+    const auto percent = [&](int count) { return 100.0 * count / with_truth; };
+    std::cout << fmt::format(
+        "  correct {} ({:.1f} %), incorrect {} ({:.1f} %), no detection {} ({:.1f} %); images with "
+        "a "
+        "wrong part accepted {}\n",
+        correct,
+        percent(correct),
+        incorrect,
+        percent(incorrect),
+        no_detection,
+        percent(no_detection),
+        with_wrong_part);
+    std::cout << fmt::format("  median error {:.3f} mm, {:.3f}° over {} matched instances\n",
+                             Median(translation_errors_mm),
+                             Median(rotation_errors_deg),
+                             translation_errors_mm.size());
+  }
+  std::cout << fmt::format("  matcher time per pair: mean {:.2f} ms, max {:.2f} ms ({} thread{})\n",
+                           1e3 * mean_s,
+                           1e3 * max_s,
+                           options.threads,
+                           options.threads == 1 ? "" : "s");
+}
+
+}  // namespace
+
+Command AddRecognizeCommand(CLI::App& parent) {
+  auto options = std::make_shared<RecognizeCommandOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "recognize",
+      "Recognise the parts of every frame of a dataset with the wireframe matcher (thesis ch. 5) "
+      "and write BOP results");
+  app->add_option("--dataset", options->dataset_dir, "Dataset folder")->required();
+  app->add_option("--models", options->models_dir, "Models folder; default: the dataset's models/");
+  app->add_option("--out", options->out_csv, "BOP results CSV to write")->required();
+  app->add_option("--details",
+                  options->details_json,
+                  "Per-image details JSON; default: --out with the extension .json");
+  app->add_option("--observations", options->observations, "Observation source: truth or stereo")
+      ->check(CLI::IsMember({"truth", "stereo"}))
+      ->capture_default_str();
+  app->add_option("--noise-mm", options->noise_mm, "truth: Gaussian noise σ on the vertices, mm")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_option("--seed", options->seed, "truth: seed of the noise")->capture_default_str();
+  app->add_option("--min-visible",
+                  options->min_visible_fraction,
+                  "truth: smallest visible fraction of a feature in both views")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
+  app->add_flag("--s5", options->s5, "Use start preference function s5 (line + circle)");
+  app->add_flag("--second-best",
+                options->second_best,
+                "Reject a best hypothesis that is not clearly "
+                "better than a rival of another part (§7.6.4)");
+  app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
+  app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_flag("--debug", options->debug, "Log the matcher's per-stage statistics");
+  return {app, [options] { Run(*options); }};
+}
+
+}  // namespace palletlab::tools

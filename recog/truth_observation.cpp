@@ -68,7 +68,7 @@ double VisibleEdgeFraction(const scenes::InstanceFeatures& features,
                            const Eigen::Isometry3d& cam_from_part,
                            const Eigen::Matrix3d& cam_K) {
   const cad::WireframeEdge& edge = model.edges.at(model_edge);
-  const auto project = [&](const Eigen::Vector3d& point_in_part) {
+  const auto project = [&](const Eigen::Vector3d& point_in_part) -> Eigen::Vector2d {
     return (cam_K * (cam_from_part * point_in_part)).hnormalized();
   };
   const double full_px =

@@ -64,6 +64,8 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
   HypothesisMatch match;
   match.evidence_mm.assign(observation.feature_lengths_mm.size(), 0.0);
 
+  double distance_sum = 0.0;  // Σ mean distance × matched length
+
   // Straight edges (§5.5.2): the best model edge for each observed edge.
   for (size_t e = 0; e < edge_count; ++e) {
     const Eigen::Vector3d a_obs = part_from_cam * observation.edge_starts_mm[e];
@@ -101,6 +103,7 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
     ++match.matched_edges;
     match.support_mm += best_overlap;
     match.evidence_mm[e] = best_overlap;
+    distance_sum += 0.5 * best_distance * best_overlap;
     match.model_points_mm.push_back(best_a);
     match.observed_points_mm.push_back(observation.edge_starts_mm[e]);
     match.model_points_mm.push_back(best_b);
@@ -125,13 +128,15 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
       if (!(ratio > 1.0 / options.max_radius_ratio && ratio < options.max_radius_ratio)) continue;
       const Eigen::Vector3d n = circle.normal.normalized();
       double length = 0.0;
-      double distance = 0.0;  // Σ torus distances, to break ties between concentric circles
+      // Σ distance to the circle × segment length: breaks ties between concentric circles.
+      double distance = 0.0;
       double previous_distance = TorusDistance(circle, n, points.front(), r);
       for (size_t k = 1; k < points.size(); ++k) {
         const double d = TorusDistance(circle, n, points[k], r);
         if (d < 0.0 && previous_distance < 0.0) {
-          length += (points[k] - points[k - 1]).norm();  // eq. 78
-          distance += d + r;
+          const double segment = (points[k] - points[k - 1]).norm();
+          length += segment;  // eq. 78
+          distance += (d + r) * segment;
         }
         previous_distance = d;
       }
@@ -146,6 +151,7 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
     ++match.matched_circles;
     match.support_mm += best_length;
     match.evidence_mm[edge_count + c] = best_length;
+    distance_sum += best_distance;
     // Point pairs (§5.8), differing from the thesis's segment end points: the centre and the
     // axis point c + R n, which fix the circle's position and tilt in one step, and one point on
     // the circle at the current rotation with a small weight, so that a single circle still
@@ -169,6 +175,8 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
     match.weights.push_back(1e-4 * best_length);
   }
 
+  if (match.support_mm > 0.0) match.mean_distance_mm = distance_sum / match.support_mm;
+
   // World information (§5.7.2): the lowest model point relative to the table.
   if (table_in_cam) {
     const Eigen::Vector3d up_in_part = part_from_cam.linear() * table_in_cam->normal();
@@ -186,8 +194,9 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
 }
 
 std::ostream& operator<<(std::ostream& os, const HypothesisMatch& match) {
-  os << "HypothesisMatch{support " << match.support_mm << " mm, " << match.matched_edges
-     << " edges, " << match.matched_circles << " circles, " << match.weights.size() << " pairs";
+  os << "HypothesisMatch{support " << match.support_mm << " mm, mean distance "
+     << match.mean_distance_mm << " mm, " << match.matched_edges << " edges, "
+     << match.matched_circles << " circles, " << match.weights.size() << " pairs";
   if (match.lowest_height_mm) {
     os << ", lowest " << *match.lowest_height_mm << " mm"
        << (match.within_table_limits ? "" : " (outside table limits)") << ", table score "

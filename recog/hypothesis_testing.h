@@ -42,6 +42,9 @@ struct HypothesisMatch {
   double support_mm = 0.0;  // Σ matched lengths (eq. 71 and 78)
   // Support given by each observed feature (edges first, then circles), mm.
   std::vector<double> evidence_mm;
+  // Mean distance of the matched observed features from their model features (end points from
+  // the model edge, circle points from the model circle), weighted by matched length, mm.
+  double mean_distance_mm = 0.0;
   int matched_edges = 0;
   int matched_circles = 0;
   // Point pairs for refinement: model points (part frame) ↔ observed points (camera frame),

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <numbers>
 #include <numeric>
 #include <sstream>
@@ -170,11 +171,22 @@ class Removal {
     const double s_h = holder.match.support_mm;
     const double relative = (s_h - s_c) / std::max(s_h, s_c);
     if (relative > options_.close_support_fraction) return false;
-    if (has_table_ && challenger.match.table_score != holder.match.table_score) {
+    // The table score decides when it tells the two apart: lowest points more than r apart in
+    // height (below that, the difference is measurement noise).
+    const double table_resolution =
+        options_.table_weight_above * options_.scale_mm * options_.scale_mm;
+    if (has_table_ &&
+        std::abs(challenger.match.table_score - holder.match.table_score) > table_resolution) {
       return challenger.match.table_score < holder.match.table_score;
     }
-    // Not in the thesis: without a table decision, the model explained more completely wins
-    // (support relative to the model length), e.g. a long shaft over a pin on one end circle.
+    // Not in the thesis: then the closer fit (mean distance of the matched features, e.g. a
+    // circle of the right radius over one 1 mm smaller), then the model explained more
+    // completely (support relative to the model length).
+    const double distance_resolution = 0.1 * options_.scale_mm;
+    if (std::abs(challenger.match.mean_distance_mm - holder.match.mean_distance_mm) >
+        distance_resolution) {
+      return challenger.match.mean_distance_mm < holder.match.mean_distance_mm;
+    }
     return challenger.match.support_mm / models_[challenger.hypothesis.model].length_mm >
            holder.match.support_mm / models_[holder.hypothesis.model].length_mm;
   }

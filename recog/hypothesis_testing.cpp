@@ -95,8 +95,15 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
           (overlap > best_overlap - 1e-9 && overlap > 0.0 && distance < best_distance)) {
         best_overlap = overlap;
         best_distance = distance;
-        best_a = a_proj;
-        best_b = b_proj;
+        // An end point near a model vertex is paired with the vertex itself (a corner fixes
+        // the position along the edge too); otherwise with its projection (eq. 66).
+        const double snap = options.vertex_pair_distance_mm;
+        best_a = (a_obs - line.start_mm).norm() < snap ? line.start_mm
+                 : (a_obs - line.end_mm).norm() < snap ? line.end_mm
+                                                       : a_proj;
+        best_b = (b_obs - line.start_mm).norm() < snap ? line.start_mm
+                 : (b_obs - line.end_mm).norm() < snap ? line.end_mm
+                                                       : b_proj;
       }
     }
     if (best_overlap <= 0.0) continue;

@@ -72,6 +72,8 @@ void MatcherOptions::Check() const {
           "refinement_rounds",
           "in [0, 100]",
           refinement_rounds);
+  Require(
+      vertex_pair_distance_mm >= 0.0, "vertex_pair_distance_mm", ">= 0", vertex_pair_distance_mm);
   Require(max_passes >= 1 && max_passes <= 100, "max_passes", "in [1, 100]", max_passes);
   Require(symmetry_max_translation_mm >= 0.0,
           "symmetry_max_translation_mm",

@@ -85,6 +85,13 @@ struct MatcherOptions {
   // may come from one part, §5.11.1). 1 is the thesis's single pass. Default 3.
   int max_passes = 3;
 
+  // Refinement point pairs of straight edges: the thesis pairs each observed end point with its
+  // projection onto the model edge (§5.5.2), which leaves the position along the edge to the
+  // other edges. Not in the thesis: an end point closer than this to a model vertex is paired
+  // with the vertex (corners from line-graph junctions are accurate, §4.3.2). 0 is the thesis's
+  // pairing. Default 2 mm (r / 2).
+  double vertex_pair_distance_mm = 2.0;
+
   // Rounds of pose refinement from all matched point pairs, each followed by removal (§5.8).
   // Default 3.
   int refinement_rounds = 3;

@@ -306,3 +306,47 @@ TEST(MatcherOptions, DefaultsAreThoseOfTable51) {
 
 }  // namespace
 }  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// The bore of the hex prism and one outer edge: s3 alone leaves the rotation about the bore axis
+// open (with the rotation sweep off), s5 (line + circle) fixes it.
+TEST(StartFeatures, S5ResolvesTheRotationThatS3LeavesOpen) {
+  const auto hex = cad::FindCataloguePart({}, "hex_prism_bore");
+  ASSERT_TRUE(hex.has_value());
+  std::mt19937 rng(29);
+  const Eigen::Isometry3d truth = RandomPose(rng);
+  ObservedWireframe full;
+  AddObservation(*hex, truth, {}, rng, full);
+  // Keep the first circle and the longest edge not parallel to the circle's plane.
+  ObservedWireframe observed;
+  observed.vertices_mm = full.vertices_mm;
+  observed.circles = {full.circles.front()};
+  const Eigen::Vector3d n = full.circles.front().circle.normal;
+  for (const ObservedEdge& edge : full.edges) {
+    const Eigen::Vector3d d =
+        (full.vertices_mm[edge.end] - full.vertices_mm[edge.start]).normalized();
+    if (std::abs(d.dot(n)) > 0.9) {
+      observed.edges = {edge};
+      break;
+    }
+  }
+  ASSERT_EQ(observed.edges.size(), 1u);
+  const std::vector<MatcherModel> models = {PrepareModel(hex->name, hex->obj_id, hex->wireframe)};
+  const MatcherOptions without{.unresolved_rotation_steps = 0};
+  const MatcherOptions with{.use_s5 = true, .unresolved_rotation_steps = 0};
+  const MatcherResult s3_only = WireframeMatcher(without, models).Match(observed);
+  const MatcherResult s5 = WireframeMatcher(with, models).Match(observed);
+  ASSERT_FALSE(s3_only.parts.empty());
+  EXPECT_TRUE(s3_only.parts.front().rotation_unresolved);
+  ASSERT_FALSE(s5.parts.empty());
+  EXPECT_FALSE(s5.parts.front().rotation_unresolved);
+  const PoseDifference error =
+      MinimalPoseDifference(hex->wireframe.symmetries, s5.parts.front().cam_from_part, truth);
+  EXPECT_LT(error.rotation_rad, 1e-6) << error;
+  EXPECT_LT(error.translation_mm, 1e-6) << error;
+}
+
+}  // namespace
+}  // namespace palletlab::recog

@@ -1,0 +1,62 @@
+// `palletlab recognize` on a one-frame dataset with observations from the ground truth.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "scenes/bop_results.h"
+#include "tests/testing/run_command.h"
+
+namespace palletlab::tools {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunPalletlab;
+
+class RecognizeCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::filesystem::remove_all(Folder());
+    // Frame 0 of the thesis protocol (the small block), one sample per pixel: only the ground
+    // truth is used.
+    const auto made =
+        RunPalletlab("dataset thesis_protocol --frames 0:1 --spp 1 --threads 1 --out " +
+                     (Folder() / "dataset").string());
+    ASSERT_EQ(made.exit_code, 0) << made.err;
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(Folder()); }
+  static std::filesystem::path Folder() {
+    return std::filesystem::temp_directory_path() / "palletlab_recognize_test";
+  }
+};
+
+TEST_F(RecognizeCommand, FindsThePartFromTruthObservations) {
+  const std::filesystem::path csv = Folder() / "results.csv";
+  const auto result = RunPalletlab("recognize --dataset " + (Folder() / "dataset").string() +
+                                   " --observations truth --noise-mm 0.5 --out " + csv.string());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_THAT(result.out, HasSubstr("correct 1 (100.0 %), incorrect 0"));
+  const std::vector<scenes::BopResult> results = scenes::ReadResultsCsv(csv);
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results.front().obj_id, 1);  // small_block
+  EXPECT_GT(results.front().time_s, 0.0);
+  EXPECT_TRUE(std::filesystem::exists(Folder() / "results.json"));
+}
+
+TEST_F(RecognizeCommand, StereoSourceNeedsTheStereoStage) {
+  const auto result =
+      RunPalletlab("recognize --dataset " + (Folder() / "dataset").string() +
+                   " --observations stereo --out " + (Folder() / "stereo.csv").string());
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_THAT(result.err, HasSubstr("observation source 'stereo' needs the stereo stage"));
+}
+
+TEST_F(RecognizeCommand, MissingDatasetIsAnError) {
+  const auto result = RunPalletlab("recognize --dataset /nonexistent/palletlab --out " +
+                                   (Folder() / "none.csv").string());
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_THAT(result.err, HasSubstr("palletlab recognize: "));
+}
+
+}  // namespace
+}  // namespace palletlab::tools

@@ -361,6 +361,26 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
     stats.removal_s += SecondsSince(stage);
   }
   stats.tests += std::accumulate(tests.begin(), tests.end(), 0);
+  if (options.debug) {
+    // The best-supported hypothesis of every model at the end of the pass, kept or not.
+    std::vector<int> best(models.size(), -1);
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      const int m = candidates[i].hypothesis.model;
+      if (best[m] < 0 || candidates[i].match.support_mm > candidates[best[m]].match.support_mm) {
+        best[m] = static_cast<int>(i);
+      }
+    }
+    for (size_t m = 0; m < models.size(); ++m) {
+      if (best[m] < 0) continue;
+      const Candidate& c = candidates[best[m]];
+      std::ostringstream text;
+      text << c.match;
+      spdlog::info("matcher: best of '{}' ({}): {}",
+                   models[m].name,
+                   c.alive ? "kept" : "removed",
+                   text.str());
+    }
+  }
   std::vector<Candidate> alive;
   for (Candidate& c : candidates) {
     if (c.alive) alive.push_back(std::move(c));

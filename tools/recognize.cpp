@@ -44,6 +44,7 @@ struct RecognizeCommandOptions {
   bool s5 = false;
   bool second_best = false;
   bool no_table = false;
+  bool thesis_only = false;
   int threads = 1;
   bool debug = false;
 };
@@ -105,6 +106,13 @@ void Run(const RecognizeCommandOptions& options) {
   matcher_options.second_best_check = options.second_best;
   matcher_options.num_threads = options.threads;
   matcher_options.debug = options.debug;
+  if (options.thesis_only) {
+    // Switch off every addition to the thesis's procedure (see recog/matcher_options.h).
+    matcher_options.unresolved_rotation_steps = 0;
+    matcher_options.refine_before_conflicts = false;
+    matcher_options.max_passes = 1;
+    matcher_options.vertex_pair_distance_mm = 0.0;
+  }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
   std::vector<int> frame_ids = reader.FrameIds();
@@ -233,6 +241,7 @@ void Run(const RecognizeCommandOptions& options) {
                                   {"s5", options.s5},
                                   {"second_best", options.second_best},
                                   {"table", !options.no_table},
+                                  {"thesis_only", options.thesis_only},
                                   {"correct", correct},
                                   {"incorrect", incorrect},
                                   {"no_detection", no_detection},
@@ -308,6 +317,11 @@ Command AddRecognizeCommand(CLI::App& parent) {
                 options->second_best,
                 "Reject a best hypothesis that is not clearly "
                 "better than a rival of another part (§7.6.4)");
+  app->add_flag(
+      "--thesis-only",
+      options->thesis_only,
+      "Switch off the matcher's additions to the thesis (rotation sweep for single circles, "
+      "conflicts after the first refinement, passes on unexplained features, vertex pairs)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddSceneCommand(app),
                                    palletlab::tools::AddDatasetCommand(app),
                                    palletlab::tools::AddRenderCommand(app),
+                                   palletlab::tools::AddCalibrateCommand(app),
                                    palletlab::tools::AddRecognizeCommand(app)};
 
   try {

@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddDatasetCommand(app),
                                    palletlab::tools::AddRenderCommand(app),
                                    palletlab::tools::AddCalibrateCommand(app),
-                                   palletlab::tools::AddScoreCommand(app)};
+                                   palletlab::tools::AddScoreCommand(app),
+                                   palletlab::tools::AddRecognizeCommand(app)};
 
   try {
     app.parse(argc, argv);

@@ -27,8 +27,9 @@ struct Material {
   Eigen::Vector3d kappa = Eigen::Vector3d::Zero();
   // GGX roughness α (conductor, plastic coat), in [0.001, 1]; 0.001 is a near-perfect mirror.
   double roughness = 0.3;
-  // Anisotropy in [0, 1): α_u = α / (1 − a), α_v = α · (1 − a), the grain along the part's x axis
-  // (machined surfaces). 0 is isotropic.
+  // Anisotropy a in [0, 1) of machined surfaces, whose marks (the grain) run along the part's x
+  // axis: α along the grain is α · (1 − a), across it α / (1 − a) (at most 1), so highlights
+  // stretch across the marks. 0 is isotropic.
   double anisotropy = 0.0;
   // Index of refraction of a plastic coat or of glass.
   double ior = 1.5;

@@ -144,8 +144,10 @@ Bsdf::Bsdf(const scenes::Material& material) {
   kappa_ = material.kappa.cast<float>().array();
   const float alpha = static_cast<float>(material.roughness);
   const float a = static_cast<float>(material.anisotropy);
-  alpha_u_ = std::min(1.0f, alpha / (1.0f - a));
-  alpha_v_ = std::max(1e-3f, alpha * (1.0f - a));
+  // Machining marks run along the grain (local u): the surface is smoother along them and rougher
+  // across them, so the highlight stretches across the marks, as on brushed or turned metal.
+  alpha_u_ = std::max(1e-3f, alpha * (1.0f - a));
+  alpha_v_ = std::min(1.0f, alpha / (1.0f - a));
   ior_ = static_cast<float>(material.ior);
   smooth_ = alpha < kSmoothAlpha;
 }

@@ -96,6 +96,83 @@ TEST(ApplySensor, ReadNoiseAddsItsVariance) {
   EXPECT_NEAR(sum2 / pixels.size() - mean * mean, 36.0 + 1.0 / 12, 0.05 * 36.0);
 }
 
+double Mean(const std::vector<std::uint8_t>& pixels) {
+  double sum = 0.0;
+  for (const std::uint8_t p : pixels) sum += p;
+  return sum / pixels.size();
+}
+
+double Variance(const std::vector<std::uint8_t>& pixels) {
+  const double mean = Mean(pixels);
+  double sum2 = 0.0;
+  for (const std::uint8_t p : pixels) sum2 += (p - mean) * (p - mean);
+  return sum2 / pixels.size();
+}
+
+// The photon transfer curve of a flat patch with shot and read noise and a gain: with
+// k = gain · 255 / full well grey levels per electron, the variance of the grey value is
+// k · mean (shot noise: Poisson electrons) + (k σ_read)² + 1/12 (rounding), at every level.
+TEST(ApplySensor, FlatPatchVarianceIsGainTimesSignalPlusReadNoiseSquared) {
+  scenes::Sensor sensor;
+  sensor.shot_noise = true;
+  sensor.read_noise_electrons = 8.0;
+  sensor.full_well_electrons = 1000.0;
+  sensor.gain = 2.0;
+  const double k = sensor.gain * 255.0 / sensor.full_well_electrons;  // 0.51 grey levels / e⁻
+  constexpr int kSide = 128;
+  for (const double electrons : {50.0, 150.0, 300.0}) {
+    const float radiance = static_cast<float>(electrons / sensor.full_well_electrons);
+    const auto pixels = ApplySensor(
+        sensor, kSide, kSide, Constant(kSide, kSide, radiance, radiance, radiance), 9, 0);
+    const double mean = Mean(pixels);
+    const double expected_variance =
+        k * mean + std::pow(k * sensor.read_noise_electrons, 2) + 1.0 / 12;
+    EXPECT_NEAR(mean, k * electrons, 0.01 * k * electrons) << electrons << " e-";
+    // 16384 samples: the variance estimate's own relative σ is √(2/N) ≈ 1.1 %.
+    EXPECT_NEAR(Variance(pixels), expected_variance, 0.05 * expected_variance)
+        << electrons << " e-";
+  }
+}
+
+// A one-pixel bright line blurred by the defocus Gaussian: each row's profile has the Gaussian's
+// variance σ² and keeps the line's energy.
+TEST(ApplySensor, DefocusBlurSpreadsALineByItsSigma) {
+  scenes::Sensor sensor = Noiseless();
+  sensor.defocus_blur_px = 1.5;
+  constexpr int kSide = 33;
+  std::vector<float> radiance = Constant(kSide, kSide, 0.0f, 0.0f, 0.0f);
+  for (int y = 0; y < kSide; ++y) {
+    for (int c = 0; c < 3; ++c) radiance[3 * (static_cast<size_t>(y) * kSide + 16) + c] = 3.0f;
+  }
+  const auto pixels = ApplySensor(sensor, kSide, kSide, radiance, 1, 0);
+  const std::uint8_t* row = &pixels[16 * kSide];
+  double sum = 0.0, moment = 0.0;
+  for (int x = 0; x < kSide; ++x) {
+    sum += row[x];
+    moment += row[x] * (x - 16.0) * (x - 16.0);
+  }
+  EXPECT_NEAR(sum, 3.0 * 255, 0.01 * 3.0 * 255);  // energy, to the rounding of 13 taps
+  EXPECT_NEAR(moment / sum, 1.5 * 1.5, 0.03 * 1.5 * 1.5);
+  // Without blur the line stays one pixel wide.
+  sensor.defocus_blur_px = 0.0;
+  const auto sharp = ApplySensor(sensor, kSide, kSide, radiance, 1, 0);
+  EXPECT_EQ(sharp[16 * kSide + 15], 0);
+  EXPECT_EQ(sharp[16 * kSide + 16], 255);
+}
+
+// Vignetting 1 − v (r / r_corner)²: half way (in r²) to the corner the fall-off is v / 2.
+TEST(ApplySensor, VignettingFallsOffWithTheSquaredRadius) {
+  scenes::Sensor sensor = Noiseless();
+  sensor.vignetting = 0.4;
+  constexpr int kSide = 33;  // centre (16, 16); r²_corner = 512
+  const auto pixels =
+      ApplySensor(sensor, kSide, kSide, Constant(kSide, kSide, 0.5f, 0.5f, 0.5f), 1, 0);
+  // (16, 0) and (0, 16): r² = 256, half of the corner's.
+  EXPECT_EQ(pixels[16], std::round(0.5 * 255 * (1 - 0.2)));
+  EXPECT_EQ(pixels[16 * kSide], std::round(0.5 * 255 * (1 - 0.2)));
+  EXPECT_EQ(pixels[kSide * kSide - 1], std::round(0.5 * 255 * (1 - 0.4)));
+}
+
 TEST(ApplySensor, NoiseIsDeterministicPerCameraAndSeed) {
   scenes::Sensor sensor;
   const std::vector<float> radiance = Constant(32, 32, 0.3f, 0.3f, 0.3f);

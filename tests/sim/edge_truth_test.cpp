@@ -23,11 +23,18 @@ namespace palletlab::sim {
 namespace {
 
 // Sample points along the ground-truth segments this far from a segment's ends are ignored (px):
-// at a corner or where an occluder cuts an edge the image edge bends away, and Canny thins and
-// breaks edges at junctions.
-constexpr double kEndMarginPx = 3.0;
+// at a corner or where an occluder cuts an edge the image edge bends away, the smoothing before
+// Canny rounds corners over about 3 σ (4.5 px), and Canny breaks edges at junctions.
+constexpr double kEndMarginPx = 5.0;
 // Spacing of the sample points along a segment, px.
 constexpr double kSampleStepPx = 0.5;
+// The image is smoothed by a Gaussian of this σ before Canny, against the path tracer's noise at
+// 16 spp (about 15 % per pixel on the pallet) and the sensor's.
+constexpr double kSmoothingSigmaPx = 1.5;
+// A ground-truth edge is only expected to show where the faces either side of it differ in the
+// image: samples whose smoothed grey values 3 px either side across the segment differ by less
+// than this are not counted (a crease between two equally lit faces has no image edge).
+constexpr double kMinContrastGrey = 30.0;
 
 struct EdgeScene {
   cv::Mat grey;                                 // 8-bit sensor output
@@ -47,6 +54,17 @@ EdgeScene RenderPart(const std::string& part, double yaw_deg, const scenes::Mate
   scene.render.samples_per_pixel = 16;
   scene.render.seed = 7;
   scene.materials["test_material"] = material;
+  // A dark pallet, so that every silhouette edge shows, and a soft light from the cameras' side
+  // besides the overhead tubes, so that the front faces differ from the top faces.
+  scene.pallet.material = "black";
+  scenes::Light front;
+  front.type = scenes::LightType::kRectangle;
+  front.position_mm = Eigen::Vector3d(0, -700, 300);
+  front.normal = -front.position_mm.normalized();
+  front.axis = Eigen::Vector3d::UnitX();
+  front.size_mm = Eigen::Vector2d(500, 300);
+  front.radiance = Eigen::Vector3d::Constant(4.0);
+  scene.lights.push_back(front);
   scenes::PlacedPart placed;
   placed.part = part;
   placed.yaw_deg = yaw_deg;
@@ -78,12 +96,16 @@ EdgeScene RenderPart(const std::string& part, double yaw_deg, const scenes::Mate
   return result;
 }
 
-// Canny on the image smoothed by a Gaussian of σ = 1 px (against the sensor and sampling noise).
-cv::Mat CannyEdges(const cv::Mat& grey) {
+// Canny (hysteresis thresholds 50 / 125 on the L2 Sobel gradient) on the smoothed image.
+cv::Mat Smoothed(const cv::Mat& grey) {
   cv::Mat smooth;
-  cv::GaussianBlur(grey, smooth, cv::Size(0, 0), 1.0);
+  cv::GaussianBlur(grey, smooth, cv::Size(0, 0), kSmoothingSigmaPx);
+  return smooth;
+}
+
+cv::Mat CannyEdges(const cv::Mat& smooth) {
   cv::Mat edges;
-  cv::Canny(smooth, edges, 20.0, 50.0, 3, /*L2gradient=*/true);
+  cv::Canny(smooth, edges, 50.0, 125.0, 3, /*L2gradient=*/true);
   return edges;
 }
 
@@ -135,12 +157,13 @@ double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector4d& s) {
 }
 
 struct Agreement {
-  int truth_samples = 0;
-  int truth_samples_near_canny = 0;  // within 1 px of a Canny edge pixel
+  int truth_samples = 0;             // on the ground-truth segments, away from their ends
+  int contrast_samples = 0;          // of those, with kMinContrastGrey across the edge
+  int truth_samples_near_canny = 0;  // of those, within 1 px of a Canny edge pixel
   int canny_pixels_on_part = 0;
   int canny_pixels_near_truth = 0;  // within 1.5 px of a ground-truth segment
   double truth_fraction() const {
-    return truth_samples_near_canny / std::max(1.0, static_cast<double>(truth_samples));
+    return truth_samples_near_canny / std::max(1.0, static_cast<double>(contrast_samples));
   }
   double canny_fraction() const {
     return canny_pixels_near_truth / std::max(1.0, static_cast<double>(canny_pixels_on_part));
@@ -148,15 +171,27 @@ struct Agreement {
 };
 
 Agreement Compare(const EdgeScene& scene) {
-  const cv::Mat edges = CannyEdges(scene.grey);
+  const cv::Mat smooth = Smoothed(scene.grey);
+  const cv::Mat edges = CannyEdges(smooth);
   const EdgeDistance distance(edges);
+  const auto grey_at = [&](const Eigen::Vector2d& p) {
+    cv::Mat patch;
+    cv::getRectSubPix(smooth, cv::Size(1, 1), cv::Point2f(p.x(), p.y()), patch, CV_32F);
+    return static_cast<double>(patch.at<float>(0, 0));
+  };
   Agreement agreement;
   for (const Eigen::Vector4d& s : scene.truth_segments) {
     const Eigen::Vector2d a = s.head<2>(), b = s.tail<2>();
     const double length = (b - a).norm();
+    const Eigen::Vector2d across = Eigen::Vector2d(a.y() - b.y(), b.x() - a.x()) / length;
     for (double t = kEndMarginPx; t <= length - kEndMarginPx; t += kSampleStepPx) {
+      const Eigen::Vector2d p = a + (b - a) * (t / length);
       ++agreement.truth_samples;
-      if (distance.At(a + (b - a) * (t / length)) <= 1.0) ++agreement.truth_samples_near_canny;
+      if (std::abs(grey_at(p + 3.0 * across) - grey_at(p - 3.0 * across)) < kMinContrastGrey) {
+        continue;
+      }
+      ++agreement.contrast_samples;
+      if (distance.At(p) <= 1.0) ++agreement.truth_samples_near_canny;
     }
   }
   // The reverse: Canny pixels on the part (its visible mask grown by 1 px, so the silhouette's
@@ -189,12 +224,16 @@ TEST(EdgeTruth, GroundTruthEdgesOfAMattePartLieOnCannyEdges) {
            {"stepped_block", 25.0}, {"slotted_block", -40.0}}) {
     const EdgeScene scene = RenderPart(part, yaw_deg, MatteGrey());
     const Agreement agreement = Compare(scene);
-    std::cout << part << ": " << agreement.truth_fraction() << " of the ground-truth samples near "
-              << "Canny, " << agreement.canny_fraction() << " of the Canny pixels near the truth\n";
+    std::cout << part << ": " << agreement.contrast_samples << " of " << agreement.truth_samples
+              << " ground-truth samples with contrast, " << agreement.truth_fraction()
+              << " of them within 1 px of Canny; " << agreement.canny_fraction() << " of "
+              << agreement.canny_pixels_on_part << " Canny pixels on the part near the truth\n";
     ASSERT_GT(agreement.truth_samples, 200) << part;
+    // Most of the edges show (the test cannot pass by excluding them all).
+    EXPECT_GE(agreement.contrast_samples, 0.6 * agreement.truth_samples) << part;
     EXPECT_GE(agreement.truth_fraction(), 0.95)
-        << part << ": " << agreement.truth_samples_near_canny << " of " << agreement.truth_samples
-        << " ground-truth samples within 1 px of a Canny edge";
+        << part << ": " << agreement.truth_samples_near_canny << " of "
+        << agreement.contrast_samples << " ground-truth samples within 1 px of a Canny edge";
     ASSERT_GT(agreement.canny_pixels_on_part, 100) << part;
     EXPECT_GE(agreement.canny_fraction(), 0.90)
         << part << ": " << agreement.canny_pixels_near_truth << " of "

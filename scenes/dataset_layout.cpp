@@ -28,6 +28,11 @@ void CheckView(const ViewTruth& view, const std::string& side, size_t instances)
   };
   Require(well_formed(view.gray), side + ".gray is empty or its pixel count is wrong");
   Require(well_formed(view.depth), side + ".depth is empty or its pixel count is wrong");
+  Require(view.rgb.Empty() || (view.rgb.width_px == view.gray.width_px &&
+                               view.rgb.height_px == view.gray.height_px &&
+                               view.rgb.pixels.size() ==
+                                   static_cast<size_t>(view.rgb.width_px) * view.rgb.height_px * 3),
+          side + ".rgb is malformed or not the size of gray");
   Require(view.depth.width_px == view.gray.width_px && view.depth.height_px == view.gray.height_px,
           side + ".depth size differs from gray");
   for (size_t i = 0; i < instances; ++i) {
@@ -139,6 +144,11 @@ std::filesystem::path GrayFile(Side side, int im_id) {
          (SixDigits(im_id) + ".png");
 }
 
+std::filesystem::path RgbFile(Side side, int im_id) {
+  return std::filesystem::path("rgb_" + std::string(SideSuffix(side))) /
+         (SixDigits(im_id) + ".png");
+}
+
 std::filesystem::path DepthFile(Side side, int im_id) {
   return std::filesystem::path("depth_" + std::string(SideSuffix(side))) /
          (SixDigits(im_id) + ".png");
@@ -198,8 +208,8 @@ std::ostream& operator<<(std::ostream& os, const GtWorld& world) {
 }
 
 std::ostream& operator<<(std::ostream& os, const ViewTruth& view) {
-  os << "ViewTruth(" << view.camera << ", gray=" << view.gray << ", depth=" << view.depth
-     << ", instances=[";
+  os << "ViewTruth(" << view.camera << ", gray=" << view.gray << ", rgb=" << view.rgb
+     << ", depth=" << view.depth << ", instances=[";
   for (size_t i = 0; i < view.gt.size(); ++i) {
     os << (i ? ", " : "") << view.gt[i];
     if (i < view.gt_info.size()) os << " " << view.gt_info[i];

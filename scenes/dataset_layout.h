@@ -80,6 +80,9 @@ struct ViewTruth {
   std::vector<GtPose> gt;
   std::vector<GtInfo> gt_info;
   GrayImage gray;
+  // BOP rgb/: the colour image when the scene's sensor is RGB (then `gray` is its luma), else
+  // empty.
+  RgbImage rgb;
   DepthImage depth;
   std::vector<GrayImage> masks;        // BOP mask/: silhouette without occlusion, 0 / 255
   std::vector<GrayImage> masks_visib;  // BOP mask_visib/: visible part, 0 / 255
@@ -142,6 +145,7 @@ int SceneIdOfFrame(int im_id, int frames_per_scene);
 std::filesystem::path SceneFolder(int scene_id);  // "test/000000"
 // Paths inside a scene folder:
 std::filesystem::path GrayFile(Side side, int im_id);   // "gray_left/000042.png"
+std::filesystem::path RgbFile(Side side, int im_id);    // "rgb_left/000042.png" (RGB sensors)
 std::filesystem::path DepthFile(Side side, int im_id);  // "depth_left/000042.png"
 std::filesystem::path MaskFile(Side side, int im_id, int gt_index, bool visib);
 std::filesystem::path SceneSpecFile(int im_id);  // "scenes/000042.json"

@@ -137,9 +137,13 @@ FrameTruth DatasetReader::ReadFrameTruth(int im_id) const {
 FrameTruth DatasetReader::ReadFrame(int im_id) const {
   FrameTruth frame = ReadFrameTruth(im_id);
   const fs::path scene_folder = folder_ / SceneFolder(SceneIdOf(im_id));
+  frame.scene = ReadSceneFile(scene_folder / SceneSpecFile(im_id));
   for (const Side side : {Side::kLeft, Side::kRight}) {
     ViewTruth& view = side == Side::kLeft ? frame.left : frame.right;
     view.gray = ReadGrayPngFile(scene_folder / GrayFile(side, im_id), png_limits_);
+    if (frame.scene.sensor.rgb) {
+      view.rgb = ReadRgbPngFile(scene_folder / RgbFile(side, im_id), png_limits_);
+    }
     view.depth = ReadDepthPngFile(scene_folder / DepthFile(side, im_id), png_limits_);
     for (size_t i = 0; i < view.gt.size(); ++i) {
       view.masks.push_back(ReadGrayPngFile(
@@ -148,7 +152,6 @@ FrameTruth DatasetReader::ReadFrame(int im_id) const {
           scene_folder / MaskFile(side, im_id, static_cast<int>(i), true), png_limits_));
     }
   }
-  frame.scene = ReadSceneFile(scene_folder / SceneSpecFile(im_id));
   try {
     frame.Check();
   } catch (const std::invalid_argument& e) {

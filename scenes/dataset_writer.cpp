@@ -179,6 +179,7 @@ void DatasetWriter::WriteFrame(const FrameTruth& frame) {
   for (const Side side : kSides) {
     const ViewTruth& view = side == Side::kLeft ? frame.left : frame.right;
     publish(GrayFile(side, frame.im_id), EncodePng(view.gray));
+    if (!view.rgb.Empty()) publish(RgbFile(side, frame.im_id), EncodePng(view.rgb));
     publish(DepthFile(side, frame.im_id), EncodePng(view.depth));
     for (size_t i = 0; i < view.masks.size(); ++i) {
       publish(MaskFile(side, frame.im_id, static_cast<int>(i), false), EncodePng(view.masks[i]));

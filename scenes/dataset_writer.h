@@ -3,7 +3,8 @@
 //
 // How a frame is written (WriteFrame, safe to call from several threads for different frames):
 //   1. its own files, each atomically (temporary name in the same folder, fsync, rename):
-//      gray/depth/mask/mask_visib PNGs of both sides, scenes/IIIIII.json (the scene spec), and the
+//      gray/depth/mask/mask_visib PNGs of both sides (and rgb for an RGB sensor),
+//      scenes/IIIIII.json (the scene spec), and the
 //      staging file .frames/IIIIII.json holding the frame's entries of every folder-level JSON;
 //   2. then, under the writer's lock, its entry (file list + FNV-1a hashes) is added to the scene
 //      folder's manifest.json, which is rewritten atomically. That entry is the commit point.

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "cad/file_io.h"
@@ -35,7 +36,8 @@ std::uint32_t BigEndian32(std::string_view bytes, size_t offset) {
 void CheckPngHeader(std::string_view bytes,
                     const std::string& source,
                     int expected_bit_depth,
-                    const PngLimits& limits) {
+                    const PngLimits& limits,
+                    int expected_colour_type = 0) {
   limits.Check();
   if (bytes.size() < kPngSignature.size() ||
       std::memcmp(bytes.data(), kPngSignature.data(), kPngSignature.size()) != 0) {
@@ -61,11 +63,12 @@ void CheckPngHeader(std::string_view bytes,
          "PNG of " + std::to_string(width) + "x" + std::to_string(height) +
              " pixels is over the limit of " + std::to_string(limits.max_pixels));
   }
-  if (colour_type != 0 || bit_depth != expected_bit_depth) {
+  if (colour_type != expected_colour_type || bit_depth != expected_bit_depth) {
     Fail(source,
-         "expected a " + std::to_string(expected_bit_depth) +
-             "-bit single-channel grey PNG, got colour type " + std::to_string(colour_type) +
-             " with bit depth " + std::to_string(bit_depth));
+         "expected a " + std::to_string(expected_bit_depth) + "-bit " +
+             (expected_colour_type == 2 ? "RGB" : "single-channel grey") +
+             " PNG, got colour type " + std::to_string(colour_type) + " with bit depth " +
+             std::to_string(bit_depth));
   }
   if (std::memcmp(bytes.data() + bytes.size() - kIendChunk.size(),
                   kIendChunk.data(),
@@ -129,6 +132,45 @@ void PngLimits::Check() const {
 std::string EncodePng(const GrayImage& image) { return Encode(image, CV_8UC1); }
 std::string EncodePng(const DepthImage& image) { return Encode(image, CV_16UC1); }
 
+std::string EncodePng(const RgbImage& image) {
+  if (image.width_px <= 0 || image.height_px <= 0) {
+    throw std::invalid_argument("EncodePng: empty image");
+  }
+  if (image.pixels.size() != static_cast<size_t>(image.width_px) * image.height_px * 3) {
+    throw std::invalid_argument("EncodePng: pixel count does not match width x height x 3");
+  }
+  const cv::Mat rgb(
+      image.height_px, image.width_px, CV_8UC3, const_cast<std::uint8_t*>(image.pixels.data()));
+  cv::Mat bgr;  // OpenCV's channel order
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<unsigned char> buffer;
+  if (!cv::imencode(".png", bgr, buffer, {cv::IMWRITE_PNG_COMPRESSION, 3})) {
+    throw std::runtime_error("EncodePng: OpenCV could not encode the image");
+  }
+  return std::string(buffer.begin(), buffer.end());
+}
+
+RgbImage DecodeRgbPng(std::string_view bytes, const std::string& source, const PngLimits& limits) {
+  CheckPngHeader(bytes, source, 8, limits, /*expected_colour_type=*/2);
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
+  cv::Mat bgr;
+  try {
+    bgr = cv::imdecode(buffer, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    Fail(source, std::string("PNG decoding failed: ") + e.what());
+  }
+  if (bgr.empty()) Fail(source, "PNG decoding failed (corrupt image data)");
+  if (bgr.type() != CV_8UC3) Fail(source, "PNG decoded to an unexpected pixel type");
+  if (bgr.cols != static_cast<int>(BigEndian32(bytes, 16)) ||
+      bgr.rows != static_cast<int>(BigEndian32(bytes, 20))) {
+    Fail(source, "PNG decoded to a size other than its header's");
+  }
+  RgbImage image{bgr.cols, bgr.rows, std::vector<std::uint8_t>(bgr.total() * 3)};
+  cv::Mat rgb(bgr.rows, bgr.cols, CV_8UC3, image.pixels.data());
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  return image;
+}
+
 GrayImage DecodeGrayPng(std::string_view bytes,
                         const std::string& source,
                         const PngLimits& limits) {
@@ -152,6 +194,11 @@ void WritePngFile(const DepthImage& image, const std::filesystem::path& file) {
 GrayImage ReadGrayPngFile(const std::filesystem::path& file, const PngLimits& limits) {
   limits.Check();
   return DecodeGrayPng(cad::ReadFileCapped(file, limits.max_file_bytes), file.string(), limits);
+}
+
+RgbImage ReadRgbPngFile(const std::filesystem::path& file, const PngLimits& limits) {
+  limits.Check();
+  return DecodeRgbPng(cad::ReadFileCapped(file, limits.max_file_bytes), file.string(), limits);
 }
 
 DepthImage ReadDepthPngFile(const std::filesystem::path& file, const PngLimits& limits) {

@@ -31,6 +31,17 @@ struct Image {
 using GrayImage = Image<std::uint8_t>;    // grey levels, or a mask with 0 / 255
 using DepthImage = Image<std::uint16_t>;  // depth_mm = value × depth_scale; 0 = no depth
 
+// An 8-bit colour image, row-major, channels interleaved in R, G, B order:
+// `pixels[3 * (y * width_px + x) + c]`. Empty (0 × 0) where a dataset has no colour image.
+struct RgbImage {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<std::uint8_t> pixels;
+
+  bool Empty() const { return pixels.empty(); }
+  bool operator==(const RgbImage&) const = default;
+};
+
 // A zero-filled image of the given size; throws std::invalid_argument for a negative size.
 template <typename Pixel>
 Image<Pixel> MakeImage(int width_px, int height_px) {
@@ -49,6 +60,8 @@ struct PngLimits {
 // pixel count does not match the size or the size is zero.
 std::string EncodePng(const GrayImage& image);
 std::string EncodePng(const DepthImage& image);
+// An 8-bit RGB PNG (colour type 2). Throws std::invalid_argument as above (3 values per pixel).
+std::string EncodePng(const RgbImage& image);
 
 // Decodes PNG bytes; `source` names them in errors. Throws std::runtime_error "<source>: reason"
 // when the bytes are not a PNG (signature), the header is malformed, the image is larger than
@@ -60,17 +73,27 @@ GrayImage DecodeGrayPng(std::string_view bytes,
 DepthImage DecodeDepthPng(std::string_view bytes,
                           const std::string& source,
                           const PngLimits& limits = {});
+// As DecodeGrayPng for an 8-bit RGB PNG (colour type 2, no alpha).
+RgbImage DecodeRgbPng(std::string_view bytes,
+                      const std::string& source,
+                      const PngLimits& limits = {});
 
 // File forms of the above; writing is atomic (cad::WriteFileAtomically), errors name the file.
 void WritePngFile(const GrayImage& image, const std::filesystem::path& file);
 void WritePngFile(const DepthImage& image, const std::filesystem::path& file);
 GrayImage ReadGrayPngFile(const std::filesystem::path& file, const PngLimits& limits = {});
 DepthImage ReadDepthPngFile(const std::filesystem::path& file, const PngLimits& limits = {});
+RgbImage ReadRgbPngFile(const std::filesystem::path& file, const PngLimits& limits = {});
 
 template <typename Pixel>
 std::ostream& operator<<(std::ostream& os, const Image<Pixel>& image) {
   return os << "Image(" << image.width_px << "x" << image.height_px << ", " << sizeof(Pixel) * 8
             << "-bit, " << image.pixels.size() << " pixels)";
+}
+
+inline std::ostream& operator<<(std::ostream& os, const RgbImage& image) {
+  return os << "RgbImage(" << image.width_px << "x" << image.height_px << ", "
+            << image.pixels.size() << " values)";
 }
 
 }  // namespace palletlab::scenes

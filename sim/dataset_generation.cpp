@@ -76,6 +76,7 @@ scenes::ViewTruth RenderView(const Renderer& renderer,
   view.gt = std::move(truth.gt);
   view.gt_info = std::move(truth.gt_info);
   view.gray = GrayOf(image);
+  if (image.channels == 3) view.rgb = {image.width, image.height, image.pixels};
   view.depth = std::move(truth.depth);
   view.masks = std::move(truth.masks);
   view.masks_visib = std::move(truth.masks_visib);

@@ -29,6 +29,23 @@ TEST(ImagePng, GrayAndDepthRoundTripExactly) {
   EXPECT_EQ(DecodeDepthPng(EncodePng(depth), "depth"), depth);
 }
 
+TEST(ImagePng, RgbRoundTripsExactlyInRgbOrderAndIsNotGrey) {
+  RgbImage rgb{7, 5, {}};
+  for (int i = 0; i < 7 * 5 * 3; ++i) rgb.pixels.push_back(static_cast<std::uint8_t>(37 * i + 11));
+  const std::string bytes = EncodePng(rgb);
+  EXPECT_EQ(DecodeRgbPng(bytes, "rgb"), rgb);
+  // OpenCV reads the file as BGR: the red value of pixel (x, y) is channel 2.
+  const cv::Mat mat = cv::imdecode(
+      cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())),
+      cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(mat.type(), CV_8UC3);
+  EXPECT_EQ(mat.at<cv::Vec3b>(2, 3)[2], rgb.pixels[3 * (2 * 7 + 3)]);
+  EXPECT_THAT(Message([&] { DecodeGrayPng(bytes, "rgb.png"); }), HasSubstr("colour type 2"));
+  EXPECT_THAT(Message([&] { DecodeRgbPng(EncodePng(testing::Pattern<std::uint8_t>(3, 1)), "g"); }),
+              HasSubstr("expected a 8-bit RGB PNG"));
+  EXPECT_THROW(EncodePng(RgbImage{2, 2, std::vector<std::uint8_t>(4)}), std::invalid_argument);
+}
+
 TEST(ImagePng, FilesRoundTripAndOpenCvReadsThem) {
   const testing::TempFolder folder("image_png_files");
   const DepthImage depth = testing::Pattern<std::uint16_t>(1, 65535 / 300);

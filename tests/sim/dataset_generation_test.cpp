@@ -120,6 +120,34 @@ TEST(DatasetGeneration, WritesADatasetThatReadsBackAndIsTheSameForAnyThreadCount
   ExpectSameFiles(reference, Files(two.Path()));
 }
 
+// RGB on request: an RGB sensor adds rgb_left/ and rgb_right/ images, whose luma is the grey image.
+TEST(DatasetGeneration, RgbSensorWritesColourImagesThatReadBack) {
+  scenes::DatasetSpec spec = TinySpec();
+  spec.random_pallet.frames = 1;
+  spec.base.sensor.rgb = true;
+  const TempFolder folder("dsgen_rgb");
+  GenerateDataset(Options(folder.Path(), 2), spec);
+  EXPECT_TRUE(std::filesystem::exists(folder.Path() / "test/000000" /
+                                      scenes::RgbFile(scenes::Side::kRight, 0)));
+  const scenes::FrameTruth frame = scenes::DatasetReader(folder.Path()).ReadFrame(0);
+  for (const scenes::ViewTruth* view : {&frame.left, &frame.right}) {
+    ASSERT_EQ(view->rgb.width_px, 64);
+    ASSERT_EQ(view->rgb.height_px, 48);
+    for (size_t i = 0; i < view->gray.pixels.size(); ++i) {
+      const int r = view->rgb.pixels[3 * i], g = view->rgb.pixels[3 * i + 1],
+                b = view->rgb.pixels[3 * i + 2];
+      ASSERT_EQ(view->gray.pixels[i], (299 * r + 587 * g + 114 * b + 500) / 1000) << i;
+    }
+  }
+  // A grey sensor writes no colour image.
+  const TempFolder grey("dsgen_grey");
+  spec.base.sensor.rgb = false;
+  GenerateDataset(Options(grey.Path(), 2), spec);
+  EXPECT_FALSE(std::filesystem::exists(grey.Path() / "test/000000" /
+                                       scenes::RgbFile(scenes::Side::kLeft, 0)));
+  EXPECT_TRUE(scenes::DatasetReader(grey.Path()).ReadFrame(0).left.rgb.Empty());
+}
+
 TEST(DatasetGeneration, RefusesANonEmptyFolderWithoutResume) {
   const TempFolder folder("dsgen_refuse");
   std::ofstream(folder.Path() / "something.txt") << "x";

@@ -1,0 +1,447 @@
+#include "recog/line_stereo.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+#include <stdexcept>
+
+namespace palletlab::recog {
+namespace {
+
+// What a segment contributes to every pair it is part of, computed once per image.
+struct SegmentGeometry {
+  Eigen::Vector2d start_px;
+  Eigen::Vector2d end_px;
+  EpipolarCoordinates start_epipolar;
+  EpipolarCoordinates end_epipolar;
+  double row_min = 0.0;  // extent of its epipolar band, radians
+  double row_max = 0.0;
+  double epipolar_angle_rad = 0.0;
+  Eigen::Vector4d plane;  // back-projected plane (eq. 18), left camera frame
+  Eigen::Vector3d start_ray;
+  Eigen::Vector3d end_ray;
+  int polarity = 0;
+};
+
+SegmentGeometry GeometryOf(const StereoCameras& cameras,
+                           StereoSide side,
+                           const LineSegment2d& segment) {
+  SegmentGeometry g;
+  g.start_px = segment.start_px;
+  g.end_px = segment.end_px;
+  g.start_epipolar = EpipolarCoordinatesOf(cameras, side, segment.start_px);
+  g.end_epipolar = EpipolarCoordinatesOf(cameras, side, segment.end_px);
+  g.row_min = std::min(g.start_epipolar.row, g.end_epipolar.row);
+  g.row_max = std::max(g.start_epipolar.row, g.end_epipolar.row);
+  g.epipolar_angle_rad = EpipolarAngleRad(cameras, side, segment.start_px, segment.end_px);
+  g.plane = BackProjectedPlane(cameras, side, segment.start_px, segment.end_px);
+  g.start_ray = RayDirection(cameras, side, segment.start_px);
+  g.end_ray = RayDirection(cameras, side, segment.end_px);
+  g.polarity = segment.polarity;
+  return g;
+}
+
+// Whether a segment runs against the common orientation of a pair: increasing epipolar row for
+// general lines, decreasing epipolar column for near-epipolar ones (both conventions agree in
+// the two views for a true correspondence, see EpipolarCoordinates).
+bool Reversed(const SegmentGeometry& g, bool near_epipolar) {
+  return near_epipolar ? g.end_epipolar.column > g.start_epipolar.column
+                       : g.end_epipolar.row < g.start_epipolar.row;
+}
+
+struct PairReconstruction {
+  Eigen::Vector3d start_mm;  // corresponds to the oriented left start
+  Eigen::Vector3d end_mm;
+  double e = 0.0;
+};
+
+// Plane crossing (§4.4.3, Fig. 4-9, 4-10): the 3-D line is where the back-projected planes cross;
+// each image end point is projected onto it along its viewing ray; the 3-D end points are the
+// midpoints of corresponding projections, and E (eq. 19) measures their disagreement relative to
+// the left segment's length along the line.
+std::optional<PairReconstruction> CrossPlanes(const StereoCameras& cameras,
+                                              const SegmentGeometry& left,
+                                              bool left_reversed,
+                                              const SegmentGeometry& right,
+                                              bool right_reversed) {
+  const Eigen::Vector3d nl = left.plane.head<3>(), nr = right.plane.head<3>();
+  const Eigen::Vector3d direction = nl.cross(nr);
+  if (direction.norm() < 1e-9) return std::nullopt;
+  Eigen::Matrix3d system;
+  system.row(0) = nl.transpose();
+  system.row(1) = nr.transpose();
+  system.row(2) = direction.transpose();
+  const Eigen::Vector3d origin =
+      system.partialPivLu().solve(Eigen::Vector3d(-left.plane[3], -right.plane[3], 0.0));
+  const Eigen::Vector3d u = direction.normalized();
+  // Parameter along the 3-D line of the point an end-point ray meets; nothing when the ray runs
+  // parallel to the line or meets it behind the camera.
+  const auto along = [&](const Eigen::Vector3d& centre,
+                         const Eigen::Vector3d& ray) -> std::optional<double> {
+    const auto closest = ClosestPointsOfLines(origin, u, centre, ray);
+    if (!closest || closest->t <= 0.0) return std::nullopt;
+    return closest->s;
+  };
+  const Eigen::Vector3d cl = cameras.Centre(StereoSide::kLeft);
+  const Eigen::Vector3d cr = cameras.Centre(StereoSide::kRight);
+  const auto l1 = along(cl, left_reversed ? left.end_ray : left.start_ray);
+  const auto l2 = along(cl, left_reversed ? left.start_ray : left.end_ray);
+  const auto r1 = along(cr, right_reversed ? right.end_ray : right.start_ray);
+  const auto r2 = along(cr, right_reversed ? right.start_ray : right.end_ray);
+  if (!l1 || !l2 || !r1 || !r2) return std::nullopt;
+  const double left_length = *l2 - *l1;
+  // Oriented alike, corresponding segments run the same way along the 3-D line.
+  if (std::abs(left_length) < 1e-9 || left_length * (*r2 - *r1) <= 0.0) return std::nullopt;
+  PairReconstruction pair;
+  pair.e = std::pow((*r1 - *l1) / left_length, 2) + std::pow((*r2 - *l2) / left_length, 2);
+  pair.start_mm = origin + 0.5 * (*l1 + *r1) * u;
+  pair.end_mm = origin + 0.5 * (*l2 + *r2) * u;
+  return pair;
+}
+
+// End-point rays (§4.4.4, Fig. 4-12): each 3-D end point is the midpoint of the shortest link
+// between the two corresponding end-point rays; E_p = (d1² + d2²) / l² (eq. 20).
+std::optional<PairReconstruction> CrossEndPointRays(const StereoCameras& cameras,
+                                                    const SegmentGeometry& left,
+                                                    bool left_reversed,
+                                                    const SegmentGeometry& right,
+                                                    bool right_reversed) {
+  const Eigen::Vector3d cl = cameras.Centre(StereoSide::kLeft);
+  const Eigen::Vector3d cr = cameras.Centre(StereoSide::kRight);
+  const auto meet = [&](const Eigen::Vector3d& left_ray,
+                        const Eigen::Vector3d& right_ray) -> std::optional<ClosestPoints> {
+    const auto closest = ClosestPointsOfLines(cl, left_ray, cr, right_ray);
+    if (!closest || closest->s <= 0.0 || closest->t <= 0.0) return std::nullopt;
+    return closest;
+  };
+  const Eigen::Vector3d& ls = left_reversed ? left.end_ray : left.start_ray;
+  const Eigen::Vector3d& le = left_reversed ? left.start_ray : left.end_ray;
+  const Eigen::Vector3d& rs = right_reversed ? right.end_ray : right.start_ray;
+  const Eigen::Vector3d& re = right_reversed ? right.start_ray : right.end_ray;
+  const auto first = meet(ls, rs);
+  const auto second = meet(le, re);
+  if (!first || !second) return std::nullopt;
+  PairReconstruction pair;
+  pair.start_mm = 0.5 * ((cl + first->s * ls) + (cr + first->t * rs));
+  pair.end_mm = 0.5 * ((cl + second->s * le) + (cr + second->t * re));
+  const double length = (pair.end_mm - pair.start_mm).norm();
+  if (length < 1e-9) return std::nullopt;
+  pair.e = (first->gap * first->gap + second->gap * second->gap) / (length * length);
+  return pair;
+}
+
+std::optional<StereoLine> ReconstructPair(const LineStereoOptions& options,
+                                          const RegionOfInterest& region,
+                                          const StereoCameras& cameras,
+                                          const SegmentGeometry& left,
+                                          const SegmentGeometry& right) {
+  // Epipolar constraint: the bands overlap (margin converted at the left focal length).
+  const double margin_rad = options.epipolar_margin_px / cameras.rig.left.intrinsics.fx;
+  if (std::max(left.row_min, right.row_min) > std::min(left.row_max, right.row_max) + margin_rad) {
+    return std::nullopt;
+  }
+  const bool near_epipolar =
+      std::min(left.epipolar_angle_rad, right.epipolar_angle_rad) < options.near_epipolar_angle_rad;
+  const bool left_reversed = Reversed(left, near_epipolar);
+  const bool right_reversed = Reversed(right, near_epipolar);
+  // Sign constraint, on the polarities re-expressed for the common orientation.
+  if (options.use_polarity && left.polarity != 0 && right.polarity != 0 &&
+      (left_reversed ? -left.polarity : left.polarity) !=
+          (right_reversed ? -right.polarity : right.polarity)) {
+    return std::nullopt;
+  }
+  const std::optional<PairReconstruction> pair =
+      near_epipolar ? CrossEndPointRays(cameras, left, left_reversed, right, right_reversed)
+                    : CrossPlanes(cameras, left, left_reversed, right, right_reversed);
+  if (!pair) return std::nullopt;
+  const double max_e = near_epipolar ? options.max_endpoint_e : options.max_plane_e;
+  if (!(pair->e <= max_e)) return std::nullopt;
+  if (!region.Contains(pair->start_mm) || !region.Contains(pair->end_mm)) return std::nullopt;
+  StereoLine line;
+  // The start of the result corresponds to the left segment's start_px.
+  line.start_mm = left_reversed ? pair->end_mm : pair->start_mm;
+  line.end_mm = left_reversed ? pair->start_mm : pair->end_mm;
+  line.e = pair->e;
+  line.confidence = 1.0 - pair->e / max_e;
+  line.near_epipolar = near_epipolar;
+  line.epipolar_angle_rad = left.epipolar_angle_rad;
+  line.right_reversed = left_reversed != right_reversed;
+  return line;
+}
+
+// Union–find over line end points (2 k + 0 start, 2 k + 1 end of line k).
+class EndPointGroups {
+ public:
+  explicit EndPointGroups(int lines) : parent_(2 * lines) {
+    std::iota(parent_.begin(), parent_.end(), 0);
+    members_.resize(parent_.size());
+    for (size_t i = 0; i < parent_.size(); ++i) members_[i] = {static_cast<int>(i)};
+  }
+  int Find(int i) {
+    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];
+    return i;
+  }
+  // Joins the groups of a and b unless that would put both ends of one line in one group.
+  bool Join(int a, int b) {
+    a = Find(a);
+    b = Find(b);
+    if (a == b) return false;
+    std::set<int> lines;
+    for (const int m : members_[a]) lines.insert(m / 2);
+    for (const int m : members_[b]) {
+      if (lines.count(m / 2)) return false;
+    }
+    if (members_[a].size() < members_[b].size()) std::swap(a, b);
+    parent_[b] = a;
+    members_[a].insert(members_[a].end(), members_[b].begin(), members_[b].end());
+    members_[b].clear();
+    return true;
+  }
+  const std::vector<int>& Members(int root) const { return members_[root]; }
+
+ private:
+  std::vector<int> parent_;
+  std::vector<std::vector<int>> members_;
+};
+
+// junction index of every segment end of a graph: key segment * 2 + end.
+std::map<int, int> JunctionOfEnds(const LineGraph2d& graph) {
+  std::map<int, int> junction_of;
+  for (size_t j = 0; j < graph.junctions.size(); ++j) {
+    for (const SegmentEnd& end : graph.junctions[j].ends) {
+      junction_of[end.segment * 2 + end.end] = static_cast<int>(j);
+    }
+  }
+  return junction_of;
+}
+
+// The vertex of a group of end points: the point nearest (least squares) to all their 3-D lines
+// when those are well apart in direction — the corner the lines meet in — else the mean of the
+// end points. Falls back to the mean when the corner lies farther than `max_shift_mm` from it.
+Eigen::Vector3d GroupVertex(const std::vector<int>& members,
+                            const std::vector<StereoLine>& lines,
+                            double max_shift_mm) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (const int m : members) {
+    const StereoLine& line = lines[m / 2];
+    const Eigen::Vector3d point = m % 2 == 0 ? line.start_mm : line.end_mm;
+    mean += point;
+    const Eigen::Vector3d u = (line.end_mm - line.start_mm).normalized();
+    const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - u * u.transpose();
+    normal += projector;
+    rhs += projector * point;
+  }
+  mean /= static_cast<double>(members.size());
+  if (members.size() < 2) return mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(normal);
+  // The smallest eigenvalue is about sin² of the angle between two lines (0.1: 18°).
+  if (solver.eigenvalues()[0] < 0.1) return mean;
+  const Eigen::Vector3d corner = normal.ldlt().solve(rhs);
+  return (corner - mean).norm() <= max_shift_mm ? corner : mean;
+}
+
+}  // namespace
+
+void LineStereoOptions::Check() const {
+  if (!(epipolar_margin_px >= 0.0)) {
+    throw std::invalid_argument("LineStereoOptions.epipolar_margin_px must be >= 0");
+  }
+  if (!(near_epipolar_angle_rad >= 0.0 && near_epipolar_angle_rad <= M_PI / 2)) {
+    throw std::invalid_argument("LineStereoOptions.near_epipolar_angle_rad must be in [0, π/2]");
+  }
+  if (!(max_plane_e > 0.0)) throw std::invalid_argument("LineStereoOptions.max_plane_e <= 0");
+  if (!(max_endpoint_e > 0.0)) {
+    throw std::invalid_argument("LineStereoOptions.max_endpoint_e <= 0");
+  }
+  if (!(max_gap_mm >= 0.0 && max_gap_one_view_mm >= 0.0)) {
+    throw std::invalid_argument("LineStereoOptions.max_gap_mm/max_gap_one_view_mm must be >= 0");
+  }
+}
+
+std::optional<StereoLine> ReconstructLinePair(const LineStereoOptions& options,
+                                              const RegionOfInterest& region,
+                                              const StereoCameras& cameras,
+                                              const LineSegment2d& left,
+                                              const LineSegment2d& right) {
+  options.Check();
+  region.Check();
+  return ReconstructPair(options,
+                         region,
+                         cameras,
+                         GeometryOf(cameras, StereoSide::kLeft, left),
+                         GeometryOf(cameras, StereoSide::kRight, right));
+}
+
+LineStereoResult ReconstructLines(const LineStereoOptions& options,
+                                  const RegionOfInterest& region,
+                                  const StereoCameras& cameras,
+                                  const LineGraph2d& left,
+                                  const LineGraph2d& right) {
+  options.Check();
+  region.Check();
+  LineStereoResult result;
+  std::vector<SegmentGeometry> left_geometry, right_geometry;
+  for (const LineSegment2d& s : left.segments) {
+    left_geometry.push_back(GeometryOf(cameras, StereoSide::kLeft, s));
+  }
+  for (const LineSegment2d& s : right.segments) {
+    right_geometry.push_back(GeometryOf(cameras, StereoSide::kRight, s));
+  }
+  // Right segments sorted by the bottom of their band, so each left segment scans only the right
+  // segments whose band can overlap its own.
+  std::vector<int> by_row(right_geometry.size());
+  std::iota(by_row.begin(), by_row.end(), 0);
+  std::sort(by_row.begin(), by_row.end(), [&](int a, int b) {
+    return right_geometry[a].row_min < right_geometry[b].row_min;
+  });
+  const double margin_rad = options.epipolar_margin_px / cameras.rig.left.intrinsics.fx;
+
+  std::vector<StereoLine> candidates;
+  for (size_t i = 0; i < left_geometry.size(); ++i) {
+    const SegmentGeometry& l = left_geometry[i];
+    for (const int j : by_row) {
+      const SegmentGeometry& r = right_geometry[j];
+      if (r.row_min > l.row_max + margin_rad) break;
+      if (r.row_max < l.row_min - margin_rad) continue;
+      ++result.candidate_pairs;
+      std::optional<StereoLine> line = ReconstructPair(options, region, cameras, l, r);
+      if (!line) continue;
+      line->left_segment = static_cast<int>(i);
+      line->right_segment = j;
+      candidates.push_back(*line);
+    }
+  }
+  result.reconstructed_pairs = static_cast<int>(candidates.size());
+
+  // Uniqueness: the best partner both ways, by E relative to its method's threshold.
+  std::vector<int> best_of_left(left.segments.size(), -1), best_of_right(right.segments.size(), -1);
+  for (size_t k = 0; k < candidates.size(); ++k) {
+    const StereoLine& c = candidates[k];
+    int& bl = best_of_left[c.left_segment];
+    if (bl < 0 || c.confidence > candidates[bl].confidence) bl = static_cast<int>(k);
+    int& br = best_of_right[c.right_segment];
+    if (br < 0 || c.confidence > candidates[br].confidence) br = static_cast<int>(k);
+  }
+  for (size_t k = 0; k < candidates.size(); ++k) {
+    const StereoLine& c = candidates[k];
+    if (!options.unique || (best_of_left[c.left_segment] == static_cast<int>(k) &&
+                            best_of_right[c.right_segment] == static_cast<int>(k))) {
+      result.lines.push_back(c);
+    }
+  }
+
+  // Continuity: end points of lines whose image segments meet in junctions become one vertex.
+  const int n = static_cast<int>(result.lines.size());
+  EndPointGroups groups(n);
+  if (options.restore_continuity && n > 1) {
+    const std::map<int, int> left_junction = JunctionOfEnds(left);
+    const std::map<int, int> right_junction = JunctionOfEnds(right);
+    const auto junction = [](const std::map<int, int>& of, int key) {
+      const auto it = of.find(key);
+      return it == of.end() ? -1 : it->second;
+    };
+    struct Link {
+      double gap_mm;
+      int a, b;
+    };
+    std::vector<Link> links;
+    // End point p = 2 k + e of line k: its left segment end is e (the start corresponds to the
+    // left start), its right segment end is e or 1 − e.
+    const auto left_key = [&](int p) { return result.lines[p / 2].left_segment * 2 + p % 2; };
+    const auto right_key = [&](int p) {
+      const StereoLine& line = result.lines[p / 2];
+      return line.right_segment * 2 + (line.right_reversed ? 1 - p % 2 : p % 2);
+    };
+    const auto point = [&](int p) {
+      return p % 2 == 0 ? result.lines[p / 2].start_mm : result.lines[p / 2].end_mm;
+    };
+    std::map<int, std::vector<int>> by_left_junction, by_right_junction;
+    for (int p = 0; p < 2 * n; ++p) {
+      if (const int jl = junction(left_junction, left_key(p)); jl >= 0) {
+        by_left_junction[jl].push_back(p);
+      }
+      if (const int jr = junction(right_junction, right_key(p)); jr >= 0) {
+        by_right_junction[jr].push_back(p);
+      }
+    }
+    const auto collect = [&](const std::map<int, std::vector<int>>& by_junction, bool left_side) {
+      for (const auto& [j, ends] : by_junction) {
+        for (size_t x = 0; x < ends.size(); ++x) {
+          for (size_t y = x + 1; y < ends.size(); ++y) {
+            const int a = ends[x], b = ends[y];
+            if (a / 2 == b / 2) continue;
+            const int other_a = left_side ? junction(right_junction, right_key(a))
+                                          : junction(left_junction, left_key(a));
+            const int other_b = left_side ? junction(right_junction, right_key(b))
+                                          : junction(left_junction, left_key(b));
+            const bool both = other_a >= 0 && other_a == other_b;
+            // A pair joined in both images is collected once, from the left.
+            if (both && !left_side) continue;
+            const double gap = (point(a) - point(b)).norm();
+            if (gap <= (both ? options.max_gap_mm : options.max_gap_one_view_mm)) {
+              links.push_back({gap, a, b});
+            }
+          }
+        }
+      }
+    };
+    collect(by_left_junction, true);
+    collect(by_right_junction, false);
+    std::sort(links.begin(), links.end(), [](const Link& x, const Link& y) {
+      return x.gap_mm < y.gap_mm;
+    });
+    for (const Link& link : links) {
+      if (groups.Join(link.a, link.b)) ++result.joined_ends;
+    }
+  }
+  std::map<int, int> vertex_of_root;
+  std::vector<int> vertex_of_end(2 * n);
+  for (int p = 0; p < 2 * n; ++p) {
+    const int root = groups.Find(p);
+    auto [it, inserted] = vertex_of_root.emplace(root, static_cast<int>(result.vertices_mm.size()));
+    if (inserted) {
+      result.vertices_mm.push_back(
+          GroupVertex(groups.Members(root), result.lines, options.max_gap_mm));
+    }
+    vertex_of_end[p] = it->second;
+  }
+  for (int k = 0; k < n; ++k) {
+    const StereoLine& line = result.lines[k];
+    ObservedEdge edge;
+    edge.start = vertex_of_end[2 * k];
+    edge.end = vertex_of_end[2 * k + 1];
+    edge.confidence = line.confidence;
+    edge.near_epipolar = line.near_epipolar;
+    edge.polarity = left.segments[line.left_segment].polarity;
+    edge.left_segment = line.left_segment;
+    edge.right_segment = line.right_segment;
+    result.edges.push_back(edge);
+  }
+  return result;
+}
+
+std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options) {
+  return os << "LineStereoOptions{epipolar_margin_px=" << options.epipolar_margin_px
+            << ", near_epipolar_angle_rad=" << options.near_epipolar_angle_rad
+            << ", max_plane_e=" << options.max_plane_e
+            << ", max_endpoint_e=" << options.max_endpoint_e
+            << ", use_polarity=" << options.use_polarity << ", unique=" << options.unique
+            << ", restore_continuity=" << options.restore_continuity
+            << ", max_gap_mm=" << options.max_gap_mm
+            << ", max_gap_one_view_mm=" << options.max_gap_one_view_mm << "}";
+}
+
+std::ostream& operator<<(std::ostream& os, const StereoLine& line) {
+  return os << "StereoLine{(" << line.start_mm.transpose() << ") → (" << line.end_mm.transpose()
+            << ") mm, E=" << line.e << ", confidence " << line.confidence
+            << (line.near_epipolar ? ", near-epipolar" : "") << ", segments " << line.left_segment
+            << "/" << line.right_segment << (line.right_reversed ? " reversed" : "") << "}";
+}
+
+}  // namespace palletlab::recog

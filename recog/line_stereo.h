@@ -1,0 +1,91 @@
+// Line-based stereo (thesis §4.4): every pair of left and right image segments that meets the
+// constraints of §4.4.5 (epipolar bands overlap, polarity sign, region of interest) is
+// reconstructed — by crossing the two back-projected planes with end points from averaged
+// projections and confidence E (eq. 19), or, for near-epipolar lines, from the end-point rays
+// (eq. 20); the best partner both ways is kept (uniqueness); then the connectivity of the 2-D
+// junction graphs is restored in 3-D (continuity), giving a graph of 3-D vertices and edges.
+#pragma once
+
+#include <Eigen/Core>
+#include <ostream>
+#include <vector>
+
+#include "recog/line_fit.h"
+#include "recog/observed_wireframe.h"
+#include "recog/stereo_geometry.h"
+
+namespace palletlab::recog {
+
+struct LineStereoOptions {
+  // Epipolar constraint: the epipolar bands swept by the two segments (their extents in epipolar
+  // row) must overlap, allowing this margin, pixels (the thesis gives no value).
+  double epipolar_margin_px = 2.0;
+  // Pairs whose image lines make a smaller angle than this with the epipolar lines (the smaller
+  // of the two views) use the end-point method of §4.4.4, radians (the thesis gives no value;
+  // 8°, where the plane crossing's error from 0.1 px of line noise equals the end-point method's
+  // error from about 1 px of end-point noise).
+  double near_epipolar_angle_rad = 0.1396;
+  // Largest confidence value E (eq. 19) accepted for the plane-crossing method; E = 0.5 is, e.g.,
+  // both end points off by half the left segment's length (the thesis gives no value).
+  double max_plane_e = 0.5;
+  // Largest E_p (eq. 20) accepted for the end-point method: (d1² + d2²) / l², so 0.01 is a ray
+  // gap of 7 % of the edge length at each end (the thesis gives no value).
+  double max_endpoint_e = 0.01;
+  // Sign constraint: a light-to-dark transition does not match a dark-to-light one (segments of
+  // polarity 0, e.g. the links of BuildLineGraph, match either).
+  bool use_polarity = true;
+  // Uniqueness: keep a pair only if each segment is the other's best partner (lowest E relative
+  // to its method's threshold).
+  bool unique = true;
+  // Continuity: end points whose segments meet in a junction of BOTH images become one vertex
+  // when at most max_gap_mm apart; in a junction of one image only, when at most
+  // max_gap_one_view_mm apart (the thesis gives no values).
+  bool restore_continuity = true;
+  double max_gap_mm = 5.0;
+  double max_gap_one_view_mm = 2.0;
+
+  void Check() const;  // throws std::invalid_argument naming the field
+};
+
+// One reconstructed line before continuity: its end points and where they came from. The start
+// corresponds to the left segment's start_px.
+struct StereoLine {
+  Eigen::Vector3d start_mm = Eigen::Vector3d::Zero();  // left camera frame
+  Eigen::Vector3d end_mm = Eigen::Vector3d::Zero();
+  double e = 0.0;                   // eq. 19 (plane crossing) or eq. 20 (end points)
+  double confidence = 1.0;          // 1 − e / (its method's threshold), in [0, 1]
+  bool near_epipolar = false;       // reconstructed by the end-point method
+  double epipolar_angle_rad = 0.0;  // of the left segment to the epipolar lines
+  int left_segment = -1;
+  int right_segment = -1;
+  bool right_reversed = false;  // the right segment's end_px corresponds to the left's start_px
+};
+
+struct LineStereoResult {
+  std::vector<StereoLine> lines;             // accepted pairs, in left segment order
+  std::vector<Eigen::Vector3d> vertices_mm;  // after continuity, left camera frame
+  std::vector<ObservedEdge> edges;           // lines[k] became edges[k]
+  int candidate_pairs = 0;                   // pairs inside the epipolar bands
+  int reconstructed_pairs = 0;               // of those, reconstructed and inside the thresholds
+  int joined_ends = 0;                       // line end points merged into a shared vertex
+};
+
+// The 3-D lines of two line graphs in UNDISTORTED pixels (see UndistortPrimitives).
+LineStereoResult ReconstructLines(const LineStereoOptions& options,
+                                  const RegionOfInterest& region,
+                                  const StereoCameras& cameras,
+                                  const LineGraph2d& left,
+                                  const LineGraph2d& right);
+
+// One pair, without the uniqueness and continuity steps: nothing when the pair fails a
+// constraint (bands, polarity, region, thresholds, behind a camera).
+std::optional<StereoLine> ReconstructLinePair(const LineStereoOptions& options,
+                                              const RegionOfInterest& region,
+                                              const StereoCameras& cameras,
+                                              const LineSegment2d& left,
+                                              const LineSegment2d& right);
+
+std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options);
+std::ostream& operator<<(std::ostream& os, const StereoLine& line);
+
+}  // namespace palletlab::recog

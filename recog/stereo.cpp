@@ -1,0 +1,60 @@
+#include "recog/stereo.h"
+
+#include <chrono>
+
+namespace palletlab::recog {
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+void StereoOptions::Check() const {
+  region.Check();
+  lines.Check();
+  circles.Check();
+}
+
+StereoResult ReconstructStereo(const StereoOptions& options,
+                               const StereoCameras& cameras,
+                               const ImagePrimitives& left,
+                               const ImagePrimitives& right) {
+  options.Check();
+  StereoResult result;
+  auto start = std::chrono::steady_clock::now();
+  const ImagePrimitives left_undistorted = UndistortPrimitives(cameras, StereoSide::kLeft, left);
+  const ImagePrimitives right_undistorted = UndistortPrimitives(cameras, StereoSide::kRight, right);
+  result.times.undistort_s = SecondsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  result.lines = ReconstructLines(
+      options.lines, options.region, cameras, left_undistorted.lines, right_undistorted.lines);
+  result.wireframe.vertices_mm = result.lines.vertices_mm;
+  result.wireframe.edges = result.lines.edges;
+  result.times.lines_s = SecondsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  result.wireframe.circles = ReconstructCircles(options.circles,
+                                                options.region,
+                                                cameras,
+                                                left_undistorted.ellipses,
+                                                right_undistorted.ellipses);
+  result.times.circles_s = SecondsSince(start);
+  return result;
+}
+
+ObservedWireframe ReconstructWireframe(const StereoOptions& options,
+                                       const StereoCameras& cameras,
+                                       const ImagePrimitives& left,
+                                       const ImagePrimitives& right) {
+  return ReconstructStereo(options, cameras, left, right).wireframe;
+}
+
+std::ostream& operator<<(std::ostream& os, const StereoOptions& options) {
+  return os << "StereoOptions{" << options.region << ", " << options.lines << ", "
+            << options.circles << "}";
+}
+
+}  // namespace palletlab::recog

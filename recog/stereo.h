@@ -1,0 +1,55 @@
+// The stereo stage of the recogniser (thesis §4.4–4.5, DESIGN §4.3 steps 6–7): the 2-D primitives
+// of a stereo pair → the observed 3-D wireframe the matcher takes (thesis §5.2): line stereo for
+// the straight edges with their connectivity, ellipse stereo for the circles, everything in the
+// left camera frame, millimetres. Image coordinates are undistorted first when the cameras have
+// lens distortion.
+#pragma once
+
+#include <ostream>
+
+#include "recog/circle_stereo.h"
+#include "recog/line_stereo.h"
+#include "recog/observed_wireframe.h"
+#include "recog/primitives.h"
+#include "recog/stereo_geometry.h"
+
+namespace palletlab::recog {
+
+struct StereoOptions {
+  RegionOfInterest region;  // working volume for lines and circles (§4.4.5, §4.5.6)
+  LineStereoOptions lines;
+  CircleStereoOptions circles;
+
+  void Check() const;  // throws std::invalid_argument naming the options struct and field
+};
+
+struct StereoTimes {
+  double undistort_s = 0.0;
+  double lines_s = 0.0;
+  double circles_s = 0.0;
+  double TotalSeconds() const { return undistort_s + lines_s + circles_s; }
+};
+
+struct StereoResult {
+  ObservedWireframe wireframe;  // left camera frame, mm
+  LineStereoResult lines;       // the line stage's details (its vertices and edges are those of
+                                // the wireframe)
+  StereoTimes times;            // wall-clock seconds of each step (single thread)
+};
+
+// Reconstructs the wireframe of a pair from the primitives DetectPrimitives found in the left
+// and right images (distorted pixels, as detected).
+StereoResult ReconstructStereo(const StereoOptions& options,
+                               const StereoCameras& cameras,
+                               const ImagePrimitives& left,
+                               const ImagePrimitives& right);
+
+// The same, returning the wireframe only.
+ObservedWireframe ReconstructWireframe(const StereoOptions& options,
+                                       const StereoCameras& cameras,
+                                       const ImagePrimitives& left,
+                                       const ImagePrimitives& right);
+
+std::ostream& operator<<(std::ostream& os, const StereoOptions& options);
+
+}  // namespace palletlab::recog

@@ -10,6 +10,13 @@
 namespace palletlab::recog {
 namespace {
 
+// Planes of the section closer in orientation than this are one plane (6°).
+constexpr double kDistinctPlaneRad = 0.1;
+// A circle's radius may differ this much (relative) from semi-major axis × depth / focal length,
+// which is what the left ellipse's size says it is; perspective makes the two differ by a few
+// per cent, the eccentric interpretation by far more.
+constexpr double kRadiusTolerance = 0.25;
+
 Eigen::Matrix3d ConicMatrix(const Ellipse2d& ellipse) {
   const auto& q = ellipse.conic;
   Eigen::Matrix3d m;
@@ -120,6 +127,7 @@ bool PassesPairConstraints(const CircleStereoOptions& options,
 // Thesis method (§4.5.4): section points of the left cone with the right ellipse's rays, planes
 // by a sliding window, a circle per plane.
 std::optional<ObservedCircle> ThesisCircle(const CircleStereoOptions& options,
+                                           const RegionOfInterest& region,
                                            const StereoCameras& cameras,
                                            const Ellipse2d& left,
                                            const Ellipse2d& right) {
@@ -185,21 +193,21 @@ std::optional<ObservedCircle> ThesisCircle(const CircleStereoOptions& options,
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
     return a.support.size() > b.support.size();
   });
-  // Up to two distinct planes: the best supported, then the best whose support is mostly other
-  // points; each refitted to its support until stable.
+  // Up to two distinct planes (the circle and the eccentric-ellipse interpretation), the best
+  // supported first; distinct by orientation or offset, as for small circles the two slabs share
+  // most points. Each is refitted to its support until stable.
   std::vector<Plane> planes;
   std::vector<std::vector<Eigen::Vector3d>> supports;
   const size_t min_support = std::max<size_t>(6, static_cast<size_t>(n / 10));
   for (const Candidate& candidate : candidates) {
     if (planes.size() == 2 || candidate.support.size() < min_support) break;
-    bool distinct = true;
-    for (const Plane& chosen : planes) {
-      const size_t shared = std::count_if(candidate.support.begin(),
-                                          candidate.support.end(),
-                                          [&](const auto& x) { return chosen.Distance(x) <= d; });
-      if (2 * shared > candidate.support.size()) distinct = false;
-    }
-    if (!distinct) continue;
+    const auto distinct = [&](const Plane& plane) {
+      return std::all_of(planes.begin(), planes.end(), [&](const Plane& chosen) {
+        return std::abs(chosen.normal.dot(plane.normal)) < std::cos(kDistinctPlaneRad) ||
+               chosen.Distance(plane.point) > d;
+      });
+    };
+    if (!distinct(candidate.plane)) continue;
     Plane plane = candidate.plane;
     std::vector<Eigen::Vector3d> support = candidate.support;
     for (int iteration = 0; iteration < 3; ++iteration) {
@@ -208,50 +216,60 @@ std::optional<ObservedCircle> ThesisCircle(const CircleStereoOptions& options,
       plane = *refitted;
       support = NearPlane(all, plane, d);
     }
-    if (support.size() < min_support) continue;
+    if (support.size() < min_support || !distinct(plane)) continue;
     planes.push_back(plane);
     supports.push_back(support);
   }
-  // A circle per plane; the one with the smaller ε wins (Table 4-1).
-  std::optional<CircleFit> best;
-  std::optional<Plane> best_plane;
-  std::vector<Eigen::Vector3d> best_support;
+  // A circle per plane, its ε (eq. 35) over the plane's points; the plausible one (centre in the
+  // region, radius consistent with the left ellipse's size) with the smaller ε wins (Table 4-1).
+  std::optional<ObservedCircle> best;
+  double best_section_error = 0.0;
   for (size_t k = 0; k < planes.size(); ++k) {
-    const std::optional<CircleFit> fit = FitCircle(supports[k], planes[k]);
-    if (fit && (!best || fit->error < best->error)) {
-      best = fit;
-      best_plane = planes[k];
-      best_support = supports[k];
-    }
-  }
-  if (!best || !(best->error <= options.max_fit_error)) return std::nullopt;
-  // Final fit to the points on the chosen circle only (within d of the plane and of the circle),
-  // which drops the few points of the other interpretation inside the slab.
-  Plane plane = *best_plane;
-  CircleFit circle = *best;
-  for (int iteration = 0; iteration < 2; ++iteration) {
-    std::vector<Eigen::Vector3d> on_circle;
-    for (const auto& x : best_support) {
-      const Eigen::Vector3d in_plane = x - plane.normal.dot(x - circle.centre) * plane.normal;
-      if (plane.Distance(x) <= d &&
-          std::abs((in_plane - circle.centre).norm() - circle.radius) <= d) {
-        on_circle.push_back(x);
+    const std::optional<CircleFit> first = FitCircle(supports[k], planes[k]);
+    if (!first || !(first->error <= options.max_fit_error)) continue;
+    // Final fit to the points on this circle only: residuals (to the plane and the circle) up
+    // to four times their median, which drops the points of the other interpretation that lie
+    // inside the slab.
+    Plane plane = planes[k];
+    CircleFit circle = *first;
+    std::vector<Eigen::Vector3d> on_circle = supports[k];
+    for (int iteration = 0; iteration < 4; ++iteration) {
+      std::vector<double> residuals;
+      for (const auto& x : on_circle) {
+        const Eigen::Vector3d in_plane = x - plane.normal.dot(x - circle.centre) * plane.normal;
+        residuals.push_back(
+            std::hypot(plane.Distance(x), (in_plane - circle.centre).norm() - circle.radius));
       }
+      std::vector<double> sorted = residuals;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      const double limit = std::max(4.0 * sorted[sorted.size() / 2], 1e-9 * circle.radius);
+      std::vector<Eigen::Vector3d> kept;
+      for (size_t i = 0; i < on_circle.size(); ++i) {
+        if (residuals[i] <= limit) kept.push_back(on_circle[i]);
+      }
+      if (kept.size() < min_support || kept.size() == on_circle.size()) break;
+      const std::optional<Plane> refitted = FitPlane(kept);
+      if (!refitted) break;
+      const std::optional<CircleFit> fit = FitCircle(kept, *refitted);
+      if (!fit) break;
+      plane = *refitted;
+      circle = *fit;
+      on_circle = kept;
     }
-    if (on_circle.size() < min_support) break;
-    const std::optional<Plane> refitted = FitPlane(on_circle);
-    if (!refitted) break;
-    const std::optional<CircleFit> fit = FitCircle(on_circle, *refitted);
-    if (!fit) break;
-    plane = *refitted;
-    circle = *fit;
+    if (!region.Contains(circle.centre)) continue;
+    const double expected_radius =
+        left.semi_axes_px.x() * circle.centre.z() / cameras.rig.left.intrinsics.fx;
+    if (std::abs(circle.radius - expected_radius) > kRadiusTolerance * circle.radius) continue;
+    if (best && !(first->error < best_section_error)) continue;
+    best_section_error = first->error;
+    ObservedCircle observed;
+    observed.circle.centre_mm = circle.centre;
+    observed.circle.normal = plane.normal;
+    observed.circle.radius_mm = circle.radius;
+    observed.fit_residual = circle.error;
+    best = observed;
   }
-  ObservedCircle observed;
-  observed.circle.centre_mm = circle.centre;
-  observed.circle.normal = plane.normal;
-  observed.circle.radius_mm = circle.radius;
-  observed.fit_residual = best->error;
-  return observed;
+  return best;
 }
 
 // Closed form: the candidate circles of each view's cone; the pair of candidates whose normals
@@ -395,7 +413,7 @@ std::optional<ObservedCircle> ReconstructCirclePair(const CircleStereoOptions& o
   region.Check();
   if (!PassesPairConstraints(options, cameras, left, right)) return std::nullopt;
   std::optional<ObservedCircle> circle = options.method == CircleStereoMethod::kThesis
-                                             ? ThesisCircle(options, cameras, left, right)
+                                             ? ThesisCircle(options, region, cameras, left, right)
                                              : ClosedFormCircle(options, cameras, left, right);
   if (!circle || !region.Contains(circle->circle.centre_mm)) return std::nullopt;
   return circle;

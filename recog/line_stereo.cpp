@@ -219,14 +219,17 @@ std::map<int, int> JunctionOfEnds(const LineGraph2d& graph) {
   return junction_of;
 }
 
-// The vertex of a group of end points: the point nearest (least squares) to all their 3-D lines
-// when those are well apart in direction — the corner the lines meet in — else the mean of the
-// end points. Falls back to the mean when the corner lies farther than `max_shift_mm` from it.
+// The vertex of a group of end points: the point nearest (weighted least squares) to all their
+// 3-D lines when those are well apart in direction — the corner the lines meet in — else the
+// mean of the end points. A line's weight is sin² of its angle to the epipolar lines, as a plane
+// crossing's error grows with 1 / sin of that angle (end-point lines get the floor weight). Falls
+// back to the mean when the corner lies farther than `max_shift_mm` from it.
 Eigen::Vector3d GroupVertex(const std::vector<int>& members,
                             const std::vector<StereoLine>& lines,
                             double max_shift_mm) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d unweighted = Eigen::Matrix3d::Zero();
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   for (const int m : members) {
     const StereoLine& line = lines[m / 2];
@@ -234,13 +237,16 @@ Eigen::Vector3d GroupVertex(const std::vector<int>& members,
     mean += point;
     const Eigen::Vector3d u = (line.end_mm - line.start_mm).normalized();
     const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - u * u.transpose();
-    normal += projector;
-    rhs += projector * point;
+    const double weight =
+        line.near_epipolar ? 0.01 : std::max(0.01, std::pow(std::sin(line.epipolar_angle_rad), 2));
+    normal += weight * projector;
+    unweighted += projector;
+    rhs += weight * projector * point;
   }
   mean /= static_cast<double>(members.size());
   if (members.size() < 2) return mean;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(normal);
   // The smallest eigenvalue is about sin² of the angle between two lines (0.1: 18°).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(unweighted);
   if (solver.eigenvalues()[0] < 0.1) return mean;
   const Eigen::Vector3d corner = normal.ldlt().solve(rhs);
   return (corner - mean).norm() <= max_shift_mm ? corner : mean;

@@ -1,0 +1,275 @@
+// Line stereo (thesis §4.4) on exact and noisy images of known 3-D segments seen by the default
+// rig: plane crossing, near-epipolar end points, polarity, uniqueness and continuity.
+#include "recog/line_stereo.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <random>
+
+#include "tests/recog/stereo_test_scene.h"
+#include "tests/testing/eigen_matchers.h"
+
+namespace palletlab::recog {
+namespace {
+
+using palletlab::testing::IsNear;
+using testing::DefaultCameras;
+using testing::LeftFromWorld;
+using testing::ProjectSegment;
+
+// A 60 × 40 × 30 mm box on the pallet, yawed 20°: corners, edges (corner pairs) and, per edge,
+// a point on the face beside it that faces the cameras (its bright side).
+struct Box {
+  std::array<Eigen::Vector3d, 8> corners;  // left camera frame
+  std::vector<std::pair<int, int>> edges;
+  std::vector<Eigen::Vector3d> bright;
+};
+
+Box MakeBox() {
+  Box box;
+  const Eigen::Isometry3d left_from_box = LeftFromWorld() * Eigen::Translation3d(10, 5, 0) *
+                                          Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ());
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d in_box((i & 1) ? 30 : -30, (i & 2) ? 20 : -20, (i & 4) ? 30 : 0);
+    box.corners[i] = left_from_box * in_box;
+  }
+  for (int i = 0; i < 8; ++i) {
+    for (const int bit : {1, 2, 4}) {
+      if (i & bit) continue;
+      const int j = i | bit;
+      box.edges.emplace_back(i, j);
+      // Of the two faces at the edge, the one whose outward normal looks most at the cameras;
+      // the bright point lies on it, a step from the edge into the face.
+      const Eigen::Vector3d mid = 0.5 * (box.corners[i] + box.corners[j]);
+      Eigen::Vector3d best_face_point = mid;
+      double best = -1e9;
+      for (const int step : {1, 2, 4}) {
+        if (step == bit) continue;
+        const int fixed = 7 ^ bit ^ step;  // the coordinate constant on this face
+        const Eigen::Vector3d into_face = box.corners[i ^ step] - box.corners[i];
+        const Eigen::Vector3d outward = (box.corners[i] - box.corners[i ^ fixed]).normalized();
+        const double facing = outward.dot(-mid.normalized());
+        if (facing > best) {
+          best = facing;
+          best_face_point = mid + 0.2 * into_face;
+        }
+      }
+      box.bright.push_back(best_face_point);
+    }
+  }
+  return box;
+}
+
+LineGraph2d BoxGraph(const StereoCameras& cameras, StereoSide side, const Box& box) {
+  LineGraph2d graph;
+  std::vector<Junction2d> junctions(8);
+  for (size_t e = 0; e < box.edges.size(); ++e) {
+    const auto [i, j] = box.edges[e];
+    graph.segments.push_back(
+        ProjectSegment(cameras, side, box.corners[i], box.corners[j], box.bright[e]));
+    junctions[i].ends.push_back({static_cast<int>(e), 0});
+    junctions[j].ends.push_back({static_cast<int>(e), 1});
+    junctions[i].position_px = graph.segments.back().start_px;
+    junctions[j].position_px = graph.segments.back().end_px;
+  }
+  graph.junctions = junctions;
+  return graph;
+}
+
+double DistanceToSegment(const Eigen::Vector3d& p,
+                         const Eigen::Vector3d& a,
+                         const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (a + t * d - p).norm();
+}
+
+TEST(LineStereo, ExactPairsReconstructExactly) {
+  const StereoCameras cameras = DefaultCameras();
+  const Box box = MakeBox();
+  int plane_crossings = 0;
+  for (size_t e = 0; e < box.edges.size(); ++e) {
+    const auto [i, j] = box.edges[e];
+    const LineSegment2d l =
+        ProjectSegment(cameras, StereoSide::kLeft, box.corners[i], box.corners[j], box.bright[e]);
+    const LineSegment2d r =
+        ProjectSegment(cameras, StereoSide::kRight, box.corners[i], box.corners[j], box.bright[e]);
+    const auto line = ReconstructLinePair({}, {}, cameras, l, r);
+    ASSERT_TRUE(line.has_value()) << "edge " << e;
+    EXPECT_THAT(line->start_mm, IsNear(box.corners[i], 1e-6)) << *line;
+    EXPECT_THAT(line->end_mm, IsNear(box.corners[j], 1e-6)) << *line;
+    EXPECT_NEAR(line->e, 0.0, 1e-12);
+    EXPECT_NEAR(line->confidence, 1.0, 1e-12);
+    if (!line->near_epipolar) ++plane_crossings;
+  }
+  EXPECT_GE(plane_crossings, 8);  // most box edges are far from the epipolar direction
+}
+
+TEST(LineStereo, ReversedRightSegmentStillMatches) {
+  const StereoCameras cameras = DefaultCameras();
+  const Box box = MakeBox();
+  const auto [i, j] = box.edges[2];
+  const LineSegment2d l =
+      ProjectSegment(cameras, StereoSide::kLeft, box.corners[i], box.corners[j], box.bright[2]);
+  const LineSegment2d r =
+      ProjectSegment(cameras, StereoSide::kRight, box.corners[j], box.corners[i], box.bright[2]);
+  const auto line = ReconstructLinePair({}, {}, cameras, l, r);
+  ASSERT_TRUE(line.has_value());
+  EXPECT_TRUE(line->right_reversed);
+  EXPECT_THAT(line->start_mm, IsNear(box.corners[i], 1e-6));
+  EXPECT_THAT(line->end_mm, IsNear(box.corners[j], 1e-6));
+}
+
+TEST(LineStereo, NearEpipolarPairUsesEndPoints) {
+  const StereoCameras cameras = DefaultCameras();
+  // A segment along the baseline: its image runs along the epipolar lines in both views.
+  const Eigen::Vector3d baseline = cameras.Centre(StereoSide::kRight).normalized();
+  const Eigen::Vector3d a = LeftFromWorld() * Eigen::Vector3d(-20, 10, 5);
+  const Eigen::Vector3d b = a + 45.0 * baseline;
+  const Eigen::Vector3d bright = 0.5 * (a + b) + Eigen::Vector3d(0, 0, -10);
+  const LineSegment2d l = ProjectSegment(cameras, StereoSide::kLeft, a, b, bright);
+  const LineSegment2d r = ProjectSegment(cameras, StereoSide::kRight, a, b, bright);
+  EXPECT_LT(EpipolarAngleRad(cameras, StereoSide::kLeft, l.start_px, l.end_px), 1e-6);
+  const auto line = ReconstructLinePair({}, {}, cameras, l, r);
+  ASSERT_TRUE(line.has_value());
+  EXPECT_TRUE(line->near_epipolar);
+  EXPECT_THAT(line->start_mm, IsNear(a, 1e-6));
+  EXPECT_THAT(line->end_mm, IsNear(b, 1e-6));
+  EXPECT_NEAR(line->e, 0.0, 1e-12);
+
+  // The same pair forced through the plane crossing fails: the two planes coincide.
+  const auto crossed =
+      ReconstructLinePair(LineStereoOptions{.near_epipolar_angle_rad = 0.0}, {}, cameras, l, r);
+  EXPECT_FALSE(crossed.has_value());
+}
+
+TEST(LineStereo, PolarityMismatchRejected) {
+  const StereoCameras cameras = DefaultCameras();
+  const Box box = MakeBox();
+  const auto [i, j] = box.edges[0];
+  const LineSegment2d l =
+      ProjectSegment(cameras, StereoSide::kLeft, box.corners[i], box.corners[j], box.bright[0]);
+  LineSegment2d r =
+      ProjectSegment(cameras, StereoSide::kRight, box.corners[i], box.corners[j], box.bright[0]);
+  ASSERT_EQ(l.polarity, r.polarity);  // the face beside the edge is seen from the same side
+  r.polarity = -r.polarity;
+  EXPECT_FALSE(ReconstructLinePair({}, {}, cameras, l, r).has_value());
+  EXPECT_TRUE(
+      ReconstructLinePair(LineStereoOptions{.use_polarity = false}, {}, cameras, l, r).has_value());
+  r.polarity = 0;  // unknown polarity matches either
+  EXPECT_TRUE(ReconstructLinePair({}, {}, cameras, l, r).has_value());
+}
+
+TEST(LineStereo, RegionOfInterestRejectsOutsidePoints) {
+  const StereoCameras cameras = DefaultCameras();
+  const Box box = MakeBox();
+  const auto [i, j] = box.edges[0];
+  const LineSegment2d l =
+      ProjectSegment(cameras, StereoSide::kLeft, box.corners[i], box.corners[j], box.bright[0]);
+  const LineSegment2d r =
+      ProjectSegment(cameras, StereoSide::kRight, box.corners[i], box.corners[j], box.bright[0]);
+  const RegionOfInterest near_only{.min_depth_mm = 100, .max_depth_mm = 500};
+  EXPECT_FALSE(ReconstructLinePair({}, near_only, cameras, l, r).has_value());
+  RegionOfInterest pallet{.use_box = true,
+                          .box_from_left_cam = LeftFromWorld().inverse(),
+                          .box_min_mm = Eigen::Vector3d(-150, -150, -5),
+                          .box_max_mm = Eigen::Vector3d(150, 150, 200)};
+  EXPECT_TRUE(ReconstructLinePair({}, pallet, cameras, l, r).has_value());
+  pallet.box_max_mm.z() = 10;              // the box is 30 mm high
+  const auto [ti, tj] = box.edges.back();  // a top edge
+  ASSERT_GT(std::min((LeftFromWorld().inverse() * box.corners[ti]).z(),
+                     (LeftFromWorld().inverse() * box.corners[tj]).z()),
+            20.0);
+  const LineSegment2d lt = ProjectSegment(
+      cameras, StereoSide::kLeft, box.corners[ti], box.corners[tj], box.bright.back());
+  const LineSegment2d rt = ProjectSegment(
+      cameras, StereoSide::kRight, box.corners[ti], box.corners[tj], box.bright.back());
+  EXPECT_FALSE(ReconstructLinePair({}, pallet, cameras, lt, rt).has_value());
+}
+
+TEST(LineStereo, ExactBoxGraphKeepsTheTruePartnersAndItsCorners) {
+  const StereoCameras cameras = DefaultCameras();
+  const Box box = MakeBox();
+  const LineGraph2d left = BoxGraph(cameras, StereoSide::kLeft, box);
+  const LineGraph2d right = BoxGraph(cameras, StereoSide::kRight, box);
+  const LineStereoResult result = ReconstructLines({}, {}, cameras, left, right);
+  // Uniqueness keeps exactly the true pairs: every edge finds its own partner.
+  ASSERT_EQ(result.lines.size(), box.edges.size());
+  for (const StereoLine& line : result.lines) EXPECT_EQ(line.left_segment, line.right_segment);
+  // Continuity: the twelve edges share the eight corners.
+  ASSERT_EQ(result.vertices_mm.size(), 8u);
+  EXPECT_EQ(result.joined_ends, 16);  // 24 end points into 8 vertices
+  for (size_t k = 0; k < result.edges.size(); ++k) {
+    const auto [i, j] = box.edges[result.lines[k].left_segment];
+    EXPECT_THAT(result.vertices_mm[result.edges[k].start], IsNear(box.corners[i], 1e-6));
+    EXPECT_THAT(result.vertices_mm[result.edges[k].end], IsNear(box.corners[j], 1e-6));
+    EXPECT_EQ(result.edges[k].polarity, left.segments[result.lines[k].left_segment].polarity);
+  }
+}
+
+TEST(LineStereo, UniquenessPrefersTheBetterPartner) {
+  const StereoCameras cameras = DefaultCameras();
+  const Box box = MakeBox();
+  const auto [i, j] = box.edges[0];
+  LineGraph2d left, right;
+  left.segments.push_back(
+      ProjectSegment(cameras, StereoSide::kLeft, box.corners[i], box.corners[j], box.bright[0]));
+  right.segments.push_back(
+      ProjectSegment(cameras, StereoSide::kRight, box.corners[i], box.corners[j], box.bright[0]));
+  // A shorter decoy in the same epipolar band, 3 px to the side: a worse E.
+  LineSegment2d decoy = right.segments[0];
+  decoy.start_px += Eigen::Vector2d(3, 0);
+  decoy.end_px = decoy.start_px + 0.6 * (right.segments[0].end_px - right.segments[0].start_px);
+  right.segments.insert(right.segments.begin(), decoy);
+  const LineStereoResult result = ReconstructLines({}, {}, cameras, left, right);
+  EXPECT_EQ(result.candidate_pairs, 2);
+  ASSERT_EQ(result.lines.size(), 1u);
+  EXPECT_EQ(result.lines[0].right_segment, 1);
+  EXPECT_THAT(result.lines[0].start_mm, IsNear(box.corners[i], 1e-6));
+}
+
+TEST(LineStereo, NoisyBoxWithinStatedBound) {
+  // 0.2 px Gaussian noise on every end point (fixed seed). With 650 mm range, 120 mm baseline and
+  // f = 1141 px, a pixel of disparity is 3.1 mm of depth, so 0.2 px gives about 0.6 mm, and
+  // 1.4 mm for lines 17° off the epipolar direction (the box's long edges; 1 / sin 17° = 3.4).
+  // The corners, weighted towards the better lines, keep the median within 0.8 mm of the true
+  // edge and every end point within 2 mm (measured: 0.55 and 1.54 mm).
+  const StereoCameras cameras = DefaultCameras();
+  const Box box = MakeBox();
+  LineGraph2d left = BoxGraph(cameras, StereoSide::kLeft, box);
+  LineGraph2d right = BoxGraph(cameras, StereoSide::kRight, box);
+  std::mt19937 random(7);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  for (LineGraph2d* graph : {&left, &right}) {
+    for (LineSegment2d& s : graph->segments) {
+      s.start_px += Eigen::Vector2d(noise(random), noise(random));
+      s.end_px += Eigen::Vector2d(noise(random), noise(random));
+    }
+  }
+  const LineStereoResult result = ReconstructLines({}, {}, cameras, left, right);
+  EXPECT_GE(result.lines.size(), 11u);
+  std::vector<double> distances;
+  for (size_t k = 0; k < result.edges.size(); ++k) {
+    const auto [i, j] = box.edges[result.lines[k].left_segment];
+    for (const int v : {result.edges[k].start, result.edges[k].end}) {
+      distances.push_back(DistanceToSegment(result.vertices_mm[v], box.corners[i], box.corners[j]));
+    }
+  }
+  std::sort(distances.begin(), distances.end());
+  EXPECT_LT(distances[distances.size() / 2], 0.8);
+  EXPECT_LT(distances.back(), 2.0);
+}
+
+TEST(LineStereo, OptionsAreChecked) {
+  EXPECT_THROW(LineStereoOptions{.max_plane_e = 0}.Check(), std::invalid_argument);
+  EXPECT_THROW(LineStereoOptions{.near_epipolar_angle_rad = 2.0}.Check(), std::invalid_argument);
+  EXPECT_THROW((RegionOfInterest{.min_depth_mm = 10, .max_depth_mm = 5}.Check()),
+               std::invalid_argument);
+  EXPECT_NO_THROW(LineStereoOptions{}.Check());
+}
+
+}  // namespace
+}  // namespace palletlab::recog

@@ -12,6 +12,9 @@
 namespace palletlab::recog {
 namespace {
 
+// Two partners of one segment may share at most this fraction of the shorter's part of it.
+constexpr double kMaxSharedFraction = 0.2;
+
 // What a segment contributes to every pair it is part of, computed once per image.
 struct SegmentGeometry {
   Eigen::Vector2d start_px;
@@ -57,13 +60,18 @@ struct PairReconstruction {
   Eigen::Vector3d start_mm;  // corresponds to the oriented left start
   Eigen::Vector3d end_mm;
   double e = 0.0;
+  double overlap = 1.0;  // fraction of the shorter projection the two share (plane crossing)
+  // Fractions along the ORIENTED segments that the end points came from.
+  Eigen::Vector2d left_interval = Eigen::Vector2d(0, 1);
+  Eigen::Vector2d right_interval = Eigen::Vector2d(0, 1);
 };
 
 // Plane crossing (§4.4.3, Fig. 4-9, 4-10): the 3-D line is where the back-projected planes cross;
 // each image end point is projected onto it along its viewing ray; the 3-D end points are the
 // midpoints of corresponding projections, and E (eq. 19) measures their disagreement relative to
 // the left segment's length along the line.
-std::optional<PairReconstruction> CrossPlanes(const StereoCameras& cameras,
+std::optional<PairReconstruction> CrossPlanes(const LineStereoOptions& options,
+                                              const StereoCameras& cameras,
                                               const SegmentGeometry& left,
                                               bool left_reversed,
                                               const SegmentGeometry& right,
@@ -98,8 +106,22 @@ std::optional<PairReconstruction> CrossPlanes(const StereoCameras& cameras,
   if (std::abs(left_length) < 1e-9 || left_length * (*r2 - *r1) <= 0.0) return std::nullopt;
   PairReconstruction pair;
   pair.e = std::pow((*r1 - *l1) / left_length, 2) + std::pow((*r2 - *l2) / left_length, 2);
-  pair.start_mm = origin + 0.5 * (*l1 + *r1) * u;
-  pair.end_mm = origin + 0.5 * (*l2 + *r2) * u;
+  // The overlap along the line, measured in the left segment's direction.
+  const double sign = left_length > 0 ? 1.0 : -1.0;
+  const double lo = std::max(sign * *l1, sign * *r1), hi = std::min(sign * *l2, sign * *r2);
+  const double right_length = sign * (*r2 - *r1);
+  pair.overlap = std::max(0.0, hi - lo) / std::min(sign * left_length, right_length);
+  if (options.end_points == LineStereoOptions::EndPoints::kAverage) {
+    pair.start_mm = origin + 0.5 * (*l1 + *r1) * u;
+    pair.end_mm = origin + 0.5 * (*l2 + *r2) * u;
+  } else {
+    pair.start_mm = origin + sign * lo * u;
+    pair.end_mm = origin + sign * hi * u;
+    pair.left_interval = Eigen::Vector2d((lo - sign * *l1) / (sign * left_length),
+                                         (hi - sign * *l1) / (sign * left_length));
+    pair.right_interval =
+        Eigen::Vector2d((lo - sign * *r1) / right_length, (hi - sign * *r1) / right_length);
+  }
   return pair;
 }
 
@@ -154,19 +176,36 @@ std::optional<StereoLine> ReconstructPair(const LineStereoOptions& options,
           (right_reversed ? -right.polarity : right.polarity)) {
     return std::nullopt;
   }
+  if (near_epipolar) {
+    const double ll = (left.end_px - left.start_px).norm(),
+                 lr = (right.end_px - right.start_px).norm();
+    if (std::abs(ll - lr) > options.max_endpoint_length_difference * std::max(ll, lr)) {
+      return std::nullopt;
+    }
+  }
   const std::optional<PairReconstruction> pair =
       near_epipolar ? CrossEndPointRays(cameras, left, left_reversed, right, right_reversed)
-                    : CrossPlanes(cameras, left, left_reversed, right, right_reversed);
+                    : CrossPlanes(options, cameras, left, left_reversed, right, right_reversed);
   if (!pair) return std::nullopt;
+  const bool by_overlap =
+      !near_epipolar && options.end_points == LineStereoOptions::EndPoints::kOverlap;
   const double max_e = near_epipolar ? options.max_endpoint_e : options.max_plane_e;
-  if (!(pair->e <= max_e)) return std::nullopt;
+  if (by_overlap ? !(pair->overlap >= options.min_overlap) : !(pair->e <= max_e)) {
+    return std::nullopt;
+  }
   if (!region.Contains(pair->start_mm) || !region.Contains(pair->end_mm)) return std::nullopt;
   StereoLine line;
   // The start of the result corresponds to the left segment's start_px.
   line.start_mm = left_reversed ? pair->end_mm : pair->start_mm;
   line.end_mm = left_reversed ? pair->start_mm : pair->end_mm;
   line.e = pair->e;
-  line.confidence = 1.0 - pair->e / max_e;
+  line.confidence = by_overlap ? std::min(1.0, pair->overlap) : 1.0 - pair->e / max_e;
+  // Intervals along the segments as given (not as oriented).
+  const auto as_given = [](const Eigen::Vector2d& interval, bool reversed) {
+    return reversed ? Eigen::Vector2d(1.0 - interval[1], 1.0 - interval[0]) : interval;
+  };
+  line.left_interval = as_given(pair->left_interval, left_reversed);
+  line.right_interval = as_given(pair->right_interval, right_reversed);
   line.near_epipolar = near_epipolar;
   line.epipolar_angle_rad = left.epipolar_angle_rad;
   line.right_reversed = left_reversed != right_reversed;
@@ -325,21 +364,60 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
   }
   result.reconstructed_pairs = static_cast<int>(candidates.size());
 
-  // Uniqueness: the best partner both ways, by E relative to its method's threshold.
-  std::vector<int> best_of_left(left.segments.size(), -1), best_of_right(right.segments.size(), -1);
-  for (size_t k = 0; k < candidates.size(); ++k) {
-    const StereoLine& c = candidates[k];
-    int& bl = best_of_left[c.left_segment];
-    if (bl < 0 || c.confidence > candidates[bl].confidence) bl = static_cast<int>(k);
-    int& br = best_of_right[c.right_segment];
-    if (br < 0 || c.confidence > candidates[br].confidence) br = static_cast<int>(k);
-  }
-  for (size_t k = 0; k < candidates.size(); ++k) {
-    const StereoLine& c = candidates[k];
-    if (!options.unique || (best_of_left[c.left_segment] == static_cast<int>(k) &&
-                            best_of_right[c.right_segment] == static_cast<int>(k))) {
-      result.lines.push_back(c);
+  // Uniqueness: the best partner both ways, by confidence; with kOverlap, greedily by E, a
+  // segment's partners on disjoint parts of it.
+  if (!options.unique) {
+    result.lines = candidates;
+  } else if (options.end_points == LineStereoOptions::EndPoints::kAverage) {
+    std::vector<int> best_of_left(left.segments.size(), -1);
+    std::vector<int> best_of_right(right.segments.size(), -1);
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      const StereoLine& c = candidates[k];
+      int& bl = best_of_left[c.left_segment];
+      if (bl < 0 || c.confidence > candidates[bl].confidence) bl = static_cast<int>(k);
+      int& br = best_of_right[c.right_segment];
+      if (br < 0 || c.confidence > candidates[br].confidence) br = static_cast<int>(k);
     }
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      const StereoLine& c = candidates[k];
+      if (best_of_left[c.left_segment] == static_cast<int>(k) &&
+          best_of_right[c.right_segment] == static_cast<int>(k)) {
+        result.lines.push_back(c);
+      }
+    }
+  } else {
+    std::vector<int> order(candidates.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return candidates[a].e < candidates[b].e;
+    });
+    std::vector<std::vector<Eigen::Vector2d>> used_left(left.segments.size());
+    std::vector<std::vector<Eigen::Vector2d>> used_right(right.segments.size());
+    const auto conflicts = [](const std::vector<Eigen::Vector2d>& used,
+                              const Eigen::Vector2d& interval) {
+      const double lo = std::min(interval[0], interval[1]), hi = std::max(interval[0], interval[1]);
+      for (const Eigen::Vector2d& u : used) {
+        const double shared = std::min(hi, u[1]) - std::max(lo, u[0]);
+        if (shared > kMaxSharedFraction * std::min(hi - lo, u[1] - u[0])) return true;
+      }
+      return false;
+    };
+    std::vector<int> kept;
+    for (const int k : order) {
+      const StereoLine& c = candidates[k];
+      if (conflicts(used_left[c.left_segment], c.left_interval) ||
+          conflicts(used_right[c.right_segment], c.right_interval)) {
+        continue;
+      }
+      const auto sorted = [](const Eigen::Vector2d& i) {
+        return Eigen::Vector2d(std::min(i[0], i[1]), std::max(i[0], i[1]));
+      };
+      used_left[c.left_segment].push_back(sorted(c.left_interval));
+      used_right[c.right_segment].push_back(sorted(c.right_interval));
+      kept.push_back(k);
+    }
+    std::sort(kept.begin(), kept.end());
+    for (const int k : kept) result.lines.push_back(candidates[k]);
   }
 
   // Continuity: end points of lines whose image segments meet in junctions become one vertex.

@@ -31,11 +31,24 @@ struct LineStereoOptions {
   // Largest E_p (eq. 20) accepted for the end-point method: (d1² + d2²) / l², so 0.01 is a ray
   // gap of 7 % of the edge length at each end (the thesis gives no value).
   double max_endpoint_e = 0.01;
+  // End-point method: the two image segments' lengths may differ at most this, relative to the
+  // longer (its rays always nearly meet, so E_p alone cannot tell partners apart).
+  double max_endpoint_length_difference = 0.25;
+  // How plane-crossing pairs are accepted and where their end points go. kAverage (thesis,
+  // Fig. 4-10): E ≤ max_plane_e, end points midway between corresponding projections, one
+  // partner per segment. kOverlap: accept when the projections overlap along the 3-D line by
+  // at least min_overlap of the shorter one, end points at the ends of the overlap (where both
+  // views see the edge), and a segment may have several partners along disjoint parts of it —
+  // for 2-D stages that split one edge into different pieces in the two images.
+  enum class EndPoints { kAverage, kOverlap };
+  EndPoints end_points = EndPoints::kAverage;
+  double min_overlap = 0.5;
   // Sign constraint: a light-to-dark transition does not match a dark-to-light one (segments of
   // polarity 0, e.g. the links of BuildLineGraph, match either).
   bool use_polarity = true;
-  // Uniqueness: keep a pair only if each segment is the other's best partner (lowest E relative
-  // to its method's threshold).
+  // Uniqueness: keep a pair only if each segment is the other's best partner (highest
+  // confidence); with EndPoints::kOverlap, pairs in order of E (eq. 19) unless they share more
+  // than a fifth of a segment with a pair already kept.
   bool unique = true;
   // Continuity: end points whose segments meet in a junction of BOTH images become one vertex
   // when at most max_gap_mm apart; in a junction of one image only, when at most
@@ -59,6 +72,9 @@ struct StereoLine {
   int left_segment = -1;
   int right_segment = -1;
   bool right_reversed = false;  // the right segment's end_px corresponds to the left's start_px
+  // The parts of the image segments the line came from, as fractions along start_px → end_px.
+  Eigen::Vector2d left_interval = Eigen::Vector2d(0, 1);
+  Eigen::Vector2d right_interval = Eigen::Vector2d(0, 1);
 };
 
 struct LineStereoResult {

@@ -16,8 +16,9 @@ namespace palletlab::recog {
 struct ObservedEdge {
   int start = 0;  // index into ObservedWireframe::vertices_mm
   int end = 0;    // index into ObservedWireframe::vertices_mm
-  // Confidence E of the reconstruction (thesis eq. 19), in [0, 1]; the near-epipolar method
-  // (eq. 20) sets its own.
+  // Confidence of the reconstruction, in [0, 1], 1 best: 1 − E / E_max with E of thesis eq. 19
+  // (plane crossing) or eq. 20 (near-epipolar end points) and that method's threshold
+  // (recog/line_stereo.h); with LineStereoOptions::EndPoints::kOverlap, the overlap fraction.
   double confidence = 1.0;
   bool near_epipolar = false;  // reconstructed by eq. 20 rather than by plane intersection
   int polarity = 0;            // of the left image line (LineSegment2d::polarity), 0 unknown

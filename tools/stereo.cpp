@@ -234,7 +234,9 @@ constexpr std::array<double, 6> kAngleBinsDeg = {0, 5, 10, 20, 45, 90.0001};
 struct Accumulator {
   std::array<std::vector<double>, kAngleBinsDeg.size() - 1> end_point_errors_by_bin;
   std::vector<double> end_point_errors;
+  std::vector<double> matched_end_point_errors;  // of lines within match_mm of a model edge
   int lines = 0, near_epipolar_lines = 0, lines_matched = 0;
+  int lines_unscored = 0;  // in frames without any visible model edge (e.g. only cylinders)
   int recall_edges = 0, recalled_edges = 0;
   std::vector<double> centre_error_pct, radius_error_pct, normal_error_deg;
   int circles = 0, circles_matched = 0, visible_circles = 0, recalled_circles = 0;
@@ -340,6 +342,7 @@ void Run(const StereoCommandOptions& options) {
                                   {"left_segment", edge.left_segment},
                                   {"right_segment", edge.right_segment},
                                   {"epipolar_angle_deg", angle_deg}};
+      if (!nearest) ++total.lines_unscored;
       if (nearest) {
         const double da = DistanceToSegment(a, *nearest), db = DistanceToSegment(b, *nearest);
         edge_json["end_point_errors_mm"] = {da, db};
@@ -351,6 +354,8 @@ void Run(const StereoCommandOptions& options) {
         }
         if (std::max(da, db) <= options.match_mm) {
           ++total.lines_matched;
+          total.matched_end_point_errors.push_back(da);
+          total.matched_end_point_errors.push_back(db);
           const auto it = recalled.find({nearest->instance, nearest->model_edge});
           if (it != recalled.end()) it->second = true;
         }
@@ -375,8 +380,11 @@ void Run(const StereoCommandOptions& options) {
                                     {"right_ellipse", c.right_ellipse}};
       int nearest = -1;
       double best = std::numeric_limits<double>::infinity();
+      // The nearest model circle by centre and radius together (concentric circles differ only
+      // in radius).
       for (size_t t = 0; t < truth_circles.size(); ++t) {
-        const double d = (truth_circles[t].circle.centre_mm - c.circle.centre_mm).norm();
+        const double d = (truth_circles[t].circle.centre_mm - c.circle.centre_mm).norm() +
+                         std::abs(truth_circles[t].circle.radius_mm - c.circle.radius_mm);
         if (d < best) {
           best = d;
           nearest = static_cast<int>(t);
@@ -385,7 +393,7 @@ void Run(const StereoCommandOptions& options) {
       if (nearest >= 0 && best <= truth_circles[nearest].circle.radius_mm) {
         const cad::Circle3d& t = truth_circles[nearest].circle;
         ++total.circles_matched;
-        const double centre_pct = 100.0 * best / t.radius_mm;
+        const double centre_pct = 100.0 * (t.centre_mm - c.circle.centre_mm).norm() / t.radius_mm;
         const double radius_pct = 100.0 * std::abs(c.circle.radius_mm - t.radius_mm) / t.radius_mm;
         const double normal_deg =
             std::acos(std::min(1.0, std::abs(c.circle.normal.normalized().dot(t.normal)))) * 180 /
@@ -443,10 +451,11 @@ void Run(const StereoCommandOptions& options) {
       options.circle_method,
       options.calibration.empty() ? "of the dataset" : options.calibration);
   std::cout << fmt::format(
-      "  lines: {} reconstructed ({} near-epipolar), {} within {} mm of a model edge; recall {}/{} "
-      "visible edges ≥ {} px in both views ({:.1f} %)\n",
+      "  lines: {} reconstructed ({} near-epipolar, {} in frames without a visible model edge), {} "
+      "within {} mm of a model edge; recall {}/{} visible edges ≥ {} px in both views ({:.1f} %)\n",
       total.lines,
       total.near_epipolar_lines,
+      total.lines_unscored,
       total.lines_matched,
       options.match_mm,
       total.recalled_edges,
@@ -475,6 +484,14 @@ void Run(const StereoCommandOptions& options) {
                            all.median,
                            all.mean,
                            all.p95);
+  const Summary matched = Summarise(total.matched_end_point_errors);
+  std::cout << fmt::format("    {:>12} {:>7} {:>8.3f} {:>8.3f} {:>8.3f}   (lines within {} mm)\n",
+                           "matched",
+                           matched.count,
+                           matched.median,
+                           matched.mean,
+                           matched.p95,
+                           options.match_mm);
   const Summary centre = Summarise(total.centre_error_pct);
   const Summary radius = Summarise(total.radius_error_pct);
   const Summary normal = Summarise(total.normal_error_deg);
@@ -518,11 +535,13 @@ void Run(const StereoCommandOptions& options) {
         {"lines",
          {{"reconstructed", total.lines},
           {"near_epipolar", total.near_epipolar_lines},
+          {"unscored", total.lines_unscored},
           {"matched", total.lines_matched},
           {"match_mm", options.match_mm},
           {"recall_edges", total.recall_edges},
           {"recalled_edges", total.recalled_edges},
           {"end_point_error_mm", SummaryJson(all)},
+          {"matched_end_point_error_mm", SummaryJson(matched)},
           {"end_point_error_mm_by_epipolar_angle", bins_json}}},
         {"circles",
          {{"reconstructed", total.circles},

@@ -10,6 +10,12 @@
 namespace palletlab::recog {
 namespace {
 
+// Planes tried per section. The thesis finds one or two (the circle and the eccentric
+// interpretation); a long, curved eccentric conic proposes several planes, which must not crowd
+// out the circle's, so a few more are tried, each judged by its circle fit.
+constexpr size_t kMaxPlanes = 4;
+// Largest plane thickness relative to the expected radius.
+constexpr double kThicknessPerRadius = 0.2;
 // Planes of the section closer in orientation than this are one plane (6°).
 constexpr double kDistinctPlaneRad = 0.1;
 // A circle's radius may differ this much (relative) from semi-major axis × depth / focal length,
@@ -172,7 +178,15 @@ std::optional<ObservedCircle> ThesisCircle(const CircleStereoOptions& options,
     std::vector<Eigen::Vector3d> support;
   };
   std::vector<Candidate> candidates;
-  const double d = options.plane_thickness_mm;
+  // The thesis's d = 4 mm suits its 15–35 mm circles; for small circles a slab that thick holds
+  // both interpretations, so d is capped at a fifth of the radius the left ellipse suggests
+  // (semi-major axis × median depth of the section / focal length).
+  std::vector<double> depths;
+  for (const auto& x : all) depths.push_back(x.z());
+  std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+  const double radius_guess =
+      left.semi_axes_px.x() * depths[depths.size() / 2] / cameras.rig.left.intrinsics.fx;
+  const double d = std::min(options.plane_thickness_mm, kThicknessPerRadius * radius_guess);
   for (const auto& sequence : sequences) {
     for (int i = 0; i < n; ++i) {
       std::vector<Eigen::Vector3d> window;
@@ -200,7 +214,7 @@ std::optional<ObservedCircle> ThesisCircle(const CircleStereoOptions& options,
   std::vector<std::vector<Eigen::Vector3d>> supports;
   const size_t min_support = std::max<size_t>(6, static_cast<size_t>(n / 10));
   for (const Candidate& candidate : candidates) {
-    if (planes.size() == 2 || candidate.support.size() < min_support) break;
+    if (planes.size() == kMaxPlanes || candidate.support.size() < min_support) break;
     const auto distinct = [&](const Plane& plane) {
       return std::all_of(planes.begin(), planes.end(), [&](const Plane& chosen) {
         return std::abs(chosen.normal.dot(plane.normal)) < std::cos(kDistinctPlaneRad) ||

@@ -55,7 +55,7 @@ TEST(EpipolarAngle, LineAlongTheBaselineIsEpipolar) {
     EXPECT_LT(
         EpipolarAngleRad(
             cameras, side, ProjectExact(cameras, side, a), ProjectExact(cameras, side, along)),
-        1e-9);
+        1e-7);  // acos near 1 resolves about 1e-8 rad
     EXPECT_GT(
         EpipolarAngleRad(
             cameras, side, ProjectExact(cameras, side, a), ProjectExact(cameras, side, across)),

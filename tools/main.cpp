@@ -79,7 +79,8 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddRenderCommand(app),
                                    palletlab::tools::AddCalibrateCommand(app),
                                    palletlab::tools::AddScoreCommand(app),
-                                   palletlab::tools::AddRecognizeCommand(app)};
+                                   palletlab::tools::AddRecognizeCommand(app),
+                                   palletlab::tools::AddStereoCommand(app)};
 
   try {
     app.parse(argc, argv);

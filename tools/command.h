@@ -20,9 +20,9 @@ Command AddSceneCommand(CLI::App& parent);
 Command AddDatasetCommand(CLI::App& parent);
 Command AddRenderCommand(CLI::App& parent);
 Command AddCalibrateCommand(CLI::App& parent);
-Command AddScoreCommand(CLI::App& parent);
-Command AddRecognizeCommand(CLI::App& parent);
 Command AddStereoCommand(CLI::App& parent);
+Command AddRecognizeCommand(CLI::App& parent);
+Command AddScoreCommand(CLI::App& parent);
 
 // The text of `palletlab --version`: our version and every library linked, with its version.
 std::string VersionText();

@@ -78,9 +78,9 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddDatasetCommand(app),
                                    palletlab::tools::AddRenderCommand(app),
                                    palletlab::tools::AddCalibrateCommand(app),
-                                   palletlab::tools::AddScoreCommand(app),
+                                   palletlab::tools::AddStereoCommand(app),
                                    palletlab::tools::AddRecognizeCommand(app),
-                                   palletlab::tools::AddStereoCommand(app)};
+                                   palletlab::tools::AddScoreCommand(app)};
 
   try {
     app.parse(argc, argv);

@@ -15,3 +15,11 @@ target_compile_definitions(palletlab_tools PRIVATE
 
 add_executable(palletlab main.cpp)
 target_link_libraries(palletlab PRIVATE palletlab_tools spdlog::spdlog CLI11::CLI11)
+
+# ximgproc (OpenCV contrib) gives `palletlab primitives` its EdgeDrawing peer when installed.
+if(TARGET opencv_ximgproc AND EXISTS "${OpenCV_INCLUDE_DIRS}/opencv2/ximgproc/edge_drawing.hpp")
+  target_link_libraries(palletlab_tools PRIVATE opencv_ximgproc)
+  target_compile_definitions(palletlab_tools PRIVATE PALLETLAB_HAVE_XIMGPROC=1)
+else()
+  target_compile_definitions(palletlab_tools PRIVATE PALLETLAB_HAVE_XIMGPROC=0)
+endif()

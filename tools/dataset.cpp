@@ -13,6 +13,7 @@
 #include "scenes/dataset_spec.h"
 #include "sim/dataset_generation.h"
 #include "tools/command.h"
+#include "tools/frame_range.h"
 #include "tools/progress_bar.h"
 
 namespace palletlab::tools {
@@ -46,23 +47,6 @@ std::pair<int, int> ParseShard(const std::string& text) {
   }
 }
 
-// "a:b" → [a, b).
-std::pair<int, int> ParseFrames(const std::string& text) {
-  const size_t colon = text.find(':');
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument("");
-    size_t used = 0;
-    const int first = std::stoi(text.substr(0, colon), &used);
-    if (used != colon) throw std::invalid_argument("");
-    const std::string end_text = text.substr(colon + 1);
-    const int end = std::stoi(end_text, &used);
-    if (used != end_text.size() || first < 0 || end < first) throw std::invalid_argument("");
-    return {first, end};
-  } catch (const std::exception&) {
-    throw std::invalid_argument("--frames '" + text + "': expected a:b with 0 <= a <= b");
-  }
-}
-
 void Run(const DatasetCommandOptions& options) {
   const scenes::DatasetSpec spec = std::filesystem::exists(options.spec)
                                        ? scenes::ReadDatasetSpecFile(options.spec)
@@ -73,7 +57,7 @@ void Run(const DatasetCommandOptions& options) {
   generation.threads = options.threads;
   generation.samples_per_pixel = options.samples_per_pixel;
   std::tie(generation.shard_index, generation.shard_count) = ParseShard(options.shard);
-  if (!options.frames.empty()) generation.frames = ParseFrames(options.frames);
+  if (!options.frames.empty()) generation.frames = ParseFrameRange(options.frames);
   generation.generator_version = std::string("palletlab ") + PALLETLAB_VERSION;
   generation.Check();
   const std::filesystem::path out(options.out_dir);

@@ -1,0 +1,373 @@
+#include "recog/primitive_scoring.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace palletlab::recog {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double Ratio(double numerator, double denominator) {
+  return denominator > 0 ? numerator / denominator : kNaN;
+}
+
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+struct TruthPiece {
+  int instance = 0;
+  int edge = 0;
+  int piece = 0;
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();
+  Eigen::Vector2d end = Eigen::Vector2d::Zero();
+  double length = 0.0;
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();  // unit, start → end
+};
+
+// The overlap of detection d with piece g when compatible (see the header): the interval
+// [t0, t1] of g's arc length that d covers, and the same stretch as fractions [f0, f1] of d's
+// length. Nothing when incompatible or not overlapping.
+struct OverlapInterval {
+  double t0 = 0.0, t1 = 0.0;
+  double f0 = 0.0, f1 = 0.0;
+};
+
+std::optional<OverlapInterval> Overlap(const PrimitiveScoringOptions& options,
+                                       const TruthPiece& g,
+                                       const LineSegment2d& d) {
+  const Eigen::Vector2d delta = d.end_px - d.start_px;
+  const double length = delta.norm();
+  if (!(length > 1e-9) || !(g.length > 1e-9)) return std::nullopt;
+  const Eigen::Vector2d u = delta / length;
+  // Angle between undirected lines.
+  if (std::abs(u.dot(g.direction)) < std::cos(options.max_line_angle_rad)) return std::nullopt;
+  const double s0 = g.direction.dot(d.start_px - g.start);
+  const double s1 = g.direction.dot(d.end_px - g.start);
+  OverlapInterval overlap;
+  overlap.t0 = std::max(std::min(s0, s1), 0.0);
+  overlap.t1 = std::min(std::max(s0, s1), g.length);
+  if (!(overlap.t1 > overlap.t0)) return std::nullopt;
+  // The points of d whose projections are t0 and t1 (d is straight: checking them bounds the
+  // distance over the whole overlap). |s1 − s0| ≥ length · cos 5° > 0.
+  overlap.f0 = (overlap.t0 - s0) / (s1 - s0);
+  overlap.f1 = (overlap.t1 - s0) / (s1 - s0);
+  for (const double fraction : {overlap.f0, overlap.f1}) {
+    const Eigen::Vector2d point = d.start_px + fraction * delta;
+    if (std::abs(Cross(g.direction, point - g.start)) > options.max_line_distance_px) {
+      return std::nullopt;
+    }
+  }
+  if (overlap.f0 > overlap.f1) std::swap(overlap.f0, overlap.f1);
+  return overlap;
+}
+
+// Total length of the union of intervals.
+double UnionLength(std::vector<std::pair<double, double>> intervals) {
+  std::sort(intervals.begin(), intervals.end());
+  double total = 0.0, reach = -std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : intervals) {
+    const double from = std::max(a, reach);
+    if (b > from) total += b - from;
+    reach = std::max(reach, b);
+  }
+  return total;
+}
+
+bool AxesAgree(const PrimitiveScoringOptions& options,
+               const Eigen::Vector2d& truth,
+               const Eigen::Vector2d& detected) {
+  for (int k = 0; k < 2; ++k) {
+    const double tolerance =
+        std::max(options.max_axis_error_px, options.max_axis_error_fraction * truth[k]);
+    if (!(std::abs(truth[k] - detected[k]) <= tolerance)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void PrimitiveScoringOptions::Check() const {
+  const auto positive = [](double value, const char* field) {
+    if (!(value > 0.0)) {
+      throw std::invalid_argument(std::string("PrimitiveScoringOptions.") + field +
+                                  " must be > 0, got " + std::to_string(value));
+    }
+  };
+  const auto non_negative = [](double value, const char* field) {
+    if (!(value >= 0.0)) {
+      throw std::invalid_argument(std::string("PrimitiveScoringOptions.") + field +
+                                  " must be >= 0, got " + std::to_string(value));
+    }
+  };
+  positive(max_line_distance_px, "max_line_distance_px");
+  positive(max_line_angle_rad, "max_line_angle_rad");
+  if (!(max_line_angle_rad < std::numbers::pi / 2)) {
+    throw std::invalid_argument("PrimitiveScoringOptions.max_line_angle_rad must be < pi/2");
+  }
+  non_negative(min_truth_line_length_px, "min_truth_line_length_px");
+  positive(min_line_overlap, "min_line_overlap");
+  if (!(min_line_overlap <= 1.0)) {
+    throw std::invalid_argument("PrimitiveScoringOptions.min_line_overlap must be <= 1");
+  }
+  non_negative(min_detected_line_length_px, "min_detected_line_length_px");
+  non_negative(min_circle_visible_fraction, "min_circle_visible_fraction");
+  if (!(min_circle_visible_fraction <= 1.0)) {
+    throw std::invalid_argument("PrimitiveScoringOptions.min_circle_visible_fraction must be <= 1");
+  }
+  non_negative(min_major_axis_px, "min_major_axis_px");
+  positive(max_centre_error_px, "max_centre_error_px");
+  non_negative(max_axis_error_px, "max_axis_error_px");
+  non_negative(max_axis_error_fraction, "max_axis_error_fraction");
+}
+
+void PrimitiveCounts::Add(const PrimitiveCounts& other) {
+  images += other.images;
+  seconds += other.seconds;
+  truth_lines += other.truth_lines;
+  truth_lines_found += other.truth_lines_found;
+  truth_line_length_px += other.truth_line_length_px;
+  covered_line_length_px += other.covered_line_length_px;
+  detected_lines += other.detected_lines;
+  true_detected_lines += other.true_detected_lines;
+  truth_ellipses += other.truth_ellipses;
+  truth_ellipses_found += other.truth_ellipses_found;
+  detected_ellipses += other.detected_ellipses;
+  true_detected_ellipses += other.true_detected_ellipses;
+  const auto append = [](std::vector<double>& to, const std::vector<double>& from) {
+    to.insert(to.end(), from.begin(), from.end());
+  };
+  append(end_point_errors_px, other.end_point_errors_px);
+  append(centre_errors_px, other.centre_errors_px);
+  append(axis_errors_px, other.axis_errors_px);
+}
+
+double PrimitiveCounts::LineRecall() const { return Ratio(truth_lines_found, truth_lines); }
+double PrimitiveCounts::LineCoverage() const {
+  return Ratio(covered_line_length_px, truth_line_length_px);
+}
+double PrimitiveCounts::LinePrecision() const { return Ratio(true_detected_lines, detected_lines); }
+double PrimitiveCounts::EllipseRecall() const {
+  return Ratio(truth_ellipses_found, truth_ellipses);
+}
+double PrimitiveCounts::EllipsePrecision() const {
+  return Ratio(true_detected_ellipses, detected_ellipses);
+}
+double PrimitiveCounts::MillisecondsPerImage() const { return Ratio(1000.0 * seconds, images); }
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return kNaN;
+  const size_t middle = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + middle, values.end());
+  const double upper = values[middle];
+  if (values.size() % 2 == 1) return upper;
+  const double lower = *std::max_element(values.begin(), values.begin() + middle);
+  return 0.5 * (lower + upper);
+}
+
+double VisibleFraction(const scenes::ProjectedCircle& circle) {
+  std::vector<std::pair<double, double>> arcs;
+  for (const Eigen::Vector2d& arc : circle.visible_arcs_rad) {
+    // Arcs through θ = 0 end beyond 2π: unwrap into [0, 2π).
+    if (arc[1] > 2 * std::numbers::pi) {
+      arcs.emplace_back(arc[0], 2 * std::numbers::pi);
+      arcs.emplace_back(0.0, arc[1] - 2 * std::numbers::pi);
+    } else {
+      arcs.emplace_back(arc[0], arc[1]);
+    }
+  }
+  return std::clamp(UnionLength(arcs) / (2 * std::numbers::pi), 0.0, 1.0);
+}
+
+PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
+                               const scenes::ViewFeatures& truth,
+                               const std::vector<int>& obj_ids,
+                               const DetectedPrimitives& detected) {
+  options.Check();
+  if (truth.size() != obj_ids.size()) {
+    throw std::invalid_argument("ScorePrimitives: " + std::to_string(truth.size()) +
+                                " instances of features but " + std::to_string(obj_ids.size()) +
+                                " obj_ids");
+  }
+  PrimitiveScore score;
+  score.overall.images = 1;
+  score.overall.seconds = detected.seconds;
+  for (const int obj_id : obj_ids) score.by_obj_id[obj_id];  // every part gets an entry
+
+  // --- Lines.
+  std::vector<TruthPiece> pieces;
+  for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
+    for (int e = 0; e < static_cast<int>(truth[i].lines.size()); ++e) {
+      const auto& segments = truth[i].lines[e].segments_px;
+      for (int k = 0; k < static_cast<int>(segments.size()); ++k) {
+        TruthPiece piece{i, e, k, segments[k].head<2>(), segments[k].tail<2>()};
+        piece.length = (piece.end - piece.start).norm();
+        if (!(piece.length > 1e-9)) continue;
+        piece.direction = (piece.end - piece.start) / piece.length;
+        pieces.push_back(piece);
+      }
+    }
+  }
+  const int detection_count = static_cast<int>(detected.lines.size());
+  // Overlaps of every compatible pair, by piece and by detection.
+  struct Candidate {
+    int piece;
+    int detection;
+    double t0, t1;
+  };
+  std::vector<Candidate> candidates;
+  std::vector<std::vector<std::pair<double, double>>> covered_by_detection(detection_count);
+  std::vector<std::vector<std::pair<double, double>>> covered_piece(pieces.size());
+  for (int p = 0; p < static_cast<int>(pieces.size()); ++p) {
+    for (int d = 0; d < detection_count; ++d) {
+      const auto overlap = Overlap(options, pieces[p], detected.lines[d]);
+      if (!overlap) continue;
+      candidates.push_back({p, d, overlap->t0, overlap->t1});
+      covered_piece[p].emplace_back(overlap->t0, overlap->t1);
+      const double length = detected.lines[d].LengthPx();
+      covered_by_detection[d].emplace_back(overlap->f0 * length, overlap->f1 * length);
+    }
+  }
+  std::vector<bool> piece_eligible(pieces.size());
+  for (int p = 0; p < static_cast<int>(pieces.size()); ++p) {
+    const TruthPiece& piece = pieces[p];
+    piece_eligible[p] = piece.length > options.min_truth_line_length_px;
+    if (!piece_eligible[p]) continue;
+    const double covered = UnionLength(covered_piece[p]);
+    for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[piece.instance]]}) {
+      counts->truth_lines += 1;
+      counts->truth_line_length_px += piece.length;
+      counts->covered_line_length_px += covered;
+    }
+  }
+  // One-to-one matching of eligible pieces, greedily by overlap length.
+  std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+    return a.t1 - a.t0 > b.t1 - b.t0;
+  });
+  std::vector<bool> piece_taken(pieces.size()), detection_taken(detection_count);
+  for (const Candidate& c : candidates) {
+    const TruthPiece& piece = pieces[c.piece];
+    if (!piece_eligible[c.piece] || piece_taken[c.piece] || detection_taken[c.detection]) continue;
+    if (c.t1 - c.t0 < options.min_line_overlap * piece.length) continue;
+    piece_taken[c.piece] = detection_taken[c.detection] = true;
+    const LineSegment2d& line = detected.lines[c.detection];
+    LineMatch match{piece.instance, piece.edge, piece.piece, c.detection, c.t1 - c.t0};
+    for (int end = 0; end < 2; ++end) {
+      const Eigen::Vector2d& truth_end = end == 0 ? piece.start : piece.end;
+      match.end_errors_px[end] =
+          std::min((line.start_px - truth_end).norm(), (line.end_px - truth_end).norm());
+    }
+    score.line_matches.push_back(match);
+    for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[piece.instance]]}) {
+      counts->truth_lines_found += 1;
+      counts->end_point_errors_px.push_back(match.end_errors_px[0]);
+      counts->end_point_errors_px.push_back(match.end_errors_px[1]);
+    }
+  }
+  score.line_is_true.assign(detection_count, false);
+  for (int d = 0; d < detection_count; ++d) {
+    const double length = detected.lines[d].LengthPx();
+    if (length < options.min_detected_line_length_px) continue;
+    score.overall.detected_lines += 1;
+    if (UnionLength(covered_by_detection[d]) >= options.min_line_overlap * length) {
+      score.line_is_true[d] = true;
+      score.overall.true_detected_lines += 1;
+    }
+  }
+
+  // --- Ellipses.
+  struct TruthEllipse {
+    int instance, circle;
+    Ellipse2d ellipse;
+    bool visible, eligible;
+  };
+  std::vector<TruthEllipse> circles;
+  for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
+    for (int c = 0; c < static_cast<int>(truth[i].circles.size()); ++c) {
+      const scenes::ProjectedCircle& circle = truth[i].circles[c];
+      const auto ellipse = EllipseFromConic(circle.conic);
+      if (!ellipse) continue;  // seen edge-on or through the camera centre: no ellipse
+      const double visible = VisibleFraction(circle);
+      const bool eligible = visible >= options.min_circle_visible_fraction &&
+                            2 * ellipse->semi_axes_px.x() >= options.min_major_axis_px;
+      circles.push_back({i, c, *ellipse, visible > 0.0, eligible});
+      if (eligible) {
+        score.overall.truth_ellipses += 1;
+        score.by_obj_id[obj_ids[i]].truth_ellipses += 1;
+      }
+    }
+  }
+  const int ellipse_count = static_cast<int>(detected.ellipses.size());
+  struct EllipseCandidate {
+    int circle, detection;
+    double centre_error;
+  };
+  std::vector<EllipseCandidate> ellipse_candidates;
+  score.ellipse_is_true.assign(ellipse_count, false);
+  for (int d = 0; d < ellipse_count; ++d) {
+    const Ellipse2d& e = detected.ellipses[d];
+    for (int c = 0; c < static_cast<int>(circles.size()); ++c) {
+      const Ellipse2d& t = circles[c].ellipse;
+      const double centre_error = (e.centre_px - t.centre_px).norm();
+      if (!(centre_error <= options.max_centre_error_px) ||
+          !AxesAgree(options, t.semi_axes_px, e.semi_axes_px)) {
+        continue;
+      }
+      if (circles[c].visible) score.ellipse_is_true[d] = true;
+      if (circles[c].eligible) ellipse_candidates.push_back({c, d, centre_error});
+    }
+    score.overall.detected_ellipses += 1;
+    score.overall.true_detected_ellipses += score.ellipse_is_true[d] ? 1 : 0;
+  }
+  std::stable_sort(ellipse_candidates.begin(),
+                   ellipse_candidates.end(),
+                   [](const auto& a, const auto& b) { return a.centre_error < b.centre_error; });
+  std::vector<bool> circle_taken(circles.size()), ellipse_taken(ellipse_count);
+  for (const EllipseCandidate& c : ellipse_candidates) {
+    if (circle_taken[c.circle] || ellipse_taken[c.detection]) continue;
+    circle_taken[c.circle] = ellipse_taken[c.detection] = true;
+    const TruthEllipse& t = circles[c.circle];
+    EllipseMatch match{t.instance, t.circle, c.detection, c.centre_error};
+    match.axis_errors_px =
+        (detected.ellipses[c.detection].semi_axes_px - t.ellipse.semi_axes_px).cwiseAbs();
+    score.ellipse_matches.push_back(match);
+    for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[t.instance]]}) {
+      counts->truth_ellipses_found += 1;
+      counts->centre_errors_px.push_back(match.centre_error_px);
+      counts->axis_errors_px.push_back(match.axis_errors_px[0]);
+      counts->axis_errors_px.push_back(match.axis_errors_px[1]);
+    }
+  }
+  return score;
+}
+
+std::ostream& operator<<(std::ostream& os, const PrimitiveCounts& counts) {
+  return os << "PrimitiveCounts{" << counts.images << " images, lines " << counts.truth_lines_found
+            << "/" << counts.truth_lines << " found, " << counts.true_detected_lines << "/"
+            << counts.detected_lines << " detections true, median end error "
+            << Median(counts.end_point_errors_px) << " px; ellipses " << counts.truth_ellipses_found
+            << "/" << counts.truth_ellipses << " found, " << counts.true_detected_ellipses << "/"
+            << counts.detected_ellipses << " detections true, median centre error "
+            << Median(counts.centre_errors_px) << " px; " << counts.MillisecondsPerImage()
+            << " ms per image}";
+}
+
+std::ostream& operator<<(std::ostream& os, const LineMatch& match) {
+  return os << "LineMatch{instance " << match.instance << ", edge " << match.edge << ", piece "
+            << match.piece << ", detection " << match.detection << ", overlap " << match.overlap_px
+            << " px, end errors " << match.end_errors_px.transpose() << " px}";
+}
+
+std::ostream& operator<<(std::ostream& os, const EllipseMatch& match) {
+  return os << "EllipseMatch{instance " << match.instance << ", circle " << match.circle
+            << ", detection " << match.detection << ", centre error " << match.centre_error_px
+            << " px, axis errors " << match.axis_errors_px.transpose() << " px}";
+}
+
+}  // namespace palletlab::recog

@@ -1,0 +1,137 @@
+// Scores the 2-D stage (thesis §4.2.2–4.3.3, DESIGN §4.3 steps 1–4) against the simulator's
+// feature ground truth (scenes/feature_truth.h: the visible pieces of every projected model edge,
+// the image conic and visible arcs of every model circle): line recall and precision with
+// end-point errors, ellipse recall and precision with centre and axis errors, per part and
+// overall. Any detector can be scored: lines and ellipses are passed as plain recog types.
+//
+// Line matching (the choice, written down). A detected segment D and a ground-truth piece G are
+// compatible when their directions differ by at most max_line_angle_rad and, over the overlap —
+// the part of D whose projection onto G's line falls inside G — both ends of that part of D lie
+// within max_line_distance_px of G's line. The overlap length is measured along G.
+//  - Recall: the ground-truth pieces longer than min_truth_line_length_px are matched one-to-one
+//    to detections, greedily by overlap length, among compatible pairs whose overlap covers at
+//    least min_line_overlap of G. A matched piece is found. Its end-point errors are, for each of
+//    G's two ends, the distance to the nearer end of D (both ends pooled into one sample set).
+//  - Coverage: the length of eligible G covered by the union of the overlaps of all compatible
+//    detections, over their total length (a length-weighted recall that does not need one
+//    detection per piece).
+//  - Precision: a detection at least min_detected_line_length_px long is true when at least
+//    min_line_overlap of its length lies over compatible visible pieces of any length (so a
+//    correct detection of a short or split edge is not a false one). The ground truth holds only
+//    the parts' model edges: pallet edges, shadows and the outlines of curved surfaces are real
+//    image lines but count as false detections, so precision is a lower bound.
+// Ellipse matching. A ground-truth circle is eligible for recall when at least
+// min_circle_visible_fraction of its parameter range is visible and its full major axis is at
+// least min_major_axis_px. A detection matches a circle when the centres are at most
+// max_centre_error_px apart and both semi-axes agree within max(max_axis_error_px,
+// max_axis_error_fraction · semi-axis); eligible circles are matched one-to-one greedily by
+// centre error. A detection is true (precision) when it matches any circle with a visible arc.
+// The ground-truth conic is in undistorted pixels: exact for the default rig (no distortion).
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <ostream>
+#include <vector>
+
+#include "recog/ellipse_fit.h"
+#include "recog/line_fit.h"
+#include "scenes/feature_truth.h"
+
+namespace palletlab::recog {
+
+struct PrimitiveScoringOptions {
+  double max_line_distance_px = 1.5;          // issue 6: within 1.5 px
+  double max_line_angle_rad = 0.0873;         // issue 6: within 5°
+  double min_truth_line_length_px = 20.0;     // issue 6: ground-truth lines longer than 20 px
+  double min_line_overlap = 0.5;              // fraction of G (recall) or D (precision) overlapped
+  double min_detected_line_length_px = 10.0;  // shorter detections are not counted for precision
+  double min_circle_visible_fraction = 0.5;   // issue 6: at least 50 % of the arc visible
+  double min_major_axis_px = 20.0;            // issue 6: major axis (2a) at least 20 px
+  double max_centre_error_px = 3.0;
+  double max_axis_error_px = 2.0;
+  double max_axis_error_fraction = 0.1;
+
+  void Check() const;  // throws std::invalid_argument naming the field
+};
+
+// What a detector found in one image.
+struct DetectedPrimitives {
+  std::vector<LineSegment2d> lines;  // only start_px and end_px are used
+  std::vector<Ellipse2d> ellipses;   // only centre_px, semi_axes_px and angle_rad are used
+  double seconds = 0.0;              // time the detector took on the image
+};
+
+// Sums over images; medians come from the pooled samples.
+struct PrimitiveCounts {
+  int images = 0;
+  double seconds = 0.0;
+  int truth_lines = 0;        // eligible ground-truth pieces
+  int truth_lines_found = 0;  // matched one-to-one
+  double truth_line_length_px = 0.0;
+  double covered_line_length_px = 0.0;
+  int detected_lines = 0;       // detections counted for precision (no part: overall only)
+  int true_detected_lines = 0;  // of those, over visible ground truth
+  int truth_ellipses = 0;       // eligible circles
+  int truth_ellipses_found = 0;
+  int detected_ellipses = 0;  // overall only
+  int true_detected_ellipses = 0;
+  std::vector<double> end_point_errors_px;  // both ends of each matched line
+  std::vector<double> centre_errors_px;     // matched ellipses
+  std::vector<double> axis_errors_px;       // both semi-axes of each matched ellipse, |Δ|
+
+  void Add(const PrimitiveCounts& other);
+  // Ratios; NaN when the denominator is 0.
+  double LineRecall() const;
+  double LineCoverage() const;
+  double LinePrecision() const;
+  double EllipseRecall() const;
+  double EllipsePrecision() const;
+  double MillisecondsPerImage() const;
+};
+
+// The median of `values` (the mean of the middle two for an even count); NaN when empty.
+double Median(std::vector<double> values);
+
+struct LineMatch {
+  int instance = 0;  // gt index
+  int edge = 0;      // index into InstanceFeatures::lines
+  int piece = 0;     // index into ProjectedEdge::segments_px
+  int detection = 0;
+  double overlap_px = 0.0;
+  Eigen::Vector2d end_errors_px = Eigen::Vector2d::Zero();  // at G's start and end
+};
+
+struct EllipseMatch {
+  int instance = 0;
+  int circle = 0;  // index into InstanceFeatures::circles
+  int detection = 0;
+  double centre_error_px = 0.0;
+  Eigen::Vector2d axis_errors_px = Eigen::Vector2d::Zero();  // |Δa|, |Δb|
+};
+
+struct PrimitiveScore {
+  PrimitiveCounts overall;
+  std::map<int, PrimitiveCounts> by_obj_id;  // recall and errors of each part's features
+  std::vector<LineMatch> line_matches;
+  std::vector<EllipseMatch> ellipse_matches;
+  std::vector<bool> line_is_true;     // per detected line (false also when too short to count)
+  std::vector<bool> ellipse_is_true;  // per detected ellipse
+};
+
+// Scores one image. `truth` and `obj_ids` are indexed by gt index (ViewTruth::features and the
+// obj_id of ViewTruth::gt). Throws std::invalid_argument when their sizes differ or the options
+// are bad.
+PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
+                               const scenes::ViewFeatures& truth,
+                               const std::vector<int>& obj_ids,
+                               const DetectedPrimitives& detected);
+
+// Fraction of the circle's parameter range that is visible, in [0, 1].
+double VisibleFraction(const scenes::ProjectedCircle& circle);
+
+std::ostream& operator<<(std::ostream& os, const PrimitiveCounts& counts);
+std::ostream& operator<<(std::ostream& os, const LineMatch& match);
+std::ostream& operator<<(std::ostream& os, const EllipseMatch& match);
+
+}  // namespace palletlab::recog

@@ -1,0 +1,176 @@
+// The scorer of the 2-D stage on hand-made ground truth and detections whose scores are known.
+#include "recog/primitive_scoring.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace palletlab::recog {
+namespace {
+
+LineSegment2d Line(double x0, double y0, double x1, double y1) {
+  LineSegment2d line;
+  line.start_px = {x0, y0};
+  line.end_px = {x1, y1};
+  return line;
+}
+
+scenes::ProjectedEdge Edge(int model_edge, std::vector<Eigen::Vector4d> pieces) {
+  return {model_edge, std::move(pieces)};
+}
+
+// The conic of the ellipse with centre (cx, cy), semi-axes a ≥ b, major axis at `angle` rad.
+Eigen::Matrix<double, 6, 1> ConicOf(double cx, double cy, double a, double b, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  // (x' / a)² + (y' / b)² = 1 with x' = c dx + s dy, y' = −s dx + c dy.
+  const double A = c * c / (a * a) + s * s / (b * b);
+  const double B = 2 * c * s * (1 / (a * a) - 1 / (b * b));
+  const double C = s * s / (a * a) + c * c / (b * b);
+  Eigen::Matrix<double, 6, 1> conic;
+  conic << A, B, C, -2 * A * cx - B * cy, -2 * C * cy - B * cx,
+      A * cx * cx + B * cx * cy + C * cy * cy - 1;
+  return conic.normalized();
+}
+
+Ellipse2d EllipseAt(double cx, double cy, double a, double b, double angle) {
+  Ellipse2d e;
+  e.centre_px = {cx, cy};
+  e.semi_axes_px = {a, b};
+  e.angle_rad = angle;
+  return e;
+}
+
+TEST(ScorePrimitives, LinesMatchWithinDistanceAngleAndOverlap) {
+  scenes::ViewFeatures truth(2);
+  // Part 7: a horizontal edge of 100 px split into two visible pieces (60 and 30 px), a short
+  // 15 px edge (not counted for recall), and a vertical edge of 50 px.
+  truth[0].lines = {Edge(0, {{0, 0, 60, 0}, {70, 0, 100, 0}}),
+                    Edge(1, {{0, 50, 15, 50}}),
+                    Edge(2, {{200, 0, 200, 50}})};
+  // Part 9: a diagonal edge of 100 px.
+  truth[1].lines = {Edge(0, {{300, 300, 300 + 100 / std::sqrt(2.0), 300 + 100 / std::sqrt(2.0)}})};
+
+  DetectedPrimitives detected;
+  detected.lines = {
+      Line(0.3, 1.0, 59.5, 1.0),    // piece 0/0: 1 px off, end errors 1.044 and 1.118 px
+      Line(100, -0.5, 70.5, -0.5),  // piece 0/1 (reversed): end errors 0.5, 0.707 px
+      Line(0, 50, 15, 50),          // the short edge: true detection, not counted for recall
+      Line(202, 0, 202, 50),        // 2 px off the vertical edge: false
+      Line(200, 0, 200 + 50 * std::tan(0.1), 50),  // 5.7° off: false
+      Line(400, 400, 405, 400),                    // 5 px: too short to count for precision
+      Line(300, 300, 320, 320),                    // on the diagonal, but covers only 28 % of it
+  };
+  detected.seconds = 0.004;
+  const PrimitiveScore score = ScorePrimitives(PrimitiveScoringOptions{}, truth, {7, 9}, detected);
+
+  const PrimitiveCounts& all = score.overall;
+  EXPECT_EQ(all.images, 1);
+  EXPECT_EQ(all.truth_lines, 4);  // 60, 30, 50 and 100 px pieces
+  EXPECT_EQ(all.truth_lines_found, 2);
+  EXPECT_DOUBLE_EQ(all.LineRecall(), 0.5);
+  EXPECT_EQ(all.detected_lines, 6);
+  EXPECT_EQ(all.true_detected_lines, 4);  // the two pieces, the short edge, the diagonal piece
+  EXPECT_NEAR(all.LinePrecision(), 4.0 / 6.0, 1e-12);
+  // Coverage: 59.2 + 29.5 of the 60 + 30 px pieces, 0 of 50, 20√2 of 100.
+  EXPECT_NEAR(all.LineCoverage(), (59.2 + 29.5 + 20 * std::sqrt(2.0)) / 240.0, 1e-9);
+  ASSERT_EQ(all.end_point_errors_px.size(), 4u);
+  EXPECT_NEAR(
+      Median(all.end_point_errors_px), 0.5 * (std::hypot(0.3, 1.0) + std::hypot(0.5, 0.5)), 1e-9);
+  EXPECT_NEAR(all.MillisecondsPerImage(), 4.0, 1e-12);
+  EXPECT_EQ(score.line_is_true, (std::vector<bool>{true, true, true, false, false, false, true}));
+
+  ASSERT_EQ(score.by_obj_id.size(), 2u);
+  EXPECT_EQ(score.by_obj_id.at(7).truth_lines, 3);
+  EXPECT_EQ(score.by_obj_id.at(7).truth_lines_found, 2);
+  EXPECT_EQ(score.by_obj_id.at(9).truth_lines, 1);
+  EXPECT_EQ(score.by_obj_id.at(9).truth_lines_found, 0);
+
+  ASSERT_EQ(score.line_matches.size(), 2u);
+  EXPECT_EQ(score.line_matches[0].detection, 0);  // the longer overlap is matched first
+  EXPECT_NEAR(score.line_matches[0].overlap_px, 59.2, 1e-9);
+  EXPECT_NEAR(score.line_matches[1].end_errors_px[0], std::hypot(0.5, 0.5), 1e-9);
+  EXPECT_NEAR(score.line_matches[1].end_errors_px[1], 0.5, 1e-9);
+}
+
+TEST(ScorePrimitives, OneDetectionMatchesOnePieceAndBrokenLinesNeedHalfTheLength) {
+  scenes::ViewFeatures truth(1);
+  truth[0].lines = {Edge(0, {{0, 0, 100, 0}}), Edge(1, {{0, 0.5, 100, 0.5}})};
+  DetectedPrimitives detected;
+  // One detection over two coincident pieces, and a broken line: 45 + 45 px.
+  detected.lines = {Line(0, 0.2, 100, 0.2)};
+  PrimitiveScore score = ScorePrimitives(PrimitiveScoringOptions{}, truth, {1}, detected);
+  EXPECT_EQ(score.overall.truth_lines_found, 1);
+  EXPECT_EQ(score.overall.true_detected_lines, 1);
+
+  truth[0].lines.pop_back();
+  detected.lines = {Line(0, 0, 45, 0), Line(55, 0, 100, 0)};
+  score = ScorePrimitives(PrimitiveScoringOptions{}, truth, {1}, detected);
+  EXPECT_EQ(score.overall.truth_lines_found, 0);  // neither covers half of the piece
+  EXPECT_NEAR(score.overall.LineCoverage(), 0.9, 1e-12);
+  EXPECT_EQ(score.overall.true_detected_lines, 2);
+  PrimitiveScoringOptions lenient;
+  lenient.min_line_overlap = 0.4;
+  score = ScorePrimitives(lenient, truth, {1}, detected);
+  EXPECT_EQ(score.overall.truth_lines_found, 1);
+  EXPECT_NEAR(Median(score.overall.end_point_errors_px), 27.5, 1e-9);  // 0 and 55 px
+}
+
+TEST(ScorePrimitives, EllipsesCountWhenHalfVisibleAndLargeEnough) {
+  scenes::ViewFeatures truth(2);
+  using Arcs = std::vector<Eigen::Vector2d>;
+  const double pi = std::numbers::pi;
+  // Part 3: a fully visible circle, one 40 % visible (two arcs, one through θ = 0), one too
+  // small (major axis 16 px).
+  truth[0].circles = {
+      {0, ConicOf(100, 100, 30, 20, 0.3), Arcs{{0, 2 * pi}}},
+      {1, ConicOf(200, 100, 25, 25, 0), Arcs{{0.5 * pi, 0.7 * pi}, {1.8 * pi, 2.4 * pi}}},
+      {2, ConicOf(300, 100, 8, 6, 0), Arcs{{0, 2 * pi}}}};
+  // Part 5: a circle 60 % visible.
+  truth[1].circles = {{0, ConicOf(100, 300, 40, 10, 1.2), Arcs{{pi, 2.2 * pi}}}};
+  EXPECT_NEAR(VisibleFraction(truth[0].circles[1]), 0.4, 1e-12);
+  EXPECT_NEAR(VisibleFraction(truth[1].circles[0]), 0.6, 1e-12);
+
+  DetectedPrimitives detected;
+  detected.ellipses = {
+      EllipseAt(100.3, 100.4, 31, 19.5, 0.3),  // matches circle 3/0: centre error 0.5 px
+      EllipseAt(200, 100, 25, 25, 0),          // the 40 % circle: true, not counted for recall
+      EllipseAt(104, 300, 40, 10, 1.2),        // 4 px off: false
+      EllipseAt(100, 300, 40, 14, 1.2),        // minor axis 4 px off (> 2 px and 10 %): false
+      EllipseAt(100.1, 100, 30, 20, 0.3),      // a second one on circle 3/0: true, unmatched
+  };
+  const PrimitiveScore score = ScorePrimitives(PrimitiveScoringOptions{}, truth, {3, 5}, detected);
+  EXPECT_EQ(score.overall.truth_ellipses, 2);
+  EXPECT_EQ(score.overall.truth_ellipses_found, 1);
+  EXPECT_DOUBLE_EQ(score.overall.EllipseRecall(), 0.5);
+  EXPECT_EQ(score.overall.detected_ellipses, 5);
+  EXPECT_EQ(score.overall.true_detected_ellipses, 3);
+  EXPECT_EQ(score.ellipse_is_true, (std::vector<bool>{true, true, false, false, true}));
+  ASSERT_EQ(score.ellipse_matches.size(), 1u);
+  EXPECT_EQ(score.ellipse_matches[0].detection, 4);  // the nearer centre wins
+  EXPECT_NEAR(score.ellipse_matches[0].centre_error_px, 0.1, 1e-6);
+  EXPECT_EQ(score.by_obj_id.at(3).truth_ellipses_found, 1);
+  EXPECT_EQ(score.by_obj_id.at(5).truth_ellipses, 1);
+  EXPECT_EQ(score.by_obj_id.at(5).truth_ellipses_found, 0);
+
+  PrimitiveCounts sum = score.overall;
+  sum.Add(score.overall);
+  EXPECT_EQ(sum.images, 2);
+  EXPECT_EQ(sum.truth_ellipses, 4);
+  EXPECT_EQ(sum.centre_errors_px.size(), 2u);
+}
+
+TEST(ScorePrimitives, MedianAndBadInput) {
+  EXPECT_DOUBLE_EQ(Median({3, 1, 2}), 2.0);
+  EXPECT_DOUBLE_EQ(Median({4, 1, 3, 2}), 2.5);
+  EXPECT_TRUE(std::isnan(Median({})));
+  EXPECT_TRUE(std::isnan(PrimitiveCounts{}.LineRecall()));
+  EXPECT_THROW(ScorePrimitives(PrimitiveScoringOptions{}, scenes::ViewFeatures(2), {1}, {}),
+               std::invalid_argument);
+  PrimitiveScoringOptions bad;
+  bad.min_line_overlap = 1.5;
+  EXPECT_THROW(ScorePrimitives(bad, {}, {}, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace palletlab::recog

@@ -1,0 +1,426 @@
+// `palletlab primitives --dataset DIR`: runs the 2-D stage (recog/primitives.h, thesis
+// §4.2.2–4.3.3) on every image of a dataset, scores it against the feature ground truth
+// (recog/primitive_scoring.h), runs OpenCV's peers on the same images — the LSD line segment
+// detector and, where the installed contrib has it, ximgproc's EdgeDrawing (EDLines + EDCircles)
+// — and prints the side-by-side table; --out adds a JSON summary and one overlay PNG per image.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#if PALLETLAB_HAVE_XIMGPROC
+#include <opencv2/ximgproc/edge_drawing.hpp>
+#endif
+
+#include "cad/file_io.h"
+#include "recog/primitive_scoring.h"
+#include "recog/primitives.h"
+#include "scenes/dataset_reader.h"
+#include "tools/command.h"
+#include "tools/frame_range.h"
+#include "tools/progress_bar.h"
+
+namespace palletlab::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct PrimitivesCommandOptions {
+  std::string dataset;
+  std::string frames;
+  std::string out_dir;
+  std::string method = "thesis";
+  bool peers = true;
+};
+
+// One detector run on one grey image.
+struct Detector {
+  std::string name;   // key in the JSON summary
+  std::string label;  // in the table
+  std::function<recog::DetectedPrimitives(const cv::Mat&)> detect;
+};
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+recog::LineSegment2d Segment(double x0, double y0, double x1, double y1) {
+  recog::LineSegment2d line;
+  line.start_px = {x0, y0};
+  line.end_px = {x1, y1};
+  return line;
+}
+
+std::vector<Detector> Detectors(const recog::PrimitiveOptions& ours,
+                                const std::string& our_label,
+                                bool peers) {
+  std::vector<Detector> detectors;
+  detectors.push_back({"ours", our_label, [ours](const cv::Mat& grey) {
+                         const recog::ImagePrimitives found = recog::DetectPrimitives(ours, grey);
+                         return recog::DetectedPrimitives{
+                             found.lines.segments, found.ellipses, found.times.TotalSeconds()};
+                       }});
+  if (!peers) return detectors;
+  detectors.push_back({"lsd", "OpenCV LSD", [](const cv::Mat& grey) {
+                         const auto start = Clock::now();
+                         const cv::Ptr<cv::LineSegmentDetector> lsd =
+                             cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
+                         std::vector<cv::Vec4f> lines;
+                         lsd->detect(grey, lines);
+                         recog::DetectedPrimitives found;
+                         found.seconds = SecondsSince(start);
+                         // LSD's coordinates put pixel centres at half-integers (its origin is the
+                         // top-left corner of the image); ours are at integers (DESIGN §2).
+                         for (const cv::Vec4f& l : lines) {
+                           found.lines.push_back(
+                               Segment(l[0] - 0.5, l[1] - 0.5, l[2] - 0.5, l[3] - 0.5));
+                         }
+                         return found;
+                       }});
+#if PALLETLAB_HAVE_XIMGPROC
+  detectors.push_back({"edge_drawing", "OpenCV EdgeDrawing", [](const cv::Mat& grey) {
+                         const auto start = Clock::now();
+                         const cv::Ptr<cv::ximgproc::EdgeDrawing> ed =
+                             cv::ximgproc::createEdgeDrawing();
+                         ed->detectEdges(grey);
+                         std::vector<cv::Vec4f> lines;
+                         ed->detectLines(lines);
+                         std::vector<cv::Vec6d> ellipses;
+                         ed->detectEllipses(ellipses);
+                         recog::DetectedPrimitives found;
+                         found.seconds = SecondsSince(start);
+                         for (const cv::Vec4f& l : lines)
+                           found.lines.push_back(Segment(l[0], l[1], l[2], l[3]));
+                         // (xc, yc, r, 0, 0, 0) for a circle; (xc, yc, 0, a, b, θ in degrees) for
+                         // an ellipse whose semi-axis a lies at θ.
+                         for (const cv::Vec6d& e : ellipses) {
+                           recog::Ellipse2d ellipse;
+                           ellipse.centre_px = {e[0], e[1]};
+                           if (e[2] > 0) {
+                             ellipse.semi_axes_px = {e[2], e[2]};
+                           } else {
+                             ellipse.semi_axes_px = {std::max(e[3], e[4]), std::min(e[3], e[4])};
+                             ellipse.angle_rad = e[5] * std::numbers::pi / 180.0 +
+                                                 (e[3] >= e[4] ? 0.0 : std::numbers::pi / 2);
+                             ellipse.angle_rad = std::fmod(ellipse.angle_rad + 2 * std::numbers::pi,
+                                                           std::numbers::pi);
+                           }
+                           found.ellipses.push_back(ellipse);
+                         }
+                         return found;
+                       }});
+#endif
+  return detectors;
+}
+
+// Lines drawn with 4 fractional bits, so that sub-pixel positions show in the overlays.
+constexpr int kShift = 4;
+cv::Point Fixed(double x, double y) {
+  return {static_cast<int>(std::lround(x * (1 << kShift))),
+          static_cast<int>(std::lround(y * (1 << kShift)))};
+}
+
+void DrawLine(cv::Mat& image,
+              const Eigen::Vector2d& a,
+              const Eigen::Vector2d& b,
+              const cv::Scalar& colour) {
+  cv::line(image, Fixed(a.x(), a.y()), Fixed(b.x(), b.y()), colour, 1, cv::LINE_AA, kShift);
+}
+
+void DrawEllipse(cv::Mat& image, const recog::Ellipse2d& e, const cv::Scalar& colour) {
+  if (!(e.semi_axes_px.minCoeff() > 0) || !(e.semi_axes_px.maxCoeff() < 1e5)) return;
+  const cv::RotatedRect box(
+      cv::Point2f(static_cast<float>(e.centre_px.x()), static_cast<float>(e.centre_px.y())),
+      cv::Size2f(static_cast<float>(2 * e.semi_axes_px.x()),
+                 static_cast<float>(2 * e.semi_axes_px.y())),
+      static_cast<float>(e.angle_rad * 180.0 / std::numbers::pi));
+  cv::ellipse(image, box, colour, 1, cv::LINE_AA);
+}
+
+const cv::Scalar kGreen(0, 200, 0), kRed(0, 0, 255), kBlue(255, 120, 0), kYellow(0, 220, 255),
+    kMagenta(255, 0, 255), kCyan(255, 255, 0);
+
+// Ground truth: pieces found green, missed red, too short to count blue; circles likewise.
+cv::Mat TruthPanel(const cv::Mat& grey,
+                   const recog::PrimitiveScoringOptions& scoring,
+                   const scenes::ViewFeatures& truth,
+                   const recog::PrimitiveScore& score) {
+  cv::Mat panel;
+  cv::cvtColor(grey, panel, cv::COLOR_GRAY2BGR);
+  std::map<std::tuple<int, int, int>, bool> found;
+  for (const recog::LineMatch& m : score.line_matches) found[{m.instance, m.edge, m.piece}] = true;
+  std::map<std::pair<int, int>, bool> circle_found;
+  for (const recog::EllipseMatch& m : score.ellipse_matches)
+    circle_found[{m.instance, m.circle}] = true;
+  for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
+    for (int e = 0; e < static_cast<int>(truth[i].lines.size()); ++e) {
+      const auto& pieces = truth[i].lines[e].segments_px;
+      for (int k = 0; k < static_cast<int>(pieces.size()); ++k) {
+        const Eigen::Vector4d& s = pieces[k];
+        const bool counted = (s.tail<2>() - s.head<2>()).norm() > scoring.min_truth_line_length_px;
+        const cv::Scalar colour = !counted ? kBlue : found.contains({i, e, k}) ? kGreen : kRed;
+        DrawLine(panel, s.head<2>(), s.tail<2>(), colour);
+      }
+    }
+    for (int c = 0; c < static_cast<int>(truth[i].circles.size()); ++c) {
+      const auto ellipse = recog::EllipseFromConic(truth[i].circles[c].conic);
+      if (!ellipse) continue;
+      const bool counted =
+          recog::VisibleFraction(truth[i].circles[c]) >= scoring.min_circle_visible_fraction &&
+          2 * ellipse->semi_axes_px.x() >= scoring.min_major_axis_px;
+      DrawEllipse(panel,
+                  *ellipse,
+                  !counted                        ? kBlue
+                  : circle_found.contains({i, c}) ? kGreen
+                                                  : kRed);
+    }
+  }
+  return panel;
+}
+
+// Detections: true lines green, false red, too short to count yellow; ellipses true cyan, false
+// magenta.
+cv::Mat DetectionPanel(const cv::Mat& grey,
+                       const recog::PrimitiveScoringOptions& scoring,
+                       const recog::DetectedPrimitives& detected,
+                       const recog::PrimitiveScore& score,
+                       const std::string& label) {
+  cv::Mat panel;
+  cv::cvtColor(grey, panel, cv::COLOR_GRAY2BGR);
+  for (size_t d = 0; d < detected.lines.size(); ++d) {
+    const recog::LineSegment2d& l = detected.lines[d];
+    const cv::Scalar colour = l.LengthPx() < scoring.min_detected_line_length_px ? kYellow
+                              : score.line_is_true[d]                            ? kGreen
+                                                                                 : kRed;
+    DrawLine(panel, l.start_px, l.end_px, colour);
+  }
+  for (size_t d = 0; d < detected.ellipses.size(); ++d) {
+    DrawEllipse(panel, detected.ellipses[d], score.ellipse_is_true[d] ? kCyan : kMagenta);
+  }
+  cv::putText(panel, label, {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kYellow, 1, cv::LINE_AA);
+  return panel;
+}
+
+nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
+  const auto number = [](double value) {
+    return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  };
+  return {{"images", c.images},
+          {"ms_per_image", number(c.MillisecondsPerImage())},
+          {"truth_lines", c.truth_lines},
+          {"truth_lines_found", c.truth_lines_found},
+          {"line_recall", number(c.LineRecall())},
+          {"line_coverage", number(c.LineCoverage())},
+          {"detected_lines", c.detected_lines},
+          {"true_detected_lines", c.true_detected_lines},
+          {"line_precision", number(c.LinePrecision())},
+          {"median_end_point_error_px", number(recog::Median(c.end_point_errors_px))},
+          {"truth_ellipses", c.truth_ellipses},
+          {"truth_ellipses_found", c.truth_ellipses_found},
+          {"ellipse_recall", number(c.EllipseRecall())},
+          {"detected_ellipses", c.detected_ellipses},
+          {"true_detected_ellipses", c.true_detected_ellipses},
+          {"ellipse_precision", number(c.EllipsePrecision())},
+          {"median_centre_error_px", number(recog::Median(c.centre_errors_px))},
+          {"median_axis_error_px", number(recog::Median(c.axis_errors_px))}};
+}
+
+std::string Percent(double ratio) {
+  return std::isfinite(ratio) ? fmt::format("{:.1f} %", 100.0 * ratio) : std::string("-");
+}
+
+std::string Pixels(const std::vector<double>& errors) {
+  const double median = recog::Median(errors);
+  return std::isfinite(median) ? fmt::format("{:.2f}", median) : std::string("-");
+}
+
+void Run(const PrimitivesCommandOptions& options) {
+  const scenes::DatasetReader reader(options.dataset);
+  std::vector<int> frames = reader.FrameIds();
+  if (!options.frames.empty()) {
+    const auto [first, end] = ParseFrameRange(options.frames);
+    std::erase_if(frames, [&](int id) { return id < first || id >= end; });
+  }
+  if (frames.empty()) throw std::runtime_error("no frames of " + options.dataset + " selected");
+  recog::PrimitiveOptions ours;
+  if (options.method == "canny") {
+    ours.edges.method = recog::EdgeMethod::kCanny;
+  } else if (options.method != "thesis") {
+    throw std::invalid_argument("--method '" + options.method + "': expected thesis or canny");
+  }
+  const recog::PrimitiveScoringOptions scoring;
+  const std::filesystem::path out(options.out_dir);
+  if (!options.out_dir.empty()) std::filesystem::create_directories(out / "overlays");
+
+  cv::setNumThreads(1);  // every detector on one core (the timing target)
+  const std::vector<Detector> detectors =
+      Detectors(ours, "ours (" + options.method + ")", options.peers);
+  std::map<int, std::string> part_names;
+  for (const scenes::DatasetModelEntry& model : reader.Info().models)
+    part_names[model.obj_id] = model.name;
+
+  std::vector<recog::PrimitiveCounts> overall(detectors.size());
+  std::vector<std::map<int, recog::PrimitiveCounts>> by_part(detectors.size());
+  nlohmann::json images = nlohmann::json::array();
+  ProgressBar bar("primitives", static_cast<long>(frames.size()), "frames");
+  long done = 0;
+  for (const int im_id : frames) {
+    const scenes::FrameTruth frame = reader.ReadFrame(im_id);
+    for (const scenes::Side side : {scenes::Side::kLeft, scenes::Side::kRight}) {
+      const scenes::ViewTruth& view = side == scenes::Side::kLeft ? frame.left : frame.right;
+      const cv::Mat grey(view.gray.height_px,
+                         view.gray.width_px,
+                         CV_8UC1,
+                         const_cast<std::uint8_t*>(view.gray.pixels.data()));
+      std::vector<int> obj_ids;
+      for (const scenes::GtPose& gt : view.gt) obj_ids.push_back(gt.obj_id);
+      nlohmann::json image = {{"im_id", im_id}, {"side", std::string(scenes::SideSuffix(side))}};
+      std::vector<cv::Mat> panels;
+      for (size_t d = 0; d < detectors.size(); ++d) {
+        const recog::DetectedPrimitives detected = detectors[d].detect(grey);
+        const recog::PrimitiveScore score =
+            recog::ScorePrimitives(scoring, view.features, obj_ids, detected);
+        overall[d].Add(score.overall);
+        for (const auto& [obj_id, counts] : score.by_obj_id) by_part[d][obj_id].Add(counts);
+        image[detectors[d].name] = CountsJson(score.overall);
+        if (options.out_dir.empty()) continue;
+        if (d == 0) panels.push_back(TruthPanel(grey, scoring, view.features, score));
+        panels.push_back(DetectionPanel(grey, scoring, detected, score, detectors[d].label));
+      }
+      images.push_back(image);
+      if (!options.out_dir.empty()) {
+        cv::Mat overlay;
+        cv::hconcat(panels, overlay);
+        const std::filesystem::path file =
+            out / "overlays" /
+            fmt::format("{}_{}.png", scenes::SixDigits(im_id), scenes::SideSuffix(side));
+        if (!cv::imwrite(file.string(), overlay))
+          throw std::runtime_error(file.string() + ": cannot write");
+      }
+    }
+    bar.Update(++done);
+  }
+  bar.Finish();
+
+  std::cout << fmt::format(
+      "palletlab primitives: {} frames ({} images) of {}; lines: visible ground-truth pieces "
+      "> {:.0f} px, match within {:.1f} px and {:.0f} deg over >= {:.0f} % of the piece; "
+      "ellipses: circles >= {:.0f} % visible with major axis >= {:.0f} px\n",
+      frames.size(),
+      2 * frames.size(),
+      options.dataset,
+      scoring.min_truth_line_length_px,
+      scoring.max_line_distance_px,
+      scoring.max_line_angle_rad * 180.0 / std::numbers::pi,
+      100.0 * scoring.min_line_overlap,
+      100.0 * scoring.min_circle_visible_fraction,
+      scoring.min_major_axis_px);
+  const std::string row = "{:<20} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}\n";
+  std::cout << fmt::format(fmt::runtime(row),
+                           "method",
+                           "line rec",
+                           "line prec",
+                           "coverage",
+                           "end err px",
+                           "ell rec",
+                           "ell prec",
+                           "centre px",
+                           "ms/image");
+  for (size_t d = 0; d < detectors.size(); ++d) {
+    const recog::PrimitiveCounts& c = overall[d];
+    const bool has_ellipses = d == 0 || detectors[d].name != "lsd";
+    std::cout << fmt::format(fmt::runtime(row),
+                             detectors[d].label,
+                             Percent(c.LineRecall()),
+                             Percent(c.LinePrecision()),
+                             Percent(c.LineCoverage()),
+                             Pixels(c.end_point_errors_px),
+                             has_ellipses ? Percent(c.EllipseRecall()) : "n/a",
+                             has_ellipses ? Percent(c.EllipsePrecision()) : "n/a",
+                             has_ellipses ? Pixels(c.centre_errors_px) : "n/a",
+                             fmt::format("{:.1f}", c.MillisecondsPerImage()));
+  }
+  std::cout << fmt::format(
+      "{} per part: obj_id name, lines found/counted (recall, median end "
+      "error px), ellipses found/counted (recall, median centre error px)\n",
+      detectors[0].label);
+  for (const auto& [obj_id, c] : by_part[0]) {
+    std::cout << fmt::format(
+        "  {:>3} {:<16} lines {:>4}/{:<4} ({:>7}, {:>5})  ellipses {:>3}/{:<3} "
+        "({:>7}, {:>5})\n",
+        obj_id,
+        part_names.contains(obj_id) ? part_names[obj_id] : "?",
+        c.truth_lines_found,
+        c.truth_lines,
+        Percent(c.LineRecall()),
+        Pixels(c.end_point_errors_px),
+        c.truth_ellipses_found,
+        c.truth_ellipses,
+        Percent(c.EllipseRecall()),
+        Pixels(c.centre_errors_px));
+  }
+  if (options.out_dir.empty()) return;
+
+  nlohmann::json summary = {
+      {"dataset", std::filesystem::absolute(options.dataset).string()},
+      {"frames", frames},
+      {"scoring",
+       {{"max_line_distance_px", scoring.max_line_distance_px},
+        {"max_line_angle_deg", scoring.max_line_angle_rad * 180.0 / std::numbers::pi},
+        {"min_truth_line_length_px", scoring.min_truth_line_length_px},
+        {"min_line_overlap", scoring.min_line_overlap},
+        {"min_detected_line_length_px", scoring.min_detected_line_length_px},
+        {"min_circle_visible_fraction", scoring.min_circle_visible_fraction},
+        {"min_major_axis_px", scoring.min_major_axis_px},
+        {"max_centre_error_px", scoring.max_centre_error_px},
+        {"max_axis_error_px", scoring.max_axis_error_px},
+        {"max_axis_error_fraction", scoring.max_axis_error_fraction}}},
+      {"images", images}};
+  for (size_t d = 0; d < detectors.size(); ++d) {
+    nlohmann::json parts = nlohmann::json::object();
+    for (const auto& [obj_id, counts] : by_part[d]) {
+      nlohmann::json entry = CountsJson(counts);
+      entry["name"] = part_names.contains(obj_id) ? part_names[obj_id] : "";
+      parts[std::to_string(obj_id)] = entry;
+    }
+    summary["methods"][detectors[d].name] = {
+        {"label", detectors[d].label}, {"overall", CountsJson(overall[d])}, {"by_obj_id", parts}};
+  }
+  cad::WriteFileAtomically(out / "primitives.json", summary.dump(2) + "\n");
+  std::cout << "summary in " << (out / "primitives.json").string() << ", overlays in "
+            << (out / "overlays").string() << "\n";
+}
+
+}  // namespace
+
+Command AddPrimitivesCommand(CLI::App& parent) {
+  auto options = std::make_shared<PrimitivesCommandOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "primitives",
+      "Run the 2-D stage (edges, lines, ellipses) and OpenCV's peers on every image of a "
+      "dataset and score them against the feature ground truth");
+  app->add_option("--dataset", options->dataset, "Dataset folder")->required();
+  app->add_option("--frames", options->frames, "Only frames (im_id) a to b − 1, as a:b");
+  app->add_option("--out",
+                  options->out_dir,
+                  "Folder for primitives.json and overlays/ (created); nothing written without");
+  app->add_option("--method", options->method, "Our edge detector: thesis or canny")
+      ->check(CLI::IsMember({"thesis", "canny"}))
+      ->capture_default_str();
+  app->add_flag("!--no-peers", options->peers, "Skip OpenCV's LSD and EdgeDrawing");
+  return {app, [options] { Run(*options); }};
+}
+
+}  // namespace palletlab::tools

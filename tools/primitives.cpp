@@ -5,9 +5,10 @@
 // — and prints the side-by-side table; --out adds a JSON summary and one overlay PNG per image.
 #include <fmt/format.h>
 
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -35,8 +36,6 @@
 namespace palletlab::tools {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 struct PrimitivesCommandOptions {
   std::string dataset;
   std::string frames;
@@ -52,8 +51,12 @@ struct Detector {
   std::function<recog::DetectedPrimitives(const cv::Mat&)> detect;
 };
 
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
+// CPU seconds of the calling thread: on a shared machine wall-clock time says more about the
+// other processes than about the detector (every detector runs on this one thread).
+double ThreadCpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
 recog::LineSegment2d Segment(double x0, double y0, double x1, double y1) {
@@ -74,24 +77,21 @@ std::vector<Detector> Detectors(const recog::PrimitiveOptions& ours,
                        }});
   if (!peers) return detectors;
   detectors.push_back({"lsd", "OpenCV LSD", [](const cv::Mat& grey) {
-                         const auto start = Clock::now();
                          const cv::Ptr<cv::LineSegmentDetector> lsd =
                              cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
                          std::vector<cv::Vec4f> lines;
                          lsd->detect(grey, lines);
                          recog::DetectedPrimitives found;
-                         found.seconds = SecondsSince(start);
-                         // LSD's coordinates put pixel centres at half-integers (its origin is the
-                         // top-left corner of the image); ours are at integers (DESIGN §2).
+                         // LSD's coordinates have their origin at the centre of pixel
+                         // (0, 0), as ours (a step between columns 100 and 101 comes out at
+                         // x = 100.45 in OpenCV 4.6).
                          for (const cv::Vec4f& l : lines) {
-                           found.lines.push_back(
-                               Segment(l[0] - 0.5, l[1] - 0.5, l[2] - 0.5, l[3] - 0.5));
+                           found.lines.push_back(Segment(l[0], l[1], l[2], l[3]));
                          }
                          return found;
                        }});
 #if PALLETLAB_HAVE_XIMGPROC
   detectors.push_back({"edge_drawing", "OpenCV EdgeDrawing", [](const cv::Mat& grey) {
-                         const auto start = Clock::now();
                          const cv::Ptr<cv::ximgproc::EdgeDrawing> ed =
                              cv::ximgproc::createEdgeDrawing();
                          ed->detectEdges(grey);
@@ -100,7 +100,6 @@ std::vector<Detector> Detectors(const recog::PrimitiveOptions& ours,
                          std::vector<cv::Vec6d> ellipses;
                          ed->detectEllipses(ellipses);
                          recog::DetectedPrimitives found;
-                         found.seconds = SecondsSince(start);
                          for (const cv::Vec4f& l : lines)
                            found.lines.push_back(Segment(l[0], l[1], l[2], l[3]));
                          // (xc, yc, r, 0, 0, 0) for a circle; (xc, yc, 0, a, b, θ in degrees) for
@@ -289,7 +288,9 @@ void Run(const PrimitivesCommandOptions& options) {
       nlohmann::json image = {{"im_id", im_id}, {"side", std::string(scenes::SideSuffix(side))}};
       std::vector<cv::Mat> panels;
       for (size_t d = 0; d < detectors.size(); ++d) {
-        const recog::DetectedPrimitives detected = detectors[d].detect(grey);
+        const double start_s = ThreadCpuSeconds();
+        recog::DetectedPrimitives detected = detectors[d].detect(grey);
+        detected.seconds = ThreadCpuSeconds() - start_s;
         const recog::PrimitiveScore score =
             recog::ScorePrimitives(scoring, view.features, obj_ids, detected);
         overall[d].Add(score.overall);

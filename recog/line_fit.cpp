@@ -2,9 +2,13 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
+#include <tuple>
 
 namespace palletlab::recog {
 namespace {
@@ -65,6 +69,121 @@ Eigen::Vector2d Crossing(const Eigen::Vector2d& p,
   return p + t * u;
 }
 
+// Merges collinear segments (LineFitOptions::merge_collinear), closest gaps first, until no pair
+// qualifies. `points` holds the fitted points of each segment and is merged alongside.
+void MergeCollinear(const LineFitOptions& options,
+                    std::vector<LineSegment2d>& segments,
+                    std::vector<std::vector<Eigen::Vector2d>>& points) {
+  const double min_cos = std::cos(options.merge_angle_rad);
+  std::vector<bool> alive(segments.size(), true);
+  const auto line_distance = [](const LineSegment2d& s, const Eigen::Vector2d& p) {
+    const Eigen::Vector2d u = (s.end_px - s.start_px).normalized();
+    return std::abs(Cross(u, p - s.start_px));
+  };
+  // The gap between a and b along a's direction (negative when they overlap), or nothing when
+  // they do not qualify.
+  const auto gap_between = [&](const LineSegment2d& a,
+                               const LineSegment2d& b) -> std::optional<double> {
+    const Eigen::Vector2d u = (a.end_px - a.start_px).normalized();
+    const Eigen::Vector2d v = (b.end_px - b.start_px).normalized();
+    if (std::abs(u.dot(v)) < min_cos) return std::nullopt;
+    if (a.polarity != 0 && b.polarity != 0 && a.polarity * (u.dot(v) > 0 ? 1 : -1) != b.polarity) {
+      return std::nullopt;
+    }
+    for (const Eigen::Vector2d& p : {b.start_px, b.end_px}) {
+      if (line_distance(a, p) > options.merge_offset_px) return std::nullopt;
+    }
+    for (const Eigen::Vector2d& p : {a.start_px, a.end_px}) {
+      if (line_distance(b, p) > options.merge_offset_px) return std::nullopt;
+    }
+    const double a1 = a.LengthPx();
+    const double b0 = u.dot(b.start_px - a.start_px);
+    const double b1 = u.dot(b.end_px - a.start_px);
+    const double low = std::min(b0, b1), high = std::max(b0, b1);
+    // Gap: b after a, or b before a; an overlap of more than the offset tolerance is a double
+    // edge, not one edge in pieces.
+    const double gap = low >= a1 / 2 ? low - a1 : -high;
+    if (gap > options.merge_gap_px || gap < -2.0 * options.merge_offset_px - 1.0) {
+      return std::nullopt;
+    }
+    return gap;
+  };
+  const auto straight_union = [&](int i, int j) {
+    std::vector<Eigen::Vector2d> both = points[i];
+    both.insert(both.end(), points[j].begin(), points[j].end());
+    const FittedLine fit = FitLine(both, 0, static_cast<int>(both.size()) - 1);
+    return std::all_of(both.begin(), both.end(), [&](const Eigen::Vector2d& p) {
+      return fit.Distance(p) <= options.max_distance_px;
+    });
+  };
+  // Rounds: every qualifying pair, closest gap first; a segment merged in this round waits for
+  // the next (its geometry changed).
+  const int n = static_cast<int>(segments.size());
+  for (bool merged_any = true; merged_any;) {
+    merged_any = false;
+    std::vector<std::tuple<double, int, int>> pairs;
+    for (int i = 0; i < n; ++i) {
+      if (!alive[i]) continue;
+      for (int j = i + 1; j < n; ++j) {
+        if (!alive[j]) continue;
+        if (const auto gap = gap_between(segments[i], segments[j])) pairs.emplace_back(*gap, i, j);
+      }
+    }
+    std::sort(pairs.begin(), pairs.end());
+    std::vector<bool> touched(n, false);
+    for (const auto& [gap, best_i, best_j] : pairs) {
+      if (touched[best_i] || touched[best_j] || !straight_union(best_i, best_j)) continue;
+      touched[best_i] = touched[best_j] = true;
+      merged_any = true;
+      LineSegment2d& a = segments[best_i];
+      const LineSegment2d& b = segments[best_j];
+      std::vector<Eigen::Vector2d>& union_points = points[best_i];
+      union_points.insert(union_points.end(), points[best_j].begin(), points[best_j].end());
+      points[best_j].clear();
+      alive[best_j] = false;
+      FittedLine fit = FitLine(union_points, 0, static_cast<int>(union_points.size()) - 1);
+      const Eigen::Vector2d u = (a.end_px - a.start_px).normalized();
+      if (fit.direction.dot(u) < 0) fit.direction = -fit.direction;
+      // The extreme ends of the two, projected onto the refitted line, with their corner reach.
+      struct End {
+        Eigen::Vector2d point;
+        double reach;
+      };
+      const bool same_way = (b.end_px - b.start_px).dot(u) > 0;
+      const std::array<End, 4> ends = {End{a.start_px, a.start_reach_px},
+                                       End{a.end_px, a.end_reach_px},
+                                       End{b.start_px, b.start_reach_px},
+                                       End{b.end_px, b.end_reach_px}};
+      const End* first = &ends[0];
+      const End* last = &ends[1];
+      for (const End& e : ends) {
+        const double t = fit.direction.dot(e.point - fit.centroid);
+        if (t < fit.direction.dot(first->point - fit.centroid)) first = &e;
+        if (t > fit.direction.dot(last->point - fit.centroid)) last = &e;
+      }
+      LineSegment2d m = a.LengthPx() >= b.LengthPx() ? a : b;
+      m.polarity = a.polarity != 0 ? a.polarity : (same_way ? b.polarity : -b.polarity);
+      m.start_px = fit.centroid + fit.direction * fit.direction.dot(first->point - fit.centroid);
+      m.end_px = fit.centroid + fit.direction * fit.direction.dot(last->point - fit.centroid);
+      m.start_reach_px = first->reach;
+      m.end_reach_px = last->reach;
+      double sum_sq = 0.0;
+      for (const Eigen::Vector2d& p : union_points) sum_sq += std::pow(fit.Distance(p), 2);
+      m.rms_px = std::sqrt(sum_sq / static_cast<double>(union_points.size()));
+      a = m;
+    }
+  }
+  std::vector<LineSegment2d> kept;
+  std::vector<std::vector<Eigen::Vector2d>> kept_points;
+  for (size_t i = 0; i < segments.size(); ++i) {
+    if (!alive[i]) continue;
+    kept.push_back(segments[i]);
+    kept_points.push_back(std::move(points[i]));
+  }
+  segments = std::move(kept);
+  points = std::move(kept_points);
+}
+
 }  // namespace
 
 void LineFitOptions::Check() const {
@@ -74,6 +193,11 @@ void LineFitOptions::Check() const {
   }
   if (min_pixels < 2) throw std::invalid_argument("LineFitOptions.min_pixels must be >= 2");
   if (!(min_length_px >= 0.0)) throw std::invalid_argument("LineFitOptions.min_length_px < 0");
+  if (!(merge_angle_rad >= 0.0 && merge_angle_rad < M_PI / 4)) {
+    throw std::invalid_argument("LineFitOptions.merge_angle_rad must be in [0, pi/4)");
+  }
+  if (!(merge_offset_px >= 0.0)) throw std::invalid_argument("LineFitOptions.merge_offset_px < 0");
+  if (!(merge_gap_px >= 0.0)) throw std::invalid_argument("LineFitOptions.merge_gap_px < 0");
 }
 
 void LineGraphOptions::Check() const {
@@ -92,6 +216,7 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
                                     const EdgeMap& edges) {
   options.Check();
   std::vector<LineSegment2d> segments;
+  std::vector<std::vector<Eigen::Vector2d>> fitted_points;  // of each segment
   for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
     const Chain& chain = chains[c];
     std::vector<Eigen::Vector2d> points;
@@ -180,6 +305,7 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
       segment.first_pixel = first;
       segment.last_pixel = std::min(last, last_index);
       segments.push_back(segment);
+      fitted_points.emplace_back(points.begin() + first, points.begin() + last + 1);
     }
     // Reach of the dropped corner points: the chain points between this segment and its
     // neighbours (or the chain's end), within a few pixels of the end point.
@@ -212,6 +338,7 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
       }
     }
   }
+  if (options.merge_collinear) MergeCollinear(options, segments, fitted_points);
   return segments;
 }
 
@@ -408,6 +535,46 @@ LineGraph2d BuildLineGraph(const LineGraphOptions& options,
       junction_of[key(b)] = static_cast<int>(building.size());
       building.push_back({on_b, {b, {link_index, 1}}, {}});
       linked_ends.emplace_back(a, b);
+    }
+  }
+
+  // 4. Two pieces of one line that end in two different junctions close together, facing each
+  // other: the piece between is the short link of Fig. 4-8 (bottom) when two parallel lines
+  // meet the third and the short stretch of the third between them left no chain of its own.
+  const int links_before = static_cast<int>(links.size());
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i == j || crossing_lines(i, j)) continue;
+      for (int ei = 0; ei < 2; ++ei) {
+        for (int ej = 0; ej < 2; ++ej) {
+          const SegmentEnd a{i, ei}, b{j, ej};
+          const int ja = junction_of[key(a)], jb = junction_of[key(b)];
+          if (ja < 0 || jb < 0 || ja >= jb) continue;  // each pair of junctions once
+          const Eigen::Vector2d from = building[ja].position_px;
+          const Eigen::Vector2d to = building[jb].position_px;
+          const double length = (to - from).norm();
+          if (length <= options.merge_radius_px || length > options.max_link_px) continue;
+          const Eigen::Vector2d along = (to - from) / length;
+          // Facing each other along their common line.
+          if (outward(a).dot(along) < std::cos(options.min_crossing_angle_rad) ||
+              outward(b).dot(-along) < std::cos(options.min_crossing_angle_rad)) {
+            continue;
+          }
+          bool known = false;
+          for (int k = links_before; k < static_cast<int>(links.size()); ++k) {
+            known = known || ((links[k].start_px - from).norm() < 1e-9 &&
+                              (links[k].end_px - to).norm() < 1e-9);
+          }
+          if (known) continue;
+          LineSegment2d link;
+          link.start_px = from;
+          link.end_px = to;
+          const int link_index = n + static_cast<int>(links.size());
+          links.push_back(link);
+          building[ja].ends.push_back({link_index, 0});
+          building[jb].ends.push_back({link_index, 1});
+        }
+      }
     }
   }
 

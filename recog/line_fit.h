@@ -26,6 +26,16 @@ struct LineFitOptions {
   double min_length_px = 5.0;
   // Fit to the sub-pixel edge locations of the edge map (thesis) rather than to pixel centres.
   bool use_subpixel = true;
+  // Collinear pieces of one edge — split by a noise spur's junction, a gap in the chain, or a
+  // corner-cut — are merged and refitted when their directions differ by at most
+  // merge_angle_rad, each one's ends lie within merge_offset_px of the other's line, the gap
+  // between them is at most merge_gap_px, their polarities agree, and every point of the union
+  // stays within max_distance_px of the refitted line. Not in the thesis, whose images had
+  // little noise; on rendered 16-spp images it recovers most edges broken by noise.
+  bool merge_collinear = true;
+  double merge_angle_rad = 0.05;  // 2.9°
+  double merge_offset_px = 1.0;
+  double merge_gap_px = 5.0;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
@@ -37,8 +47,10 @@ struct LineSegment2d {
   // +1 when the bright side lies to the right of start → end on screen (see Chain::polarity),
   // −1 on the left, 0 unknown (e.g. a link added by BuildLineGraph).
   int polarity = 0;
-  int chain_index = -1;  // chain it was fitted to, −1 for a link added by BuildLineGraph
-  int first_pixel = 0;   // range [first_pixel, last_pixel] of the chain's pixels fitted
+  // Chain it was fitted to, −1 for a link added by BuildLineGraph; for pieces merged from
+  // several chains, the chain of the longest piece.
+  int chain_index = -1;
+  int first_pixel = 0;  // range [first_pixel, last_pixel] of that chain's pixels fitted
   int last_pixel = 0;
   // How far beyond start_px / end_px, along the line, the corner-rounding points dropped by the
   // fit reached, pixels (≥ 0); BuildLineGraph places a link (Fig. 4-8 bottom) at that reach.

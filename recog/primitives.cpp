@@ -26,6 +26,27 @@ void PrimitiveOptions::Check() const {
   ellipses.Check();
 }
 
+PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
+  PrimitiveOptions options;
+  options.edges.method = method;
+  options.edges.sigma_px = 2.0;
+  options.lines.max_distance_px = 2.0;
+  options.lines.merge_angle_rad = 0.15;
+  options.lines.merge_offset_px = 1.5;
+  if (method == EdgeMethod::kThesis) {
+    options.edges.structuring_element_px = 7;
+    options.edges.min_strength = 7.0;  // below T1, so the chains are unchanged
+    options.chains.t1 = 8.0;
+    options.chains.t2 = 300.0;
+  } else {
+    options.edges.canny_low_threshold = 4.0;
+    options.edges.canny_high_threshold = 8.0;
+    options.chains.t1 = 0.0;  // Canny's hysteresis has already chosen the edges
+    options.chains.t2 = 0.0;
+  }
+  return options;
+}
+
 ImagePrimitives DetectPrimitives(const PrimitiveOptions& options, const cv::Mat& grey) {
   options.Check();
   ImagePrimitives result;

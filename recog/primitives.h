@@ -38,6 +38,14 @@ struct ImagePrimitives {
   StageTimes times;  // wall-clock seconds of each step (single thread)
 };
 
+// Options for noisy rendered images, measured with `palletlab primitives` on frames 0–19 of the
+// thesis-protocol dataset (16 spp: grey-level noise s.d. about 16 on the pallet and up to 50 on
+// metal faces, where the thesis defaults — tuned for its camera — break edges into pieces):
+// stronger smoothing, higher chain thresholds, a 2 px split tolerance and lenient collinear
+// merging. `method` picks the edge detector. Line recall on those frames: thesis 59 % (defaults
+// 20 %), Canny 63 %.
+PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method);
+
 // Runs the 2-D stage on an 8-bit single-channel image. Throws std::invalid_argument on an empty
 // or non-CV_8UC1 image or bad options.
 ImagePrimitives DetectPrimitives(const PrimitiveOptions& options, const cv::Mat& grey);

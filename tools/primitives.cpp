@@ -41,6 +41,7 @@ struct PrimitivesCommandOptions {
   std::string frames;
   std::string out_dir;
   std::string method = "thesis";
+  std::string preset = "render";
   bool peers = true;
 };
 
@@ -253,11 +254,17 @@ void Run(const PrimitivesCommandOptions& options) {
     std::erase_if(frames, [&](int id) { return id < first || id >= end; });
   }
   if (frames.empty()) throw std::runtime_error("no frames of " + options.dataset + " selected");
-  recog::PrimitiveOptions ours;
-  if (options.method == "canny") {
-    ours.edges.method = recog::EdgeMethod::kCanny;
-  } else if (options.method != "thesis") {
+  if (options.method != "canny" && options.method != "thesis") {
     throw std::invalid_argument("--method '" + options.method + "': expected thesis or canny");
+  }
+  const recog::EdgeMethod method =
+      options.method == "canny" ? recog::EdgeMethod::kCanny : recog::EdgeMethod::kThesis;
+  recog::PrimitiveOptions ours;
+  ours.edges.method = method;
+  if (options.preset == "render") {
+    ours = recog::RenderedImagePrimitiveOptions(method);
+  } else if (options.preset != "thesis") {
+    throw std::invalid_argument("--preset '" + options.preset + "': expected render or thesis");
   }
   const recog::PrimitiveScoringOptions scoring;
   const std::filesystem::path out(options.out_dir);
@@ -419,6 +426,12 @@ Command AddPrimitivesCommand(CLI::App& parent) {
                   "Folder for primitives.json and overlays/ (created); nothing written without");
   app->add_option("--method", options->method, "Our edge detector: thesis or canny")
       ->check(CLI::IsMember({"thesis", "canny"}))
+      ->capture_default_str();
+  app->add_option("--preset",
+                  options->preset,
+                  "Our options: render (tuned for noisy rendered images, "
+                  "recog::RenderedImagePrimitiveOptions) or thesis (the thesis defaults)")
+      ->check(CLI::IsMember({"render", "thesis"}))
       ->capture_default_str();
   app->add_flag("!--no-peers", options->peers, "Skip OpenCV's LSD and EdgeDrawing");
   return {app, [options] { Run(*options); }};

@@ -75,6 +75,41 @@ TEST(BuildLineGraph, LinksTheEndsOfAThinBar) {
   EXPECT_LE(EndPointError(graph.segments, {10.4, 27.3}, {80.6, 27.3}), 1.0);
 }
 
+TEST(BuildLineGraph, ThreeLinesTwoParallelGetTheShortLink) {
+  // Fig. 4-8 bottom: a thin bar (4 px) of medium grey sticks out of a bright block. Its two
+  // parallel sides end on the block's side; the correct graph has two T junctions and the short
+  // piece of the block's side between them, not one crossing.
+  DrawnImage drawn(130, 100, 50);
+  drawn.FillPolygon({{10.4, 10.3}, {50.3, 10.3}, {50.3, 90.6}, {10.4, 90.6}}, 200);
+  drawn.FillPolygon({{50.3, 48.2}, {110.7, 48.2}, {110.7, 52.2}, {50.3, 52.2}}, 125);
+  const LineGraph2d graph = GraphOf(drawn.Finish(1.0, 2.0, 43));
+  EXPECT_LE(EndPointError(graph.segments, {50.3, 48.2}, {50.3, 52.2}), 1.0);  // the link
+  EXPECT_LE(EndPointError(graph.segments, {50.3, 10.3}, {50.3, 48.2}), 1.0);
+  EXPECT_LE(EndPointError(graph.segments, {50.3, 52.2}, {50.3, 90.6}), 1.0);
+  // The bar's sides start at the T junctions (their far ends, at the bar's short end, are the
+  // case of LinksTheEndsOfAThinBar).
+  for (const double y : {48.2, 52.2}) {
+    EXPECT_TRUE(std::any_of(
+        graph.segments.begin(),
+        graph.segments.end(),
+        [&](const auto& s) {
+          const Eigen::Vector2d corner(50.3, y);
+          return std::min((s.start_px - corner).norm(), (s.end_px - corner).norm()) <= 1.0 &&
+                 std::abs(s.end_px.y() - s.start_px.y()) <= 1.0 && s.LengthPx() > 50.0;
+        }))
+        << "bar side at y = " << y;
+  }
+  // Both T junctions join three segment ends: the bar side and the block side's two pieces.
+  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(50.3, 48.2), Eigen::Vector2d(50.3, 52.2)}) {
+    const auto junction =
+        std::find_if(graph.junctions.begin(), graph.junctions.end(), [&](const Junction2d& j) {
+          return (j.position_px - corner).norm() <= 1.0;
+        });
+    ASSERT_NE(junction, graph.junctions.end()) << corner.transpose();
+    EXPECT_EQ(junction->ends.size(), 3u) << *junction;
+  }
+}
+
 TEST(BuildLineGraph, RejectsBadOptions) {
   EXPECT_THROW(BuildLineGraph(LineGraphOptions{.max_gap_px = 0}, {}), std::invalid_argument);
   EXPECT_THROW(FitLines(LineFitOptions{.min_pixels = 1}, {}, EdgeMap{}), std::invalid_argument);

@@ -43,7 +43,7 @@ struct ImagePrimitives {
 // metal faces, where the thesis defaults — tuned for its camera — break edges into pieces):
 // stronger smoothing, higher chain thresholds, a 2 px split tolerance and lenient collinear
 // merging. `method` picks the edge detector. Line recall on those frames: thesis 59 % (defaults
-// 20 %), Canny 63 %.
+// 20 %), Canny 63 %; on all 56 frames thesis 54.5 % (defaults 25.6 %) at 7.9 ms per image.
 PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method);
 
 // Runs the 2-D stage on an 8-bit single-channel image. Throws std::invalid_argument on an empty

@@ -91,7 +91,8 @@ TEST(PrimitivesCommand, ScoresOursAndThePeersAndWritesSummaryAndOverlays) {
 TEST(PrimitivesCommand, HelpAndBadArguments) {
   const auto help = RunPalletlab("primitives --help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* option : {"--dataset", "--frames", "--out", "--method", "--preset", "--no-peers"}) {
+  for (const char* option :
+       {"--dataset", "--frames", "--out", "--method", "--preset", "--no-peers"}) {
     EXPECT_THAT(help.out, HasSubstr(option));
   }
   EXPECT_EQ(RunPalletlab("primitives").exit_code, 2);

@@ -150,9 +150,10 @@ TEST(PrimitivesScene, LinesAndEllipsesMeetTheTargetsAndTimeIsReported) {
             << "ellipses: recall at centre error <= 0.5 px " << ellipse_recall << " ("
             << ellipses_found << "/" << ellipses << "), median centre error "
             << Median(centre_errors) << " px\n";
-  // Issue target 0.95; the line graph reaches about 0.85 here (sharp corners whose rounding
-  // exceeds max_gap_px are missed), so this guards the current level, not the target.
-  EXPECT_GE(line_recall, 0.8);
+  // Issue target 0.95; the line graph reaches 0.86 here (204/237, with the collinear merge and
+  // the Fig. 4-8 link; sharp corners whose rounding exceeds max_gap_px are missed), so this
+  // guards the current level, not the target.
+  EXPECT_GE(line_recall, 0.85);
   EXPECT_LE(Median(end_errors), 0.5);
   EXPECT_GE(ellipse_recall, 0.9);
 }

@@ -132,6 +132,7 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   seconds += other.seconds;
   truth_lines += other.truth_lines;
   truth_lines_found += other.truth_lines_found;
+  truth_lines_found_one_to_one += other.truth_lines_found_one_to_one;
   truth_line_length_px += other.truth_line_length_px;
   covered_line_length_px += other.covered_line_length_px;
   detected_lines += other.detected_lines;
@@ -149,6 +150,9 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
 }
 
 double PrimitiveCounts::LineRecall() const { return Ratio(truth_lines_found, truth_lines); }
+double PrimitiveCounts::LineRecallOneToOne() const {
+  return Ratio(truth_lines_found_one_to_one, truth_lines);
+}
 double PrimitiveCounts::LineCoverage() const {
   return Ratio(covered_line_length_px, truth_line_length_px);
 }
@@ -246,25 +250,38 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
       counts->covered_line_length_px += covered;
     }
   }
-  // One-to-one matching of eligible pieces, greedily by overlap length.
+  // Matching of eligible pieces, greedily by overlap length; with `share`, a detection may serve
+  // several pieces (near-coincident ground-truth lines), else one-to-one.
   std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
     return a.t1 - a.t0 > b.t1 - b.t0;
   });
-  std::vector<bool> piece_taken(pieces.size()), detection_taken(detection_count);
-  for (const Candidate& c : candidates) {
-    const TruthPiece& piece = pieces[c.piece];
-    if (!piece_eligible[c.piece] || piece_taken[c.piece] || detection_taken[c.detection]) continue;
-    if (c.t1 - c.t0 < options.min_line_overlap * piece.length) continue;
-    piece_taken[c.piece] = detection_taken[c.detection] = true;
-    const LineSegment2d& line = detected.lines[c.detection];
-    LineMatch match{piece.instance, piece.edge, piece.piece, c.detection, c.t1 - c.t0};
-    for (int end = 0; end < 2; ++end) {
-      const Eigen::Vector2d& truth_end = end == 0 ? piece.start : piece.end;
-      match.end_errors_px[end] =
-          std::min((line.start_px - truth_end).norm(), (line.end_px - truth_end).norm());
+  const auto match_pieces = [&](bool share) {
+    std::vector<LineMatch> matches;
+    std::vector<bool> piece_taken(pieces.size()), detection_taken(detection_count);
+    for (const Candidate& c : candidates) {
+      const TruthPiece& piece = pieces[c.piece];
+      if (!piece_eligible[c.piece] || piece_taken[c.piece]) continue;
+      if (!share && detection_taken[c.detection]) continue;
+      if (c.t1 - c.t0 < options.min_line_overlap * piece.length) continue;
+      piece_taken[c.piece] = detection_taken[c.detection] = true;
+      const LineSegment2d& line = detected.lines[c.detection];
+      LineMatch match{piece.instance, piece.edge, piece.piece, c.detection, c.t1 - c.t0};
+      for (int end = 0; end < 2; ++end) {
+        const Eigen::Vector2d& truth_end = end == 0 ? piece.start : piece.end;
+        match.end_errors_px[end] =
+            std::min((line.start_px - truth_end).norm(), (line.end_px - truth_end).norm());
+      }
+      matches.push_back(match);
     }
-    score.line_matches.push_back(match);
-    for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[piece.instance]]}) {
+    return matches;
+  };
+  for (const LineMatch& match : match_pieces(false)) {
+    score.overall.truth_lines_found_one_to_one += 1;
+    score.by_obj_id[obj_ids[match.instance]].truth_lines_found_one_to_one += 1;
+  }
+  score.line_matches = match_pieces(options.share_line_detections);
+  for (const LineMatch& match : score.line_matches) {
+    for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[match.instance]]}) {
       counts->truth_lines_found += 1;
       counts->end_point_errors_px.push_back(match.end_errors_px[0]);
       counts->end_point_errors_px.push_back(match.end_errors_px[1]);

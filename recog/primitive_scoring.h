@@ -8,10 +8,13 @@
 // compatible when their directions differ by at most max_line_angle_rad and, over the overlap —
 // the part of D whose projection onto G's line falls inside G — both ends of that part of D lie
 // within max_line_distance_px of G's line. The overlap length is measured along G.
-//  - Recall: the ground-truth pieces longer than min_truth_line_length_px are matched one-to-one
-//    to detections, greedily by overlap length, among compatible pairs whose overlap covers at
+//  - Recall: the ground-truth pieces longer than min_truth_line_length_px are matched to
+//    detections, greedily by overlap length, among compatible pairs whose overlap covers at
 //    least min_line_overlap of G. A matched piece is found. Its end-point errors are, for each of
 //    G's two ends, the distance to the nearer end of D (both ends pooled into one sample set).
+//    With share_line_detections (default) one detection may match several pieces: the ground
+//    truth holds near-coincident pieces (a face seen almost edge-on puts two model edges within
+//    0.5 px of each other) that no image can tell apart. The strict one-to-one count is kept too.
 //  - Coverage: the length of eligible G covered by the union of the overlaps of all compatible
 //    detections, over their total length (a length-weighted recall that does not need one
 //    detection per piece).
@@ -48,6 +51,7 @@ struct PrimitiveScoringOptions {
   double min_detected_line_length_px = 10.0;  // shorter detections are not counted for precision
   double min_circle_visible_fraction = 0.5;   // issue 6: at least 50 % of the arc visible
   double min_major_axis_px = 20.0;            // issue 6: major axis (2a) at least 20 px
+  bool share_line_detections = true;          // see the file comment
   double max_centre_error_px = 3.0;
   double max_axis_error_px = 2.0;
   double max_axis_error_fraction = 0.1;
@@ -67,7 +71,8 @@ struct PrimitiveCounts {
   int images = 0;
   double seconds = 0.0;
   int truth_lines = 0;        // eligible ground-truth pieces
-  int truth_lines_found = 0;  // matched one-to-one
+  int truth_lines_found = 0;  // matched (detections shared per share_line_detections)
+  int truth_lines_found_one_to_one = 0;
   double truth_line_length_px = 0.0;
   double covered_line_length_px = 0.0;
   int detected_lines = 0;       // detections counted for precision (no part: overall only)
@@ -83,6 +88,7 @@ struct PrimitiveCounts {
   void Add(const PrimitiveCounts& other);
   // Ratios; NaN when the denominator is 0.
   double LineRecall() const;
+  double LineRecallOneToOne() const;
   double LineCoverage() const;
   double LinePrecision() const;
   double EllipseRecall() const;

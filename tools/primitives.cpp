@@ -222,6 +222,8 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"truth_lines", c.truth_lines},
           {"truth_lines_found", c.truth_lines_found},
           {"line_recall", number(c.LineRecall())},
+          {"truth_lines_found_one_to_one", c.truth_lines_found_one_to_one},
+          {"line_recall_one_to_one", number(c.LineRecallOneToOne())},
           {"line_coverage", number(c.LineCoverage())},
           {"detected_lines", c.detected_lines},
           {"true_detected_lines", c.true_detected_lines},
@@ -335,10 +337,11 @@ void Run(const PrimitivesCommandOptions& options) {
       100.0 * scoring.min_line_overlap,
       100.0 * scoring.min_circle_visible_fraction,
       scoring.min_major_axis_px);
-  const std::string row = "{:<20} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}\n";
+  const std::string row = "{:<20} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}\n";
   std::cout << fmt::format(fmt::runtime(row),
                            "method",
                            "line rec",
+                           "1:1 rec",
                            "line prec",
                            "coverage",
                            "end err px",
@@ -352,6 +355,7 @@ void Run(const PrimitivesCommandOptions& options) {
     std::cout << fmt::format(fmt::runtime(row),
                              detectors[d].label,
                              Percent(c.LineRecall()),
+                             Percent(c.LineRecallOneToOne()),
                              Percent(c.LinePrecision()),
                              Percent(c.LineCoverage()),
                              Pixels(c.end_point_errors_px),
@@ -389,6 +393,7 @@ void Run(const PrimitivesCommandOptions& options) {
         {"max_line_angle_deg", scoring.max_line_angle_rad * 180.0 / std::numbers::pi},
         {"min_truth_line_length_px", scoring.min_truth_line_length_px},
         {"min_line_overlap", scoring.min_line_overlap},
+        {"share_line_detections", scoring.share_line_detections},
         {"min_detected_line_length_px", scoring.min_detected_line_length_px},
         {"min_circle_visible_fraction", scoring.min_circle_visible_fraction},
         {"min_major_axis_px", scoring.min_major_axis_px},

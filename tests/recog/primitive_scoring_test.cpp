@@ -68,6 +68,7 @@ TEST(ScorePrimitives, LinesMatchWithinDistanceAngleAndOverlap) {
   EXPECT_EQ(all.images, 1);
   EXPECT_EQ(all.truth_lines, 4);  // 60, 30, 50 and 100 px pieces
   EXPECT_EQ(all.truth_lines_found, 2);
+  EXPECT_EQ(all.truth_lines_found_one_to_one, 2);
   EXPECT_DOUBLE_EQ(all.LineRecall(), 0.5);
   EXPECT_EQ(all.detected_lines, 6);
   EXPECT_EQ(all.true_detected_lines, 4);  // the two pieces, the short edge, the diagonal piece
@@ -93,15 +94,19 @@ TEST(ScorePrimitives, LinesMatchWithinDistanceAngleAndOverlap) {
   EXPECT_NEAR(score.line_matches[1].end_errors_px[1], 0.5, 1e-9);
 }
 
-TEST(ScorePrimitives, OneDetectionMatchesOnePieceAndBrokenLinesNeedHalfTheLength) {
+TEST(ScorePrimitives, CoincidentPiecesShareADetectionAndBrokenLinesNeedHalfTheLength) {
   scenes::ViewFeatures truth(1);
   truth[0].lines = {Edge(0, {{0, 0, 100, 0}}), Edge(1, {{0, 0.5, 100, 0.5}})};
   DetectedPrimitives detected;
   // One detection over two coincident pieces, and a broken line: 45 + 45 px.
   detected.lines = {Line(0, 0.2, 100, 0.2)};
   PrimitiveScore score = ScorePrimitives(PrimitiveScoringOptions{}, truth, {1}, detected);
-  EXPECT_EQ(score.overall.truth_lines_found, 1);
+  EXPECT_EQ(score.overall.truth_lines_found, 2);  // shared: the pieces are 0.5 px apart
+  EXPECT_EQ(score.overall.truth_lines_found_one_to_one, 1);
   EXPECT_EQ(score.overall.true_detected_lines, 1);
+  PrimitiveScoringOptions strict;
+  strict.share_line_detections = false;
+  EXPECT_EQ(ScorePrimitives(strict, truth, {1}, detected).overall.truth_lines_found, 1);
 
   truth[0].lines.pop_back();
   detected.lines = {Line(0, 0, 45, 0), Line(55, 0, 100, 0)};

@@ -20,6 +20,7 @@ Command AddSceneCommand(CLI::App& parent);
 Command AddDatasetCommand(CLI::App& parent);
 Command AddRenderCommand(CLI::App& parent);
 Command AddCalibrateCommand(CLI::App& parent);
+Command AddPrimitivesCommand(CLI::App& parent);
 Command AddStereoCommand(CLI::App& parent);
 Command AddRecognizeCommand(CLI::App& parent);
 Command AddScoreCommand(CLI::App& parent);

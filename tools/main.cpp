@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddDatasetCommand(app),
                                    palletlab::tools::AddRenderCommand(app),
                                    palletlab::tools::AddCalibrateCommand(app),
+                                   palletlab::tools::AddPrimitivesCommand(app),
                                    palletlab::tools::AddStereoCommand(app),
                                    palletlab::tools::AddRecognizeCommand(app),
                                    palletlab::tools::AddScoreCommand(app)};

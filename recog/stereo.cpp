@@ -17,6 +17,15 @@ void StereoOptions::Check() const {
   circles.Check();
 }
 
+StereoOptions PalletStereoOptions(const scenes::StereoRig& rig) {
+  StereoOptions options;
+  options.region.use_box = true;
+  options.region.box_from_left_cam = rig.left.world_from_cam;
+  options.region.box_min_mm = Eigen::Vector3d(-300, -300, -10);
+  options.region.box_max_mm = Eigen::Vector3d(300, 300, 250);
+  return options;
+}
+
 StereoResult ReconstructStereo(const StereoOptions& options,
                                const StereoCameras& cameras,
                                const ImagePrimitives& left,

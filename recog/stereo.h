@@ -37,6 +37,12 @@ struct StereoResult {
   StereoTimes times;            // wall-clock seconds of each step (single thread)
 };
 
+// The stereo options for parts on a pallet seen by `rig` (whose world frame is the pallet frame,
+// as in a dataset's calibration.yml): the thesis's defaults with the region of interest a box of
+// 600 × 600 mm around the pallet centre from 10 mm below to 250 mm above its top (the largest
+// catalogue part is 150 mm; the box only has to keep out the floor and the far background).
+StereoOptions PalletStereoOptions(const scenes::StereoRig& rig);
+
 // Reconstructs the wireframe of a pair from the primitives DetectPrimitives found in the left
 // and right images (distorted pixels, as detected).
 StereoResult ReconstructStereo(const StereoOptions& options,

@@ -333,6 +333,7 @@ std::vector<std::string> GeneratorNames() {
 
 std::vector<std::string> BuiltInDatasetSpecNames() {
   std::vector<std::string> names = {"thesis_protocol",
+                                    "thesis_protocol_quick",
                                     "soma_protocol",
                                     "random_pallet",
                                     "random_pallet_touching",
@@ -345,6 +346,13 @@ DatasetSpec BuiltInDatasetSpec(const std::string& name) {
   DatasetSpec spec;
   if (name == "thesis_protocol") {
     spec.generator = "thesis_protocol";
+  } else if (name == "thesis_protocol_quick") {
+    // Every realistic stable position of every DIAC part, as the full protocol, but turned twice
+    // (0° and 90°) instead of eight times: 56 frames, which renders in a few minutes on 2 cores
+    // and is what `palletlab run` uses by default.
+    spec.generator = "thesis_protocol";
+    spec.thesis_protocol.yaw_steps = 2;
+    spec.thesis_protocol.yaw_step_deg = 90.0;
   } else if (name == "soma_protocol") {
     spec.generator = "thesis_protocol";
     spec.thesis_protocol.parts = SomaPartNames();

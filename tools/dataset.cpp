@@ -104,7 +104,8 @@ Command AddDatasetCommand(CLI::App& parent) {
       "Render a dataset spec into a BOP-style stereo dataset with complete ground truth");
   app->add_option("spec",
                   options->spec,
-                  "A dataset spec file or a built-in spec name (thesis_protocol, soma_protocol, "
+                  "A dataset spec file or a built-in spec name (thesis_protocol, "
+                  "thesis_protocol_quick, soma_protocol, "
                   "random_pallet, sweep_<axis>, ...)")
       ->required();
   app->add_option(

@@ -1,4 +1,4 @@
-// The "a:b" frame ranges of the commands' --frames options (palletlab dataset, primitives).
+// The "a:b" frame ranges of the commands' --frames options.
 #pragma once
 
 #include <string>

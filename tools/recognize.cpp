@@ -5,9 +5,12 @@
 // DetectPrimitives on both images and reconstruct the wireframe once the stereo stage exists.
 // With ground truth present it prints the thesis's §6.1 counts (correct / incorrect / no
 // detection) and the median pose errors (minimised over the part's symmetries).
+#include "tools/recognize.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -15,44 +18,47 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cad/file_io.h"
+#include "recog/primitives.h"
+#include "recog/stereo.h"
 #include "recog/symmetric_pose.h"
 #include "recog/truth_observation.h"
 #include "recog/wireframe_matcher.h"
 #include "scenes/bop_results.h"
+#include "scenes/calibration_file.h"
 #include "scenes/dataset_reader.h"
 #include "scenes/model_files.h"
 #include "tools/command.h"
+#include "tools/frame_range.h"
+#include "tools/progress_bar.h"
 
 namespace palletlab::tools {
 namespace {
 
-struct RecognizeCommandOptions {
-  std::string dataset_dir;
-  std::string models_dir;  // empty: the dataset's models/
-  std::string out_csv;
-  std::string details_json;  // empty: next to --out with .json
-  std::string observations = "truth";
-  double noise_mm = 0.0;
-  std::uint64_t seed = 1;
-  double min_visible_fraction = 0.5;
-  std::string frames;  // "a:b", empty = all
-  bool s5 = false;
-  bool second_best = false;
-  bool no_table = false;
-  bool thesis_only = false;
-  int threads = 1;
-  bool debug = false;
+// The observation of one frame and the seconds it took (2-D stage and stereo for `stereo`).
+struct Observation {
+  recog::ObservedWireframe wireframe;
+  double seconds = 0.0;
 };
 
 // Makes the observation of one frame. A new source is one more case in MakeSource.
-using ObservationSource = std::function<recog::ObservedWireframe(const scenes::FrameTruth&)>;
+struct ObservationSource {
+  bool needs_images = false;  // the frame must be read with its images (DatasetReader::ReadFrame)
+  std::function<Observation(const scenes::FrameTruth&)> observe;
+};
+
+cv::Mat AsMat(const scenes::GrayImage& image) {
+  return cv::Mat(
+      image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+}
 
 ObservationSource MakeSource(const RecognizeCommandOptions& options,
+                             const scenes::DatasetReader& reader,
                              const std::map<int, const cad::Part*>& part_by_obj_id) {
   if (options.observations == "truth") {
     recog::TruthObservationOptions truth;
@@ -60,14 +66,31 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     truth.noise_mm = options.noise_mm;
     truth.seed = options.seed;
     truth.Check();
-    return [truth, &part_by_obj_id](const scenes::FrameTruth& frame) {
-      return recog::TruthObservation(truth, frame, part_by_obj_id);
-    };
+    return {false, [truth, &part_by_obj_id](const scenes::FrameTruth& frame) {
+              return Observation{recog::TruthObservation(truth, frame, part_by_obj_id), 0.0};
+            }};
   }
   if (options.observations == "stereo") {
-    // To add: DetectPrimitives on frame.left.gray and frame.right.gray (read the frame with
-    // DatasetReader::ReadFrame), then ReconstructWireframe with the calibration.
-    throw std::runtime_error("observation source 'stereo' needs the stereo stage (recog/stereo.h)");
+    const scenes::StereoCalibration calibration =
+        options.calibration.empty() ? reader.ReadCalibration()
+                                    : scenes::ReadCalibrationFile(options.calibration);
+    const recog::StereoCameras cameras = recog::StereoCamerasFromRig(calibration.rig);
+    const recog::StereoOptions stereo = recog::PalletStereoOptions(calibration.rig);
+    stereo.Check();
+    // The 2-D stage tuned for rendered images (`palletlab primitives --preset render`).
+    const recog::PrimitiveOptions primitives =
+        recog::RenderedImagePrimitiveOptions(recog::EdgeMethod::kThesis);
+    return {true, [cameras, stereo, primitives](const scenes::FrameTruth& frame) {
+              const auto start = std::chrono::steady_clock::now();
+              const recog::ImagePrimitives left =
+                  recog::DetectPrimitives(primitives, AsMat(frame.left.gray));
+              const recog::ImagePrimitives right =
+                  recog::DetectPrimitives(primitives, AsMat(frame.right.gray));
+              Observation observation{recog::ReconstructWireframe(stereo, cameras, left, right)};
+              observation.seconds =
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              return observation;
+            }};
   }
   throw std::runtime_error("unknown observation source '" + options.observations +
                            "' (truth or stereo)");
@@ -87,19 +110,15 @@ double Median(std::vector<double> values) {
   return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
-std::pair<int, int> FrameRange(const std::string& text) {
-  const size_t colon = text.find(':');
-  if (colon == std::string::npos) throw std::runtime_error("--frames must be a:b, got " + text);
-  return {std::stoi(text.substr(0, colon)), std::stoi(text.substr(colon + 1))};
-}
+}  // namespace
 
-void Run(const RecognizeCommandOptions& options) {
+RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options) {
   const scenes::DatasetReader reader(options.dataset_dir);
   const std::vector<cad::Part> parts =
       options.models_dir.empty() ? reader.ReadModels() : scenes::ReadModelFiles(options.models_dir);
   std::map<int, const cad::Part*> part_by_obj_id;
   for (const cad::Part& part : parts) part_by_obj_id[part.obj_id] = &part;
-  const ObservationSource observe = MakeSource(options, part_by_obj_id);
+  const ObservationSource source = MakeSource(options, reader, part_by_obj_id);
 
   recog::MatcherOptions matcher_options;
   matcher_options.use_s5 = options.s5;
@@ -117,7 +136,7 @@ void Run(const RecognizeCommandOptions& options) {
 
   std::vector<int> frame_ids = reader.FrameIds();
   if (!options.frames.empty()) {
-    const auto [first, last] = FrameRange(options.frames);
+    const auto [first, last] = ParseFrameRange(options.frames);
     std::erase_if(frame_ids, [&](int id) { return id < first || id >= last; });
   }
 
@@ -125,9 +144,13 @@ void Run(const RecognizeCommandOptions& options) {
   nlohmann::json images = nlohmann::json::array();
   int correct = 0, incorrect = 0, no_detection = 0, with_wrong_part = 0, with_truth = 0;
   std::vector<double> rotation_errors_deg, translation_errors_mm, times_s;
+  ProgressBar progress("recognize", static_cast<long>(frame_ids.size()), "pairs");
   for (const int im_id : frame_ids) {
-    const scenes::FrameTruth frame = reader.ReadFrameTruth(im_id);
-    const recog::ObservedWireframe observed = observe(frame);
+    progress.Update(static_cast<long>(images.size()));
+    const scenes::FrameTruth frame =
+        source.needs_images ? reader.ReadFrame(im_id) : reader.ReadFrameTruth(im_id);
+    const Observation observation = source.observe(frame);
+    const recog::ObservedWireframe& observed = observation.wireframe;
     std::optional<recog::TablePlane> table;
     if (!options.no_table) {
       table =
@@ -135,7 +158,9 @@ void Run(const RecognizeCommandOptions& options) {
     }
     const recog::MatcherResult result = matcher.Match(observed, table);
     const recog::MatcherStats& stats = result.stats;
-    times_s.push_back(stats.total_s);
+    // The time of the whole recognition of the pair: 2-D stage, stereo and matching.
+    const double time_s = observation.seconds + stats.total_s;
+    times_s.push_back(time_s);
 
     nlohmann::json detections = nlohmann::json::array();
     for (const recog::MatchedPart& found : result.parts) {
@@ -146,7 +171,7 @@ void Run(const RecognizeCommandOptions& options) {
       bop.score = found.score;
       bop.cam_R_m2c = found.cam_from_part.linear();
       bop.cam_t_m2c_mm = found.cam_from_part.translation();
-      bop.time_s = stats.total_s;
+      bop.time_s = time_s;
       results.push_back(bop);
       detections.push_back({{"obj_id", found.obj_id},
                             {"name", found.name},
@@ -228,6 +253,7 @@ void Run(const RecognizeCommandOptions& options) {
                       {"errors", errors}});
   }
 
+  progress.Finish();
   scenes::WriteResultsCsv(results, options.out_csv);
   double mean_s = 0.0, max_s = 0.0;
   for (const double t : times_s) {
@@ -278,14 +304,25 @@ void Run(const RecognizeCommandOptions& options) {
                              Median(rotation_errors_deg),
                              translation_errors_mm.size());
   }
-  std::cout << fmt::format("  matcher time per pair: mean {:.2f} ms, max {:.2f} ms ({} thread{})\n",
-                           1e3 * mean_s,
-                           1e3 * max_s,
-                           options.threads,
-                           options.threads == 1 ? "" : "s");
+  std::cout << fmt::format(
+      "  time per pair ({}matching): mean {:.2f} ms, max {:.2f} ms ({} matcher thread{})\n",
+      source.needs_images ? "2-D stage, stereo and " : "",
+      1e3 * mean_s,
+      1e3 * max_s,
+      options.threads,
+      options.threads == 1 ? "" : "s");
+  RecognizeSummary out;
+  out.images = static_cast<int>(frame_ids.size());
+  out.detections = static_cast<int>(results.size());
+  out.correct = correct;
+  out.incorrect = incorrect;
+  out.no_detection = no_detection;
+  out.median_rotation_deg = Median(rotation_errors_deg);
+  out.median_translation_mm = Median(translation_errors_mm);
+  out.mean_time_s = mean_s;
+  out.max_time_s = max_s;
+  return out;
 }
-
-}  // namespace
 
 Command AddRecognizeCommand(CLI::App& parent) {
   auto options = std::make_shared<RecognizeCommandOptions>();
@@ -299,9 +336,16 @@ Command AddRecognizeCommand(CLI::App& parent) {
   app->add_option("--details",
                   options->details_json,
                   "Per-image details JSON; default: --out with the extension .json");
-  app->add_option("--observations", options->observations, "Observation source: truth or stereo")
+  app->add_option("--observations",
+                  options->observations,
+                  "Observation source: stereo (2-D stage + stereo on the images) or truth (the "
+                  "ground-truth wireframe, to test the matcher alone)")
       ->check(CLI::IsMember({"truth", "stereo"}))
       ->capture_default_str();
+  app->add_option("--calibration",
+                  options->calibration,
+                  "stereo: calibration file (calibration.yml format, e.g. from palletlab "
+                  "calibrate); default the dataset's own");
   app->add_option("--noise-mm", options->noise_mm, "truth: Gaussian noise σ on the vertices, mm")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -327,7 +371,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app->add_flag("--debug", options->debug, "Log the matcher's per-stage statistics");
-  return {app, [options] { Run(*options); }};
+  return {app, [options] { RecognizeDataset(*options); }};
 }
 
 }  // namespace palletlab::tools

@@ -3,6 +3,8 @@
 // (tools/report_html.h) and REPORT/results.csv (the results scored). `--results truth` scores the
 // ground truth itself; the --perturb-* options degrade the results first (fixed seed), so the
 // report can be shown and tested without a recogniser.
+#include "tools/score.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -25,20 +27,6 @@ namespace palletlab::tools {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-struct ScoreCommandOptions {
-  std::string dataset;
-  std::string results;
-  std::string out_dir;
-  int gallery_frames = 24;
-  bool no_vsd = false;
-  double min_visib_fract = 0.1;
-  double perturb_mm = 0.0;
-  double perturb_deg = 0.0;
-  double perturb_wrong = 0.0;
-  double perturb_drop = 0.0;
-  std::uint64_t perturb_seed = 1;
-};
 
 // Standard normal from two uniforms (Box–Muller), from the portable draws of frame_random.h.
 double Gaussian(std::mt19937_64& random) {
@@ -181,7 +169,9 @@ std::string SummaryText(const ScoreCommandOptions& options, const sim::ScoreRepo
   return json.dump(2) + "\n";
 }
 
-void Run(const ScoreCommandOptions& options) {
+}  // namespace
+
+sim::ScoreReport ScoreDataset(const ScoreCommandOptions& options) {
   const scenes::DatasetReader dataset(options.dataset);
   std::vector<scenes::BopResult> results = options.results == "truth"
                                                ? sim::ResultsFromTruth(dataset)
@@ -237,9 +227,8 @@ void Run(const ScoreCommandOptions& options) {
       s.median_translation_mm,
       report.seconds,
       std::filesystem::absolute(out / "report.html").string());
+  return report;
 }
-
-}  // namespace
 
 Command AddScoreCommand(CLI::App& parent) {
   auto options = std::make_shared<ScoreCommandOptions>();
@@ -285,7 +274,7 @@ Command AddScoreCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--perturb-seed", options->perturb_seed, "Seed of the perturbation")
       ->capture_default_str();
-  return {app, [options] { Run(*options); }};
+  return {app, [options] { ScoreDataset(*options); }};
 }
 
 }  // namespace palletlab::tools

@@ -27,6 +27,7 @@
 #include "scenes/calibration_file.h"
 #include "scenes/dataset_reader.h"
 #include "tools/command.h"
+#include "tools/frame_range.h"
 
 namespace palletlab::tools {
 namespace {
@@ -48,22 +49,6 @@ struct StereoCommandOptions {
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-std::pair<int, int> ParseFrameRange(const std::string& text) {
-  const size_t colon = text.find(':');
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument("");
-    size_t used = 0;
-    const int first = std::stoi(text.substr(0, colon), &used);
-    if (used != colon) throw std::invalid_argument("");
-    const std::string end_text = text.substr(colon + 1);
-    const int end = std::stoi(end_text, &used);
-    if (used != end_text.size() || first < 0 || end < first) throw std::invalid_argument("");
-    return {first, end};
-  } catch (const std::exception&) {
-    throw std::invalid_argument("--frames '" + text + "': expected a:b with 0 <= a <= b");
-  }
 }
 
 // A visible piece of a ground-truth model edge in the left camera frame, mm.
@@ -255,7 +240,10 @@ void Run(const StereoCommandOptions& options) {
   scenes::PinholeCamera true_left = truth_calibration.rig.left;
   true_left.world_from_cam = Eigen::Isometry3d::Identity();
 
-  recog::StereoOptions stereo;
+  recog::StereoOptions stereo = recog::PalletStereoOptions(calibration.rig);
+  // The 2-D stage tuned for rendered images (`palletlab primitives --preset render`).
+  const recog::PrimitiveOptions primitive_options =
+      recog::RenderedImagePrimitiveOptions(recog::EdgeMethod::kThesis);
   stereo.circles.method = options.circle_method == "closed-form"
                               ? recog::CircleStereoMethod::kClosedForm
                               : recog::CircleStereoMethod::kThesis;
@@ -265,12 +253,6 @@ void Run(const StereoCommandOptions& options) {
   stereo.lines.end_points = options.line_end_points == "overlap"
                                 ? recog::LineStereoOptions::EndPoints::kOverlap
                                 : recog::LineStereoOptions::EndPoints::kAverage;
-  // Region of interest: the space above the pallet where parts lie, in the calibration's world
-  // frame (the pallet frame for the dataset's own calibration).
-  stereo.region.use_box = true;
-  stereo.region.box_from_left_cam = calibration.rig.left.world_from_cam;
-  stereo.region.box_min_mm = Eigen::Vector3d(-300, -300, -10);
-  stereo.region.box_max_mm = Eigen::Vector3d(300, 300, 250);
   stereo.Check();
 
   std::vector<int> frame_ids = reader.FrameIds();
@@ -294,12 +276,12 @@ void Run(const StereoCommandOptions& options) {
     };
     auto start = std::chrono::steady_clock::now();
     const bool truth_input = options.input == "truth";
-    const recog::ImagePrimitives left = truth_input
-                                            ? TruthPrimitives(frame.left)
-                                            : recog::DetectPrimitives({}, as_mat(frame.left.gray));
+    const recog::ImagePrimitives left =
+        truth_input ? TruthPrimitives(frame.left)
+                    : recog::DetectPrimitives(primitive_options, as_mat(frame.left.gray));
     const recog::ImagePrimitives right =
         truth_input ? TruthPrimitives(frame.right)
-                    : recog::DetectPrimitives({}, as_mat(frame.right.gray));
+                    : recog::DetectPrimitives(primitive_options, as_mat(frame.right.gray));
     total.primitives_s += SecondsSince(start);
     start = std::chrono::steady_clock::now();
     const recog::StereoResult result = recog::ReconstructStereo(stereo, cameras, left, right);

@@ -37,6 +37,12 @@ TEST(DatasetSpec, JsonRoundTripIsExactForEveryBuiltIn) {
   }
 }
 
+TEST(DatasetSpec, QuickThesisProtocolHasEveryPositionTurnedTwice) {
+  // 28 realistic stable positions of the 13 DIAC parts (thesis_protocol_test) × 2 yaws.
+  EXPECT_EQ(FrameCount(BuiltInDatasetSpec("thesis_protocol_quick")), 56);
+  EXPECT_EQ(FrameCount(BuiltInDatasetSpec("thesis_protocol")), 224);
+}
+
 TEST(DatasetSpec, MissingKeysKeepDefaults) {
   const DatasetSpec spec = DatasetSpecFromJson(R"({"generator": "random_pallet"})", "min.json");
   EXPECT_EQ(spec.random_pallet.frames, 20);

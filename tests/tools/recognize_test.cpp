@@ -1,4 +1,5 @@
-// `palletlab recognize` on a one-frame dataset with observations from the ground truth.
+// `palletlab recognize` on a one-frame dataset, with observations from the ground truth and from
+// stereo on the images.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -43,12 +44,23 @@ TEST_F(RecognizeCommand, FindsThePartFromTruthObservations) {
   EXPECT_TRUE(std::filesystem::exists(Folder() / "results.json"));
 }
 
-TEST_F(RecognizeCommand, StereoSourceNeedsTheStereoStage) {
-  const auto result =
-      RunPalletlab("recognize --dataset " + (Folder() / "dataset").string() +
-                   " --observations stereo --out " + (Folder() / "stereo.csv").string());
+TEST_F(RecognizeCommand, StereoSourceRunsTheWholePipelineOnTheImages) {
+  const std::filesystem::path csv = Folder() / "stereo.csv";
+  const auto result = RunPalletlab("recognize --dataset " + (Folder() / "dataset").string() +
+                                   " --observations stereo --out " + csv.string());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  // One sample per pixel is too noisy to promise a detection; the run must still be complete.
+  EXPECT_THAT(result.out, HasSubstr("palletlab recognize: 1 images"));
+  EXPECT_NO_THROW(scenes::ReadResultsCsv(csv));
+  EXPECT_TRUE(std::filesystem::exists(Folder() / "stereo.json"));
+}
+
+TEST_F(RecognizeCommand, MissingCalibrationFileIsNamed) {
+  const auto result = RunPalletlab("recognize --dataset " + (Folder() / "dataset").string() +
+                                   " --calibration /nonexistent/calibration.yml --out " +
+                                   (Folder() / "none.csv").string());
   EXPECT_EQ(result.exit_code, 1);
-  EXPECT_THAT(result.err, HasSubstr("observation source 'stereo' needs the stereo stage"));
+  EXPECT_THAT(result.err, HasSubstr("/nonexistent/calibration.yml"));
 }
 
 TEST_F(RecognizeCommand, MissingDatasetIsAnError) {

@@ -192,6 +192,28 @@ bool EmbreeScene::Occluded(const Ray& ray) const {
   return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
 }
 
+std::int64_t EmbreeScene::CountHits(std::span<const Ray> rays, bool occlusion) const {
+  if (!impl_->committed) throw std::logic_error("EmbreeScene::CountHits before Commit");
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  std::int64_t hits = 0;
+  for (const Ray& ray : rays) {
+    if (occlusion) {
+      RTCRay r = ToEmbree(ray);
+      rtcOccluded1(impl_->top, &context, &r);
+      hits += r.tfar < 0.0f ? 1 : 0;
+    } else {
+      RTCRayHit rayhit{};
+      rayhit.ray = ToEmbree(ray);
+      rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(impl_->top, &context, &rayhit);
+      hits += rayhit.hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
+    }
+  }
+  return hits;
+}
+
 EmbreeSceneStats EmbreeScene::Stats() const { return impl_->stats; }
 
 std::string EmbreeVersion() {

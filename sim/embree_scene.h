@@ -5,9 +5,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -59,6 +61,11 @@ class EmbreeScene {
 
   // True when anything lies on the ray between t_near and t_far.
   bool Occluded(const Ray& ray) const;
+
+  // Bare traversal, for the render benchmark's ceiling: rtcIntersect1 (or rtcOccluded1 when
+  // `occlusion`) on every ray with nothing else (no checks, no double-precision hit refinement).
+  // Returns how many rays hit. The rays must be valid (see Intersect).
+  std::int64_t CountHits(std::span<const Ray> rays, bool occlusion) const;
 
   EmbreeSceneStats Stats() const;
 

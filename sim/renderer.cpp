@@ -187,6 +187,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   const int tiles_y = (height + tile - 1) / tile;
   std::vector<PathStats> tile_stats(static_cast<size_t>(tiles_x) * tiles_y);
   std::vector<std::int64_t> tile_camera_rays(tile_stats.size(), 0);
+  std::vector<std::int64_t> tile_truth_rays(tile_stats.size(), 0);
 
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
     SetFlushToZero();
@@ -200,6 +201,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           // Ground truth through the pixel centre.
           if (const auto centre_ray = rays.RayThrough(Eigen::Vector2d(x, y))) {
             ++stats.scene_rays;
+            ++tile_truth_rays[t];
             if (const auto hit = impl_->scene.Intersect(*centre_ray)) {
               const Eigen::Vector3d point = centre_ray->origin_mm + hit->t * centre_ray->direction;
               image.depth_mm[pixel] = static_cast<float>((cam_from_world * point).z());
@@ -233,6 +235,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
     image.stats.camera_rays += tile_camera_rays[t];
     image.stats.scene_rays += tile_stats[t].scene_rays;
     image.stats.shadow_rays += tile_stats[t].shadow_rays;
+    image.stats.ground_truth_rays += tile_truth_rays[t];
   }
   image.channels = input.sensor.rgb ? 3 : 1;
   image.pixels =
@@ -250,7 +253,8 @@ RenderedImage RenderImage(const RenderInput& input,
 
 std::ostream& operator<<(std::ostream& os, const RenderStats& stats) {
   return os << "RenderStats{" << stats.camera_rays << " camera rays, " << stats.scene_rays
-            << " scene rays, " << stats.shadow_rays << " shadow rays, " << stats.seconds << " s}";
+            << " scene rays, " << stats.shadow_rays << " shadow rays, " << stats.ground_truth_rays
+            << " ground-truth rays, " << stats.seconds << " s}";
 }
 
 }  // namespace palletlab::sim

@@ -61,11 +61,13 @@ cad::TriangleMesh ClutterMesh(const scenes::ClutterItem& item);
 // material.
 RenderInput BuildRenderInput(const scenes::Scene& scene, const std::vector<PlacedMesh>& parts);
 
+// Ray counts are summed per tile (no shared counters), so they do not depend on the thread count.
 struct RenderStats {
   std::int64_t camera_rays = 0;  // primary rays of the path tracer (samples)
   std::int64_t scene_rays = 0;   // closest-hit queries, including the primary and ground-truth rays
   std::int64_t shadow_rays = 0;  // occlusion queries
-  double seconds = 0.0;          // wall-clock time of path tracing and the sensor
+  std::int64_t ground_truth_rays = 0;  // of scene_rays, the rays through pixel centres
+  double seconds = 0.0;                // wall-clock time of path tracing and the sensor
 };
 
 struct RenderedImage {

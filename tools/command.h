@@ -19,6 +19,7 @@ Command AddModelsCommand(CLI::App& parent);
 Command AddSceneCommand(CLI::App& parent);
 Command AddDatasetCommand(CLI::App& parent);
 Command AddRenderCommand(CLI::App& parent);
+Command AddBenchCommand(CLI::App& parent);
 
 // The text of `palletlab --version`: our version and every library linked, with its version.
 std::string VersionText();

@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddModelsCommand(app),
                                    palletlab::tools::AddSceneCommand(app),
                                    palletlab::tools::AddDatasetCommand(app),
-                                   palletlab::tools::AddRenderCommand(app)};
+                                   palletlab::tools::AddRenderCommand(app),
+                                   palletlab::tools::AddBenchCommand(app)};
 
   try {
     app.parse(argc, argv);

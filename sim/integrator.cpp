@@ -45,7 +45,10 @@ PathTracer::PathTracer(const EmbreeScene& scene,
   options.Check();
 }
 
-Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats& stats) const {
+Rgb PathTracer::Radiance(const Ray& camera_ray,
+                         PixelSampler& sampler,
+                         PathStats& stats,
+                         float first_light_u) const {
   Rgb radiance = Rgb::Zero();
   Rgb throughput = Rgb::Ones();
   Ray ray = camera_ray;
@@ -94,8 +97,11 @@ Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats
     // Next-event estimation: one light, chosen by power, one sample on it.
     if (!bsdf.IsDelta() && !lights_.Empty()) {
       float pick_pdf = 0.0f;
-      const int light = lights_.Pick(sampler.Next1D(), pick_pdf);
-      const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+      const float u_pick = sampler.Next1D();
+      const bool stratified = depth == 0 && first_light_u >= 0.0f && first_light_u < 1.0f;
+      const int light = lights_.Pick(stratified ? first_light_u : u_pick, pick_pdf);
+      Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+      if (stratified) u.x() = lights_.RemapPick(light, first_light_u);
       if (const auto sample = lights_.Sample(light, point, normal, u)) {
         const Eigen::Vector3f wi = frame.ToLocal(sample->wi.cast<float>());
         const Rgb f = bsdf.Eval(wo, wi);

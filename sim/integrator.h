@@ -54,7 +54,14 @@ class PathTracer {
              const PathTracerOptions& options);
 
   // Radiance arriving at the ray's origin along −ray.direction (ray.direction unit, world frame).
-  Rgb Radiance(const Ray& ray, PixelSampler& sampler, PathStats& stats) const;
+  // `first_light_u`, when in [0, 1), replaces the number that picks the light of the first
+  // vertex's light sample and, remapped (LightSet::RemapPick), the first number of the point on
+  // that light: a pixel's samples pass stratified values here so that every light is sampled in
+  // proportion and along its length evenly. Negative: drawn from the sampler.
+  Rgb Radiance(const Ray& ray,
+               PixelSampler& sampler,
+               PathStats& stats,
+               float first_light_u = -1.0f) const;
 
  private:
   const EmbreeScene& scene_;

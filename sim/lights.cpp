@@ -106,6 +106,12 @@ int LightSet::Pick(float u, float& pick_pdf) const {
   return i;
 }
 
+float LightSet::RemapPick(int light, float u) const {
+  const float low = light > 0 ? pick_cdf_[light - 1] : 0.0f;
+  const float high = pick_cdf_[light];
+  return high > low ? std::clamp((u - low) / (high - low), 0.0f, 0x1.fffffep-1f) : 0.0f;
+}
+
 Rgb LightSet::EnvironmentRadiance() const {
   return environment_ >= 0 ? radiance_[environment_] : Rgb::Zero();
 }
@@ -143,7 +149,10 @@ std::optional<LightSample> LightSet::Sample(int light,
       return sample;
     }
     case scenes::LightType::kTube: {
-      // Area sampling restricted to the arc of the cylinder that faces the point.
+      // Area sampling of the arc of the cylinder that faces the point, with density ∝ cos φ over
+      // the arc (φ the angle from the direction towards the point): seen from afar, the arc's
+      // projected width, so every sample carries about the same radiance (a uniform φ makes
+      // samples near the silhouette nearly worthless, a per-sample spread of about 50 %).
       const Eigen::Vector3d a = l.axis.normalized();
       const Eigen::Vector3d v = point_mm - l.position_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
@@ -151,17 +160,19 @@ std::optional<LightSample> LightSet::Sample(int light,
       if (!(d_perp > l.radius_mm)) return std::nullopt;
       const Eigen::Vector3d e1 = perp / d_perp;
       const Eigen::Vector3d e2 = a.cross(e1);
-      const double beta = VisibleHalfAngle(l.radius_mm, d_perp);
-      const double phi = (2.0 * u.x() - 1.0) * beta;
-      const Eigen::Vector3d nq = std::cos(phi) * e1 + std::sin(phi) * e2;
-      const Eigen::Vector3d q = l.position_mm + (u.y() - 0.5) * l.length_mm * a + l.radius_mm * nq;
+      const double sin_beta = std::sin(VisibleHalfAngle(l.radius_mm, d_perp));
+      const double sin_phi = (2.0 * u.y() - 1.0) * sin_beta;
+      const double cos_phi = std::sqrt(std::max(0.0, 1.0 - sin_phi * sin_phi));
+      const Eigen::Vector3d nq = cos_phi * e1 + sin_phi * e2;
+      const Eigen::Vector3d q = l.position_mm + (u.x() - 0.5) * l.length_mm * a + l.radius_mm * nq;
       const Eigen::Vector3d to_light = q - point_mm;
       const double d2 = to_light.squaredNorm();
       sample.distance_mm = std::sqrt(d2);
       sample.wi = to_light / sample.distance_mm;
       const double cos_l = -nq.dot(sample.wi);
-      if (!(cos_l > 0.0)) return std::nullopt;
-      sample.pdf = static_cast<float>(d2 / (2.0 * beta * l.radius_mm * l.length_mm * cos_l));
+      if (!(cos_l > 0.0) || !(cos_phi > 0.0)) return std::nullopt;
+      sample.pdf =
+          static_cast<float>(d2 * cos_phi / (2.0 * sin_beta * l.radius_mm * l.length_mm * cos_l));
       return sample;
     }
     case scenes::LightType::kPoint: {
@@ -219,9 +230,11 @@ float LightSet::Pdf(int light,
       const Eigen::Vector3d q = point_mm + t_mm * wi - l.position_mm;
       const Eigen::Vector3d nq = (q - q.dot(a) * a).normalized();
       const double cos_l = -nq.dot(wi);
-      if (!(cos_l > 0.0)) return 0.0f;
-      const double beta = VisibleHalfAngle(l.radius_mm, d_perp);
-      return static_cast<float>(t_mm * t_mm / (2.0 * beta * l.radius_mm * l.length_mm * cos_l));
+      const double cos_phi = nq.dot(perp / d_perp);
+      if (!(cos_l > 0.0) || !(cos_phi > 0.0)) return 0.0f;
+      const double sin_beta = std::sin(VisibleHalfAngle(l.radius_mm, d_perp));
+      return static_cast<float>(t_mm * t_mm * cos_phi /
+                                (2.0 * sin_beta * l.radius_mm * l.length_mm * cos_l));
     }
     case scenes::LightType::kPoint: {
       const double dc2 = (l.position_mm - point_mm).squaredNorm();

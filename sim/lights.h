@@ -45,10 +45,14 @@ class LightSet {
   // Chooses a light from a uniform number; `pick_pdf` receives its probability.
   int Pick(float u, float& pick_pdf) const;
   float PickProbability(int light) const { return pick_probability_[light]; }
+  // Where `u` lies within the interval of Pick's numbers that choose `light`, rescaled to
+  // [0, 1): stratified pick numbers thus give stratified numbers for sampling the chosen light.
+  float RemapPick(int light, float u) const;
   bool IsEnvironment(int light) const { return lights_[light].type == scenes::LightType::kAmbient; }
 
   // Samples light `light` as seen from `point_mm`; `normal` (unit, world) is the hemisphere that
   // the environment is sampled in (cosine-weighted). Nothing when the point cannot see the light.
+  // u.x runs along a tube's axis and a rectangle's `axis`.
   std::optional<LightSample> Sample(int light,
                                     const Eigen::Vector3d& point_mm,
                                     const Eigen::Vector3d& normal,

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #if defined(__SSE3__)
@@ -192,7 +193,10 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
     SetFlushToZero();
     for (int t = range.begin(); t != range.end(); ++t) {
-      PathStats& stats = tile_stats[t];
+      // Counted locally and stored once per tile: neighbouring tiles' counters share cache lines.
+      PathStats stats;
+      std::int64_t camera_rays = 0;
+      std::int64_t truth_rays = 0;
       const int x0 = (t % tiles_x) * tile;
       const int y0 = (t / tiles_x) * tile;
       for (int y = y0; y < std::min(y0 + tile, height); ++y) {
@@ -201,7 +205,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           // Ground truth through the pixel centre.
           if (const auto centre_ray = rays.RayThrough(Eigen::Vector2d(x, y))) {
             ++stats.scene_rays;
-            ++tile_truth_rays[t];
+            ++truth_rays;
             if (const auto hit = impl_->scene.Intersect(*centre_ray)) {
               const Eigen::Vector3d point = centre_ray->origin_mm + hit->t * centre_ray->direction;
               image.depth_mm[pixel] = static_cast<float>((cam_from_world * point).z());
@@ -209,11 +213,21 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
                   input.objects[impl_->instance_object[hit->instance]].instance_id;
             }
           }
+          // The first vertex's light choice is stratified over the pixel's samples: sample s
+          // takes stratum (a s + b) mod spp, a permutation (a coprime to spp) drawn per pixel, so
+          // that it does not follow the pixel-area strata.
+          PixelSampler strata_sampler(
+              input.render.seed, camera_index, pixel, 0, RandomPurpose::kStratification);
+          std::int64_t a = 2 * static_cast<std::int64_t>(strata_sampler.NextBits() % spp) + 1;
+          while (std::gcd(a, static_cast<std::int64_t>(spp)) != 1) a += 2;
+          const std::int64_t b = static_cast<std::int64_t>(strata_sampler.NextBits() % spp);
           Rgb sum = Rgb::Zero();
           for (int s = 0; s < spp; ++s) {
             PixelSampler sampler(input.render.seed, camera_index, pixel, s);
             const float u = sampler.Next1D();
             const float v = sampler.Next1D();
+            const float light_u = std::min(
+                (static_cast<float>((a * s + b) % spp) + sampler.Next1D()) / spp, 0x1.fffffep-1f);
             // Sample s jitters within stratum (column, row) of the strata x strata grid.
             const int column = s % strata, row = s / strata;
             const Eigen::Vector2d offset =
@@ -222,12 +236,15 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
             const auto ray =
                 rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
             if (!ray) continue;
-            ++tile_camera_rays[t];
-            sum += impl_->tracer->Radiance(*ray, sampler, stats);
+            ++camera_rays;
+            sum += impl_->tracer->Radiance(*ray, sampler, stats, light_u);
           }
           for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = sum[c] / spp;
         }
       }
+      tile_stats[t] = stats;
+      tile_camera_rays[t] = camera_rays;
+      tile_truth_rays[t] = truth_rays;
     }
   });
 

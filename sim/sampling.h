@@ -23,7 +23,12 @@ constexpr std::uint64_t HashKeys(std::uint64_t a, std::uint64_t b) {
 }
 
 // Purpose tags, so that the path tracer's and the sensor's streams of one pixel never overlap.
-enum class RandomPurpose : std::uint64_t { kPathTracing = 1, kSensorNoise = 2 };
+// kStratification: the per-pixel permutations that spread a pixel's samples over strata.
+enum class RandomPurpose : std::uint64_t {
+  kPathTracing = 1,
+  kSensorNoise = 2,
+  kStratification = 3
+};
 
 // The stream of uniform numbers of one (pixel, sample) pair. Next*() advance the dimension; the
 // value of dimension d depends only on the key and d, never on what other pixels have drawn.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <functional>
 #include <stdexcept>
 #include <vector>
@@ -33,7 +34,8 @@ double TraceChunks(const EmbreeScene& scene,
                    std::int64_t count,
                    bool occlusion,
                    const std::function<void(std::int64_t, Ray&)>& make,
-                   std::int64_t& hits) {
+                   std::int64_t& hits,
+                   double& cpu_seconds) {
   std::vector<Ray> chunk;
   double seconds = 0.0;
   for (std::int64_t first = 0; first < count; first += kChunkRays) {
@@ -43,6 +45,7 @@ double TraceChunks(const EmbreeScene& scene,
       for (std::int64_t i = range.begin(); i != range.end(); ++i) make(first + i, chunk[i]);
     });
     const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpu_start = std::clock();
     hits += tbb::parallel_reduce(
         tbb::blocked_range<std::int64_t>(0, n, 1024),
         std::int64_t{0},
@@ -53,6 +56,7 @@ double TraceChunks(const EmbreeScene& scene,
         },
         std::plus<>());
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    cpu_seconds += static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   }
   return seconds;
 }
@@ -131,7 +135,8 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
         const auto through = rays.RayThrough(position);
         ray = through ? *through : *rays.RayThrough(Eigen::Vector2d(pixel % width, pixel / width));
       },
-      timing.hits);
+      timing.hits,
+      timing.cpu_seconds);
   timing.bounce_seconds = TraceChunks(
       scene,
       workload.bounce_rays,
@@ -141,7 +146,8 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
         const SurfacePoint& p = point_of(i);
         ray = Spawn(p, cosine_direction(p, sampler));
       },
-      timing.hits);
+      timing.hits,
+      timing.cpu_seconds);
   timing.shadow_seconds = TraceChunks(
       scene,
       workload.shadow_rays,
@@ -162,7 +168,8 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
         }
         ray = Spawn(p, cosine_direction(p, sampler));
       },
-      timing.hits);
+      timing.hits,
+      timing.cpu_seconds);
   timing.rays = workload.camera_rays + workload.bounce_rays + workload.shadow_rays;
   timing.seconds = timing.camera_seconds + timing.bounce_seconds + timing.shadow_seconds;
   return timing;
@@ -170,8 +177,9 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
 
 std::ostream& operator<<(std::ostream& os, const TraversalTiming& timing) {
   return os << "TraversalTiming{" << timing.rays << " rays, " << timing.hits << " hits, "
-            << timing.seconds << " s (camera " << timing.camera_seconds << ", bounce "
-            << timing.bounce_seconds << ", shadow " << timing.shadow_seconds << ")}";
+            << timing.seconds << " s, " << timing.cpu_seconds << " CPU-s (camera "
+            << timing.camera_seconds << ", bounce " << timing.bounce_seconds << ", shadow "
+            << timing.shadow_seconds << ")}";
 }
 
 }  // namespace palletlab::sim

@@ -27,14 +27,17 @@ struct TraversalWorkload {
 };
 
 struct TraversalTiming {
-  std::int64_t rays = 0;  // traced: the sum of the workload's counts
-  std::int64_t hits = 0;  // of those, rays that hit (closest hit) or were blocked (occlusion)
-  double seconds = 0.0;   // wall-clock time inside the traversal calls, all threads together
+  std::int64_t rays = 0;     // traced: the sum of the workload's counts
+  std::int64_t hits = 0;     // of those, rays that hit (closest hit) or were blocked (occlusion)
+  double seconds = 0.0;      // wall-clock time inside the traversal calls, all threads together
+  double cpu_seconds = 0.0;  // process CPU time inside them (std::clock), all threads summed
   double camera_seconds = 0.0;
   double bounce_seconds = 0.0;
   double shadow_seconds = 0.0;
 
   double RaysPerSecond() const { return seconds > 0.0 ? rays / seconds : 0.0; }
+  // Per CPU-second: robust against other processes sharing the cores.
+  double RaysPerCpuSecond() const { return cpu_seconds > 0.0 ? rays / cpu_seconds : 0.0; }
 };
 
 // Builds the Embree scene of `input` (as Renderer does) and traces `workload` through `camera`,

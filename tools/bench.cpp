@@ -13,8 +13,11 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -40,6 +43,7 @@ struct BenchRenderOptions {
   int crop_px = 128;                     // side of the noise crop
   int dataset_pairs = 200;               // of the projection
   int cores = 2;                         // of the projection
+  std::string images_dir;                // when set: left.png and the noise crops are written
 };
 
 // Wall-clock and process CPU time of a piece of work.
@@ -133,7 +137,9 @@ void Run(const BenchRenderOptions& options) {
   stats.ground_truth_rays += right.stats.ground_truth_rays;
   const std::int64_t bounce_rays = stats.scene_rays - stats.camera_rays - stats.ground_truth_rays;
   const std::int64_t traced = stats.camera_rays + bounce_rays + stats.shadow_rays;
-  const double render_rate = static_cast<double>(traced) / render_wall_s;
+  // Rates per CPU-second (all threads summed): other processes on the cores change the wall
+  // time, not the CPU time, so renderer and bare traversal compare fairly in a shared machine.
+  const double render_rate = static_cast<double>(traced) / render_cpu_s;
 
   // The ceiling: as many rays through bare Embree traversal.
   sim::TraversalWorkload workload;
@@ -143,7 +149,7 @@ void Run(const BenchRenderOptions& options) {
   workload.samples_per_pixel = spp;
   workload.seed = input.render.seed;
   const sim::TraversalTiming bare = sim::TimeBareTraversal(input, scene.rig.left, workload);
-  const double bare_rate = bare.RaysPerSecond();
+  const double bare_rate = bare.RaysPerCpuSecond();
 
   // A whole frame as the dataset generator makes it: both renders plus the ground truth.
   const Timer frame_timer;
@@ -153,11 +159,14 @@ void Run(const BenchRenderOptions& options) {
   (void)frame;
 
   std::cout << fmt::format(
-      "renderer:   {:.2f} s per pair (wall; {:.2f} CPU-s), {:.3g} rays/s: {} camera + {} bounce "
-      "+ {} shadow rays ({:.2f} rays per sample; {} ground-truth rays not counted)\n",
+      "renderer:   {:.2f} s per pair (wall; {:.2f} CPU-s), {:.3g} rays per CPU-s ({:.3g} per "
+      "wall-s): "
+      "{} camera + {} bounce + {} shadow rays ({:.2f} rays per sample; {} ground-truth rays not "
+      "counted)\n",
       render_wall_s,
       render_cpu_s,
       render_rate,
+      static_cast<double>(traced) / render_wall_s,
       stats.camera_rays,
       bounce_rays,
       stats.shadow_rays,
@@ -165,10 +174,11 @@ void Run(const BenchRenderOptions& options) {
           static_cast<double>(std::max<std::int64_t>(1, stats.camera_rays)),
       stats.ground_truth_rays);
   std::cout << fmt::format(
-      "bare Embree: {:.3g} rays/s for the same counts (rtcIntersect1 camera {:.2f} s, bounce "
-      "{:.2f} s; rtcOccluded1 shadow {:.2f} s; synthetic rays: jittered camera rays, cosine "
-      "bounces and light samples from the camera rays' hits)\n",
+      "bare Embree: {:.3g} rays per CPU-s ({:.3g} per wall-s) for the same counts (rtcIntersect1 "
+      "camera {:.2f} s, bounce {:.2f} s; rtcOccluded1 shadow {:.2f} s, wall; synthetic rays: "
+      "jittered camera rays, cosine bounces and light samples from the camera rays' hits)\n",
       bare_rate,
+      bare.RaysPerSecond(),
       bare.camera_seconds,
       bare.bounce_seconds,
       bare.shadow_seconds);
@@ -223,6 +233,20 @@ void Run(const BenchRenderOptions& options) {
       Rms(test.pixels, reference.pixels, reference.instance_id, true),
       Rms(noisy, reference.pixels, reference.instance_id, false),
       Rms(noisy, reference.pixels, reference.instance_id, true));
+  if (!options.images_dir.empty()) {
+    std::filesystem::create_directories(options.images_dir);
+    const auto write = [&](const std::string& name, const sim::RenderedImage& image) {
+      const cv::Mat mat(image.height,
+                        image.width,
+                        image.channels == 1 ? CV_8UC1 : CV_8UC3,
+                        const_cast<std::uint8_t*>(image.pixels.data()));
+      const std::string file = (std::filesystem::path(options.images_dir) / name).string();
+      if (!cv::imwrite(file, mat)) throw std::runtime_error(file + ": cannot write");
+    };
+    write("left.png", left);
+    write(fmt::format("crop_{}spp.png", spp), test);
+    write(fmt::format("crop_{}spp.png", options.reference_spp), reference);
+  }
 }
 
 }  // namespace
@@ -260,6 +284,7 @@ Command AddBenchCommand(CLI::App& parent) {
   render->add_option("--cores", options->cores, "Cores of the projection")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  render->add_option("--images", options->images_dir, "Folder for left.png and the noise crops");
   return {app, [options] { Run(*options); }};
 }
 

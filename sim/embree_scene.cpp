@@ -56,7 +56,10 @@ struct EmbreeScene::Impl {
   std::vector<RTCScene> mesh_scenes;
   std::vector<cad::TriangleMesh> meshes;           // cleaned copies, part frame
   std::vector<std::vector<int>> kept_to_original;  // per mesh: Embree primID -> triangle
-  std::vector<int> instance_mesh;                  // per instance: mesh id
+  // Per mesh, per Embree primID: the triangle's plane in the part frame, unit normal n and offset
+  // n · a (double), so a hit's normal and depth need one rotation instead of three transforms.
+  std::vector<std::vector<Eigen::Vector4d>> planes;
+  std::vector<int> instance_mesh;  // per instance: mesh id
   std::vector<Eigen::Isometry3d> instance_world_from_part;
   EmbreeSceneStats stats;
   bool committed = false;
@@ -115,6 +118,16 @@ int EmbreeScene::AddMesh(const cad::TriangleMesh& mesh) {
 
   impl_->mesh_scenes.push_back(scene);
   impl_->meshes.push_back(mesh);
+  std::vector<Eigen::Vector4d> planes;
+  planes.reserve(kept.size());
+  for (const int i : kept) {
+    const Eigen::Vector3i& t = mesh.triangles[i];
+    const Eigen::Vector3d& a = mesh.vertices_mm[t[0]];
+    const Eigen::Vector3d n =
+        (mesh.vertices_mm[t[1]] - a).cross(mesh.vertices_mm[t[2]] - a).normalized();
+    planes.emplace_back(n.x(), n.y(), n.z(), n.dot(a));
+  }
+  impl_->planes.push_back(std::move(planes));
   impl_->kept_to_original.push_back(std::move(kept));
   ++impl_->stats.meshes;
   return static_cast<int>(impl_->meshes.size()) - 1;
@@ -162,23 +175,21 @@ std::optional<RayHit> EmbreeScene::Intersect(const Ray& ray) const {
 
   const int instance = static_cast<int>(rayhit.hit.instID[0]);
   const int mesh_id = impl_->instance_mesh[instance];
-  const cad::TriangleMesh& mesh = impl_->meshes[mesh_id];
-  const int triangle = impl_->kept_to_original[mesh_id][rayhit.hit.primID];
   const Eigen::Isometry3d& world_from_part = impl_->instance_world_from_part[instance];
 
   // Embree works in float; recompute the normal and the ray parameter in double against the
-  // triangle's plane so depth keeps double precision.
-  const Eigen::Vector3i& t = mesh.triangles[triangle];
-  const Eigen::Vector3d a = world_from_part * mesh.vertices_mm[t[0]];
-  const Eigen::Vector3d b = world_from_part * mesh.vertices_mm[t[1]];
-  const Eigen::Vector3d c = world_from_part * mesh.vertices_mm[t[2]];
+  // triangle's plane so depth keeps double precision. In the world frame the plane n · x = c
+  // becomes (R n) · y = c + (R n) · T.
+  const Eigen::Vector4d& plane = impl_->planes[mesh_id][rayhit.hit.primID];
   RayHit hit;
   hit.instance = instance;
-  hit.triangle = triangle;
-  hit.normal_world = (b - a).cross(c - a).normalized();
+  hit.triangle = impl_->kept_to_original[mesh_id][rayhit.hit.primID];
+  hit.normal_world = world_from_part.linear() * plane.head<3>();
+  const double offset = plane[3] + hit.normal_world.dot(world_from_part.translation());
   const double denominator = hit.normal_world.dot(ray.direction);
-  hit.t = std::abs(denominator) > 1e-12 ? hit.normal_world.dot(a - ray.origin_mm) / denominator
-                                        : static_cast<double>(rayhit.ray.tfar);
+  hit.t = std::abs(denominator) > 1e-12
+              ? (offset - hit.normal_world.dot(ray.origin_mm)) / denominator
+              : static_cast<double>(rayhit.ray.tfar);
   return hit;
 }
 

@@ -16,11 +16,21 @@ double Luminance(const Eigen::Vector3d& rgb) {
   return 0.2126 * rgb.x() + 0.7152 * rgb.y() + 0.0722 * rgb.z();
 }
 
-// Orthonormal axes of a rectangle: edge directions of size.x and size.y.
+// Orthonormal axes of a rectangle: edge directions of size.x and size.y. The stored lights'
+// normal and axis are already unit and perpendicular (see the constructor).
 void RectangleAxes(const scenes::Light& light, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
-  const Eigen::Vector3d n = light.normal.normalized();
-  e1 = (light.axis - light.axis.dot(n) * n).normalized();
-  e2 = n.cross(e1);
+  e1 = light.axis;
+  e2 = light.normal.cross(e1);
+}
+
+// The light with unit normal and axis (a rectangle's axis made perpendicular to its normal), so
+// that sampling and intersecting need not normalise them per ray.
+scenes::Light Normalised(const scenes::Light& light) {
+  scenes::Light l = light;
+  if (l.normal.norm() > 0.0) l.normal.normalize();
+  if (l.type == scenes::LightType::kRectangle) l.axis -= l.axis.dot(l.normal) * l.normal;
+  if (l.axis.norm() > 0.0) l.axis.normalize();
+  return l;
 }
 
 // The half-angle β of the arc of a tube's cross-section visible from a point at perpendicular
@@ -54,7 +64,7 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     if (light.type == scenes::LightType::kPoint && !(light.radius_mm > 0.0)) {
       throw std::invalid_argument("LightSet: point light needs a positive sphere radius");
     }
-    lights_.push_back(light);
+    lights_.push_back(Normalised(light));
     radiance_.push_back(light.radiance.cast<float>().array());
     const double d2 = std::max(light.position_mm.squaredNorm(), 1.0);
     const double l = std::max(Luminance(light.radiance), 0.0);
@@ -136,7 +146,7 @@ std::optional<LightSample> LightSet::Sample(int light,
     case scenes::LightType::kRectangle: {
       Eigen::Vector3d e1, e2;
       RectangleAxes(l, e1, e2);
-      const Eigen::Vector3d n = l.normal.normalized();
+      const Eigen::Vector3d& n = l.normal;
       const Eigen::Vector3d q =
           l.position_mm + (u.x() - 0.5) * l.size_mm.x() * e1 + (u.y() - 0.5) * l.size_mm.y() * e2;
       const Eigen::Vector3d to_light = q - point_mm;
@@ -153,7 +163,7 @@ std::optional<LightSample> LightSet::Sample(int light,
       // the arc (φ the angle from the direction towards the point): seen from afar, the arc's
       // projected width, so every sample carries about the same radiance (a uniform φ makes
       // samples near the silhouette nearly worthless, a per-sample spread of about 50 %).
-      const Eigen::Vector3d a = l.axis.normalized();
+      const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - l.position_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
       const double d_perp = perp.norm();
@@ -217,12 +227,12 @@ float LightSet::Pdf(int light,
     case scenes::LightType::kAmbient:
       return static_cast<float>(std::max(0.0, normal.dot(wi)) / kPi);
     case scenes::LightType::kRectangle: {
-      const double cos_l = -l.normal.normalized().dot(wi);
+      const double cos_l = -l.normal.dot(wi);
       if (!(cos_l > 0.0)) return 0.0f;
       return static_cast<float>(t_mm * t_mm / (l.size_mm.prod() * cos_l));
     }
     case scenes::LightType::kTube: {
-      const Eigen::Vector3d a = l.axis.normalized();
+      const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - l.position_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
       const double d_perp = perp.norm();
@@ -263,7 +273,7 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
       case scenes::LightType::kAmbient:
         break;
       case scenes::LightType::kRectangle: {
-        const Eigen::Vector3d n = l.normal.normalized();
+        const Eigen::Vector3d& n = l.normal;
         const double denom = n.dot(d);
         if (denom == 0.0) break;
         const double t = n.dot(l.position_mm - o) / denom;
@@ -278,7 +288,7 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
       }
       case scenes::LightType::kTube: {
         // |(o + t d − c)⊥|² = r², the near root from outside; the caps do not emit.
-        const Eigen::Vector3d a = l.axis.normalized();
+        const Eigen::Vector3d& a = l.axis;
         const Eigen::Vector3d oc = o - l.position_mm;
         const Eigen::Vector3d op = oc - oc.dot(a) * a;
         const Eigen::Vector3d dp = d - d.dot(a) * a;

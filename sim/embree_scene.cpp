@@ -3,6 +3,8 @@
 #include <embree3/rtcore.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -63,6 +65,9 @@ struct EmbreeScene::Impl {
   std::vector<Eigen::Isometry3d> instance_world_from_part;
   EmbreeSceneStats stats;
   bool committed = false;
+
+  // The hit of `ray` that Embree reported in `rayhit`, refined in double precision.
+  std::optional<RayHit> Refine(const Ray& ray, const RTCRayHit& rayhit) const;
 };
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
@@ -171,19 +176,48 @@ std::optional<RayHit> EmbreeScene::Intersect(const Ray& ray) const {
   rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->top, &context, &rayhit);
+  return impl_->Refine(ray, rayhit);
+}
+
+void EmbreeScene::IntersectCoherent(std::span<const Ray> rays,
+                                    std::span<std::optional<RayHit>> hits) const {
+  if (!impl_->committed) throw std::logic_error("EmbreeScene::IntersectCoherent before Commit");
+  if (rays.size() != hits.size())
+    throw std::invalid_argument("EmbreeScene::IntersectCoherent: rays and hits differ in size");
+  for (const Ray& ray : rays) CheckRay(ray);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  // On the stack, in batches: no heap memory per call.
+  constexpr size_t kBatch = 64;
+  std::array<RTCRayHit, kBatch> batch;
+  for (size_t first = 0; first < rays.size(); first += kBatch) {
+    const size_t n = std::min(kBatch, rays.size() - first);
+    for (size_t i = 0; i < n; ++i) {
+      batch[i] = RTCRayHit{};
+      batch[i].ray = ToEmbree(rays[first + i]);
+      batch[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      batch[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect1M(impl_->top, &context, batch.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+    for (size_t i = 0; i < n; ++i) hits[first + i] = impl_->Refine(rays[first + i], batch[i]);
+  }
+}
+
+std::optional<RayHit> EmbreeScene::Impl::Refine(const Ray& ray, const RTCRayHit& rayhit) const {
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
 
   const int instance = static_cast<int>(rayhit.hit.instID[0]);
-  const int mesh_id = impl_->instance_mesh[instance];
-  const Eigen::Isometry3d& world_from_part = impl_->instance_world_from_part[instance];
+  const int mesh_id = instance_mesh[instance];
+  const Eigen::Isometry3d& world_from_part = instance_world_from_part[instance];
 
   // Embree works in float; recompute the normal and the ray parameter in double against the
   // triangle's plane so depth keeps double precision. In the world frame the plane n · x = c
   // becomes (R n) · y = c + (R n) · T.
-  const Eigen::Vector4d& plane = impl_->planes[mesh_id][rayhit.hit.primID];
+  const Eigen::Vector4d& plane = planes[mesh_id][rayhit.hit.primID];
   RayHit hit;
   hit.instance = instance;
-  hit.triangle = impl_->kept_to_original[mesh_id][rayhit.hit.primID];
+  hit.triangle = kept_to_original[mesh_id][rayhit.hit.primID];
   hit.normal_world = world_from_part.linear() * plane.head<3>();
   const double offset = plane[3] + hit.normal_world.dot(world_from_part.translation());
   const double denominator = hit.normal_world.dot(ray.direction);

@@ -59,6 +59,12 @@ class EmbreeScene {
   // direction or a negative t_near throws std::invalid_argument (Embree would abort).
   std::optional<RayHit> Intersect(const Ray& ray) const;
 
+  // Closest hits of many rays at once, hits[i] for rays[i] (as Intersect would return them):
+  // rtcIntersect1M flagged coherent, for rays that start together and diverge little (the camera
+  // rays of one pixel), whose traversal then shares work. Throws as Intersect, and
+  // std::invalid_argument when the spans differ in size.
+  void IntersectCoherent(std::span<const Ray> rays, std::span<std::optional<RayHit>> hits) const;
+
   // True when anything lies on the ray between t_near and t_far.
   bool Occluded(const Ray& ray) const;
 

@@ -49,6 +49,14 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
                          PixelSampler& sampler,
                          PathStats& stats,
                          float first_light_u) const {
+  return Radiance(camera_ray, scene_.Intersect(camera_ray), sampler, stats, first_light_u);
+}
+
+Rgb PathTracer::Radiance(const Ray& camera_ray,
+                         const std::optional<RayHit>& first_hit,
+                         PixelSampler& sampler,
+                         PathStats& stats,
+                         float first_light_u) const {
   Rgb radiance = Rgb::Zero();
   Rgb throughput = Rgb::Ones();
   Ray ray = camera_ray;
@@ -59,7 +67,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
   Eigen::Vector3d previous_normal = Eigen::Vector3d::UnitZ();
 
   for (int depth = 0;; ++depth) {
-    const std::optional<RayHit> hit = scene_.Intersect(ray);
+    const std::optional<RayHit> hit = depth == 0 ? first_hit : scene_.Intersect(ray);
     ++stats.scene_rays;
     const double t_hit = hit ? hit->t : std::numeric_limits<double>::infinity();
 

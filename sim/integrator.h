@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "sim/embree_scene.h"
@@ -59,6 +60,13 @@ class PathTracer {
   // that light: a pixel's samples pass stratified values here so that every light is sampled in
   // proportion and along its length evenly. Negative: drawn from the sampler.
   Rgb Radiance(const Ray& ray,
+               PixelSampler& sampler,
+               PathStats& stats,
+               float first_light_u = -1.0f) const;
+  // The same for a ray whose closest hit `first_hit` the caller has traced already (camera rays
+  // traced together, EmbreeScene::IntersectCoherent); counted in stats.scene_rays here.
+  Rgb Radiance(const Ray& ray,
+               const std::optional<RayHit>& first_hit,
                PixelSampler& sampler,
                PathStats& stats,
                float first_light_u = -1.0f) const;

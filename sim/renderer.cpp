@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -38,6 +39,9 @@ cad::SectionLoop Rectangle(const Eigen::Vector2d& size_mm) {
   loop.polygon_mm = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
   return loop;
 }
+
+// Camera rays traced together per pixel (EmbreeScene::IntersectCoherent).
+constexpr int kCameraBatch = 16;
 
 // Flush denormals to zero in this thread, as Embree recommends for speed; set in every task so
 // that every worker thread computes alike.
@@ -221,23 +225,45 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           std::int64_t a = 2 * static_cast<std::int64_t>(strata_sampler.NextBits() % spp) + 1;
           while (std::gcd(a, static_cast<std::int64_t>(spp)) != 1) a += 2;
           const std::int64_t b = static_cast<std::int64_t>(strata_sampler.NextBits() % spp);
+          // The pixel's camera rays are traced together in batches (coherent: they share most
+          // of the traversal), then each path continues on its own. The batching depends only
+          // on spp, so the image does not depend on threads or tiles.
           Rgb sum = Rgb::Zero();
-          for (int s = 0; s < spp; ++s) {
-            PixelSampler sampler(input.render.seed, camera_index, pixel, s);
-            const float u = sampler.Next1D();
-            const float v = sampler.Next1D();
-            const float light_u = std::min(
-                (static_cast<float>((a * s + b) % spp) + sampler.Next1D()) / spp, 0x1.fffffep-1f);
-            // Sample s jitters within stratum (column, row) of the strata x strata grid.
-            const int column = s % strata, row = s / strata;
-            const Eigen::Vector2d offset =
-                stratified ? Eigen::Vector2d((column + u) / strata, (row + v) / strata)
-                           : Eigen::Vector2d(u, v);
-            const auto ray =
-                rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
-            if (!ray) continue;
-            ++camera_rays;
-            sum += impl_->tracer->Radiance(*ray, sampler, stats, light_u);
+          for (int first = 0; first < spp; first += kCameraBatch) {
+            const int end = std::min(spp, first + kCameraBatch);
+            std::array<Ray, kCameraBatch> batch_rays;
+            std::array<int, kCameraBatch> batch_sample;
+            std::array<std::optional<RayHit>, kCameraBatch> batch_hits;
+            int n = 0;
+            for (int s = first; s < end; ++s) {
+              PixelSampler sampler(input.render.seed, camera_index, pixel, s);
+              const float u = sampler.Next1D();
+              const float v = sampler.Next1D();
+              // Sample s jitters within stratum (column, row) of the strata x strata grid.
+              const int column = s % strata, row = s / strata;
+              const Eigen::Vector2d offset =
+                  stratified ? Eigen::Vector2d((column + u) / strata, (row + v) / strata)
+                             : Eigen::Vector2d(u, v);
+              const auto ray =
+                  rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
+              if (!ray) continue;
+              batch_rays[n] = *ray;
+              batch_sample[n] = s;
+              ++n;
+            }
+            impl_->scene.IntersectCoherent(std::span<const Ray>(batch_rays.data(), n),
+                                           std::span<std::optional<RayHit>>(batch_hits.data(), n));
+            for (int i = 0; i < n; ++i) {
+              const int s = batch_sample[i];
+              // The sample's stream again, past the two numbers of its pixel position.
+              PixelSampler sampler(input.render.seed, camera_index, pixel, s);
+              sampler.Next1D();
+              sampler.Next1D();
+              const float light_u = std::min(
+                  (static_cast<float>((a * s + b) % spp) + sampler.Next1D()) / spp, 0x1.fffffep-1f);
+              ++camera_rays;
+              sum += impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, light_u);
+            }
           }
           for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = sum[c] / spp;
         }

@@ -48,15 +48,15 @@ PathTracer::PathTracer(const EmbreeScene& scene,
 Rgb PathTracer::Radiance(const Ray& camera_ray,
                          PixelSampler& sampler,
                          PathStats& stats,
-                         float first_light_u) const {
-  return Radiance(camera_ray, scene_.Intersect(camera_ray), sampler, stats, first_light_u);
+                         const FirstVertexNumbers& first) const {
+  return Radiance(camera_ray, scene_.Intersect(camera_ray), sampler, stats, first);
 }
 
 Rgb PathTracer::Radiance(const Ray& camera_ray,
                          const std::optional<RayHit>& first_hit,
                          PixelSampler& sampler,
                          PathStats& stats,
-                         float first_light_u) const {
+                         const FirstVertexNumbers& first) const {
   Rgb radiance = Rgb::Zero();
   Rgb throughput = Rgb::Ones();
   Ray ray = camera_ray;
@@ -106,10 +106,10 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     if (!bsdf.IsDelta() && !lights_.Empty()) {
       float pick_pdf = 0.0f;
       const float u_pick = sampler.Next1D();
-      const bool stratified = depth == 0 && first_light_u >= 0.0f && first_light_u < 1.0f;
-      const int light = lights_.Pick(stratified ? first_light_u : u_pick, pick_pdf);
+      const bool stratified = depth == 0 && first.light >= 0.0f && first.light < 1.0f;
+      const int light = lights_.Pick(stratified ? first.light : u_pick, pick_pdf);
       Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
-      if (stratified) u.x() = lights_.RemapPick(light, first_light_u);
+      if (stratified) u.x() = lights_.RemapPick(light, first.light);
       if (const auto sample = lights_.Sample(light, point, normal, u)) {
         const Eigen::Vector3f wi = frame.ToLocal(sample->wi.cast<float>());
         const Rgb f = bsdf.Eval(wo, wi);
@@ -131,7 +131,9 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
 
     // Continue the path by sampling the BSDF.
     const float u_lobe = sampler.Next1D();
-    const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+    Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+    if (depth == 0 && (first.bsdf.array() >= 0.0f).all() && (first.bsdf.array() < 1.0f).all())
+      u = first.bsdf;
     const std::optional<BsdfSample> sample = bsdf.Sample(wo, u_lobe, u);
     if (!sample) break;
     throughput *= sample->f * (std::abs(sample->wi.z()) / sample->pdf);

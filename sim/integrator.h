@@ -45,6 +45,18 @@ struct PathStats {
   std::int64_t shadow_rays = 0;  // occlusion queries
 };
 
+// Numbers in [0, 1) that replace the sampler's at a path's first vertex, so that a pixel's
+// samples can spread them over strata (the renderer passes per-pixel permutations of strata);
+// a negative value means: draw from the sampler. The sampler's dimensions are consumed alike
+// either way.
+struct FirstVertexNumbers {
+  // Picks the light of the light sample; remapped (LightSet::RemapPick), the first number of
+  // the point on that light, so every light is sampled in proportion and evenly along u.x.
+  float light = -1.0f;
+  // The direction of the BSDF sample.
+  Eigen::Vector2f bsdf = Eigen::Vector2f::Constant(-1.0f);
+};
+
 class PathTracer {
  public:
   // `objects` is indexed by EmbreeScene instance index; the scene must be committed. The
@@ -55,21 +67,18 @@ class PathTracer {
              const PathTracerOptions& options);
 
   // Radiance arriving at the ray's origin along −ray.direction (ray.direction unit, world frame).
-  // `first_light_u`, when in [0, 1), replaces the number that picks the light of the first
-  // vertex's light sample and, remapped (LightSet::RemapPick), the first number of the point on
-  // that light: a pixel's samples pass stratified values here so that every light is sampled in
-  // proportion and along its length evenly. Negative: drawn from the sampler.
+  // `first`: stratified numbers for the first vertex (see FirstVertexNumbers).
   Rgb Radiance(const Ray& ray,
                PixelSampler& sampler,
                PathStats& stats,
-               float first_light_u = -1.0f) const;
+               const FirstVertexNumbers& first = {}) const;
   // The same for a ray whose closest hit `first_hit` the caller has traced already (camera rays
   // traced together, EmbreeScene::IntersectCoherent); counted in stats.scene_rays here.
   Rgb Radiance(const Ray& ray,
                const std::optional<RayHit>& first_hit,
                PixelSampler& sampler,
                PathStats& stats,
-               float first_light_u = -1.0f) const;
+               const FirstVertexNumbers& first = {}) const;
 
  private:
   const EmbreeScene& scene_;

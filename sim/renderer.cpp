@@ -43,6 +43,26 @@ cad::SectionLoop Rectangle(const Eigen::Vector2d& size_mm) {
 // Camera rays traced together per pixel (EmbreeScene::IntersectCoherent).
 constexpr int kCameraBatch = 16;
 
+// A permutation s ↦ (a s + b) mod n of a pixel's samples over n strata, a coprime to n, drawn
+// from `sampler`.
+class StratumPermutation {
+ public:
+  StratumPermutation(PixelSampler& sampler, int n) : n_(n) {
+    a_ = 2 * static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n)) + 1;
+    while (std::gcd(a_, n_) != 1) a_ += 2;
+    b_ = static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n));
+  }
+  int operator()(int s) const { return static_cast<int>((a_ * s + b_) % n_); }
+
+ private:
+  std::int64_t n_;
+  std::int64_t a_ = 1;
+  std::int64_t b_ = 0;
+};
+
+// x clamped below 1 (float rounding of (k + u) / n can reach 1).
+float Below1(float x) { return std::min(x, 0x1.fffffep-1f); }
+
 // Flush denormals to zero in this thread, as Embree recommends for speed; set in every task so
 // that every worker thread computes alike.
 void SetFlushToZero() {
@@ -220,11 +240,11 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           // The first vertex's light choice is stratified over the pixel's samples: sample s
           // takes stratum (a s + b) mod spp, a permutation (a coprime to spp) drawn per pixel, so
           // that it does not follow the pixel-area strata.
+          // Likewise the first BSDF sample's direction over the strata × strata grid (square spp).
           PixelSampler strata_sampler(
               input.render.seed, camera_index, pixel, 0, RandomPurpose::kStratification);
-          std::int64_t a = 2 * static_cast<std::int64_t>(strata_sampler.NextBits() % spp) + 1;
-          while (std::gcd(a, static_cast<std::int64_t>(spp)) != 1) a += 2;
-          const std::int64_t b = static_cast<std::int64_t>(strata_sampler.NextBits() % spp);
+          const StratumPermutation light_strata(strata_sampler, spp);
+          const StratumPermutation bsdf_strata(strata_sampler, spp);
           // The pixel's camera rays are traced together in batches (coherent: they share most
           // of the traversal), then each path continues on its own. The batching depends only
           // on spp, so the image does not depend on threads or tiles.
@@ -259,10 +279,16 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               PixelSampler sampler(input.render.seed, camera_index, pixel, s);
               sampler.Next1D();
               sampler.Next1D();
-              const float light_u = std::min(
-                  (static_cast<float>((a * s + b) % spp) + sampler.Next1D()) / spp, 0x1.fffffep-1f);
+              FirstVertexNumbers numbers;
+              numbers.light = Below1((light_strata(s) + sampler.Next1D()) / spp);
+              const int cell = bsdf_strata(s);
+              const float bu = sampler.Next1D(), bv = sampler.Next1D();
+              if (stratified) {
+                numbers.bsdf = Eigen::Vector2f(Below1((cell % strata + bu) / strata),
+                                               Below1((cell / strata + bv) / strata));
+              }
               ++camera_rays;
-              sum += impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, light_u);
+              sum += impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, numbers);
             }
           }
           for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = sum[c] / spp;

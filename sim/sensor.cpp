@@ -1,5 +1,7 @@
 #include "sim/sensor.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -63,7 +65,8 @@ std::vector<std::uint8_t> ApplySensor(const scenes::Sensor& sensor,
 
   const double max_value = std::ldexp(1.0, sensor.bits) - 1.0;
   std::vector<std::uint8_t> pixels(static_cast<size_t>(width) * height * channels);
-  for (int y = 0; y < height; ++y) {
+  // Rows in parallel: every pixel has its own noise stream, so the order does not matter.
+  tbb::parallel_for(0, height, [&](int y) {
     const float* row = signal.ptr<float>(y);
     for (int x = 0; x < width; ++x) {
       const double r2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / r2_corner;
@@ -91,7 +94,7 @@ std::vector<std::uint8_t> ApplySensor(const scenes::Sensor& sensor,
             sensor.bits == 8 ? value : std::round(value * 255.0 / max_value));
       }
     }
-  }
+  });
   return pixels;
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 namespace palletlab::sim {
 namespace {
@@ -91,6 +92,41 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     lights_.push_back(environment);
     radiance_.push_back(ambient.cast<float>().array());
     weight.push_back(kPi * std::max(Luminance(ambient), 0.0));
+  }
+  for (const scenes::Light& l : lights_) {
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(kInf);
+    Eigen::Vector3d high = Eigen::Vector3d::Constant(-kInf);
+    switch (l.type) {
+      case scenes::LightType::kAmbient:
+        break;
+      case scenes::LightType::kRectangle: {
+        Eigen::Vector3d e1, e2;
+        RectangleAxes(l, e1, e2);
+        for (const double sx : {-0.5, 0.5}) {
+          for (const double sy : {-0.5, 0.5}) {
+            const Eigen::Vector3d corner =
+                l.position_mm + sx * l.size_mm.x() * e1 + sy * l.size_mm.y() * e2;
+            low = low.cwiseMin(corner);
+            high = high.cwiseMax(corner);
+          }
+        }
+        break;
+      }
+      case scenes::LightType::kTube: {
+        const Eigen::Vector3d half = 0.5 * l.length_mm * l.axis;
+        low = (l.position_mm - half).cwiseMin(l.position_mm + half) -
+              Eigen::Vector3d::Constant(l.radius_mm);
+        high = (l.position_mm - half).cwiseMax(l.position_mm + half) +
+               Eigen::Vector3d::Constant(l.radius_mm);
+        break;
+      }
+      case scenes::LightType::kPoint:
+        low = l.position_mm - Eigen::Vector3d::Constant(l.radius_mm);
+        high = l.position_mm + Eigen::Vector3d::Constant(l.radius_mm);
+        break;
+    }
+    bounds_low_.push_back(low - Eigen::Vector3d::Constant(1.0));
+    bounds_high_.push_back(high + Eigen::Vector3d::Constant(1.0));
   }
   const int n = static_cast<int>(lights_.size());
   double total = 0.0;
@@ -267,8 +303,30 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
     if (best && t >= best->t) return;
     best = EmitterHit{light, t, emitting ? radiance_[light] : Rgb::Zero()};
   };
+  // Whether the ray's parameter interval [t_near, min(t_max, t_far)) crosses light i's box
+  // (slab test); cheaper than most exact tests and false for most rays. Undecided (NaN) cases
+  // count as crossing.
+  const double t_end = std::min(t_max, ray.t_far);
+  const auto crosses_box = [&](int i) {
+    double t0 = ray.t_near, t1 = t_end;
+    for (int k = 0; k < 3; ++k) {
+      if (d[k] == 0.0) {
+        if (o[k] < bounds_low_[i][k] || o[k] > bounds_high_[i][k]) return false;
+        continue;
+      }
+      const double inv = 1.0 / d[k];
+      double a = (bounds_low_[i][k] - o[k]) * inv;
+      double b = (bounds_high_[i][k] - o[k]) * inv;
+      if (a > b) std::swap(a, b);
+      if (a > t0) t0 = a;
+      if (b < t1) t1 = b;
+      if (t0 > t1) return false;
+    }
+    return true;
+  };
   for (int i = 0; i < Size(); ++i) {
     const scenes::Light& l = lights_[i];
+    if (l.type != scenes::LightType::kAmbient && !crosses_box(i)) continue;
     switch (l.type) {
       case scenes::LightType::kAmbient:
         break;

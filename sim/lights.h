@@ -80,6 +80,10 @@ class LightSet {
   std::vector<Rgb> radiance_;
   std::vector<float> pick_probability_;
   std::vector<float> pick_cdf_;
+  // Per light: an axis-aligned box around the emitter, padded by 1 mm (empty for the
+  // environment), that rays must cross before the exact test.
+  std::vector<Eigen::Vector3d> bounds_low_;
+  std::vector<Eigen::Vector3d> bounds_high_;
   int environment_ = -1;
 };
 

@@ -34,10 +34,11 @@ scenes::Light Normalised(const scenes::Light& light) {
   return l;
 }
 
-// The half-angle β of the arc of a tube's cross-section visible from a point at perpendicular
-// distance d_perp from the axis (cos β = r / d_perp).
-double VisibleHalfAngle(double radius_mm, double d_perp_mm) {
-  return std::acos(std::clamp(radius_mm / d_perp_mm, -1.0, 1.0));
+// sin β of the half-angle β of the arc of a tube's cross-section visible from a point at
+// perpendicular distance d_perp from the axis (cos β = r / d_perp).
+double SinVisibleHalfAngle(double radius_mm, double d_perp_mm) {
+  const double c = std::clamp(radius_mm / d_perp_mm, -1.0, 1.0);
+  return std::sqrt(std::max(0.0, 1.0 - c * c));
 }
 
 }  // namespace
@@ -206,7 +207,7 @@ std::optional<LightSample> LightSet::Sample(int light,
       if (!(d_perp > l.radius_mm)) return std::nullopt;
       const Eigen::Vector3d e1 = perp / d_perp;
       const Eigen::Vector3d e2 = a.cross(e1);
-      const double sin_beta = std::sin(VisibleHalfAngle(l.radius_mm, d_perp));
+      const double sin_beta = SinVisibleHalfAngle(l.radius_mm, d_perp);
       const double sin_phi = (2.0 * u.y() - 1.0) * sin_beta;
       const double cos_phi = std::sqrt(std::max(0.0, 1.0 - sin_phi * sin_phi));
       const Eigen::Vector3d nq = cos_phi * e1 + sin_phi * e2;
@@ -278,7 +279,7 @@ float LightSet::Pdf(int light,
       const double cos_l = -nq.dot(wi);
       const double cos_phi = nq.dot(perp / d_perp);
       if (!(cos_l > 0.0) || !(cos_phi > 0.0)) return 0.0f;
-      const double sin_beta = std::sin(VisibleHalfAngle(l.radius_mm, d_perp));
+      const double sin_beta = SinVisibleHalfAngle(l.radius_mm, d_perp);
       return static_cast<float>(t_mm * t_mm * cos_phi /
                                 (2.0 * sin_beta * l.radius_mm * l.length_mm * cos_l));
     }

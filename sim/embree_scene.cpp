@@ -3,6 +3,8 @@
 #include <embree3/rtcore.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -56,10 +58,16 @@ struct EmbreeScene::Impl {
   std::vector<RTCScene> mesh_scenes;
   std::vector<cad::TriangleMesh> meshes;           // cleaned copies, part frame
   std::vector<std::vector<int>> kept_to_original;  // per mesh: Embree primID -> triangle
-  std::vector<int> instance_mesh;                  // per instance: mesh id
+  // Per mesh, per Embree primID: the triangle's plane in the part frame, unit normal n and offset
+  // n · a (double), so a hit's normal and depth need one rotation instead of three transforms.
+  std::vector<std::vector<Eigen::Vector4d>> planes;
+  std::vector<int> instance_mesh;  // per instance: mesh id
   std::vector<Eigen::Isometry3d> instance_world_from_part;
   EmbreeSceneStats stats;
   bool committed = false;
+
+  // The hit of `ray` that Embree reported in `rayhit`, refined in double precision.
+  std::optional<RayHit> Refine(const Ray& ray, const RTCRayHit& rayhit) const;
 };
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
@@ -115,6 +123,16 @@ int EmbreeScene::AddMesh(const cad::TriangleMesh& mesh) {
 
   impl_->mesh_scenes.push_back(scene);
   impl_->meshes.push_back(mesh);
+  std::vector<Eigen::Vector4d> planes;
+  planes.reserve(kept.size());
+  for (const int i : kept) {
+    const Eigen::Vector3i& t = mesh.triangles[i];
+    const Eigen::Vector3d& a = mesh.vertices_mm[t[0]];
+    const Eigen::Vector3d n =
+        (mesh.vertices_mm[t[1]] - a).cross(mesh.vertices_mm[t[2]] - a).normalized();
+    planes.emplace_back(n.x(), n.y(), n.z(), n.dot(a));
+  }
+  impl_->planes.push_back(std::move(planes));
   impl_->kept_to_original.push_back(std::move(kept));
   ++impl_->stats.meshes;
   return static_cast<int>(impl_->meshes.size()) - 1;
@@ -158,27 +176,54 @@ std::optional<RayHit> EmbreeScene::Intersect(const Ray& ray) const {
   rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->top, &context, &rayhit);
+  return impl_->Refine(ray, rayhit);
+}
+
+void EmbreeScene::IntersectCoherent(std::span<const Ray> rays,
+                                    std::span<std::optional<RayHit>> hits) const {
+  if (!impl_->committed) throw std::logic_error("EmbreeScene::IntersectCoherent before Commit");
+  if (rays.size() != hits.size())
+    throw std::invalid_argument("EmbreeScene::IntersectCoherent: rays and hits differ in size");
+  for (const Ray& ray : rays) CheckRay(ray);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  // On the stack, in batches: no heap memory per call.
+  constexpr size_t kBatch = 64;
+  std::array<RTCRayHit, kBatch> batch;
+  for (size_t first = 0; first < rays.size(); first += kBatch) {
+    const size_t n = std::min(kBatch, rays.size() - first);
+    for (size_t i = 0; i < n; ++i) {
+      batch[i] = RTCRayHit{};
+      batch[i].ray = ToEmbree(rays[first + i]);
+      batch[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      batch[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect1M(impl_->top, &context, batch.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+    for (size_t i = 0; i < n; ++i) hits[first + i] = impl_->Refine(rays[first + i], batch[i]);
+  }
+}
+
+std::optional<RayHit> EmbreeScene::Impl::Refine(const Ray& ray, const RTCRayHit& rayhit) const {
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
 
   const int instance = static_cast<int>(rayhit.hit.instID[0]);
-  const int mesh_id = impl_->instance_mesh[instance];
-  const cad::TriangleMesh& mesh = impl_->meshes[mesh_id];
-  const int triangle = impl_->kept_to_original[mesh_id][rayhit.hit.primID];
-  const Eigen::Isometry3d& world_from_part = impl_->instance_world_from_part[instance];
+  const int mesh_id = instance_mesh[instance];
+  const Eigen::Isometry3d& world_from_part = instance_world_from_part[instance];
 
   // Embree works in float; recompute the normal and the ray parameter in double against the
-  // triangle's plane so depth keeps double precision.
-  const Eigen::Vector3i& t = mesh.triangles[triangle];
-  const Eigen::Vector3d a = world_from_part * mesh.vertices_mm[t[0]];
-  const Eigen::Vector3d b = world_from_part * mesh.vertices_mm[t[1]];
-  const Eigen::Vector3d c = world_from_part * mesh.vertices_mm[t[2]];
+  // triangle's plane so depth keeps double precision. In the world frame the plane n · x = c
+  // becomes (R n) · y = c + (R n) · T.
+  const Eigen::Vector4d& plane = planes[mesh_id][rayhit.hit.primID];
   RayHit hit;
   hit.instance = instance;
-  hit.triangle = triangle;
-  hit.normal_world = (b - a).cross(c - a).normalized();
+  hit.triangle = kept_to_original[mesh_id][rayhit.hit.primID];
+  hit.normal_world = world_from_part.linear() * plane.head<3>();
+  const double offset = plane[3] + hit.normal_world.dot(world_from_part.translation());
   const double denominator = hit.normal_world.dot(ray.direction);
-  hit.t = std::abs(denominator) > 1e-12 ? hit.normal_world.dot(a - ray.origin_mm) / denominator
-                                        : static_cast<double>(rayhit.ray.tfar);
+  hit.t = std::abs(denominator) > 1e-12
+              ? (offset - hit.normal_world.dot(ray.origin_mm)) / denominator
+              : static_cast<double>(rayhit.ray.tfar);
   return hit;
 }
 
@@ -190,6 +235,28 @@ bool EmbreeScene::Occluded(const Ray& ray) const {
   RTCRay r = ToEmbree(ray);
   rtcOccluded1(impl_->top, &context, &r);
   return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
+}
+
+std::int64_t EmbreeScene::CountHits(std::span<const Ray> rays, bool occlusion) const {
+  if (!impl_->committed) throw std::logic_error("EmbreeScene::CountHits before Commit");
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  std::int64_t hits = 0;
+  for (const Ray& ray : rays) {
+    if (occlusion) {
+      RTCRay r = ToEmbree(ray);
+      rtcOccluded1(impl_->top, &context, &r);
+      hits += r.tfar < 0.0f ? 1 : 0;
+    } else {
+      RTCRayHit rayhit{};
+      rayhit.ray = ToEmbree(ray);
+      rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(impl_->top, &context, &rayhit);
+      hits += rayhit.hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
+    }
+  }
+  return hits;
 }
 
 EmbreeSceneStats EmbreeScene::Stats() const { return impl_->stats; }

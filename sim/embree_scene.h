@@ -5,9 +5,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -57,8 +59,19 @@ class EmbreeScene {
   // direction or a negative t_near throws std::invalid_argument (Embree would abort).
   std::optional<RayHit> Intersect(const Ray& ray) const;
 
+  // Closest hits of many rays at once, hits[i] for rays[i] (as Intersect would return them):
+  // rtcIntersect1M flagged coherent, for rays that start together and diverge little (the camera
+  // rays of one pixel), whose traversal then shares work. Throws as Intersect, and
+  // std::invalid_argument when the spans differ in size.
+  void IntersectCoherent(std::span<const Ray> rays, std::span<std::optional<RayHit>> hits) const;
+
   // True when anything lies on the ray between t_near and t_far.
   bool Occluded(const Ray& ray) const;
+
+  // Bare traversal, for the render benchmark's ceiling: rtcIntersect1 (or rtcOccluded1 when
+  // `occlusion`) on every ray with nothing else (no checks, no double-precision hit refinement).
+  // Returns how many rays hit. The rays must be valid (see Intersect).
+  std::int64_t CountHits(std::span<const Ray> rays, bool occlusion) const;
 
   EmbreeSceneStats Stats() const;
 

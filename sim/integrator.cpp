@@ -45,7 +45,18 @@ PathTracer::PathTracer(const EmbreeScene& scene,
   options.Check();
 }
 
-Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats& stats) const {
+Rgb PathTracer::Radiance(const Ray& camera_ray,
+                         PixelSampler& sampler,
+                         PathStats& stats,
+                         const FirstVertexNumbers& first) const {
+  return Radiance(camera_ray, scene_.Intersect(camera_ray), sampler, stats, first);
+}
+
+Rgb PathTracer::Radiance(const Ray& camera_ray,
+                         const std::optional<RayHit>& first_hit,
+                         PixelSampler& sampler,
+                         PathStats& stats,
+                         const FirstVertexNumbers& first) const {
   Rgb radiance = Rgb::Zero();
   Rgb throughput = Rgb::Ones();
   Ray ray = camera_ray;
@@ -56,7 +67,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats
   Eigen::Vector3d previous_normal = Eigen::Vector3d::UnitZ();
 
   for (int depth = 0;; ++depth) {
-    const std::optional<RayHit> hit = scene_.Intersect(ray);
+    const std::optional<RayHit> hit = depth == 0 ? first_hit : scene_.Intersect(ray);
     ++stats.scene_rays;
     const double t_hit = hit ? hit->t : std::numeric_limits<double>::infinity();
 
@@ -94,8 +105,11 @@ Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats
     // Next-event estimation: one light, chosen by power, one sample on it.
     if (!bsdf.IsDelta() && !lights_.Empty()) {
       float pick_pdf = 0.0f;
-      const int light = lights_.Pick(sampler.Next1D(), pick_pdf);
-      const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+      const float u_pick = sampler.Next1D();
+      const bool stratified = depth == 0 && first.light >= 0.0f && first.light < 1.0f;
+      const int light = lights_.Pick(stratified ? first.light : u_pick, pick_pdf);
+      Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+      if (stratified) u.x() = lights_.RemapPick(light, first.light);
       if (const auto sample = lights_.Sample(light, point, normal, u)) {
         const Eigen::Vector3f wi = frame.ToLocal(sample->wi.cast<float>());
         const Rgb f = bsdf.Eval(wo, wi);
@@ -117,7 +131,9 @@ Rgb PathTracer::Radiance(const Ray& camera_ray, PixelSampler& sampler, PathStats
 
     // Continue the path by sampling the BSDF.
     const float u_lobe = sampler.Next1D();
-    const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+    Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+    if (depth == 0 && (first.bsdf.array() >= 0.0f).all() && (first.bsdf.array() < 1.0f).all())
+      u = first.bsdf;
     const std::optional<BsdfSample> sample = bsdf.Sample(wo, u_lobe, u);
     if (!sample) break;
     throughput *= sample->f * (std::abs(sample->wi.z()) / sample->pdf);

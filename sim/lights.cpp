@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 namespace palletlab::sim {
 namespace {
@@ -16,17 +17,28 @@ double Luminance(const Eigen::Vector3d& rgb) {
   return 0.2126 * rgb.x() + 0.7152 * rgb.y() + 0.0722 * rgb.z();
 }
 
-// Orthonormal axes of a rectangle: edge directions of size.x and size.y.
+// Orthonormal axes of a rectangle: edge directions of size.x and size.y. The stored lights'
+// normal and axis are already unit and perpendicular (see the constructor).
 void RectangleAxes(const scenes::Light& light, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
-  const Eigen::Vector3d n = light.normal.normalized();
-  e1 = (light.axis - light.axis.dot(n) * n).normalized();
-  e2 = n.cross(e1);
+  e1 = light.axis;
+  e2 = light.normal.cross(e1);
 }
 
-// The half-angle β of the arc of a tube's cross-section visible from a point at perpendicular
-// distance d_perp from the axis (cos β = r / d_perp).
-double VisibleHalfAngle(double radius_mm, double d_perp_mm) {
-  return std::acos(std::clamp(radius_mm / d_perp_mm, -1.0, 1.0));
+// The light with unit normal and axis (a rectangle's axis made perpendicular to its normal), so
+// that sampling and intersecting need not normalise them per ray.
+scenes::Light Normalised(const scenes::Light& light) {
+  scenes::Light l = light;
+  if (l.normal.norm() > 0.0) l.normal.normalize();
+  if (l.type == scenes::LightType::kRectangle) l.axis -= l.axis.dot(l.normal) * l.normal;
+  if (l.axis.norm() > 0.0) l.axis.normalize();
+  return l;
+}
+
+// sin β of the half-angle β of the arc of a tube's cross-section visible from a point at
+// perpendicular distance d_perp from the axis (cos β = r / d_perp).
+double SinVisibleHalfAngle(double radius_mm, double d_perp_mm) {
+  const double c = std::clamp(radius_mm / d_perp_mm, -1.0, 1.0);
+  return std::sqrt(std::max(0.0, 1.0 - c * c));
 }
 
 }  // namespace
@@ -54,7 +66,7 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     if (light.type == scenes::LightType::kPoint && !(light.radius_mm > 0.0)) {
       throw std::invalid_argument("LightSet: point light needs a positive sphere radius");
     }
-    lights_.push_back(light);
+    lights_.push_back(Normalised(light));
     radiance_.push_back(light.radiance.cast<float>().array());
     const double d2 = std::max(light.position_mm.squaredNorm(), 1.0);
     const double l = std::max(Luminance(light.radiance), 0.0);
@@ -82,6 +94,41 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     radiance_.push_back(ambient.cast<float>().array());
     weight.push_back(kPi * std::max(Luminance(ambient), 0.0));
   }
+  for (const scenes::Light& l : lights_) {
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(kInf);
+    Eigen::Vector3d high = Eigen::Vector3d::Constant(-kInf);
+    switch (l.type) {
+      case scenes::LightType::kAmbient:
+        break;
+      case scenes::LightType::kRectangle: {
+        Eigen::Vector3d e1, e2;
+        RectangleAxes(l, e1, e2);
+        for (const double sx : {-0.5, 0.5}) {
+          for (const double sy : {-0.5, 0.5}) {
+            const Eigen::Vector3d corner =
+                l.position_mm + sx * l.size_mm.x() * e1 + sy * l.size_mm.y() * e2;
+            low = low.cwiseMin(corner);
+            high = high.cwiseMax(corner);
+          }
+        }
+        break;
+      }
+      case scenes::LightType::kTube: {
+        const Eigen::Vector3d half = 0.5 * l.length_mm * l.axis;
+        low = (l.position_mm - half).cwiseMin(l.position_mm + half) -
+              Eigen::Vector3d::Constant(l.radius_mm);
+        high = (l.position_mm - half).cwiseMax(l.position_mm + half) +
+               Eigen::Vector3d::Constant(l.radius_mm);
+        break;
+      }
+      case scenes::LightType::kPoint:
+        low = l.position_mm - Eigen::Vector3d::Constant(l.radius_mm);
+        high = l.position_mm + Eigen::Vector3d::Constant(l.radius_mm);
+        break;
+    }
+    bounds_low_.push_back(low - Eigen::Vector3d::Constant(1.0));
+    bounds_high_.push_back(high + Eigen::Vector3d::Constant(1.0));
+  }
   const int n = static_cast<int>(lights_.size());
   double total = 0.0;
   for (const double w : weight) total += w;
@@ -104,6 +151,12 @@ int LightSet::Pick(float u, float& pick_pdf) const {
   while (i + 1 < Size() && u >= pick_cdf_[i]) ++i;
   pick_pdf = pick_probability_[i];
   return i;
+}
+
+float LightSet::RemapPick(int light, float u) const {
+  const float low = light > 0 ? pick_cdf_[light - 1] : 0.0f;
+  const float high = pick_cdf_[light];
+  return high > low ? std::clamp((u - low) / (high - low), 0.0f, 0x1.fffffep-1f) : 0.0f;
 }
 
 Rgb LightSet::EnvironmentRadiance() const {
@@ -130,7 +183,7 @@ std::optional<LightSample> LightSet::Sample(int light,
     case scenes::LightType::kRectangle: {
       Eigen::Vector3d e1, e2;
       RectangleAxes(l, e1, e2);
-      const Eigen::Vector3d n = l.normal.normalized();
+      const Eigen::Vector3d& n = l.normal;
       const Eigen::Vector3d q =
           l.position_mm + (u.x() - 0.5) * l.size_mm.x() * e1 + (u.y() - 0.5) * l.size_mm.y() * e2;
       const Eigen::Vector3d to_light = q - point_mm;
@@ -143,25 +196,30 @@ std::optional<LightSample> LightSet::Sample(int light,
       return sample;
     }
     case scenes::LightType::kTube: {
-      // Area sampling restricted to the arc of the cylinder that faces the point.
-      const Eigen::Vector3d a = l.axis.normalized();
+      // Area sampling of the arc of the cylinder that faces the point, with density ∝ cos φ over
+      // the arc (φ the angle from the direction towards the point): seen from afar, the arc's
+      // projected width, so every sample carries about the same radiance (a uniform φ makes
+      // samples near the silhouette nearly worthless, a per-sample spread of about 50 %).
+      const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - l.position_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
       const double d_perp = perp.norm();
       if (!(d_perp > l.radius_mm)) return std::nullopt;
       const Eigen::Vector3d e1 = perp / d_perp;
       const Eigen::Vector3d e2 = a.cross(e1);
-      const double beta = VisibleHalfAngle(l.radius_mm, d_perp);
-      const double phi = (2.0 * u.x() - 1.0) * beta;
-      const Eigen::Vector3d nq = std::cos(phi) * e1 + std::sin(phi) * e2;
-      const Eigen::Vector3d q = l.position_mm + (u.y() - 0.5) * l.length_mm * a + l.radius_mm * nq;
+      const double sin_beta = SinVisibleHalfAngle(l.radius_mm, d_perp);
+      const double sin_phi = (2.0 * u.y() - 1.0) * sin_beta;
+      const double cos_phi = std::sqrt(std::max(0.0, 1.0 - sin_phi * sin_phi));
+      const Eigen::Vector3d nq = cos_phi * e1 + sin_phi * e2;
+      const Eigen::Vector3d q = l.position_mm + (u.x() - 0.5) * l.length_mm * a + l.radius_mm * nq;
       const Eigen::Vector3d to_light = q - point_mm;
       const double d2 = to_light.squaredNorm();
       sample.distance_mm = std::sqrt(d2);
       sample.wi = to_light / sample.distance_mm;
       const double cos_l = -nq.dot(sample.wi);
-      if (!(cos_l > 0.0)) return std::nullopt;
-      sample.pdf = static_cast<float>(d2 / (2.0 * beta * l.radius_mm * l.length_mm * cos_l));
+      if (!(cos_l > 0.0) || !(cos_phi > 0.0)) return std::nullopt;
+      sample.pdf =
+          static_cast<float>(d2 * cos_phi / (2.0 * sin_beta * l.radius_mm * l.length_mm * cos_l));
       return sample;
     }
     case scenes::LightType::kPoint: {
@@ -206,12 +264,12 @@ float LightSet::Pdf(int light,
     case scenes::LightType::kAmbient:
       return static_cast<float>(std::max(0.0, normal.dot(wi)) / kPi);
     case scenes::LightType::kRectangle: {
-      const double cos_l = -l.normal.normalized().dot(wi);
+      const double cos_l = -l.normal.dot(wi);
       if (!(cos_l > 0.0)) return 0.0f;
       return static_cast<float>(t_mm * t_mm / (l.size_mm.prod() * cos_l));
     }
     case scenes::LightType::kTube: {
-      const Eigen::Vector3d a = l.axis.normalized();
+      const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - l.position_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
       const double d_perp = perp.norm();
@@ -219,9 +277,11 @@ float LightSet::Pdf(int light,
       const Eigen::Vector3d q = point_mm + t_mm * wi - l.position_mm;
       const Eigen::Vector3d nq = (q - q.dot(a) * a).normalized();
       const double cos_l = -nq.dot(wi);
-      if (!(cos_l > 0.0)) return 0.0f;
-      const double beta = VisibleHalfAngle(l.radius_mm, d_perp);
-      return static_cast<float>(t_mm * t_mm / (2.0 * beta * l.radius_mm * l.length_mm * cos_l));
+      const double cos_phi = nq.dot(perp / d_perp);
+      if (!(cos_l > 0.0) || !(cos_phi > 0.0)) return 0.0f;
+      const double sin_beta = SinVisibleHalfAngle(l.radius_mm, d_perp);
+      return static_cast<float>(t_mm * t_mm * cos_phi /
+                                (2.0 * sin_beta * l.radius_mm * l.length_mm * cos_l));
     }
     case scenes::LightType::kPoint: {
       const double dc2 = (l.position_mm - point_mm).squaredNorm();
@@ -244,13 +304,35 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
     if (best && t >= best->t) return;
     best = EmitterHit{light, t, emitting ? radiance_[light] : Rgb::Zero()};
   };
+  // Whether the ray's parameter interval [t_near, min(t_max, t_far)) crosses light i's box
+  // (slab test); cheaper than most exact tests and false for most rays. Undecided (NaN) cases
+  // count as crossing.
+  const double t_end = std::min(t_max, ray.t_far);
+  const auto crosses_box = [&](int i) {
+    double t0 = ray.t_near, t1 = t_end;
+    for (int k = 0; k < 3; ++k) {
+      if (d[k] == 0.0) {
+        if (o[k] < bounds_low_[i][k] || o[k] > bounds_high_[i][k]) return false;
+        continue;
+      }
+      const double inv = 1.0 / d[k];
+      double a = (bounds_low_[i][k] - o[k]) * inv;
+      double b = (bounds_high_[i][k] - o[k]) * inv;
+      if (a > b) std::swap(a, b);
+      if (a > t0) t0 = a;
+      if (b < t1) t1 = b;
+      if (t0 > t1) return false;
+    }
+    return true;
+  };
   for (int i = 0; i < Size(); ++i) {
     const scenes::Light& l = lights_[i];
+    if (l.type != scenes::LightType::kAmbient && !crosses_box(i)) continue;
     switch (l.type) {
       case scenes::LightType::kAmbient:
         break;
       case scenes::LightType::kRectangle: {
-        const Eigen::Vector3d n = l.normal.normalized();
+        const Eigen::Vector3d& n = l.normal;
         const double denom = n.dot(d);
         if (denom == 0.0) break;
         const double t = n.dot(l.position_mm - o) / denom;
@@ -265,7 +347,7 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
       }
       case scenes::LightType::kTube: {
         // |(o + t d − c)⊥|² = r², the near root from outside; the caps do not emit.
-        const Eigen::Vector3d a = l.axis.normalized();
+        const Eigen::Vector3d& a = l.axis;
         const Eigen::Vector3d oc = o - l.position_mm;
         const Eigen::Vector3d op = oc - oc.dot(a) * a;
         const Eigen::Vector3d dp = d - d.dot(a) * a;

@@ -3,9 +3,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #if defined(__SSE3__)
@@ -37,6 +39,29 @@ cad::SectionLoop Rectangle(const Eigen::Vector2d& size_mm) {
   loop.polygon_mm = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
   return loop;
 }
+
+// Camera rays traced together per pixel (EmbreeScene::IntersectCoherent).
+constexpr int kCameraBatch = 16;
+
+// A permutation s ↦ (a s + b) mod n of a pixel's samples over n strata, a coprime to n, drawn
+// from `sampler`.
+class StratumPermutation {
+ public:
+  StratumPermutation(PixelSampler& sampler, int n) : n_(n) {
+    a_ = 2 * static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n)) + 1;
+    while (std::gcd(a_, n_) != 1) a_ += 2;
+    b_ = static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n));
+  }
+  int operator()(int s) const { return static_cast<int>((a_ * s + b_) % n_); }
+
+ private:
+  std::int64_t n_;
+  std::int64_t a_ = 1;
+  std::int64_t b_ = 0;
+};
+
+// x clamped below 1 (float rounding of (k + u) / n can reach 1).
+float Below1(float x) { return std::min(x, 0x1.fffffep-1f); }
 
 // Flush denormals to zero in this thread, as Embree recommends for speed; set in every task so
 // that every worker thread computes alike.
@@ -187,11 +212,15 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   const int tiles_y = (height + tile - 1) / tile;
   std::vector<PathStats> tile_stats(static_cast<size_t>(tiles_x) * tiles_y);
   std::vector<std::int64_t> tile_camera_rays(tile_stats.size(), 0);
+  std::vector<std::int64_t> tile_truth_rays(tile_stats.size(), 0);
 
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
     SetFlushToZero();
     for (int t = range.begin(); t != range.end(); ++t) {
-      PathStats& stats = tile_stats[t];
+      // Counted locally and stored once per tile: neighbouring tiles' counters share cache lines.
+      PathStats stats;
+      std::int64_t camera_rays = 0;
+      std::int64_t truth_rays = 0;
       const int x0 = (t % tiles_x) * tile;
       const int y0 = (t / tiles_x) * tile;
       for (int y = y0; y < std::min(y0 + tile, height); ++y) {
@@ -200,6 +229,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           // Ground truth through the pixel centre.
           if (const auto centre_ray = rays.RayThrough(Eigen::Vector2d(x, y))) {
             ++stats.scene_rays;
+            ++truth_rays;
             if (const auto hit = impl_->scene.Intersect(*centre_ray)) {
               const Eigen::Vector3d point = centre_ray->origin_mm + hit->t * centre_ray->direction;
               image.depth_mm[pixel] = static_cast<float>((cam_from_world * point).z());
@@ -207,25 +237,66 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
                   input.objects[impl_->instance_object[hit->instance]].instance_id;
             }
           }
+          // The first vertex's light choice is stratified over the pixel's samples: sample s
+          // takes stratum (a s + b) mod spp, a permutation (a coprime to spp) drawn per pixel, so
+          // that it does not follow the pixel-area strata.
+          // Likewise the first BSDF sample's direction over the strata × strata grid (square spp).
+          PixelSampler strata_sampler(
+              input.render.seed, camera_index, pixel, 0, RandomPurpose::kStratification);
+          const StratumPermutation light_strata(strata_sampler, spp);
+          const StratumPermutation bsdf_strata(strata_sampler, spp);
+          // The pixel's camera rays are traced together in batches (coherent: they share most
+          // of the traversal), then each path continues on its own. The batching depends only
+          // on spp, so the image does not depend on threads or tiles.
           Rgb sum = Rgb::Zero();
-          for (int s = 0; s < spp; ++s) {
-            PixelSampler sampler(input.render.seed, camera_index, pixel, s);
-            const float u = sampler.Next1D();
-            const float v = sampler.Next1D();
-            // Sample s jitters within stratum (column, row) of the strata x strata grid.
-            const int column = s % strata, row = s / strata;
-            const Eigen::Vector2d offset =
-                stratified ? Eigen::Vector2d((column + u) / strata, (row + v) / strata)
-                           : Eigen::Vector2d(u, v);
-            const auto ray =
-                rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
-            if (!ray) continue;
-            ++tile_camera_rays[t];
-            sum += impl_->tracer->Radiance(*ray, sampler, stats);
+          for (int first = 0; first < spp; first += kCameraBatch) {
+            const int end = std::min(spp, first + kCameraBatch);
+            std::array<Ray, kCameraBatch> batch_rays;
+            std::array<int, kCameraBatch> batch_sample;
+            std::array<std::optional<RayHit>, kCameraBatch> batch_hits;
+            int n = 0;
+            for (int s = first; s < end; ++s) {
+              PixelSampler sampler(input.render.seed, camera_index, pixel, s);
+              const float u = sampler.Next1D();
+              const float v = sampler.Next1D();
+              // Sample s jitters within stratum (column, row) of the strata x strata grid.
+              const int column = s % strata, row = s / strata;
+              const Eigen::Vector2d offset =
+                  stratified ? Eigen::Vector2d((column + u) / strata, (row + v) / strata)
+                             : Eigen::Vector2d(u, v);
+              const auto ray =
+                  rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
+              if (!ray) continue;
+              batch_rays[n] = *ray;
+              batch_sample[n] = s;
+              ++n;
+            }
+            impl_->scene.IntersectCoherent(std::span<const Ray>(batch_rays.data(), n),
+                                           std::span<std::optional<RayHit>>(batch_hits.data(), n));
+            for (int i = 0; i < n; ++i) {
+              const int s = batch_sample[i];
+              // The sample's stream again, past the two numbers of its pixel position.
+              PixelSampler sampler(input.render.seed, camera_index, pixel, s);
+              sampler.Next1D();
+              sampler.Next1D();
+              FirstVertexNumbers numbers;
+              numbers.light = Below1((light_strata(s) + sampler.Next1D()) / spp);
+              const int cell = bsdf_strata(s);
+              const float bu = sampler.Next1D(), bv = sampler.Next1D();
+              if (stratified) {
+                numbers.bsdf = Eigen::Vector2f(Below1((cell % strata + bu) / strata),
+                                               Below1((cell / strata + bv) / strata));
+              }
+              ++camera_rays;
+              sum += impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, numbers);
+            }
           }
           for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = sum[c] / spp;
         }
       }
+      tile_stats[t] = stats;
+      tile_camera_rays[t] = camera_rays;
+      tile_truth_rays[t] = truth_rays;
     }
   });
 
@@ -233,6 +304,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
     image.stats.camera_rays += tile_camera_rays[t];
     image.stats.scene_rays += tile_stats[t].scene_rays;
     image.stats.shadow_rays += tile_stats[t].shadow_rays;
+    image.stats.ground_truth_rays += tile_truth_rays[t];
   }
   image.channels = input.sensor.rgb ? 3 : 1;
   image.pixels =
@@ -250,7 +322,8 @@ RenderedImage RenderImage(const RenderInput& input,
 
 std::ostream& operator<<(std::ostream& os, const RenderStats& stats) {
   return os << "RenderStats{" << stats.camera_rays << " camera rays, " << stats.scene_rays
-            << " scene rays, " << stats.shadow_rays << " shadow rays, " << stats.seconds << " s}";
+            << " scene rays, " << stats.shadow_rays << " shadow rays, " << stats.ground_truth_rays
+            << " ground-truth rays, " << stats.seconds << " s}";
 }
 
 }  // namespace palletlab::sim

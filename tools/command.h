@@ -24,6 +24,7 @@ Command AddPrimitivesCommand(CLI::App& parent);
 Command AddStereoCommand(CLI::App& parent);
 Command AddRecognizeCommand(CLI::App& parent);
 Command AddScoreCommand(CLI::App& parent);
+Command AddBenchCommand(CLI::App& parent);
 
 // The text of `palletlab --version`: our version and every library linked, with its version.
 std::string VersionText();

@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddPrimitivesCommand(app),
                                    palletlab::tools::AddStereoCommand(app),
                                    palletlab::tools::AddRecognizeCommand(app),
-                                   palletlab::tools::AddScoreCommand(app)};
+                                   palletlab::tools::AddScoreCommand(app),
+                                   palletlab::tools::AddBenchCommand(app)};
 
   try {
     app.parse(argc, argv);

@@ -217,8 +217,11 @@ bool SameUpToSymmetry(const MatcherOptions& options,
                       const MatcherModel& model,
                       const Hypothesis& a,
                       const Hypothesis& b) {
+  static const cad::SymmetryGroup kIdentityOnly;
   const PoseDifference difference =
-      MinimalPoseDifference(model.wireframe.symmetries, a.cam_from_part, b.cam_from_part);
+      MinimalPoseDifference(options.use_symmetries ? model.wireframe.symmetries : kIdentityOnly,
+                            a.cam_from_part,
+                            b.cam_from_part);
   return difference.rotation_rad <= options.symmetry_max_angle_rad &&
          difference.translation_mm <= options.symmetry_max_translation_mm;
 }

@@ -103,6 +103,7 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << -options.table_below_factor << ", " << options.table_above_factor
             << "] r, alpha=" << options.table_weight_below
             << ", beta=" << options.table_weight_above << ", rounds=" << options.refinement_rounds
+            << ", symmetries=" << options.use_symmetries
             << ", second_best=" << options.second_best_check << ", threads=" << options.num_threads
             << "}";
 }

@@ -101,6 +101,10 @@ struct MatcherOptions {
   // symmetry_max_angle_rad. Defaults r and 0.1 rad (5.7°).
   double symmetry_max_translation_mm = 4.0;
   double symmetry_max_angle_rad = 0.1;
+  // Use the model's symmetries in that comparison (§5.6.1). false compares hypotheses up to the
+  // identity only, so that only exact duplicates are removed: the "without the use of
+  // symmetries" run of thesis §6.4 (Fig. 6-8). Default true.
+  bool use_symmetries = true;
 
   // Second-best check (thesis §7.6.4, never implemented there): reject an accepted hypothesis
   // when a conflicting hypothesis of another model has at least (1 − second_best_margin) of its

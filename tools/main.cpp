@@ -82,7 +82,8 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddStereoCommand(app),
                                    palletlab::tools::AddRecognizeCommand(app),
                                    palletlab::tools::AddScoreCommand(app),
-                                   palletlab::tools::AddBenchCommand(app)};
+                                   palletlab::tools::AddBenchCommand(app),
+                                   palletlab::tools::AddExperimentCommand(app)};
 
   try {
     app.parse(argc, argv);

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -40,16 +41,10 @@
 namespace palletlab::tools {
 namespace {
 
-// The observation of one frame and the seconds it took (2-D stage and stereo for `stereo`).
-struct Observation {
-  recog::ObservedWireframe wireframe;
-  double seconds = 0.0;
-};
-
 // Makes the observation of one frame. A new source is one more case in MakeSource.
 struct ObservationSource {
   bool needs_images = false;  // the frame must be read with its images (DatasetReader::ReadFrame)
-  std::function<Observation(const scenes::FrameTruth&)> observe;
+  std::function<FrameObservation(const scenes::FrameTruth&)> observe;
 };
 
 cv::Mat AsMat(const scenes::GrayImage& image) {
@@ -67,7 +62,10 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     truth.seed = options.seed;
     truth.Check();
     return {false, [truth, &part_by_obj_id](const scenes::FrameTruth& frame) {
-              return Observation{recog::TruthObservation(truth, frame, part_by_obj_id), 0.0};
+              FrameObservation observation;
+              observation.im_id = frame.im_id;
+              observation.wireframe = recog::TruthObservation(truth, frame, part_by_obj_id);
+              return observation;
             }};
   }
   if (options.observations == "stereo") {
@@ -86,9 +84,14 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
                   recog::DetectPrimitives(primitives, AsMat(frame.left.gray));
               const recog::ImagePrimitives right =
                   recog::DetectPrimitives(primitives, AsMat(frame.right.gray));
-              Observation observation{recog::ReconstructWireframe(stereo, cameras, left, right)};
-              observation.seconds =
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              const auto stereo_start = std::chrono::steady_clock::now();
+              FrameObservation observation;
+              observation.im_id = frame.im_id;
+              observation.wireframe = recog::ReconstructWireframe(stereo, cameras, left, right);
+              const auto end = std::chrono::steady_clock::now();
+              observation.primitives_s =
+                  std::chrono::duration<double>(stereo_start - start).count();
+              observation.stereo_s = std::chrono::duration<double>(end - stereo_start).count();
               return observation;
             }};
   }
@@ -110,17 +113,57 @@ double Median(std::vector<double> values) {
   return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
+std::vector<int> SelectedFrames(const RecognizeCommandOptions& options,
+                                const scenes::DatasetReader& reader) {
+  std::vector<int> frame_ids = reader.FrameIds();
+  if (!options.frames.empty()) {
+    const auto [first, last] = ParseFrameRange(options.frames);
+    std::erase_if(frame_ids, [&](int id) { return id < first || id >= last; });
+  }
+  return frame_ids;
+}
+
 }  // namespace
 
-RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options) {
+std::vector<FrameObservation> ObserveDataset(const RecognizeCommandOptions& options) {
   const scenes::DatasetReader reader(options.dataset_dir);
   const std::vector<cad::Part> parts =
       options.models_dir.empty() ? reader.ReadModels() : scenes::ReadModelFiles(options.models_dir);
   std::map<int, const cad::Part*> part_by_obj_id;
   for (const cad::Part& part : parts) part_by_obj_id[part.obj_id] = &part;
   const ObservationSource source = MakeSource(options, reader, part_by_obj_id);
+  const std::vector<int> frame_ids = SelectedFrames(options, reader);
+  std::vector<FrameObservation> observations;
+  std::unique_ptr<ProgressBar> progress;
+  if (!options.quiet)
+    progress =
+        std::make_unique<ProgressBar>("observe", static_cast<long>(frame_ids.size()), "pairs");
+  for (const int im_id : frame_ids) {
+    if (progress) progress->Update(static_cast<long>(observations.size()));
+    observations.push_back(source.observe(source.needs_images ? reader.ReadFrame(im_id)
+                                                              : reader.ReadFrameTruth(im_id)));
+  }
+  if (progress) progress->Finish();
+  return observations;
+}
+
+RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
+                                  const std::vector<FrameObservation>* observations) {
+  const scenes::DatasetReader reader(options.dataset_dir);
+  const std::vector<cad::Part> parts =
+      options.models_dir.empty() ? reader.ReadModels() : scenes::ReadModelFiles(options.models_dir);
+  std::map<int, const cad::Part*> part_by_obj_id;
+  for (const cad::Part& part : parts) part_by_obj_id[part.obj_id] = &part;
+  // Without cached observations, frames are observed one by one as they are matched.
+  std::optional<ObservationSource> source;
+  if (observations == nullptr) source = MakeSource(options, reader, part_by_obj_id);
 
   recog::MatcherOptions matcher_options;
+  matcher_options.scale_mm = options.scale_mm;
+  matcher_options.symmetry_max_translation_mm = options.scale_mm;
+  matcher_options.vertex_pair_distance_mm = 0.5 * options.scale_mm;
+  matcher_options.min_support_fraction = options.reject_threshold;
+  matcher_options.use_symmetries = !options.no_symmetries;
   matcher_options.use_s5 = options.s5;
   matcher_options.second_best_check = options.second_best;
   matcher_options.num_threads = options.threads;
@@ -134,22 +177,35 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options) {
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
-  std::vector<int> frame_ids = reader.FrameIds();
-  if (!options.frames.empty()) {
-    const auto [first, last] = ParseFrameRange(options.frames);
-    std::erase_if(frame_ids, [&](int id) { return id < first || id >= last; });
+  const std::vector<int> frame_ids = SelectedFrames(options, reader);
+  if (observations != nullptr) {
+    bool same = observations->size() == frame_ids.size();
+    for (size_t i = 0; same && i < frame_ids.size(); ++i)
+      same = (*observations)[i].im_id == frame_ids[i];
+    if (!same) {
+      throw std::invalid_argument(
+          "RecognizeDataset: the cached observations are not those of the selected frames of " +
+          options.dataset_dir);
+    }
   }
+  RecognizeSummary out;
 
   std::vector<scenes::BopResult> results;
   nlohmann::json images = nlohmann::json::array();
   int correct = 0, incorrect = 0, no_detection = 0, with_wrong_part = 0, with_truth = 0;
   std::vector<double> rotation_errors_deg, translation_errors_mm, times_s;
-  ProgressBar progress("recognize", static_cast<long>(frame_ids.size()), "pairs");
+  std::unique_ptr<ProgressBar> progress;
+  if (!options.quiet) {
+    progress =
+        std::make_unique<ProgressBar>("recognize", static_cast<long>(frame_ids.size()), "pairs");
+  }
   for (const int im_id : frame_ids) {
-    progress.Update(static_cast<long>(images.size()));
+    if (progress) progress->Update(static_cast<long>(images.size()));
+    const bool needs_images = source && source->needs_images;
     const scenes::FrameTruth frame =
-        source.needs_images ? reader.ReadFrame(im_id) : reader.ReadFrameTruth(im_id);
-    const Observation observation = source.observe(frame);
+        needs_images ? reader.ReadFrame(im_id) : reader.ReadFrameTruth(im_id);
+    const FrameObservation observation =
+        source ? source->observe(frame) : (*observations)[images.size()];
     const recog::ObservedWireframe& observed = observation.wireframe;
     std::optional<recog::TablePlane> table;
     if (!options.no_table) {
@@ -159,8 +215,11 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options) {
     const recog::MatcherResult result = matcher.Match(observed, table);
     const recog::MatcherStats& stats = result.stats;
     // The time of the whole recognition of the pair: 2-D stage, stereo and matching.
-    const double time_s = observation.seconds + stats.total_s;
+    const double time_s = observation.primitives_s + observation.stereo_s + stats.total_s;
     times_s.push_back(time_s);
+    out.primitives_s.push_back(observation.primitives_s);
+    out.stereo_s.push_back(observation.stereo_s);
+    out.matching_s.push_back(stats.total_s);
 
     nlohmann::json detections = nlohmann::json::array();
     for (const recog::MatchedPart& found : result.parts) {
@@ -253,7 +312,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options) {
                       {"errors", errors}});
   }
 
-  progress.Finish();
+  if (progress) progress->Finish();
   scenes::WriteResultsCsv(results, options.out_csv);
   double mean_s = 0.0, max_s = 0.0;
   for (const double t : times_s) {
@@ -268,6 +327,9 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options) {
                                   {"second_best", options.second_best},
                                   {"table", !options.no_table},
                                   {"thesis_only", options.thesis_only},
+                                  {"scale_mm", options.scale_mm},
+                                  {"reject_threshold", options.reject_threshold},
+                                  {"symmetries", !options.no_symmetries},
                                   {"correct", correct},
                                   {"incorrect", incorrect},
                                   {"no_detection", no_detection},
@@ -281,37 +343,40 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options) {
   cad::WriteFileAtomically(details,
                            nlohmann::json{{"summary", summary}, {"images", images}}.dump(1) + "\n");
 
-  std::cout << fmt::format("palletlab recognize: {} images, {} detections → {} ({})\n",
-                           frame_ids.size(),
-                           results.size(),
-                           options.out_csv,
-                           details.string());
-  if (with_truth > 0) {
-    const auto percent = [&](int count) { return 100.0 * count / with_truth; };
+  const bool observed_images = source ? source->needs_images : options.observations == "stereo";
+  if (!options.quiet) {
+    std::cout << fmt::format("palletlab recognize: {} images, {} detections → {} ({})\n",
+                             frame_ids.size(),
+                             results.size(),
+                             options.out_csv,
+                             details.string());
+    if (with_truth > 0) {
+      const auto percent = [&](int count) { return 100.0 * count / with_truth; };
+      std::cout << fmt::format(
+          "  correct {} ({:.1f} %), incorrect {} ({:.1f} %), no detection {} ({:.1f} %); images "
+          "with "
+          "a "
+          "wrong part accepted {}\n",
+          correct,
+          percent(correct),
+          incorrect,
+          percent(incorrect),
+          no_detection,
+          percent(no_detection),
+          with_wrong_part);
+      std::cout << fmt::format("  median error {:.3f} mm, {:.3f}° over {} matched instances\n",
+                               Median(translation_errors_mm),
+                               Median(rotation_errors_deg),
+                               translation_errors_mm.size());
+    }
     std::cout << fmt::format(
-        "  correct {} ({:.1f} %), incorrect {} ({:.1f} %), no detection {} ({:.1f} %); images with "
-        "a "
-        "wrong part accepted {}\n",
-        correct,
-        percent(correct),
-        incorrect,
-        percent(incorrect),
-        no_detection,
-        percent(no_detection),
-        with_wrong_part);
-    std::cout << fmt::format("  median error {:.3f} mm, {:.3f}° over {} matched instances\n",
-                             Median(translation_errors_mm),
-                             Median(rotation_errors_deg),
-                             translation_errors_mm.size());
+        "  time per pair ({}matching): mean {:.2f} ms, max {:.2f} ms ({} matcher thread{})\n",
+        observed_images ? "2-D stage, stereo and " : "",
+        1e3 * mean_s,
+        1e3 * max_s,
+        options.threads,
+        options.threads == 1 ? "" : "s");
   }
-  std::cout << fmt::format(
-      "  time per pair ({}matching): mean {:.2f} ms, max {:.2f} ms ({} matcher thread{})\n",
-      source.needs_images ? "2-D stage, stereo and " : "",
-      1e3 * mean_s,
-      1e3 * max_s,
-      options.threads,
-      options.threads == 1 ? "" : "s");
-  RecognizeSummary out;
   out.images = static_cast<int>(frame_ids.size());
   out.detections = static_cast<int>(results.size());
   out.correct = correct;
@@ -370,6 +435,15 @@ Command AddRecognizeCommand(CLI::App& parent) {
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app->add_option("--scale-mm", options->scale_mm, "Scale r of the matcher (Table 5-1), mm")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app->add_option("--reject", options->reject_threshold, "Reject threshold δ1 (Table 5-1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app->add_flag("--no-symmetries",
+                options->no_symmetries,
+                "Remove only exact duplicate hypotheses, not symmetric ones (§6.4)");
   app->add_flag("--debug", options->debug, "Log the matcher's per-stage statistics");
   return {app, [options] { RecognizeDataset(*options); }};
 }

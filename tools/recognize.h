@@ -4,6 +4,9 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "recog/observed_wireframe.h"
 
 namespace palletlab::tools {
 
@@ -24,6 +27,21 @@ struct RecognizeCommandOptions {
   bool thesis_only = false;
   int threads = 1;
   bool debug = false;
+  // Matcher settings swept by `palletlab experiment` (thesis §6.4–6.6). scale_mm is r (Table
+  // 5-1); like the thesis's r it scales the other distances too: the symmetry translation
+  // threshold is r and the vertex pair distance r / 2 (0 with thesis_only).
+  double scale_mm = 4.0;
+  double reject_threshold = 0.01;  // δ1 (MatcherOptions::min_support_fraction)
+  bool no_symmetries = false;      // MatcherOptions::use_symmetries = false (§6.4)
+  bool quiet = false;              // no progress bar and no summary on stdout
+};
+
+// The observation of one frame, made once so that several matcher settings can share it.
+struct FrameObservation {
+  int im_id = 0;
+  recog::ObservedWireframe wireframe;
+  double primitives_s = 0.0;  // stereo: the 2-D stage on both images
+  double stereo_s = 0.0;      // stereo: the reconstruction of the wireframe
 };
 
 struct RecognizeSummary {
@@ -37,10 +55,21 @@ struct RecognizeSummary {
   double median_translation_mm = 0.0;
   double mean_time_s = 0.0;  // per pair, everything the source and the matcher did
   double max_time_s = 0.0;
+  // Per pair, in frame order: the 2-D stage (both images), stereo and matching seconds.
+  std::vector<double> primitives_s;
+  std::vector<double> stereo_s;
+  std::vector<double> matching_s;
 };
 
+// The observations of the selected frames (options.observations, .frames and the truth options),
+// in frame order.
+std::vector<FrameObservation> ObserveDataset(const RecognizeCommandOptions& options);
+
 // Recognises every selected frame, writes options.out_csv (BOP results) and the details JSON,
-// prints a summary to stdout. Throws std::runtime_error / std::invalid_argument on bad input.
-RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options);
+// prints a summary to stdout. With `observations` (from ObserveDataset with the same options)
+// the frames are not observed again. Throws std::runtime_error / std::invalid_argument on bad
+// input, or when `observations` do not match the selected frames.
+RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
+                                  const std::vector<FrameObservation>* observations = nullptr);
 
 }  // namespace palletlab::tools

@@ -14,19 +14,12 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
-#include "cad/file_io.h"
 #include "recog/primitives.h"
 #include "scenes/dataset_layout.h"
 #include "scenes/dataset_reader.h"
-#include "scenes/dataset_spec.h"
-#include "scenes/scene_generators.h"
-#include "scenes/scene_geometry.h"
-#include "scenes/scene_json.h"
-#include "scenes/scene_validation.h"
-#include "sim/dataset_generation.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
-#include "tools/progress_bar.h"
+#include "tools/pipeline.h"
 #include "tools/recognize.h"
 #include "tools/score.h"
 
@@ -36,8 +29,8 @@ namespace {
 struct RunOptions {
   std::string out_dir = "palletlab-out";
   std::string spec = "thesis_protocol_quick";
-  std::string dataset;   // an existing dataset instead of --spec
-  std::string frames;    // "a:b"; empty = every frame
+  std::string dataset;  // an existing dataset instead of --spec
+  std::string frames;   // "a:b"; empty = every frame
   int samples_per_pixel = 16;
   std::string observations = "stereo";
   int overlay_frames = 2;  // frames whose 2-D primitives are drawn into primitives/
@@ -51,59 +44,6 @@ void WriteImage(const std::filesystem::path& file, const cv::Mat& image) {
   std::filesystem::create_directories(file.parent_path());
   if (!cv::imwrite(file.string(), image))
     throw std::runtime_error(file.string() + ": cannot write");
-}
-
-// Expands the spec, validates every frame and writes its scene file into scenes/.
-std::vector<scenes::GeneratedFrame> GenerateScenes(const RunOptions& options,
-                                                   const scenes::DatasetSpec& spec,
-                                                   const std::filesystem::path& out) {
-  const auto start = std::chrono::steady_clock::now();
-  const std::vector<scenes::GeneratedFrame> frames = scenes::ExpandDatasetSpec(spec);
-  scenes::PartResolver resolver({});
-  int problems = 0;
-  for (const scenes::GeneratedFrame& frame : frames) {
-    problems += static_cast<int>(
-        scenes::FindSceneProblems({}, frame.scene, scenes::ResolveScene(resolver, frame.scene))
-            .size());
-    cad::WriteFileAtomically(out / "scenes" / fmt::format("{:06}.json", frame.frame_index),
-                             scenes::SceneToJson(frame.scene));
-  }
-  if (problems > 0)
-    throw std::runtime_error(fmt::format("{} problems in the generated scenes", problems));
-  std::cout << fmt::format(
-      "  generate   {} frames of {} ({}), all valid, scene files in scenes/ ({:.1f} s)\n",
-      frames.size(),
-      options.spec,
-      spec.generator,
-      SecondsSince(start));
-  return frames;
-}
-
-void Render(const RunOptions& options,
-            const scenes::DatasetSpec& spec,
-            const std::filesystem::path& dataset) {
-  sim::DatasetGenerationOptions generation;
-  generation.out_folder = dataset.string();
-  generation.resume = true;  // a second run reuses the frames a first one finished
-  if (!options.frames.empty()) generation.frames = ParseFrameRange(options.frames);
-  generation.samples_per_pixel = options.samples_per_pixel;
-  std::unique_ptr<ProgressBar> bar;
-  const sim::DatasetGenerationResult result =
-      sim::GenerateDataset(generation, spec, [&](int done, int total) {
-        if (!bar) bar = std::make_unique<ProgressBar>("rendering", total, "pairs");
-        bar->Update(done);
-      });
-  if (bar) bar->Finish();
-  std::cout << fmt::format(
-      "  render     {} stereo pairs at {} spp into dataset/ (BOP layout: images, depth, masks, "
-      "poses, visible features), {} rendered now, {} already there{}\n",
-      result.frames_written + result.frames_skipped,
-      options.samples_per_pixel,
-      result.frames_written,
-      result.frames_skipped,
-      result.frames_written > 0
-          ? fmt::format(", {:.1f} s per pair", result.seconds / result.frames_written)
-          : std::string());
 }
 
 // The 2-D primitives of the first frames drawn over their images, and the pairs side by side,
@@ -121,12 +61,13 @@ void DrawOverlays(const RunOptions& options,
     cv::Mat images[2];
     for (const int side : {0, 1}) {
       const scenes::GrayImage& gray = side == 0 ? frame.left.gray : frame.right.gray;
-      images[side] = cv::Mat(gray.height_px, gray.width_px, CV_8UC1,
-                             const_cast<std::uint8_t*>(gray.pixels.data()))
-                         .clone();
-      WriteImage(out / "primitives" / (stem + (side == 0 ? "_left.png" : "_right.png")),
-                 recog::DrawPrimitives(images[side],
-                                       recog::DetectPrimitives(primitives, images[side])));
+      images[side] =
+          cv::Mat(
+              gray.height_px, gray.width_px, CV_8UC1, const_cast<std::uint8_t*>(gray.pixels.data()))
+              .clone();
+      WriteImage(
+          out / "primitives" / (stem + (side == 0 ? "_left.png" : "_right.png")),
+          recog::DrawPrimitives(images[side], recog::DetectPrimitives(primitives, images[side])));
     }
     cv::Mat pair;
     cv::hconcat(images[0], images[1], pair);
@@ -134,13 +75,15 @@ void DrawOverlays(const RunOptions& options,
   }
 }
 
-std::vector<int> SelectedFrames(const RunOptions& options, const scenes::DatasetReader& reader) {
+std::vector<int> SelectedFrames(const RunOptions& options,
+                                const scenes::DatasetReader& reader,
+                                const std::filesystem::path& dataset) {
   std::vector<int> ids = reader.FrameIds();
   if (!options.frames.empty()) {
     const auto [first, end] = ParseFrameRange(options.frames);
     std::erase_if(ids, [&](int id) { return id < first || id >= end; });
   }
-  if (ids.empty()) throw std::runtime_error("no frames of " + reader.Folder().string() + " selected");
+  if (ids.empty()) throw std::runtime_error("no frames of " + dataset.string() + " selected");
   return ids;
 }
 
@@ -153,16 +96,15 @@ void Run(const RunOptions& options) {
 
   std::filesystem::path dataset = options.dataset;
   if (dataset.empty()) {
-    // The spec first, so a bad spec fails before anything is rendered.
-    scenes::DatasetSpec spec = std::filesystem::exists(options.spec)
-                                   ? scenes::ReadDatasetSpecFile(options.spec)
-                                   : scenes::BuiltInDatasetSpec(options.spec);
-    GenerateScenes(options, spec, out);
-    dataset = out / "dataset";
-    Render(options, spec, dataset);
+    GenerateRenderOptions generate;
+    generate.spec = options.spec;
+    generate.out_dir = out.string();
+    generate.frames = options.frames;
+    generate.samples_per_pixel = options.samples_per_pixel;
+    dataset = GenerateAndRender(generate);
   }
   const scenes::DatasetReader reader(dataset);
-  const std::vector<int> frame_ids = SelectedFrames(options, reader);
+  const std::vector<int> frame_ids = SelectedFrames(options, reader, dataset);
   DrawOverlays(options, reader, frame_ids, out);
 
   RecognizeCommandOptions recognize;

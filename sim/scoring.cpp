@@ -215,6 +215,9 @@ ScoreReport ScoreResults(const ScoringOptions& options,
   for (int im_id : frame_ids) {
     const auto frame_results = results_of_frame.find(im_id);
     if (options.only_frames_with_results && frame_results == results_of_frame.end()) continue;
+    if (!options.im_ids.empty() &&
+        std::find(options.im_ids.begin(), options.im_ids.end(), im_id) == options.im_ids.end())
+      continue;
     const scenes::FrameTruth truth = dataset.ReadFrameTruth(im_id);
     FrameScore frame;
     frame.im_id = im_id;

@@ -26,6 +26,8 @@ struct ScoringOptions {
   // Score only the frames that have at least one result; false: every frame of the dataset
   // (a frame without results is "no detection" for each of its targets, thesis §6.1).
   bool only_frames_with_results = false;
+  // When not empty, only these frames are scored (the results of other frames are ignored).
+  std::vector<int> im_ids;
   PoseErrorOptions pose_errors;
   VsdOptions vsd;
   // Render VSD (two ray-cast distance maps per estimate–instance pair); false leaves VSD out of

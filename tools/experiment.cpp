@@ -187,19 +187,7 @@ void Experiment(const ExperimentOptions& options) {
   std::map<std::tuple<double, double, bool>, RecognizeSummary> summaries;
   nlohmann::json confusion, default_report_path;
 
-  std::cout << fmt::format(
-      "  {:>6} {:>5} {:>4} | {:>7} {:>9} {:>9} | {:>8} {:>7} {:>8} | {:>9} {:>9}\n",
-      "δ1",
-      "r mm",
-      "sym",
-      "correct",
-      "incorrect",
-      "no detect",
-      "med. mm",
-      "med. °",
-      "MSSD 4mm",
-      "match ms",
-      "max ms");
+  bool header_printed = false;
   for (const Setting& setting : settings) {
     if (figures.contains(setting.Key())) continue;
     const auto setting_start = std::chrono::steady_clock::now();
@@ -220,6 +208,7 @@ void Experiment(const ExperimentOptions& options) {
       score.results = run.out_csv;
       score.out_dir = (out / "default" / "report").string();
       score.no_vsd = options.no_vsd;
+      score.frames = options.frames;
       std::cout << "  ";
       report = ScoreDataset(score);
       confusion = ConfusionJson(report);
@@ -227,10 +216,28 @@ void Experiment(const ExperimentOptions& options) {
     } else {
       sim::ScoringOptions scoring;
       scoring.compute_vsd = false;
+      for (const FrameObservation& observation : observations)
+        scoring.im_ids.push_back(observation.im_id);
       report = sim::ScoreResults(scoring, dataset, scenes::ReadResultsCsv(run.out_csv));
     }
     nlohmann::json json = SettingJson(setting, recognized, report, SecondsSince(setting_start));
     const sim::RecallSummary& s = report.overall;
+    if (!header_printed) {
+      std::cout << fmt::format(
+          "  {:>6} {:>5} {:>4} | {:>7} {:>9} {:>9} | {:>8} {:>7} {:>8} | {:>9} {:>9}\n",
+          "δ1",
+          "r mm",
+          "sym",
+          "correct",
+          "incorrect",
+          "no detect",
+          "med. mm",
+          "med. °",
+          "MSSD 4mm",
+          "match ms",
+          "max ms");
+      header_printed = true;
+    }
     double mssd4 = std::nan("");
     for (size_t i = 0; i < s.mssd_mm_recall.size(); ++i)
       if (report.options.mssd_thresholds_mm[i] == 4.0) mssd4 = s.mssd_mm_recall[i];

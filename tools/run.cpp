@@ -119,6 +119,7 @@ void Run(const RunOptions& options) {
   ScoreCommandOptions score;
   score.dataset = dataset.string();
   score.results = recognize.out_csv;
+  score.frames = options.frames;
   score.out_dir = (out / "report").string();
   std::cout << "  score      ";
   std::cout.flush();

@@ -21,6 +21,7 @@
 #include "scenes/frame_random.h"
 #include "sim/scoring.h"
 #include "tools/command.h"
+#include "tools/frame_range.h"
 #include "tools/report_html.h"
 
 namespace palletlab::tools {
@@ -186,6 +187,14 @@ sim::ScoreReport ScoreDataset(const ScoreCommandOptions& options) {
   sim::ScoringOptions scoring;
   scoring.compute_vsd = !options.no_vsd;
   scoring.min_visib_fract = options.min_visib_fract;
+  if (!options.frames.empty()) {
+    const auto [first, end] = ParseFrameRange(options.frames);
+    for (const int im_id : dataset.FrameIds())
+      if (im_id >= first && im_id < end) scoring.im_ids.push_back(im_id);
+    if (scoring.im_ids.empty())
+      throw std::runtime_error("no frames of " + options.dataset + " in --frames " +
+                               options.frames);
+  }
   const sim::ScoreReport report = sim::ScoreResults(scoring, options.dataset, results);
 
   const std::filesystem::path out(options.out_dir);
@@ -249,6 +258,7 @@ Command AddScoreCommand(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app->add_flag("--no-vsd", options->no_vsd, "Skip VSD (its rendering); AR is then (MSSD+MSPD)/2");
+  app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   app->add_option("--min-visib",
                   options->min_visib_fract,
                   "Instances less visible than this (visib_fract) are not targets (BOP: 0.1)")

@@ -16,6 +16,7 @@ struct ScoreCommandOptions {
   int gallery_frames = 24;
   bool no_vsd = false;
   double min_visib_fract = 0.1;
+  std::string frames;  // "a:b": only frames a to b − 1; empty = every frame
   double perturb_mm = 0.0;
   double perturb_deg = 0.0;
   double perturb_wrong = 0.0;

@@ -45,6 +45,7 @@ struct ExperimentOptions {
   std::uint64_t seed = 1;
   int threads = 1;  // matcher threads; 1 keeps the timings comparable
   bool no_vsd = false;
+  int timing_repeats = 3;  // runs of the with/without-symmetries pair; the fastest time counts
 };
 
 // One matcher setting of the sweeps.
@@ -264,9 +265,22 @@ void Experiment(const ExperimentOptions& options) {
   nlohmann::json scale_sweep = nlohmann::json::array();
   for (const double r : kScalesMm) scale_sweep.push_back(figures.at({0.01, r, true}));
 
-  // Fig. 6-8: matching time integrated over the set, with and without symmetries.
-  const RecognizeSummary& with = summaries.at(default_setting.Key());
-  const RecognizeSummary& without = summaries.at({0.01, 4.0, false});
+  // Fig. 6-8: matching time integrated over the set, with and without symmetries. The machine
+  // may be shared, so both runs are repeated alternately and each pair's fastest time is kept.
+  RecognizeSummary with = summaries.at(default_setting.Key());
+  RecognizeSummary without = summaries.at({0.01, 4.0, false});
+  for (int repeat = 1; repeat < options.timing_repeats; ++repeat) {
+    for (RecognizeSummary* summary : {&with, &without}) {
+      RecognizeCommandOptions run = recognize;
+      run.no_symmetries = summary == &without;
+      run.out_csv = (out / "settings" / "timing_repeat.csv").string();
+      const RecognizeSummary again = RecognizeDataset(run, &observations);
+      for (size_t i = 0; i < summary->matching_s.size(); ++i)
+        summary->matching_s[i] = std::min(summary->matching_s[i], again.matching_s[i]);
+    }
+  }
+  std::filesystem::remove(out / "settings" / "timing_repeat.csv");
+  std::filesystem::remove(out / "settings" / "timing_repeat.json");
   std::vector<double> cumulative_with, cumulative_without;
   std::partial_sum(
       with.matching_s.begin(), with.matching_s.end(), std::back_inserter(cumulative_with));
@@ -298,7 +312,8 @@ void Experiment(const ExperimentOptions& options) {
                                  {"off", figures.at({0.01, 4.0, false})},
                                  {"cumulative_matching_s_on", cumulative_with},
                                  {"cumulative_matching_s_off", cumulative_without},
-                                 {"time_gain", gain}}},
+                                 {"time_gain", gain},
+                                 {"timing_repeats", options.timing_repeats}}},
                                {"timing",
                                 {{"primitives", TimeStatistics(with.primitives_s)},
                                  {"stereo", TimeStatistics(with.stereo_s)},
@@ -370,6 +385,12 @@ Command AddExperimentCommand(CLI::App& parent) {
       ->capture_default_str();
   thesis->add_option("--threads", options->threads, "Matcher threads; 0 = all cores")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  thesis
+      ->add_option("--timing-repeats",
+                   options->timing_repeats,
+                   "Runs with and without symmetries for Fig. 6-8 (fastest time per pair kept)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   thesis->add_flag("--no-vsd", options->no_vsd, "Leave VSD out of the default setting's score too");
   return {app, [options] { Experiment(*options); }};

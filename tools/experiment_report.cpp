@@ -454,7 +454,8 @@ std::string ExperimentReportHtml(const nlohmann::json& e) {
   html += fmt::format(
       "<section id='symmetries'><h2>Fig. 6-8: with and without symmetries</h2>{}<p>Matching "
       "time over the set: {:.3f} s with symmetries, {:.3f} s without: gain {:.1f} % (thesis: "
-      "{:.0f} %, §6.4).</p>{}</section>",
+      "{:.0f} %, §6.4). Each pair's fastest of {} alternate runs; the table below is of the "
+      "first run.</p>{}</section>",
       CumulativeChart(sym),
       sym["cumulative_matching_s_on"].empty()
           ? 0.0
@@ -464,6 +465,7 @@ std::string ExperimentReportHtml(const nlohmann::json& e) {
           : sym["cumulative_matching_s_off"].back().get<double>(),
       100.0 * sym["time_gain"].get<double>(),
       100.0 * thesis["fig_6_8"]["time_gain"].get<double>(),
+      sym["timing_repeats"].get<int>(),
       SettingTable(nlohmann::json::array({sym["on"], sym["off"]})));
 
   const nlohmann::json& t = e["timing"];
@@ -479,7 +481,8 @@ std::string ExperimentReportHtml(const nlohmann::json& e) {
   html += TimingRow("thesis: stereo vision (Sun IPX)", t3["stereo_vision"], 1.0, "s");
   html += TimingRow("thesis: recognition (Sun IPX)", t3["recognition"], 1.0, "s");
   html += fmt::format(
-      "</table><p class='note'>Ours: one thread per stage on this machine{}; the thesis's 200 "
+      "</table><p class='note'>Ours: one thread per stage on this machine{}, matching as the "
+      "fastest of the Fig. 6-8 runs; the thesis's 200 "
       "pairs on a Sun IPX with interpreted TCL-Image scripts for stereo vision.</p></section>",
       e["observations"] == "truth" ? " (truth observations: no 2-D stage or stereo)" : "");
 

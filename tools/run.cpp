@@ -36,8 +36,8 @@ namespace {
 struct RunOptions {
   std::string out_dir = "palletlab-out";
   std::string spec = "thesis_protocol_quick";
-  std::string dataset;   // an existing dataset instead of --spec
-  std::string frames;    // "a:b"; empty = every frame
+  std::string dataset;  // an existing dataset instead of --spec
+  std::string frames;   // "a:b"; empty = every frame
   int samples_per_pixel = 16;
   std::string observations = "stereo";
   int overlay_frames = 2;  // frames whose 2-D primitives are drawn into primitives/
@@ -60,6 +60,7 @@ std::vector<scenes::GeneratedFrame> GenerateScenes(const RunOptions& options,
   const auto start = std::chrono::steady_clock::now();
   const std::vector<scenes::GeneratedFrame> frames = scenes::ExpandDatasetSpec(spec);
   scenes::PartResolver resolver({});
+  std::filesystem::create_directories(out / "scenes");
   int problems = 0;
   for (const scenes::GeneratedFrame& frame : frames) {
     problems += static_cast<int>(
@@ -121,12 +122,13 @@ void DrawOverlays(const RunOptions& options,
     cv::Mat images[2];
     for (const int side : {0, 1}) {
       const scenes::GrayImage& gray = side == 0 ? frame.left.gray : frame.right.gray;
-      images[side] = cv::Mat(gray.height_px, gray.width_px, CV_8UC1,
-                             const_cast<std::uint8_t*>(gray.pixels.data()))
-                         .clone();
-      WriteImage(out / "primitives" / (stem + (side == 0 ? "_left.png" : "_right.png")),
-                 recog::DrawPrimitives(images[side],
-                                       recog::DetectPrimitives(primitives, images[side])));
+      images[side] =
+          cv::Mat(
+              gray.height_px, gray.width_px, CV_8UC1, const_cast<std::uint8_t*>(gray.pixels.data()))
+              .clone();
+      WriteImage(
+          out / "primitives" / (stem + (side == 0 ? "_left.png" : "_right.png")),
+          recog::DrawPrimitives(images[side], recog::DetectPrimitives(primitives, images[side])));
     }
     cv::Mat pair;
     cv::hconcat(images[0], images[1], pair);
@@ -134,13 +136,15 @@ void DrawOverlays(const RunOptions& options,
   }
 }
 
-std::vector<int> SelectedFrames(const RunOptions& options, const scenes::DatasetReader& reader) {
+std::vector<int> SelectedFrames(const RunOptions& options,
+                                const scenes::DatasetReader& reader,
+                                const std::filesystem::path& dataset) {
   std::vector<int> ids = reader.FrameIds();
   if (!options.frames.empty()) {
     const auto [first, end] = ParseFrameRange(options.frames);
     std::erase_if(ids, [&](int id) { return id < first || id >= end; });
   }
-  if (ids.empty()) throw std::runtime_error("no frames of " + reader.Folder().string() + " selected");
+  if (ids.empty()) throw std::runtime_error("no frames of " + dataset.string() + " selected");
   return ids;
 }
 
@@ -162,7 +166,7 @@ void Run(const RunOptions& options) {
     Render(options, spec, dataset);
   }
   const scenes::DatasetReader reader(dataset);
-  const std::vector<int> frame_ids = SelectedFrames(options, reader);
+  const std::vector<int> frame_ids = SelectedFrames(options, reader, dataset);
   DrawOverlays(options, reader, frame_ids, out);
 
   RecognizeCommandOptions recognize;

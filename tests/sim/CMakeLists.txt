@@ -1,1 +1,1 @@
-palletlab_add_tests_in_folder(sim)
+palletlab_add_tests_in_folder(sim SLOW chessboard_calibration)

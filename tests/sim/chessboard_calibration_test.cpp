@@ -4,6 +4,8 @@
 // convention, distortion applied per ray) against OpenCV's.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -95,7 +97,22 @@ TEST(ChessboardCalibration, RecoversIntrinsicsAndDistortionOfTheRenderedCamera) 
   EXPECT_NEAR(K.at<double>(0, 2), truth.cx, 0.005 * truth.cx);
   EXPECT_NEAR(K.at<double>(1, 2), truth.cy, 0.005 * truth.cy);
   EXPECT_NEAR(D.at<double>(0), camera.distortion.k1, 0.015);  // k1; measured −0.109
-  EXPECT_NEAR(D.at<double>(1), camera.distortion.k2, 0.1);    // k2: weak at r <= 0.32; 0.123
+  // k1 and k2 trade off against each other at the radii the image covers (normalised r <= 0.32:
+  // k2 r⁴ is tiny), so k2 alone is weakly determined (0.12–0.16 measured for 0.05); what must be
+  // recovered is the distortion itself: the radial displacement at every radius up to the image
+  // corner within 0.2 px.
+  const double corner_radius =
+      std::hypot(std::max(truth.cx, camera.width_px - 1 - truth.cx) / truth.fx,
+                 std::max(truth.cy, camera.height_px - 1 - truth.cy) / truth.fy);
+  for (double r = 0.05; r <= corner_radius + 1e-9; r += 0.05 * corner_radius) {
+    const auto displacement_px = [&](double k1, double k2) {
+      return truth.fx * r * (k1 * r * r + k2 * r * r * r * r);
+    };
+    EXPECT_NEAR(displacement_px(D.at<double>(0), D.at<double>(1)),
+                displacement_px(camera.distortion.k1, camera.distortion.k2),
+                0.2)
+        << "normalised radius " << r;
+  }
   std::cerr << "chessboard calibration: rms " << rms << " px, K\n"
             << K << "\nD " << D << "\nmax corner error " << max_corner_error_px << " px\n";
 }

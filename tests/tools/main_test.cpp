@@ -2,6 +2,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "tests/testing/run_command.h"
 
 namespace palletlab::tools {
@@ -16,6 +18,25 @@ TEST(PalletlabCommand, HelpListsTheSubcommands) {
   EXPECT_EQ(result.exit_code, 0) << result.err;
   EXPECT_THAT(result.out, HasSubstr("run"));
   EXPECT_THAT(result.out, HasSubstr("--log-level"));
+}
+
+TEST(PalletlabCommand, EverySubcommandHasHelp) {
+  for (const char* verb : {"run",
+                           "models",
+                           "scene",
+                           "dataset",
+                           "render",
+                           "calibrate",
+                           "primitives",
+                           "stereo",
+                           "recognize",
+                           "score",
+                           "bench"}) {
+    const auto result = RunPalletlab(std::string(verb) + " --help");
+    EXPECT_EQ(result.exit_code, 0) << verb << ": " << result.err;
+    EXPECT_THAT(result.out, HasSubstr("Usage: palletlab " + std::string(verb))) << verb;
+    EXPECT_THAT(result.err, Not(HasSubstr("error"))) << verb;
+  }
 }
 
 TEST(PalletlabCommand, VersionNamesEveryLinkedLibrary) {
@@ -59,16 +80,6 @@ TEST(PalletlabCommand, BadLogLevelIsRejected) {
   const auto result = RunPalletlab("--log-level loud run --help");
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_THAT(result.err, HasSubstr("loud"));
-}
-
-TEST(PalletlabCommand, EverySubcommandHasHelp) {
-  const auto help = RunPalletlab("--help");
-  for (const char* verb : {"run", "models", "scene"}) {
-    const auto result = RunPalletlab(std::string(verb) + " --help");
-    EXPECT_EQ(result.exit_code, 0) << verb << ": " << result.err;
-    EXPECT_THAT(result.out, HasSubstr("Usage: palletlab " + std::string(verb)));
-    EXPECT_THAT(result.err, Not(HasSubstr("error")));
-  }
 }
 
 }  // namespace

@@ -34,6 +34,7 @@ std::vector<scenes::GeneratedFrame> GenerateScenes(const GenerateRenderOptions& 
   const auto start = std::chrono::steady_clock::now();
   const std::vector<scenes::GeneratedFrame> frames = scenes::ExpandDatasetSpec(spec);
   scenes::PartResolver resolver({});
+  std::filesystem::create_directories(out / "scenes");
   int problems = 0;
   for (const scenes::GeneratedFrame& frame : frames) {
     problems += static_cast<int>(

@@ -124,6 +124,13 @@ TEST(HypothesisGeneration, SymmetricPartsGiveOneHypothesisPerSymmetryClass) {
     const MatcherOptions options;
     const GenerationResult with = GenerateHypotheses(options, observed, models);
     const GenerationResult without = GenerateHypotheses(options, observed, asymmetric_models);
+    // use_symmetries = false (thesis §6.4) compares up to the identity only, as if the model had
+    // no symmetries.
+    MatcherOptions no_symmetries = options;
+    no_symmetries.use_symmetries = false;
+    EXPECT_EQ(GenerateHypotheses(no_symmetries, observed, models).hypotheses.size(),
+              without.hypotheses.size())
+        << name;
     // No two hypotheses are the same up to a symmetry.
     for (size_t i = 0; i < with.hypotheses.size(); ++i) {
       for (size_t j = i + 1; j < with.hypotheses.size(); ++j) {

@@ -61,13 +61,13 @@ ProjectionMatrix Normalised(const ProjectionMatrix& P) {
 
 Vector12d Flatten(const ProjectionMatrix& P) {
   Vector12d p;
-  for (int r = 0; r < 3; ++r) p.segment<4>(4 * r) = P.row(r).transpose();
+  for (Eigen::Index r = 0; r < 3; ++r) p.segment<4>(4 * r) = P.row(r).transpose();
   return p;
 }
 
 ProjectionMatrix Unflatten(const Vector12d& p) {
   ProjectionMatrix P;
-  for (int r = 0; r < 3; ++r) P.row(r) = p.segment<4>(4 * r).transpose();
+  for (Eigen::Index r = 0; r < 3; ++r) P.row(r) = p.segment<4>(4 * r).transpose();
   return P;
 }
 
@@ -124,8 +124,8 @@ CameraCalibrationResult CalibrateDlt(const std::vector<Eigen::Vector3d>& points_
         std::to_string(spread[0] / spread[2]) + ")");
   }
 
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 12);
-  for (int i = 0; i < n; ++i) {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * static_cast<Eigen::Index>(n), 12);
+  for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector4d X = U * points_in_world[i].homogeneous();
     const Eigen::Vector3d x = T * pixels[i].homogeneous();
     // x × (P X) = 0: rows [0ᵀ, −w Xᵀ, y Xᵀ] and [w Xᵀ, 0ᵀ, −x Xᵀ] (H&Z eq. 7.2), w = 1.

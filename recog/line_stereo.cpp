@@ -215,7 +215,7 @@ std::optional<StereoLine> ReconstructPair(const LineStereoOptions& options,
 // Union–find over line end points (2 k + 0 start, 2 k + 1 end of line k).
 class EndPointGroups {
  public:
-  explicit EndPointGroups(int lines) : parent_(2 * lines) {
+  explicit EndPointGroups(int lines) : parent_(2 * static_cast<std::size_t>(lines)) {
     std::iota(parent_.begin(), parent_.end(), 0);
     members_.resize(parent_.size());
     for (size_t i = 0; i < parent_.size(); ++i) members_[i] = {static_cast<int>(i)};
@@ -485,7 +485,7 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
     }
   }
   std::map<int, int> vertex_of_root;
-  std::vector<int> vertex_of_end(2 * n);
+  std::vector<int> vertex_of_end(2 * static_cast<std::size_t>(n));
   for (int p = 0; p < 2 * n; ++p) {
     const int root = groups.Find(p);
     auto [it, inserted] = vertex_of_root.emplace(root, static_cast<int>(result.vertices_mm.size()));
@@ -498,7 +498,7 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
   for (int k = 0; k < n; ++k) {
     const StereoLine& line = result.lines[k];
     ObservedEdge edge;
-    edge.start = vertex_of_end[2 * k];
+    edge.start = vertex_of_end[2 * static_cast<std::size_t>(k)];
     edge.end = vertex_of_end[2 * k + 1];
     edge.confidence = line.confidence;
     edge.near_epipolar = line.near_epipolar;

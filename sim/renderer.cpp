@@ -284,8 +284,10 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               const int cell = bsdf_strata(s);
               const float bu = sampler.Next1D(), bv = sampler.Next1D();
               if (stratified) {
-                numbers.bsdf = Eigen::Vector2f(Below1((cell % strata + bu) / strata),
-                                               Below1((cell / strata + bv) / strata));
+                // Row and column of the cell in the strata × strata grid (integer division).
+                const int row = cell / strata, column = cell % strata;
+                numbers.bsdf = Eigen::Vector2f(Below1((static_cast<float>(column) + bu) / strata),
+                                               Below1((static_cast<float>(row) + bv) / strata));
               }
               ++camera_rays;
               sum += impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, numbers);

@@ -130,8 +130,9 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
       [&](std::int64_t i, Ray& ray) {
         const std::int64_t pixel = (i / spp) % pixels;
         PixelSampler sampler(workload.seed, 0, pixel, i % spp);
-        const Eigen::Vector2d position(static_cast<double>(pixel % width) - 0.5 + sampler.Next1D(),
-                                       static_cast<double>(pixel / width) - 0.5 + sampler.Next1D());
+        const std::int64_t row = pixel / width, column = pixel % width;
+        const Eigen::Vector2d position(static_cast<double>(column) - 0.5 + sampler.Next1D(),
+                                       static_cast<double>(row) - 0.5 + sampler.Next1D());
         const auto through = rays.RayThrough(position);
         ray = through ? *through : *rays.RayThrough(Eigen::Vector2d(pixel % width, pixel / width));
       },

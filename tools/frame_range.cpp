@@ -1,5 +1,6 @@
 #include "tools/frame_range.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace palletlab::tools {
@@ -18,6 +19,17 @@ std::pair<int, int> ParseFrameRange(const std::string& text) {
   } catch (const std::exception&) {
     throw std::invalid_argument("--frames '" + text + "': expected a:b with 0 <= a <= b");
   }
+}
+
+std::vector<int> SelectFrames(std::vector<int> ids,
+                              const std::string& frames,
+                              const std::string& what) {
+  if (!frames.empty()) {
+    const std::pair<int, int> range = ParseFrameRange(frames);
+    std::erase_if(ids, [&range](int id) { return id < range.first || id >= range.second; });
+  }
+  if (ids.empty()) throw std::runtime_error("no frames of " + what + " selected");
+  return ids;
 }
 
 }  // namespace palletlab::tools

@@ -32,7 +32,7 @@ std::vector<scenes::GeneratedFrame> GenerateScenes(const GenerateRenderOptions& 
                                                    const scenes::DatasetSpec& spec,
                                                    const std::filesystem::path& out) {
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<scenes::GeneratedFrame> frames = scenes::ExpandDatasetSpec(spec);
+  std::vector<scenes::GeneratedFrame> frames = scenes::ExpandDatasetSpec(spec);
   scenes::PartResolver resolver({});
   std::filesystem::create_directories(out / "scenes");
   int problems = 0;
@@ -92,7 +92,7 @@ std::filesystem::path GenerateAndRender(const GenerateRenderOptions& options) {
                                        ? scenes::ReadDatasetSpecFile(options.spec)
                                        : scenes::BuiltInDatasetSpec(options.spec);
   GenerateScenes(options, spec, out);
-  const std::filesystem::path dataset = out / "dataset";
+  std::filesystem::path dataset = out / "dataset";
   Render(options, spec, dataset);
   return dataset;
 }

@@ -250,12 +250,7 @@ std::string Pixels(const std::vector<double>& errors) {
 
 void Run(const PrimitivesCommandOptions& options) {
   const scenes::DatasetReader reader(options.dataset);
-  std::vector<int> frames = reader.FrameIds();
-  if (!options.frames.empty()) {
-    const auto [first, end] = ParseFrameRange(options.frames);
-    std::erase_if(frames, [&](int id) { return id < first || id >= end; });
-  }
-  if (frames.empty()) throw std::runtime_error("no frames of " + options.dataset + " selected");
+  std::vector<int> frames = SelectFrames(reader.FrameIds(), options.frames, options.dataset);
   if (options.method != "canny" && options.method != "thesis") {
     throw std::invalid_argument("--method '" + options.method + "': expected thesis or canny");
   }

@@ -115,12 +115,7 @@ double Median(std::vector<double> values) {
 
 std::vector<int> SelectedFrames(const RecognizeCommandOptions& options,
                                 const scenes::DatasetReader& reader) {
-  std::vector<int> frame_ids = reader.FrameIds();
-  if (!options.frames.empty()) {
-    const auto [first, last] = ParseFrameRange(options.frames);
-    std::erase_if(frame_ids, [&](int id) { return id < first || id >= last; });
-  }
-  return frame_ids;
+  return SelectFrames(reader.FrameIds(), options.frames, options.dataset_dir);
 }
 
 }  // namespace

@@ -75,18 +75,6 @@ void DrawOverlays(const RunOptions& options,
   }
 }
 
-std::vector<int> SelectedFrames(const RunOptions& options,
-                                const scenes::DatasetReader& reader,
-                                const std::filesystem::path& dataset) {
-  std::vector<int> ids = reader.FrameIds();
-  if (!options.frames.empty()) {
-    const auto [first, end] = ParseFrameRange(options.frames);
-    std::erase_if(ids, [&](int id) { return id < first || id >= end; });
-  }
-  if (ids.empty()) throw std::runtime_error("no frames of " + dataset.string() + " selected");
-  return ids;
-}
-
 void Run(const RunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const std::filesystem::path out(options.out_dir);
@@ -104,7 +92,8 @@ void Run(const RunOptions& options) {
     dataset = GenerateAndRender(generate);
   }
   const scenes::DatasetReader reader(dataset);
-  const std::vector<int> frame_ids = SelectedFrames(options, reader, dataset);
+  const std::vector<int> frame_ids =
+      SelectFrames(reader.FrameIds(), options.frames, dataset.string());
   DrawOverlays(options, reader, frame_ids, out);
 
   RecognizeCommandOptions recognize;
@@ -129,8 +118,8 @@ void Run(const RunOptions& options) {
   const auto percent = [&](int n) { return s.targets > 0 ? 100.0 * n / s.targets : 0.0; };
   std::cout << fmt::format(
       "\npalletlab run: {} stereo pairs, {} parts to find\n"
-      "  identity (thesis §6.1)  correct {} ({:.1f} %), incorrect {} ({:.1f} %), no detection {} "
-      "({:.1f} %)\n"
+      "  identity (thesis §6.1)  correct {} ({:.1f} %), no detection {} ({:.1f} %), {} wrong parts "
+      "accepted\n"
       "  pose                    median error {:.2f} mm, {:.2f}°; BOP average recall {:.3f}\n"
       "  time per pair           mean {:.0f} ms, max {:.0f} ms (2-D stage, stereo, matching)\n"
       "  report                  {}\n"
@@ -139,10 +128,9 @@ void Run(const RunOptions& options) {
       s.targets,
       s.correct,
       percent(s.correct),
-      s.incorrect,
-      percent(s.incorrect),
       s.no_detection,
       percent(s.no_detection),
+      s.incorrect,
       s.median_translation_mm,
       s.median_rotation_deg,
       s.ar,

@@ -187,14 +187,8 @@ sim::ScoreReport ScoreDataset(const ScoreCommandOptions& options) {
   sim::ScoringOptions scoring;
   scoring.compute_vsd = !options.no_vsd;
   scoring.min_visib_fract = options.min_visib_fract;
-  if (!options.frames.empty()) {
-    const auto [first, end] = ParseFrameRange(options.frames);
-    for (const int im_id : dataset.FrameIds())
-      if (im_id >= first && im_id < end) scoring.im_ids.push_back(im_id);
-    if (scoring.im_ids.empty())
-      throw std::runtime_error("no frames of " + options.dataset + " in --frames " +
-                               options.frames);
-  }
+  if (!options.frames.empty())
+    scoring.im_ids = SelectFrames(dataset.FrameIds(), options.frames, options.dataset);
   const sim::ScoreReport report = sim::ScoreResults(scoring, options.dataset, results);
 
   const std::filesystem::path out(options.out_dir);

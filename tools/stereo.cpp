@@ -255,12 +255,7 @@ void Run(const StereoCommandOptions& options) {
                                 : recog::LineStereoOptions::EndPoints::kAverage;
   stereo.Check();
 
-  std::vector<int> frame_ids = reader.FrameIds();
-  if (!options.frames.empty()) {
-    const auto [first, end] = ParseFrameRange(options.frames);
-    std::erase_if(frame_ids, [&](int id) { return id < first || id >= end; });
-  }
-  if (frame_ids.empty()) throw std::runtime_error("no frames of " + options.dataset + " selected");
+  std::vector<int> frame_ids = SelectFrames(reader.FrameIds(), options.frames, options.dataset);
   std::map<int, const cad::Part*> parts;
   const std::vector<cad::Part> models = reader.ReadModels();
   for (const cad::Part& part : models) parts[part.obj_id] = &part;

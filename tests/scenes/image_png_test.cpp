@@ -39,7 +39,7 @@ TEST(ImagePng, RgbRoundTripsExactlyInRgbOrderAndIsNotGrey) {
       cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())),
       cv::IMREAD_UNCHANGED);
   ASSERT_EQ(mat.type(), CV_8UC3);
-  EXPECT_EQ(mat.at<cv::Vec3b>(2, 3)[2], rgb.pixels[3 * (2 * 7 + 3)]);
+  EXPECT_EQ(mat.at<cv::Vec3b>(2, 3)[2], rgb.pixels[std::size_t{3} * (2 * 7 + 3)]);
   EXPECT_THAT(Message([&] { DecodeGrayPng(bytes, "rgb.png"); }), HasSubstr("colour type 2"));
   EXPECT_THAT(Message([&] { DecodeRgbPng(EncodePng(testing::Pattern<std::uint8_t>(3, 1)), "g"); }),
               HasSubstr("expected a 8-bit RGB PNG"));

@@ -162,10 +162,10 @@ struct Agreement {
   int truth_samples_near_canny = 0;  // of those, within 1 px of a Canny edge pixel
   int canny_pixels_on_part = 0;
   int canny_pixels_near_truth = 0;  // within 1.5 px of a ground-truth segment
-  double truth_fraction() const {
+  double TruthFraction() const {
     return truth_samples_near_canny / std::max(1.0, static_cast<double>(contrast_samples));
   }
-  double canny_fraction() const {
+  double CannyFraction() const {
     return canny_pixels_near_truth / std::max(1.0, static_cast<double>(canny_pixels_on_part));
   }
 };
@@ -225,17 +225,17 @@ TEST(EdgeTruth, GroundTruthEdgesOfAMattePartLieOnCannyEdges) {
     const EdgeScene scene = RenderPart(part, yaw_deg, MatteGrey());
     const Agreement agreement = Compare(scene);
     std::cout << part << ": " << agreement.contrast_samples << " of " << agreement.truth_samples
-              << " ground-truth samples with contrast, " << agreement.truth_fraction()
-              << " of them within 1 px of Canny; " << agreement.canny_fraction() << " of "
+              << " ground-truth samples with contrast, " << agreement.TruthFraction()
+              << " of them within 1 px of Canny; " << agreement.CannyFraction() << " of "
               << agreement.canny_pixels_on_part << " Canny pixels on the part near the truth\n";
     ASSERT_GT(agreement.truth_samples, 200) << part;
     // Most of the edges show (the test cannot pass by excluding them all).
     EXPECT_GE(agreement.contrast_samples, 0.6 * agreement.truth_samples) << part;
-    EXPECT_GE(agreement.truth_fraction(), 0.95)
+    EXPECT_GE(agreement.TruthFraction(), 0.95)
         << part << ": " << agreement.truth_samples_near_canny << " of "
         << agreement.contrast_samples << " ground-truth samples within 1 px of a Canny edge";
     ASSERT_GT(agreement.canny_pixels_on_part, 100) << part;
-    EXPECT_GE(agreement.canny_fraction(), 0.90)
+    EXPECT_GE(agreement.CannyFraction(), 0.90)
         << part << ": " << agreement.canny_pixels_near_truth << " of "
         << agreement.canny_pixels_on_part << " Canny pixels on the part within 1.5 px of the truth";
   }

@@ -145,7 +145,7 @@ TEST(ApplySensor, DefocusBlurSpreadsALineByItsSigma) {
     for (int c = 0; c < 3; ++c) radiance[3 * (static_cast<size_t>(y) * kSide + 16) + c] = 3.0f;
   }
   const auto pixels = ApplySensor(sensor, kSide, kSide, radiance, 1, 0);
-  const std::uint8_t* row = &pixels[16 * kSide];
+  const std::uint8_t* row = &pixels[std::size_t{16} * kSide];
   double sum = 0.0, moment = 0.0;
   for (int x = 0; x < kSide; ++x) {
     sum += row[x];
@@ -169,7 +169,7 @@ TEST(ApplySensor, VignettingFallsOffWithTheSquaredRadius) {
       ApplySensor(sensor, kSide, kSide, Constant(kSide, kSide, 0.5f, 0.5f, 0.5f), 1, 0);
   // (16, 0) and (0, 16): r² = 256, half of the corner's.
   EXPECT_EQ(pixels[16], std::round(0.5 * 255 * (1 - 0.2)));
-  EXPECT_EQ(pixels[16 * kSide], std::round(0.5 * 255 * (1 - 0.2)));
+  EXPECT_EQ(pixels[std::size_t{16} * kSide], std::round(0.5 * 255 * (1 - 0.2)));
   EXPECT_EQ(pixels[kSide * kSide - 1], std::round(0.5 * 255 * (1 - 0.4)));
 }
 

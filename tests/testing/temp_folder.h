@@ -37,7 +37,7 @@ class TempFolder {
   // Writes `bytes` to `relative` inside the folder (parent folders created); returns the path.
   std::filesystem::path Write(const std::filesystem::path& relative,
                               const std::string& bytes) const {
-    const std::filesystem::path file = path_ / relative;
+    std::filesystem::path file = path_ / relative;
     std::filesystem::create_directories(file.parent_path());
     std::ofstream(file, std::ios::binary) << bytes;
     return file;

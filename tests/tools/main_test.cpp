@@ -31,6 +31,7 @@ TEST(PalletlabCommand, EverySubcommandHasHelp) {
                            "stereo",
                            "recognize",
                            "score",
+                           "experiment",
                            "bench"}) {
     const auto result = RunPalletlab(std::string(verb) + " --help");
     EXPECT_EQ(result.exit_code, 0) << verb << ": " << result.err;

@@ -36,7 +36,7 @@ std::filesystem::path RenderTinyDataset(const std::filesystem::path& folder) {
   spec.random_pallet.max_parts = 1;
   const std::filesystem::path spec_file = folder / "spec.json";
   std::ofstream(spec_file) << scenes::DatasetSpecToJson(spec);
-  const std::filesystem::path dataset = folder / "dataset";
+  std::filesystem::path dataset = folder / "dataset";
   const auto made =
       RunPalletlab("dataset " + spec_file.string() + " --out " + dataset.string() + " --threads 2");
   EXPECT_EQ(made.exit_code, 0) << made.err;

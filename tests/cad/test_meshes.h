@@ -177,4 +177,31 @@ inline TriangleMesh TriangleSoup(const TriangleMesh& mesh) {
   return soup;
 }
 
+// A UV sphere about the origin: poles on ±z, `rings` bands of latitude, `segments` of longitude.
+inline TriangleMesh UvSphere(double radius_mm, int rings, int segments) {
+  TriangleMesh mesh;
+  mesh.vertices_mm.push_back({0, 0, radius_mm});
+  for (int i = 1; i < rings; ++i) {
+    const double theta = std::numbers::pi * i / rings;
+    for (int j = 0; j < segments; ++j) {
+      const double phi = 2 * std::numbers::pi * j / segments;
+      mesh.vertices_mm.push_back(radius_mm * Eigen::Vector3d(std::sin(theta) * std::cos(phi),
+                                                             std::sin(theta) * std::sin(phi),
+                                                             std::cos(theta)));
+    }
+  }
+  mesh.vertices_mm.push_back({0, 0, -radius_mm});
+  const int south = static_cast<int>(mesh.vertices_mm.size()) - 1;
+  const auto ring = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) {
+    mesh.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+    mesh.triangles.push_back({south, ring(rings - 1, j + 1), ring(rings - 1, j)});
+    for (int i = 1; i + 1 < rings; ++i) {
+      mesh.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      mesh.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+  }
+  return mesh;
+}
+
 }  // namespace palletlab::cad::test_meshes

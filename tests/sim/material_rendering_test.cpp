@@ -11,6 +11,7 @@
 
 #include "sim/renderer.h"
 #include "sim/sensor.h"
+#include "tests/cad/test_meshes.h"
 
 namespace palletlab::sim {
 namespace {
@@ -21,31 +22,7 @@ cad::TriangleMesh Rectangle(double x0, double x1, double y0, double y1) {
   return {{{x0, y0, 0}, {x1, y0, 0}, {x1, y1, 0}, {x0, y1, 0}}, {{0, 1, 2}, {0, 2, 3}}};
 }
 
-cad::TriangleMesh UvSphere(double radius_mm, int rings, int segments) {
-  cad::TriangleMesh mesh;
-  mesh.vertices_mm.push_back({0, 0, radius_mm});
-  for (int i = 1; i < rings; ++i) {
-    const double theta = kPi * i / rings;
-    for (int j = 0; j < segments; ++j) {
-      const double phi = 2 * kPi * j / segments;
-      mesh.vertices_mm.push_back(radius_mm * Eigen::Vector3d(std::sin(theta) * std::cos(phi),
-                                                             std::sin(theta) * std::sin(phi),
-                                                             std::cos(theta)));
-    }
-  }
-  mesh.vertices_mm.push_back({0, 0, -radius_mm});
-  const int south = static_cast<int>(mesh.vertices_mm.size()) - 1;
-  const auto ring = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
-  for (int j = 0; j < segments; ++j) {
-    mesh.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
-    mesh.triangles.push_back({south, ring(rings - 1, j + 1), ring(rings - 1, j)});
-    for (int i = 1; i + 1 < rings; ++i) {
-      mesh.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
-      mesh.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
-    }
-  }
-  return mesh;
-}
+using cad::test_meshes::UvSphere;
 
 // A camera 650 mm above the origin looking straight down: image x along world +x, image y along
 // world −y.

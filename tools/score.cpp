@@ -189,7 +189,7 @@ sim::ScoreReport ScoreDataset(const ScoreCommandOptions& options) {
   scoring.min_visib_fract = options.min_visib_fract;
   if (!options.frames.empty())
     scoring.im_ids = SelectFrames(dataset.FrameIds(), options.frames, options.dataset);
-  const sim::ScoreReport report = sim::ScoreResults(scoring, options.dataset, results);
+  sim::ScoreReport report = sim::ScoreResults(scoring, options.dataset, results);
 
   const std::filesystem::path out(options.out_dir);
   std::filesystem::create_directories(out);

@@ -108,7 +108,7 @@ std::vector<TruthSegment> TruthSegments(const scenes::FrameTruth& frame,
       for (const Eigen::Vector4d& piece : edge.segments_px) {
         std::array<double, 2> t{};
         bool ok = true;
-        for (int end = 0; end < 2; ++end) {
+        for (Eigen::Index end = 0; end < 2; ++end) {
           const auto ray = scenes::BackProjectRay(true_left, piece.segment<2>(2 * end));
           if (!ray) {
             ok = false;

@@ -77,7 +77,13 @@ case "$mode" in
     configure_and_build "$here/build/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPALLETLAB_SANITIZE=ON \
       -DPALLETLAB_BUILD_BENCHMARKS=OFF
     log "testing under AddressSanitizer + UndefinedBehaviorSanitizer"
-    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    # alloc_dealloc_mismatch=0 and tools/lsan.supp: Debian's OpenCV 4.6 ximgproc EdgeDrawing (the
+    # peer detector of `palletlab primitives`) frees a new[] buffer with delete and leaks small
+    # buffers inside libopencv_ximgproc; its bugs, not ours (ASan cannot scope the mismatch check
+    # to one library, LeakSanitizer can scope its suppression).
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:alloc_dealloc_mismatch=0 \
+      LSAN_OPTIONS="suppressions=$here/tools/lsan.supp" \
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --test-dir "$here/build/asan" --output-on-failure -j "$jobs"
     ;;
 esac

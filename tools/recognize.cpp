@@ -1,8 +1,8 @@
 // `palletlab recognize --dataset DIR --out results.csv`: runs the wireframe matcher (thesis
 // chapter 5) on every frame of a dataset and writes BOP results (poses in the left camera frame)
 // plus a JSON of per-image details. The observation comes from a source: `truth` builds it from
-// the ground truth (features visible in both views, optional noise), `stereo` will run
-// DetectPrimitives on both images and reconstruct the wireframe once the stereo stage exists.
+// the ground truth (features visible in both views, optional noise), `stereo` runs
+// DetectPrimitives on both images and reconstructs the wireframe (recog/stereo.h).
 // With ground truth present it prints the thesis's §6.1 counts (correct / incorrect / no
 // detection) and the median pose errors (minimised over the part's symmetries).
 #include "tools/recognize.h"
@@ -173,6 +173,9 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
   const std::vector<int> frame_ids = SelectedFrames(options, reader);
+  // Create the output folder before the work, not after it.
+  const std::filesystem::path out_folder = std::filesystem::path(options.out_csv).parent_path();
+  if (!out_folder.empty()) std::filesystem::create_directories(out_folder);
   if (observations != nullptr) {
     bool same = observations->size() == frame_ids.size();
     for (size_t i = 0; same && i < frame_ids.size(); ++i)
@@ -234,26 +237,35 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                             {"rotation_unresolved", found.rotation_unresolved}});
     }
 
-    // §6.1: correct when a right part is among the accepted hypotheses, incorrect when only
-    // wrong parts are, no detection when none is.
+    // §6.1: correct when a right part is among the accepted hypotheses; incorrect counts every
+    // accepted hypothesis of a wrong model (zero or more per image, so an image can be correct
+    // and incorrect at once, and the three counts need not sum to the images); no detection when
+    // no hypothesis is accepted. The same definitions as `palletlab score`.
     std::string outcome = "no truth";
     nlohmann::json errors = nlohmann::json::array();
     if (!frame.left.gt.empty()) {
       ++with_truth;
-      bool right = false, wrong = false;
+      bool right = false;
+      int wrong = 0;
       for (const recog::MatchedPart& found : result.parts) {
         const bool in_truth =
             std::any_of(frame.left.gt.begin(), frame.left.gt.end(), [&](const scenes::GtPose& gt) {
               return gt.obj_id == found.obj_id;
             });
-        (in_truth ? right : wrong) = true;
+        if (in_truth) {
+          right = true;
+        } else {
+          ++wrong;
+        }
       }
-      if (wrong) ++with_wrong_part;
-      if (right) {
-        ++correct;
+      incorrect += wrong;
+      if (wrong > 0) ++with_wrong_part;
+      if (right) ++correct;
+      if (right && wrong > 0) {
+        outcome = "correct and incorrect";
+      } else if (right) {
         outcome = "correct";
-      } else if (wrong) {
-        ++incorrect;
+      } else if (wrong > 0) {
         outcome = "incorrect";
       } else {
         ++no_detection;

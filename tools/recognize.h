@@ -47,7 +47,9 @@ struct FrameObservation {
 struct RecognizeSummary {
   int images = 0;
   int detections = 0;
-  // Thesis §6.1 counts over the images with ground truth.
+  // Thesis §6.1 counts over the images with ground truth: images where a right part was
+  // accepted, accepted hypotheses of a wrong part (any number per image), images where nothing
+  // was accepted.
   int correct = 0;
   int incorrect = 0;
   int no_detection = 0;

@@ -26,8 +26,11 @@
 #include "recog/primitives.h"
 #include "scenes/calibration_file.h"
 #include "scenes/dataset_reader.h"
+#include "scenes/scene_geometry.h"
+#include "sim/noise_renders.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
+#include "tools/stereo_precision.h"
 
 namespace palletlab::tools {
 namespace {
@@ -45,6 +48,9 @@ struct StereoCommandOptions {
   std::string input = "detected";  // or "truth": the ground-truth visible features as primitives
   double match_mm = 3.0;
   double min_visible_px = 20.0;
+  // Precision (thesis §4.4.6): renders of each frame with independent sensor noise; 0 = off.
+  int precision_renders = 0;
+  int precision_min_renders = 0;  // a feature found in fewer renders has no spread; 0 = N / 2
 };
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
@@ -229,7 +235,175 @@ struct Accumulator {
   int pairs = 0;
 };
 
+struct PrecisionAccumulator {
+  std::vector<LineSpread> lines;
+  std::vector<CircleSpread> circles;
+  int frames = 0, renders = 0;
+  int renders_equal_to_dataset = 0;  // repeat 0 reproduces the dataset's images exactly
+  double render_s = 0.0, noise_s = 0.0, recognise_s = 0.0;
+};
+
+// The spread of the frame's reconstructions over options.precision_renders renders that differ
+// only in sensor noise: radiance path traced once, the sensor applied per render.
+void PrecisionOfFrame(const StereoCommandOptions& options,
+                      const scenes::FrameTruth& frame,
+                      scenes::PartResolver& resolver,
+                      const recog::PrimitiveOptions& primitive_options,
+                      const recog::StereoOptions& stereo,
+                      const recog::StereoCameras& cameras,
+                      const std::vector<TruthSegment>& truth,
+                      const std::vector<TruthCircle>& truth_circles,
+                      PrecisionAccumulator& total) {
+  auto start = std::chrono::steady_clock::now();
+  const scenes::ResolvedScene resolved = scenes::ResolveScene(resolver, frame.scene);
+  const sim::StereoRadiance radiance = sim::RenderStereoRadiance(frame.scene, resolved);
+  total.render_s += SecondsSince(start);
+  std::vector<PrecisionTruthSegment> segments;
+  for (const TruthSegment& s : truth) segments.push_back({s.a, s.b});
+  std::vector<cad::Circle3d> circles;
+  for (const TruthCircle& c : truth_circles) circles.push_back(c.circle);
+  std::vector<RenderedLine> lines;
+  std::vector<RenderedCircle> found_circles;
+  for (int repeat = 0; repeat < options.precision_renders; ++repeat) {
+    start = std::chrono::steady_clock::now();
+    const scenes::GrayImage left_gray = sim::NoisyGrayImage(radiance, radiance.left, 0, repeat);
+    const scenes::GrayImage right_gray = sim::NoisyGrayImage(radiance, radiance.right, 1, repeat);
+    total.noise_s += SecondsSince(start);
+    if (repeat == 0 && left_gray.pixels == frame.left.gray.pixels &&
+        right_gray.pixels == frame.right.gray.pixels) {
+      ++total.renders_equal_to_dataset;
+    }
+    start = std::chrono::steady_clock::now();
+    const auto as_mat = [](const scenes::GrayImage& image) {
+      return cv::Mat(
+          image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+    };
+    const recog::StereoResult result =
+        recog::ReconstructStereo(stereo,
+                                 cameras,
+                                 recog::DetectPrimitives(primitive_options, as_mat(left_gray)),
+                                 recog::DetectPrimitives(primitive_options, as_mat(right_gray)));
+    total.recognise_s += SecondsSince(start);
+    const recog::ObservedWireframe& wireframe = result.wireframe;
+    std::vector<std::array<Eigen::Vector3d, 2>> ends;
+    std::vector<double> angles_deg;
+    for (size_t k = 0; k < wireframe.edges.size(); ++k) {
+      ends.push_back({wireframe.vertices_mm[wireframe.edges[k].start],
+                      wireframe.vertices_mm[wireframe.edges[k].end]});
+      angles_deg.push_back(result.lines.lines[k].epipolar_angle_rad * 180.0 / M_PI);
+    }
+    const std::vector<RenderedLine> render_lines =
+        AssociateLines(repeat, segments, ends, angles_deg, options.match_mm);
+    lines.insert(lines.end(), render_lines.begin(), render_lines.end());
+    std::vector<cad::Circle3d> render_circles;
+    for (const recog::ObservedCircle& c : wireframe.circles) render_circles.push_back(c.circle);
+    const std::vector<RenderedCircle> associated =
+        AssociateCircles(repeat, circles, render_circles);
+    found_circles.insert(found_circles.end(), associated.begin(), associated.end());
+    ++total.renders;
+  }
+  const int min_renders = options.precision_min_renders > 0
+                              ? options.precision_min_renders
+                              : std::max(2, options.precision_renders / 2);
+  for (const LineSpread& s : LineSpreads(lines, segments, min_renders)) total.lines.push_back(s);
+  for (const CircleSpread& s : CircleSpreads(found_circles, circles, min_renders)) {
+    total.circles.push_back(s);
+  }
+  ++total.frames;
+}
+
+// The precision table and its JSON.
+nlohmann::json ReportPrecision(const StereoCommandOptions& options,
+                               const PrecisionAccumulator& total) {
+  std::cout << fmt::format(
+      "  precision over {} renders per frame with independent sensor noise ({} frames; radiance "
+      "path traced once per frame, {}/{} first renders identical to the dataset's images):\n",
+      options.precision_renders,
+      total.frames,
+      total.renders_equal_to_dataset,
+      total.frames);
+  std::cout << "    s.d. of a line's end points over the renders, mm, by its angle to the epipolar "
+               "lines (total / perpendicular to the edge):\n";
+  std::cout << fmt::format("    {:>12} {:>6} {:>9} {:>9} {:>9} {:>9}\n",
+                           "angle (deg)",
+                           "lines",
+                           "median",
+                           "mean",
+                           "median ⊥",
+                           "mean ⊥");
+  constexpr size_t kBins = kPrecisionAngleBinsDeg.size() - 1;
+  std::array<std::vector<double>, kBins> sd, across;
+  std::vector<double> all_sd, all_across;
+  for (const LineSpread& s : total.lines) {
+    const int bin = PrecisionAngleBin(s.epipolar_angle_deg);
+    sd[bin].push_back(s.end_point_sd_mm);
+    across[bin].push_back(s.end_point_across_sd_mm);
+    all_sd.push_back(s.end_point_sd_mm);
+    all_across.push_back(s.end_point_across_sd_mm);
+  }
+  nlohmann::json bins = nlohmann::json::array();
+  const auto row = [&](const std::string& label,
+                       const std::vector<double>& total_sd,
+                       const std::vector<double>& across_sd) {
+    const Summary a = Summarise(total_sd), b = Summarise(across_sd);
+    std::cout << fmt::format("    {:>12} {:>6} {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f}\n",
+                             label,
+                             a.count,
+                             a.median,
+                             a.mean,
+                             b.median,
+                             b.mean);
+    return nlohmann::json{{"lines", a.count},
+                          {"end_point_sd_mm", SummaryJson(a)},
+                          {"end_point_across_sd_mm", SummaryJson(b)}};
+  };
+  for (size_t bin = 0; bin < kBins; ++bin) {
+    const double lo = kPrecisionAngleBinsDeg[bin], hi = std::floor(kPrecisionAngleBinsDeg[bin + 1]);
+    nlohmann::json b = row(fmt::format("{:.0f}–{:.0f}", lo, hi), sd[bin], across[bin]);
+    b["angle_deg"] = {lo, hi};
+    bins.push_back(b);
+  }
+  const nlohmann::json all = row("all", all_sd, all_across);
+  std::vector<double> centre, radius, normal;
+  for (const CircleSpread& s : total.circles) {
+    centre.push_back(s.centre_sd_mm);
+    radius.push_back(s.radius_sd_mm);
+    normal.push_back(s.normal_sd_deg);
+  }
+  const Summary c = Summarise(centre), r = Summarise(radius), n = Summarise(normal);
+  std::cout << fmt::format(
+      "    circles: {} found in enough renders; s.d. over the renders, median / mean: centre "
+      "{:.3f} / {:.3f} mm, radius {:.3f} / {:.3f} mm, normal {:.3f} / {:.3f} deg\n",
+      c.count,
+      c.median,
+      c.mean,
+      r.median,
+      r.mean,
+      n.median,
+      n.mean);
+  std::cout << fmt::format(
+      "    time: path tracing {:.1f} s per frame, sensor {:.2f} s and 2-D + stereo {:.2f} s per "
+      "render\n",
+      total.render_s / std::max(1, total.frames),
+      total.noise_s / std::max(1, total.renders),
+      total.recognise_s / std::max(1, total.renders));
+  return {{"renders_per_frame", options.precision_renders},
+          {"frames", total.frames},
+          {"first_render_equal_to_dataset", total.renders_equal_to_dataset},
+          {"lines_by_epipolar_angle", bins},
+          {"lines", all},
+          {"circles",
+           {{"count", c.count},
+            {"centre_sd_mm", SummaryJson(c)},
+            {"radius_sd_mm", SummaryJson(r)},
+            {"normal_sd_deg", SummaryJson(n)}}}};
+}
+
 void Run(const StereoCommandOptions& options) {
+  if (options.precision_renders > 0 && options.input == "truth") {
+    throw std::invalid_argument(
+        "--precision-renders needs --input detected: the truth primitives have no noise");
+  }
   const scenes::DatasetReader reader(options.dataset);
   const scenes::StereoCalibration truth_calibration = reader.ReadCalibration();
   const scenes::StereoCalibration calibration =
@@ -263,6 +437,8 @@ void Run(const StereoCommandOptions& options) {
   if (!options.out_dir.empty()) std::filesystem::create_directories(out);
 
   Accumulator total;
+  PrecisionAccumulator precision;
+  scenes::PartResolver resolver(scenes::ResolveOptions{});
   for (const int im_id : frame_ids) {
     const scenes::FrameTruth frame = reader.ReadFrame(im_id);
     const auto as_mat = [](const scenes::GrayImage& image) {
@@ -385,6 +561,17 @@ void Run(const StereoCommandOptions& options) {
       circles_json.push_back(circle_json);
     }
     for (size_t t = 0; t < truth_circles.size(); ++t) total.recalled_circles += circle_found[t];
+    if (options.precision_renders > 0) {
+      PrecisionOfFrame(options,
+                       frame,
+                       resolver,
+                       primitive_options,
+                       stereo,
+                       cameras,
+                       truth,
+                       truth_circles,
+                       precision);
+    }
 
     if (!options.out_dir.empty()) {
       nlohmann::json vertices_json = nlohmann::json::array();
@@ -503,8 +690,11 @@ void Run(const StereoCommandOptions& options) {
       1000 * total.lines_s / pairs,
       1000 * total.circles_s / pairs);
 
+  const nlohmann::json precision_json =
+      options.precision_renders > 0 ? ReportPrecision(options, precision) : nlohmann::json();
+
   if (!options.out_dir.empty()) {
-    const nlohmann::json summary = {
+    nlohmann::json summary = {
         {"dataset", options.dataset},
         {"calibration", options.calibration.empty() ? "dataset" : options.calibration},
         {"circle_method", options.circle_method},
@@ -533,6 +723,7 @@ void Run(const StereoCommandOptions& options) {
           {"stereo", 1000 * total.stereo_s / pairs},
           {"lines", 1000 * total.lines_s / pairs},
           {"circles", 1000 * total.circles_s / pairs}}}};
+    if (options.precision_renders > 0) summary["precision"] = precision_json;
     cad::WriteFileAtomically(out / "stereo_summary.json", summary.dump(2) + "\n");
     std::cout << "  wrote " << total.pairs << " frame files and stereo_summary.json to "
               << std::filesystem::absolute(out).string() << "\n";
@@ -584,6 +775,19 @@ Command AddStereoCommand(CLI::App& parent) {
                   options->match_mm,
                   "A line whose end points are this close to a model edge counts as found, mm")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app->add_option("--precision-renders",
+                  options->precision_renders,
+                  "Also measure the precision: re-render each frame this many times with "
+                  "independent sensor noise (radiance traced once) and report the spread of every "
+                  "line and circle; 0 = off (thesis: 10)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  app->add_option("--precision-min-renders",
+                  options->precision_min_renders,
+                  "A feature found in fewer renders gets no spread; 0 = half the renders (at "
+                  "least 2)")
+      ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   return {app, [options] { Run(*options); }};
 }

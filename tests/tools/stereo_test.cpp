@@ -97,6 +97,26 @@ TEST_F(StereoCommand, CalibrationFileAndFrameRange) {
   EXPECT_THAT(none.err, HasSubstr("no frames"));
 }
 
+TEST_F(StereoCommand, PrecisionOverNoiseRenders) {
+  // Three renders with independent sensor noise: the first reproduces the dataset's images (the
+  // radiance is traced again, the sensor applied with the frame's own seed), and the table and
+  // the summary's "precision" section report the spread.
+  const std::filesystem::path out = folder_->Path() / "precision";
+  const auto result = RunPalletlab("stereo --dataset " + Dataset().string() +
+                                   " --precision-renders 3 --out " + out.string());
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_THAT(result.out, HasSubstr("precision over 3 renders"));
+  EXPECT_THAT(result.out, HasSubstr("1/1 first renders identical to the dataset's images"));
+  EXPECT_THAT(result.out, HasSubstr("15–45"));
+  const std::string summary = ReadText(out / "stereo_summary.json");
+  EXPECT_THAT(summary, HasSubstr("\"precision\""));
+  EXPECT_THAT(summary, HasSubstr("\"lines_by_epipolar_angle\""));
+  const auto truth = RunPalletlab("stereo --dataset " + Dataset().string() +
+                                  " --input truth --precision-renders 3");
+  EXPECT_EQ(truth.exit_code, 1);
+  EXPECT_THAT(truth.err, HasSubstr("--precision-renders needs --input detected"));
+}
+
 TEST(StereoCommandArguments, HelpAndBadArguments) {
   const auto help = RunPalletlab("stereo --help");
   EXPECT_EQ(help.exit_code, 0);

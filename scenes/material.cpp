@@ -46,6 +46,8 @@ const std::map<std::string, Material>& Presets() {
     p["wood"] = Diffuse({0.45, 0.32, 0.20});
     p["pallet"] = Diffuse({0.35, 0.35, 0.35});
     p["black"] = Diffuse({0.04, 0.04, 0.04});
+    // Office paper, matte (the printed sheets of thesis §4.5.7).
+    p["paper"] = Diffuse({0.80, 0.80, 0.80});
     return p;
   }();
   return presets;

@@ -79,6 +79,28 @@ void CheckFields(const Scene& scene) {
     Require(scene.clutter[i].size_mm.minCoeff() > 0.0, at + ".size_mm must be positive");
     CheckMaterialName(scene, scene.clutter[i].material, at + ".material");
   }
+  for (size_t i = 0; i < scene.printed_sheets.size(); ++i) {
+    const PrintedSheet& sheet = scene.printed_sheets[i];
+    const std::string at = "printed_sheets[" + std::to_string(i) + "]";
+    Require(sheet.size_mm.allFinite() && sheet.size_mm.minCoeff() > 0.0,
+            at + ".size_mm must be positive");
+    Require(std::isfinite(sheet.thickness_mm) && sheet.thickness_mm > 0.0,
+            at + ".thickness_mm must be positive");
+    Require(std::isfinite(sheet.yaw_deg) && sheet.xy_mm.allFinite(),
+            at + ": yaw_deg and xy_mm must be finite");
+    CheckMaterialName(scene, sheet.paper_material, at + ".paper_material");
+    CheckMaterialName(scene, sheet.ink_material, at + ".ink_material");
+    for (size_t c = 0; c < sheet.circles.size(); ++c) {
+      const PrintedCircle& circle = sheet.circles[c];
+      const std::string circle_at = at + ".circles[" + std::to_string(c) + "]";
+      Require(std::isfinite(circle.radius_mm) && circle.radius_mm > 0.0,
+              circle_at + ".radius_mm must be positive");
+      Require(circle.centre_mm.allFinite() && ((circle.centre_mm.cwiseAbs().array() +
+                                                circle.radius_mm) <= 0.5 * sheet.size_mm.array())
+                                                  .all(),
+              circle_at + " must lie on the sheet");
+    }
+  }
   Require(!scene.lights.empty(), "lights: a scene needs at least one light");
   for (size_t i = 0; i < scene.lights.size(); ++i) {
     CheckLight(scene.lights[i], "lights[" + std::to_string(i) + "]");
@@ -106,6 +128,16 @@ void CheckFields(const Scene& scene) {
   }
 }
 
+Eigen::Isometry3d WorldFromSheet(const PrintedSheet& sheet) {
+  if (sheet.world_from_sheet) return *sheet.world_from_sheet;
+  Eigen::Isometry3d world_from_sheet = Eigen::Isometry3d::Identity();
+  world_from_sheet.linear() =
+      Eigen::AngleAxisd(sheet.yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  world_from_sheet.translation() =
+      Eigen::Vector3d(sheet.xy_mm.x(), sheet.xy_mm.y(), sheet.thickness_mm);
+  return world_from_sheet;
+}
+
 Scene DefaultScene() {
   Scene scene;
   scene.rig = DefaultRig();
@@ -131,9 +163,9 @@ Scene DefaultScene() {
 
 std::ostream& operator<<(std::ostream& os, const Scene& scene) {
   return os << "Scene{pallet " << scene.pallet.size_mm.transpose() << " mm, " << scene.parts.size()
-            << " parts, " << scene.clutter.size() << " clutter, " << scene.lights.size()
-            << " lights, " << scene.render.samples_per_pixel << " spp, seed " << scene.render.seed
-            << "}";
+            << " parts, " << scene.clutter.size() << " clutter, " << scene.printed_sheets.size()
+            << " printed sheets, " << scene.lights.size() << " lights, "
+            << scene.render.samples_per_pixel << " spp, seed " << scene.render.seed << "}";
 }
 
 }  // namespace palletlab::scenes

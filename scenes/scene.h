@@ -64,6 +64,33 @@ struct ClutterItem {
   std::string material = "black";
 };
 
+// A dark disk printed on a sheet, in the sheet's frame (x, y on its printed face), mm.
+struct PrintedCircle {
+  Eigen::Vector2d centre_mm = Eigen::Vector2d::Zero();
+  double radius_mm = 20.0;
+};
+
+// A flat sheet of paper with dark disks printed on it (thesis §4.5.7: "drawings of circles
+// obtained using a drawing program and a laser printer", Tables 4-2 and 4-3): a thin box of
+// size_mm × thickness_mm whose printed face is the paper material with the ink material inside
+// the disks. Sheet frame: origin at the centre of the printed face, x, y along its sides (size
+// x by y), z out of the printed face. The pose is world_from_sheet when given, else the sheet
+// lies printed face up on the pallet (face at z = thickness_mm), centred at xy_mm, turned by
+// yaw_deg about +z. Not a part: it is rendered and occludes, and its circles are feature truth.
+struct PrintedSheet {
+  Eigen::Vector2d size_mm = Eigen::Vector2d(297, 210);  // A4 landscape
+  double thickness_mm = 0.1;
+  std::optional<Eigen::Isometry3d> world_from_sheet;
+  Eigen::Vector2d xy_mm = Eigen::Vector2d::Zero();
+  double yaw_deg = 0.0;
+  std::string paper_material = "paper";
+  std::string ink_material = "black";
+  std::vector<PrintedCircle> circles;
+};
+
+// The sheet's pose (see PrintedSheet).
+Eigen::Isometry3d WorldFromSheet(const PrintedSheet& sheet);
+
 enum class LightType { kRectangle, kTube, kPoint, kAmbient };
 
 // A light. Rectangle: centre `position_mm`, emitting on the side of `normal`,
@@ -107,6 +134,7 @@ struct Scene {
   Pallet pallet;
   std::vector<PlacedPart> parts;
   std::vector<ClutterItem> clutter;
+  std::vector<PrintedSheet> printed_sheets;
   std::vector<Light> lights;
   StereoRig rig;
   Sensor sensor;

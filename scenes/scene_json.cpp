@@ -180,6 +180,55 @@ json ClutterToJson(const ClutterItem& item) {
           {"material", item.material}};
 }
 
+PrintedCircle ReadPrintedCircle(const json& value, const JsonLocation& at) {
+  PrintedCircle circle;
+  JsonObjectReader(value, at)
+      .Optional("centre_mm", circle.centre_mm)
+      .Optional("radius_mm", circle.radius_mm)
+      .Finish();
+  return circle;
+}
+
+PrintedSheet ReadPrintedSheet(const json& value, const JsonLocation& at) {
+  PrintedSheet sheet;
+  JsonObjectReader reader(value, at);
+  reader.Optional("size_mm", sheet.size_mm).Optional("thickness_mm", sheet.thickness_mm);
+  if (const json* pose = reader.Find("world_from_sheet")) {
+    Eigen::Isometry3d world_from_sheet;
+    ReadJsonValue(*pose, at.Child("world_from_sheet"), world_from_sheet);
+    sheet.world_from_sheet = world_from_sheet;
+  }
+  reader.Optional("xy_mm", sheet.xy_mm)
+      .Optional("yaw_deg", sheet.yaw_deg)
+      .Optional("paper_material", sheet.paper_material)
+      .Optional("ink_material", sheet.ink_material)
+      .OptionalArray<PrintedCircle>("circles", sheet.circles, ReadPrintedCircle)
+      .Finish();
+  if (sheet.world_from_sheet && (reader.Has("xy_mm") || reader.Has("yaw_deg"))) {
+    ThrowJsonError(at, "give either 'world_from_sheet' or 'xy_mm'/'yaw_deg', not both");
+  }
+  return sheet;
+}
+
+json PrintedSheetToJson(const PrintedSheet& sheet) {
+  json circles = json::array();
+  for (const PrintedCircle& c : sheet.circles) {
+    circles.push_back({{"centre_mm", ToJson(c.centre_mm)}, {"radius_mm", c.radius_mm}});
+  }
+  json out = {{"size_mm", ToJson(sheet.size_mm)},
+              {"thickness_mm", sheet.thickness_mm},
+              {"paper_material", sheet.paper_material},
+              {"ink_material", sheet.ink_material},
+              {"circles", circles}};
+  if (sheet.world_from_sheet) {
+    out["world_from_sheet"] = ToJson(*sheet.world_from_sheet);
+  } else {
+    out["xy_mm"] = ToJson(sheet.xy_mm);
+    out["yaw_deg"] = sheet.yaw_deg;
+  }
+  return out;
+}
+
 Light ReadLight(const json& value, const JsonLocation& at) {
   Light light;
   JsonObjectReader reader(value, at);
@@ -256,6 +305,7 @@ Scene SceneFromJsonValue(const json& value, const JsonLocation& at) {
   if (const json* v = reader.Find("pallet")) scene.pallet = ReadPallet(*v, at.Child("pallet"));
   reader.OptionalArray<PlacedPart>("parts", scene.parts, ReadPlacedPart)
       .OptionalArray<ClutterItem>("clutter", scene.clutter, ReadClutter)
+      .OptionalArray<PrintedSheet>("printed_sheets", scene.printed_sheets, ReadPrintedSheet)
       .OptionalArray<Light>("lights", scene.lights, ReadLight);
   if (const json* v = reader.Find("rig")) scene.rig = ReadStereoRig(*v, at.Child("rig"));
   if (const json* v = reader.Find("sensor")) scene.sensor = ReadSensor(*v, at.Child("sensor"));
@@ -295,17 +345,22 @@ json SceneToJsonValue(const Scene& scene) {
   json parts = json::array(), clutter = json::array(), lights = json::array();
   for (const PlacedPart& p : scene.parts) parts.push_back(PlacedPartToJson(p));
   for (const ClutterItem& c : scene.clutter) clutter.push_back(ClutterToJson(c));
+  json sheets = json::array();
+  for (const PrintedSheet& s : scene.printed_sheets) sheets.push_back(PrintedSheetToJson(s));
   for (const Light& l : scene.lights) lights.push_back(LightToJson(l));
   json materials = json::object();
   for (const auto& [name, m] : scene.materials) materials[name] = MaterialToJson(m);
-  return {{"pallet", PalletToJson(scene.pallet)},
-          {"parts", parts},
-          {"clutter", clutter},
-          {"lights", lights},
-          {"rig", StereoRigToJson(scene.rig)},
-          {"sensor", SensorToJson(scene.sensor)},
-          {"render", RenderToJson(scene.render)},
-          {"materials", materials}};
+  json out = {{"pallet", PalletToJson(scene.pallet)},
+              {"parts", parts},
+              {"clutter", clutter},
+              {"lights", lights},
+              {"rig", StereoRigToJson(scene.rig)},
+              {"sensor", SensorToJson(scene.sensor)},
+              {"render", RenderToJson(scene.render)},
+              {"materials", materials}};
+  // Written only when present, so the scene files of datasets without sheets keep their bytes.
+  if (!scene.printed_sheets.empty()) out["printed_sheets"] = sheets;
+  return out;
 }
 
 std::string SceneToJson(const Scene& scene) { return SceneToJsonValue(scene).dump(2) + "\n"; }

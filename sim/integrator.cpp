@@ -92,8 +92,8 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     if (depth >= options_.max_depth) break;
 
     const ShadingObject& object = objects_[hit->instance];
-    const Bsdf& bsdf = object.bsdf;
     const Eigen::Vector3d point = ray.origin_mm + hit->t * ray.direction;
+    const Bsdf& bsdf = object.BsdfAt(point);
     const Eigen::Vector3d& normal_geometric = hit->normal_world;
     // Opaque materials are two-sided: shade on the side of the viewer. Glass keeps the outward
     // normal, which tells inside from outside.

@@ -14,6 +14,7 @@
 #include "sim/embree_scene.h"
 #include "sim/lights.h"
 #include "sim/materials.h"
+#include "sim/printed_sheet.h"
 #include "sim/sampling.h"
 
 namespace palletlab::sim {
@@ -37,6 +38,12 @@ struct ShadingObject {
   Bsdf bsdf;
   // The material's grain direction (the object's x axis), world frame; the local tangent u.
   Eigen::Vector3f tangent_world = Eigen::Vector3f::UnitX();
+  // A printed sheet's disks (sim/printed_sheet.h): the ink's BSDF where the pattern says.
+  std::shared_ptr<const PatternShading> pattern = nullptr;
+
+  const Bsdf& BsdfAt(const Eigen::Vector3d& point_world) const {
+    return pattern && pattern->InkAtWorld(point_world) ? pattern->ink : bsdf;
+  }
 };
 
 // Ray counts of one or more paths (integers, so sums are independent of thread order).

@@ -143,6 +143,18 @@ RenderInput BuildRenderInput(const scenes::Scene& scene, const std::vector<Place
                              scenes::ResolveMaterial(item.material, scene.materials),
                              next_id++});
   }
+  for (const scenes::PrintedSheet& sheet : scene.printed_sheets) {
+    input.meshes.push_back(PrintedSheetMesh(sheet));
+    auto pattern = std::make_shared<PrintedPattern>();
+    pattern->ink = scenes::ResolveMaterial(sheet.ink_material, scene.materials);
+    pattern->thickness_mm = sheet.thickness_mm;
+    pattern->circles = sheet.circles;
+    input.objects.push_back({static_cast<int>(input.meshes.size()) - 1,
+                             scenes::WorldFromSheet(sheet),
+                             scenes::ResolveMaterial(sheet.paper_material, scene.materials),
+                             next_id++,
+                             pattern});
+  }
   return input;
 }
 
@@ -177,6 +189,10 @@ Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
     impl_->shading[instance] =
         ShadingObject{Bsdf(object.material),
                       (object.world_from_object.linear() * Eigen::Vector3d::UnitX()).cast<float>()};
+    if (object.pattern) {
+      impl_->shading[instance].pattern =
+          MakePatternShading(*object.pattern, object.world_from_object);
+    }
   }
   impl_->scene.Commit();
   impl_->lights = std::make_unique<LightSet>(input.lights);

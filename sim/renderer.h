@@ -18,6 +18,7 @@
 #include "scenes/pinhole_camera.h"
 #include "scenes/scene.h"
 #include "sim/camera_rays.h"
+#include "sim/printed_sheet.h"
 
 namespace palletlab::sim {
 
@@ -26,8 +27,11 @@ struct RenderObject {
   int mesh = 0;  // index into RenderInput::meshes
   Eigen::Isometry3d world_from_object = Eigen::Isometry3d::Identity();
   scenes::Material material;
-  // Id in the instance raster: 0 the pallet (background), 1..N the parts, then clutter.
+  // Id in the instance raster: 0 the pallet (background), 1..N the parts, then clutter, then
+  // the printed sheets.
   int instance_id = 0;
+  // Printed sheets: the ink disks on the paper `material`, in the object frame; null otherwise.
+  std::shared_ptr<const PrintedPattern> pattern = nullptr;
 };
 
 struct RenderInput {
@@ -55,7 +59,8 @@ cad::TriangleMesh PalletMesh(const scenes::Pallet& pallet);
 cad::TriangleMesh ClutterMesh(const scenes::ClutterItem& item);
 
 // The render input of `scene` with these parts: the pallet (instance id 0), the parts in order
-// (ids 1..N; one mesh per distinct pointer), the clutter (ids N + 1, ...), the scene's lights,
+// (ids 1..N; one mesh per distinct pointer), the clutter (ids N + 1, ...), the printed sheets
+// (after the clutter; paper material with the ink pattern), the scene's lights,
 // sensor and render settings. Pallet and clutter materials are resolved by name against
 // scene.materials and the presets. Throws std::invalid_argument for a null mesh or an unknown
 // material.

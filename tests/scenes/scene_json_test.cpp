@@ -108,6 +108,48 @@ TEST(SceneJson, MaterialsCanStartFromAPreset) {
   EXPECT_EQ(scene.materials.at("shiny"), expected);
 }
 
+TEST(SceneJson, PrintedSheetsRoundTripAndBadFieldsAreNamed) {
+  Scene scene = DefaultScene();
+  PrintedSheet on_pallet;
+  on_pallet.xy_mm << 12.5, -3.25;
+  on_pallet.yaw_deg = 1.0 / 3.0;
+  on_pallet.circles = {{Eigen::Vector2d(-40, 10), 14.85}, {Eigen::Vector2d(40, 10), 19.8}};
+  PrintedSheet posed;
+  posed.size_mm << 210, 148;
+  posed.thickness_mm = 0.2;
+  posed.ink_material = "pallet";
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.rotate(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()));
+  pose.translation() << 1, 2, 3;
+  posed.world_from_sheet = pose;
+  scene.printed_sheets = {on_pallet, posed};
+  const std::string text = SceneToJson(scene);
+  const Scene back = SceneFromJson(text, "sheets.json");
+  EXPECT_EQ(SceneToJson(back), text);
+  ASSERT_EQ(back.printed_sheets.size(), 2u);
+  EXPECT_EQ(back.printed_sheets[0].yaw_deg, 1.0 / 3.0);
+  ASSERT_EQ(back.printed_sheets[0].circles.size(), 2u);
+  EXPECT_EQ(back.printed_sheets[0].circles[1].radius_mm, 19.8);
+  ASSERT_TRUE(back.printed_sheets[1].world_from_sheet.has_value());
+  EXPECT_EQ(back.printed_sheets[1].world_from_sheet->matrix(), pose.matrix());
+  EXPECT_EQ(WorldFromSheet(back.printed_sheets[1]).matrix(), pose.matrix());
+  EXPECT_NEAR(WorldFromSheet(back.printed_sheets[0]).translation().z(), 0.1, 1e-15);
+
+  EXPECT_THAT(ErrorOf(R"({"printed_sheets": [{"circles": [{"radius": 3}]}]})"),
+              HasSubstr("bad.json: /printed_sheets/0/circles/0/radius: unknown key 'radius'"));
+  EXPECT_THAT(ErrorOf(R"({"printed_sheets": [{"circles": [{"radius_mm": -3}]}]})"),
+              HasSubstr("printed_sheets[0].circles[0].radius_mm must be positive"));
+  EXPECT_THAT(ErrorOf(R"({"printed_sheets": [{"circles": [{"centre_mm": [140, 0]}]}]})"),
+              HasSubstr("printed_sheets[0].circles[0] must lie on the sheet"));
+  EXPECT_THAT(ErrorOf(R"({"printed_sheets": [{"ink_material": "ink"}]})"),
+              HasSubstr("printed_sheets[0].ink_material"));
+  EXPECT_THAT(ErrorOf(R"({"printed_sheets": [{"yaw_deg": 3, "world_from_sheet": )" +
+                      std::string(R"({"R": [1, 0, 0, 0, 1, 0, 0, 0, 1], "t": [0, 0, 0]}}]})")),
+              HasSubstr("give either 'world_from_sheet' or 'xy_mm'/'yaw_deg'"));
+  // A scene without sheets writes no "printed_sheets" key (older scene files keep their bytes).
+  EXPECT_THAT(SceneToJson(DefaultScene()), ::testing::Not(HasSubstr("printed_sheets")));
+}
+
 TEST(ReadSceneFile, MissingFileIsNamed) {
   try {
     ReadSceneFile("/nonexistent/scene.json");

@@ -26,6 +26,7 @@ Command AddRecognizeCommand(CLI::App& parent);
 Command AddScoreCommand(CLI::App& parent);
 Command AddBenchCommand(CLI::App& parent);
 Command AddExperimentCommand(CLI::App& parent);
+Command AddCircleSheetsCommand(CLI::App& parent);
 
 // The text of `palletlab --version`: our version and every library linked, with its version.
 std::string VersionText();

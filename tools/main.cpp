@@ -83,7 +83,8 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddRecognizeCommand(app),
                                    palletlab::tools::AddScoreCommand(app),
                                    palletlab::tools::AddBenchCommand(app),
-                                   palletlab::tools::AddExperimentCommand(app)};
+                                   palletlab::tools::AddExperimentCommand(app),
+                                   palletlab::tools::AddCircleSheetsCommand(app)};
 
   try {
     app.parse(argc, argv);

@@ -1,5 +1,5 @@
-// `palletlab circle-sheets` on its first sheet placement (24 disks of radius 14.85 mm) at one
-// sample per pixel: both methods find most disks, with centre errors of a few % of the radius.
+// `palletlab circle-sheets` on its first sheet placement (24 disks of radius 14.85 mm) at four
+// samples per pixel: both methods find most disks, with centre errors of a few % of the radius.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -21,7 +21,7 @@ using testing::RunPalletlab;
 TEST(CircleSheetsCommand, OnePlacementReproducesTheTables) {
   const TempFolder folder("circle_sheets_cmd");
   const auto result =
-      RunPalletlab("circle-sheets --frames 0:1 --spp 1 --out " + (folder.Path() / "out").string());
+      RunPalletlab("circle-sheets --frames 0:1 --spp 4 --out " + (folder.Path() / "out").string());
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_THAT(result.out, HasSubstr("1 sheet placements"));
   EXPECT_THAT(result.out, HasSubstr("Table 4-2"));

@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 namespace palletlab::recog {
 namespace {
@@ -91,7 +92,51 @@ bool AxesAgree(const PrimitiveScoringOptions& options,
   return true;
 }
 
+// Bilinear grey level at (x, y); nothing outside the pixel centres' hull. Hand-written: the few
+// hundred samples per image do not warrant cv::remap's maps.
+std::optional<double> Bilinear(const cv::Mat& grey, const Eigen::Vector2d& p) {
+  const int x0 = static_cast<int>(std::floor(p.x())), y0 = static_cast<int>(std::floor(p.y()));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= grey.cols || y0 + 1 >= grey.rows) return std::nullopt;
+  const double fx = p.x() - x0, fy = p.y() - y0;
+  const auto at = [&](int x, int y) { return static_cast<double>(grey.at<std::uint8_t>(y, x)); };
+  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+         fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+}
+
 }  // namespace
+
+LineContrast MeasureLineContrast(const PrimitiveScoringOptions& options,
+                                 const cv::Mat& grey,
+                                 const Eigen::Vector2d& start_px,
+                                 const Eigen::Vector2d& end_px) {
+  if (grey.type() != CV_8UC1) {
+    throw std::invalid_argument("MeasureLineContrast: the image must be CV_8UC1");
+  }
+  LineContrast result;
+  result.noise_grey = options.min_noise_grey;
+  const double length = (end_px - start_px).norm();
+  if (!(length > 1e-9)) return result;
+  const Eigen::Vector2d u = (end_px - start_px) / length;
+  const Eigen::Vector2d normal(-u.y(), u.x());
+  constexpr double kEndClearance = 3.0;
+  const double first = std::min(kEndClearance, length / 2), last = length - first;
+  std::vector<double> differences;
+  for (double t = first; t <= last + 1e-9; t += 1.0) {
+    const Eigen::Vector2d p = start_px + t * u;
+    const auto left = Bilinear(grey, p + options.contrast_offset_px * normal);
+    const auto right = Bilinear(grey, p - options.contrast_offset_px * normal);
+    if (left && right) differences.push_back(*left - *right);
+  }
+  result.samples = static_cast<int>(differences.size());
+  if (differences.empty()) return result;
+  const double median = Median(differences);
+  std::vector<double> deviations;
+  for (const double d : differences) deviations.push_back(std::abs(d - median));
+  result.contrast_grey = std::abs(median);
+  result.noise_grey =
+      std::max(options.min_noise_grey, 1.4826 * Median(deviations) / std::numbers::sqrt2);
+  return result;
+}
 
 void PrimitiveScoringOptions::Check() const {
   const auto positive = [](double value, const char* field) {
@@ -125,6 +170,9 @@ void PrimitiveScoringOptions::Check() const {
   positive(max_centre_error_px, "max_centre_error_px");
   non_negative(max_axis_error_px, "max_axis_error_px");
   non_negative(max_axis_error_fraction, "max_axis_error_fraction");
+  positive(contrast_offset_px, "contrast_offset_px");
+  non_negative(min_contrast_sigma, "min_contrast_sigma");
+  positive(min_noise_grey, "min_noise_grey");
 }
 
 void PrimitiveCounts::Add(const PrimitiveCounts& other) {
@@ -133,6 +181,8 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   truth_lines += other.truth_lines;
   truth_lines_found += other.truth_lines_found;
   truth_lines_found_one_to_one += other.truth_lines_found_one_to_one;
+  truth_lines_in_image += other.truth_lines_in_image;
+  truth_lines_in_image_found += other.truth_lines_in_image_found;
   truth_line_length_px += other.truth_line_length_px;
   covered_line_length_px += other.covered_line_length_px;
   detected_lines += other.detected_lines;
@@ -152,6 +202,9 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
 double PrimitiveCounts::LineRecall() const { return Ratio(truth_lines_found, truth_lines); }
 double PrimitiveCounts::LineRecallOneToOne() const {
   return Ratio(truth_lines_found_one_to_one, truth_lines);
+}
+double PrimitiveCounts::LineRecallInImage() const {
+  return Ratio(truth_lines_in_image_found, truth_lines_in_image);
 }
 double PrimitiveCounts::LineCoverage() const {
   return Ratio(covered_line_length_px, truth_line_length_px);
@@ -192,8 +245,12 @@ double VisibleFraction(const scenes::ProjectedCircle& circle) {
 PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
                                const scenes::ViewFeatures& truth,
                                const std::vector<int>& obj_ids,
-                               const DetectedPrimitives& detected) {
+                               const DetectedPrimitives& detected,
+                               const cv::Mat& grey) {
   options.Check();
+  if (!grey.empty() && grey.type() != CV_8UC1) {
+    throw std::invalid_argument("ScorePrimitives: the image must be CV_8UC1");
+  }
   if (truth.size() != obj_ids.size()) {
     throw std::invalid_argument("ScorePrimitives: " + std::to_string(truth.size()) +
                                 " instances of features but " + std::to_string(obj_ids.size()) +
@@ -239,13 +296,33 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     }
   }
   std::vector<bool> piece_eligible(pieces.size());
+  std::map<std::tuple<int, int, int>, int> score_of_piece;  // index into truth_line_scores
   for (int p = 0; p < static_cast<int>(pieces.size()); ++p) {
     const TruthPiece& piece = pieces[p];
     piece_eligible[p] = piece.length > options.min_truth_line_length_px;
     if (!piece_eligible[p]) continue;
     const double covered = UnionLength(covered_piece[p]);
+    TruthLineScore line_score;
+    line_score.instance = piece.instance;
+    line_score.edge = piece.edge;
+    line_score.piece = piece.piece;
+    line_score.length_px = piece.length;
+    if (!grey.empty()) {
+      line_score.contrast = MeasureLineContrast(options, grey, piece.start, piece.end);
+    }
+    line_score.coverage = covered / piece.length;
+    line_score.compatible_detections = static_cast<int>(covered_piece[p].size());
+    for (const auto& [t0, t1] : covered_piece[p]) {
+      line_score.best_overlap = std::max(line_score.best_overlap, (t1 - t0) / piece.length);
+    }
+    score_of_piece[{piece.instance, piece.edge, piece.piece}] =
+        static_cast<int>(score.truth_line_scores.size());
+    score.truth_line_scores.push_back(line_score);
+    const bool in_image =
+        line_score.contrast && line_score.contrast->Ratio() >= options.min_contrast_sigma;
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[piece.instance]]}) {
       counts->truth_lines += 1;
+      counts->truth_lines_in_image += in_image ? 1 : 0;
       counts->truth_line_length_px += piece.length;
       counts->covered_line_length_px += covered;
     }
@@ -281,8 +358,14 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
   }
   score.line_matches = match_pieces(options.share_line_detections);
   for (const LineMatch& match : score.line_matches) {
+    TruthLineScore& line_score =
+        score.truth_line_scores[score_of_piece.at({match.instance, match.edge, match.piece})];
+    line_score.found = true;
+    const bool in_image =
+        line_score.contrast && line_score.contrast->Ratio() >= options.min_contrast_sigma;
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[match.instance]]}) {
       counts->truth_lines_found += 1;
+      counts->truth_lines_in_image_found += in_image ? 1 : 0;
       counts->end_point_errors_px.push_back(match.end_errors_px[0]);
       counts->end_point_errors_px.push_back(match.end_errors_px[1]);
     }
@@ -379,6 +462,20 @@ std::ostream& operator<<(std::ostream& os, const LineMatch& match) {
   return os << "LineMatch{instance " << match.instance << ", edge " << match.edge << ", piece "
             << match.piece << ", detection " << match.detection << ", overlap " << match.overlap_px
             << " px, end errors " << match.end_errors_px.transpose() << " px}";
+}
+
+std::ostream& operator<<(std::ostream& os, const LineContrast& contrast) {
+  return os << "LineContrast{" << contrast.contrast_grey << " grey, noise " << contrast.noise_grey
+            << " grey, " << contrast.samples << " samples}";
+}
+
+std::ostream& operator<<(std::ostream& os, const TruthLineScore& score) {
+  os << "TruthLineScore{instance " << score.instance << ", edge " << score.edge << ", piece "
+     << score.piece << ", " << score.length_px << " px, ";
+  if (score.contrast) os << *score.contrast << ", ";
+  return os << (score.found ? "found" : "missed") << ", best overlap " << score.best_overlap
+            << ", coverage " << score.coverage << ", " << score.compatible_detections
+            << " compatible}";
 }
 
 std::ostream& operator<<(std::ostream& os, const EllipseMatch& match) {

@@ -23,6 +23,12 @@
 //    correct detection of a short or split edge is not a false one). The ground truth holds only
 //    the parts' model edges: pallet edges, shadows and the outlines of curved surfaces are real
 //    image lines but count as false detections, so precision is a lower bound.
+// Contrast (when the image is given). For each eligible piece, the grey levels are sampled
+// bilinearly every pixel along it (3 px kept clear of either end) at ±contrast_offset_px across
+// it; its contrast is |median(left − right)| and its noise σ the robust s.d. of one pixel,
+// 1.4826 · MAD(left − right) / √2 (at least min_noise_grey). A piece whose contrast is below
+// min_contrast_sigma · σ is "not in the image": no detector can see it. Recall over the other
+// pieces is reported beside the overall recall, which counts every eligible piece.
 // Ellipse matching. A ground-truth circle is eligible for recall when at least
 // min_circle_visible_fraction of its parameter range is visible and its full major axis is at
 // least min_major_axis_px. A detection matches a circle when the centres are at most
@@ -34,6 +40,8 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <opencv2/core.hpp>
+#include <optional>
 #include <ostream>
 #include <vector>
 
@@ -55,6 +63,9 @@ struct PrimitiveScoringOptions {
   double max_centre_error_px = 3.0;
   double max_axis_error_px = 2.0;
   double max_axis_error_fraction = 0.1;
+  double contrast_offset_px = 2.0;  // sampling distance either side of a piece
+  double min_contrast_sigma = 2.0;  // contrast below this many σ: not in the image
+  double min_noise_grey = 0.5;      // floor of σ (8-bit quantisation alone gives 0.29)
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
@@ -73,6 +84,10 @@ struct PrimitiveCounts {
   int truth_lines = 0;        // eligible ground-truth pieces
   int truth_lines_found = 0;  // matched (detections shared per share_line_detections)
   int truth_lines_found_one_to_one = 0;
+  // Eligible pieces with contrast ≥ min_contrast_sigma · σ ("in the image") and those found; 0
+  // when no image was given to ScorePrimitives.
+  int truth_lines_in_image = 0;
+  int truth_lines_in_image_found = 0;
   double truth_line_length_px = 0.0;
   double covered_line_length_px = 0.0;
   int detected_lines = 0;       // detections counted for precision (no part: overall only)
@@ -89,6 +104,7 @@ struct PrimitiveCounts {
   // Ratios; NaN when the denominator is 0.
   double LineRecall() const;
   double LineRecallOneToOne() const;
+  double LineRecallInImage() const;  // recall over the pieces in the image (see the file comment)
   double LineCoverage() const;
   double LinePrecision() const;
   double EllipseRecall() const;
@@ -108,6 +124,34 @@ struct LineMatch {
   Eigen::Vector2d end_errors_px = Eigen::Vector2d::Zero();  // at G's start and end
 };
 
+// Grey-level contrast across a straight piece of edge (see the file comment).
+struct LineContrast {
+  double contrast_grey = 0.0;  // |median(left − right)|
+  double noise_grey = 0.0;     // σ of one pixel, at least min_noise_grey
+  int samples = 0;             // sample pairs inside the image
+  double Ratio() const { return contrast_grey / noise_grey; }
+};
+
+// Samples `grey` (CV_8UC1) across the segment start → end (see the file comment). With no
+// sample inside the image, contrast 0 and noise min_noise_grey.
+LineContrast MeasureLineContrast(const PrimitiveScoringOptions& options,
+                                 const cv::Mat& grey,
+                                 const Eigen::Vector2d& start_px,
+                                 const Eigen::Vector2d& end_px);
+
+// The score of one eligible ground-truth piece, for diagnosis.
+struct TruthLineScore {
+  int instance = 0;
+  int edge = 0;
+  int piece = 0;
+  double length_px = 0.0;
+  std::optional<LineContrast> contrast;  // when the image was given
+  bool found = false;                    // per share_line_detections
+  double best_overlap = 0.0;  // largest fraction of the piece one compatible detection covers
+  double coverage = 0.0;      // fraction covered by the union of compatible detections
+  int compatible_detections = 0;
+};
+
 struct EllipseMatch {
   int instance = 0;
   int circle = 0;  // index into InstanceFeatures::circles
@@ -120,18 +164,21 @@ struct PrimitiveScore {
   PrimitiveCounts overall;
   std::map<int, PrimitiveCounts> by_obj_id;  // recall and errors of each part's features
   std::vector<LineMatch> line_matches;
+  std::vector<TruthLineScore> truth_line_scores;  // every eligible piece
   std::vector<EllipseMatch> ellipse_matches;
   std::vector<bool> line_is_true;     // per detected line (false also when too short to count)
   std::vector<bool> ellipse_is_true;  // per detected ellipse
 };
 
 // Scores one image. `truth` and `obj_ids` are indexed by gt index (ViewTruth::features and the
-// obj_id of ViewTruth::gt). Throws std::invalid_argument when their sizes differ or the options
-// are bad.
+// obj_id of ViewTruth::gt). `grey`, when not empty, is the image (CV_8UC1) the detections come
+// from: it gives each piece its contrast. Throws std::invalid_argument when their sizes differ,
+// the image is not CV_8UC1, or the options are bad.
 PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
                                const scenes::ViewFeatures& truth,
                                const std::vector<int>& obj_ids,
-                               const DetectedPrimitives& detected);
+                               const DetectedPrimitives& detected,
+                               const cv::Mat& grey = cv::Mat());
 
 // Fraction of the circle's parameter range that is visible, in [0, 1].
 double VisibleFraction(const scenes::ProjectedCircle& circle);
@@ -139,5 +186,7 @@ double VisibleFraction(const scenes::ProjectedCircle& circle);
 std::ostream& operator<<(std::ostream& os, const PrimitiveCounts& counts);
 std::ostream& operator<<(std::ostream& os, const LineMatch& match);
 std::ostream& operator<<(std::ostream& os, const EllipseMatch& match);
+std::ostream& operator<<(std::ostream& os, const LineContrast& contrast);
+std::ostream& operator<<(std::ostream& os, const TruthLineScore& score);
 
 }  // namespace palletlab::recog

@@ -43,6 +43,9 @@ struct PrimitivesCommandOptions {
   std::string method = "thesis";
   std::string preset = "render";
   bool peers = true;
+  double max_line_distance_px = recog::PrimitiveScoringOptions{}.max_line_distance_px;
+  double max_line_angle_deg =
+      recog::PrimitiveScoringOptions{}.max_line_angle_rad * 180.0 / std::numbers::pi;
 };
 
 // One detector run on one grey image.
@@ -224,6 +227,9 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"line_recall", number(c.LineRecall())},
           {"truth_lines_found_one_to_one", c.truth_lines_found_one_to_one},
           {"line_recall_one_to_one", number(c.LineRecallOneToOne())},
+          {"truth_lines_in_image", c.truth_lines_in_image},
+          {"truth_lines_in_image_found", c.truth_lines_in_image_found},
+          {"line_recall_in_image", number(c.LineRecallInImage())},
           {"line_coverage", number(c.LineCoverage())},
           {"detected_lines", c.detected_lines},
           {"true_detected_lines", c.true_detected_lines},
@@ -237,6 +243,24 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"ellipse_precision", number(c.EllipsePrecision())},
           {"median_centre_error_px", number(recog::Median(c.centre_errors_px))},
           {"median_axis_error_px", number(recog::Median(c.axis_errors_px))}};
+}
+
+// Every eligible ground-truth piece with its contrast and how it was found (for diagnosis).
+nlohmann::json TruthLinesJson(const std::vector<recog::TruthLineScore>& scores) {
+  nlohmann::json lines = nlohmann::json::array();
+  for (const recog::TruthLineScore& t : scores) {
+    lines.push_back({{"instance", t.instance},
+                     {"edge", t.edge},
+                     {"piece", t.piece},
+                     {"length_px", t.length_px},
+                     {"contrast_grey", t.contrast ? t.contrast->contrast_grey : 0.0},
+                     {"noise_grey", t.contrast ? t.contrast->noise_grey : 0.0},
+                     {"found", t.found},
+                     {"best_overlap", t.best_overlap},
+                     {"coverage", t.coverage},
+                     {"compatible_detections", t.compatible_detections}});
+  }
+  return lines;
 }
 
 std::string Percent(double ratio) {
@@ -263,7 +287,10 @@ void Run(const PrimitivesCommandOptions& options) {
   } else if (options.preset != "thesis") {
     throw std::invalid_argument("--preset '" + options.preset + "': expected render or thesis");
   }
-  const recog::PrimitiveScoringOptions scoring;
+  recog::PrimitiveScoringOptions scoring;
+  scoring.max_line_distance_px = options.max_line_distance_px;
+  scoring.max_line_angle_rad = options.max_line_angle_deg * std::numbers::pi / 180.0;
+  scoring.Check();
   const std::filesystem::path out(options.out_dir);
   if (!options.out_dir.empty()) std::filesystem::create_directories(out / "overlays");
 
@@ -296,10 +323,11 @@ void Run(const PrimitivesCommandOptions& options) {
         recog::DetectedPrimitives detected = detectors[d].detect(grey);
         detected.seconds = ThreadCpuSeconds() - start_s;
         const recog::PrimitiveScore score =
-            recog::ScorePrimitives(scoring, view.features, obj_ids, detected);
+            recog::ScorePrimitives(scoring, view.features, obj_ids, detected, grey);
         overall[d].Add(score.overall);
         for (const auto& [obj_id, counts] : score.by_obj_id) by_part[d][obj_id].Add(counts);
         image[detectors[d].name] = CountsJson(score.overall);
+        image[detectors[d].name]["truth_line_pieces"] = TruthLinesJson(score.truth_line_scores);
         if (options.out_dir.empty()) continue;
         if (d == 0) panels.push_back(TruthPanel(grey, scoring, view.features, score));
         panels.push_back(DetectionPanel(grey, scoring, detected, score, detectors[d].label));
@@ -322,7 +350,10 @@ void Run(const PrimitivesCommandOptions& options) {
   std::cout << fmt::format(
       "palletlab primitives: {} frames ({} images) of {}; lines: visible ground-truth pieces "
       "> {:.0f} px, match within {:.1f} px and {:.0f} deg over >= {:.0f} % of the piece; "
-      "ellipses: circles >= {:.0f} % visible with major axis >= {:.0f} px\n",
+      "ellipses: circles >= {:.0f} % visible with major axis >= {:.0f} px\n"
+      "'line rec' counts every such piece; 'rec in img' only those with grey contrast >= {:.0f} "
+      "sigma (|median(left - right)| at +-{:.0f} px against the local noise sigma), the others are "
+      "not in the image\n",
       frames.size(),
       2 * frames.size(),
       options.dataset,
@@ -331,11 +362,14 @@ void Run(const PrimitivesCommandOptions& options) {
       scoring.max_line_angle_rad * 180.0 / std::numbers::pi,
       100.0 * scoring.min_line_overlap,
       100.0 * scoring.min_circle_visible_fraction,
-      scoring.min_major_axis_px);
-  const std::string row = "{:<20} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}\n";
+      scoring.min_major_axis_px,
+      scoring.min_contrast_sigma,
+      scoring.contrast_offset_px);
+  const std::string row = "{:<20} {:>9} {:>10} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}\n";
   std::cout << fmt::format(fmt::runtime(row),
                            "method",
                            "line rec",
+                           "rec in img",
                            "1:1 rec",
                            "line prec",
                            "coverage",
@@ -350,6 +384,7 @@ void Run(const PrimitivesCommandOptions& options) {
     std::cout << fmt::format(fmt::runtime(row),
                              detectors[d].label,
                              Percent(c.LineRecall()),
+                             Percent(c.LineRecallInImage()),
                              Percent(c.LineRecallOneToOne()),
                              Percent(c.LinePrecision()),
                              Percent(c.LineCoverage()),
@@ -378,6 +413,14 @@ void Run(const PrimitivesCommandOptions& options) {
         Percent(c.EllipseRecall()),
         Pixels(c.centre_errors_px));
   }
+  const recog::PrimitiveCounts& c = overall[0];
+  std::cout << fmt::format(
+      "{}: {} of {} counted pieces in the image (contrast >= {:.0f} sigma), {} of them found\n",
+      detectors[0].label,
+      c.truth_lines_in_image,
+      c.truth_lines,
+      scoring.min_contrast_sigma,
+      c.truth_lines_in_image_found);
   if (options.out_dir.empty()) return;
 
   nlohmann::json summary = {
@@ -394,7 +437,10 @@ void Run(const PrimitivesCommandOptions& options) {
         {"min_major_axis_px", scoring.min_major_axis_px},
         {"max_centre_error_px", scoring.max_centre_error_px},
         {"max_axis_error_px", scoring.max_axis_error_px},
-        {"max_axis_error_fraction", scoring.max_axis_error_fraction}}},
+        {"max_axis_error_fraction", scoring.max_axis_error_fraction},
+        {"contrast_offset_px", scoring.contrast_offset_px},
+        {"min_contrast_sigma", scoring.min_contrast_sigma},
+        {"min_noise_grey", scoring.min_noise_grey}}},
       {"images", images}};
   for (size_t d = 0; d < detectors.size(); ++d) {
     nlohmann::json parts = nlohmann::json::object();
@@ -434,6 +480,16 @@ Command AddPrimitivesCommand(CLI::App& parent) {
       ->check(CLI::IsMember({"render", "thesis"}))
       ->capture_default_str();
   app->add_flag("!--no-peers", options->peers, "Skip OpenCV's LSD and EdgeDrawing");
+  app->add_option("--max-line-distance-px",
+                  options->max_line_distance_px,
+                  "Line matching: largest distance of a detection from a ground-truth piece")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app->add_option("--max-line-angle-deg",
+                  options->max_line_angle_deg,
+                  "Line matching: largest angle between a detection and a ground-truth piece")
+      ->check(CLI::Range(0.01, 89.0))
+      ->capture_default_str();
   return {app, [options] { Run(*options); }};
 }
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <opencv2/core.hpp>
 
 namespace palletlab::recog {
 namespace {
@@ -163,6 +164,50 @@ TEST(ScorePrimitives, EllipsesCountWhenHalfVisibleAndLargeEnough) {
   EXPECT_EQ(sum.images, 2);
   EXPECT_EQ(sum.truth_ellipses, 4);
   EXPECT_EQ(sum.centre_errors_px.size(), 2u);
+}
+
+TEST(ScorePrimitives, ContrastSplitsTheTruthIntoPiecesInAndNotInTheImage) {
+  // Left of x = 49.5 grey 100, right of it 140 (a step of 40), Gaussian noise σ = 4 (fixed seed).
+  cv::Mat grey(100, 100, CV_8UC1, cv::Scalar(100));
+  grey.colRange(50, 100).setTo(140);
+  cv::Mat noise(grey.size(), CV_16S);
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 4);
+  grey.convertTo(grey, CV_16S);
+  grey += noise;
+  grey.convertTo(grey, CV_8U);
+  scenes::ViewFeatures truth(1);
+  // The step, and a piece over the flat right half: no contrast, not in the image.
+  truth[0].lines = {Edge(0, {{49.5, 10, 49.5, 90}}), Edge(1, {{75, 10, 75, 90}})};
+  const PrimitiveScoringOptions options;
+  const LineContrast step = MeasureLineContrast(options, grey, {49.5, 10}, {49.5, 90});
+  EXPECT_NEAR(step.contrast_grey, 40.0, 2.0);
+  EXPECT_NEAR(step.noise_grey, 4.0, 1.0);
+  EXPECT_EQ(step.samples, 75);  // every pixel from 3 px after the start to 3 px before the end
+  const LineContrast flat = MeasureLineContrast(options, grey, {75, 10}, {75, 90});
+  EXPECT_LT(flat.Ratio(), 1.0);
+
+  DetectedPrimitives detected;
+  detected.lines = {Line(49.6, 11, 49.6, 89)};
+  const PrimitiveScore score = ScorePrimitives(options, truth, {3}, detected, grey);
+  EXPECT_EQ(score.overall.truth_lines, 2);  // the overall recall still counts both
+  EXPECT_EQ(score.overall.truth_lines_found, 1);
+  EXPECT_EQ(score.overall.truth_lines_in_image, 1);
+  EXPECT_EQ(score.overall.truth_lines_in_image_found, 1);
+  EXPECT_DOUBLE_EQ(score.overall.LineRecall(), 0.5);
+  EXPECT_DOUBLE_EQ(score.overall.LineRecallInImage(), 1.0);
+  ASSERT_EQ(score.truth_line_scores.size(), 2u);
+  EXPECT_TRUE(score.truth_line_scores[0].found);
+  ASSERT_TRUE(score.truth_line_scores[0].contrast.has_value());
+  EXPECT_NEAR(score.truth_line_scores[0].best_overlap, 78.0 / 80.0, 1e-9);
+  EXPECT_FALSE(score.truth_line_scores[1].found);
+  EXPECT_EQ(score.truth_line_scores[1].compatible_detections, 0);
+  // Without the image no piece has a contrast and none counts as in the image.
+  const PrimitiveScore blind = ScorePrimitives(options, truth, {3}, detected);
+  EXPECT_EQ(blind.overall.truth_lines_in_image, 0);
+  EXPECT_FALSE(blind.truth_line_scores[0].contrast.has_value());
+  EXPECT_THROW(ScorePrimitives(options, truth, {3}, detected, cv::Mat(10, 10, CV_32F)),
+               std::invalid_argument);
 }
 
 TEST(ScorePrimitives, MedianAndBadInput) {

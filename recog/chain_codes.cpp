@@ -62,34 +62,10 @@ std::vector<cv::Point> Concatenate(const std::vector<cv::Point>& a,
   return joined;
 }
 
-}  // namespace
-
-void ChainOptions::Check() const {
-  if (!(t1 >= 0.0)) throw std::invalid_argument("ChainOptions.t1 must be >= 0");
-  if (!(t2 >= 0.0)) throw std::invalid_argument("ChainOptions.t2 must be >= 0");
-  if (min_pixels < 2) throw std::invalid_argument("ChainOptions.min_pixels must be >= 2");
-}
-
-std::string FreemanString(const std::vector<cv::Point>& pixels) {
-  std::string codes;
-  codes.reserve(pixels.size());
-  for (size_t i = 1; i < pixels.size(); ++i) {
-    const int code = FreemanCode(pixels[i] - pixels[i - 1]);
-    if (code < 0) throw std::invalid_argument("FreemanString: pixels are not 8-connected");
-    codes.push_back(static_cast<char>('0' + code));
-  }
-  return codes;
-}
-
-std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edges) {
-  options.Check();
-  if (edges.strength.empty() || edges.strength.type() != CV_32F ||
-      edges.skeleton.size() != edges.strength.size() ||
-      edges.gradient.size() != edges.strength.size()) {
-    throw std::invalid_argument("ExtractChains: edge map is empty or its images disagree");
-  }
+// Traces `mask` (modified) into chains between nodes, drops those failing min_pixels or `t2`,
+// and joins chains at junctions left with two (see ExtractChains).
+std::vector<TracedChain> TraceMask(cv::Mat& mask, const EdgeMap& edges, double t2, int min_pixels) {
   const cv::Size size = edges.strength.size();
-  cv::Mat mask = (edges.strength > options.t1) & (edges.skeleton != 0);
 
   // Nodes: end points (one neighbour) and junction pixels (three or more), the latter grouped
   // into 8-connected clusters so that a junction a few pixels wide is one node.
@@ -202,8 +178,7 @@ std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edg
     return sum;
   };
   std::erase_if(traced, [&](const TracedChain& chain) {
-    return static_cast<int>(chain.pixels.size()) < options.min_pixels ||
-           !(strength_sum(chain.pixels) > options.t2);
+    return static_cast<int>(chain.pixels.size()) < min_pixels || !(strength_sum(chain.pixels) > t2);
   });
 
   // A junction left with exactly two chains (its spur was too weak) is no junction any more:
@@ -251,10 +226,67 @@ std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edg
     }
   }
 
+  return traced;
+}
+
+}  // namespace
+
+void ChainOptions::Check() const {
+  if (!(t1 >= 0.0)) throw std::invalid_argument("ChainOptions.t1 must be >= 0");
+  if (!(t2 >= 0.0)) throw std::invalid_argument("ChainOptions.t2 must be >= 0");
+  if (min_pixels < 2) throw std::invalid_argument("ChainOptions.min_pixels must be >= 2");
+  if (!(weak_t1 < 0.0 || weak_t1 <= t1)) {
+    throw std::invalid_argument("ChainOptions.weak_t1 must be < 0 (off) or in [0, t1]");
+  }
+  if (!(weak_t2 >= 0.0 && weak_t2 <= t2)) {
+    throw std::invalid_argument("ChainOptions.weak_t2 must be in [0, t2]");
+  }
+}
+
+std::string FreemanString(const std::vector<cv::Point>& pixels) {
+  std::string codes;
+  codes.reserve(pixels.size());
+  for (size_t i = 1; i < pixels.size(); ++i) {
+    const int code = FreemanCode(pixels[i] - pixels[i - 1]);
+    if (code < 0) throw std::invalid_argument("FreemanString: pixels are not 8-connected");
+    codes.push_back(static_cast<char>('0' + code));
+  }
+  return codes;
+}
+
+std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edges) {
+  options.Check();
+  if (edges.strength.empty() || edges.strength.type() != CV_32F ||
+      edges.skeleton.size() != edges.strength.size() ||
+      edges.gradient.size() != edges.strength.size()) {
+    throw std::invalid_argument("ExtractChains: edge map is empty or its images disagree");
+  }
+  cv::Mat mask = (edges.strength > options.t1) & (edges.skeleton != 0);
+  std::vector<TracedChain> traced = TraceMask(mask, edges, options.t2, options.min_pixels);
+  const size_t strong_count = traced.size();
+  if (options.weak_t1 >= 0.0) {
+    // Hysteresis: the skeleton pixels above weak_t1 that no strong chain holds, traced into
+    // chains of their own and kept (flagged weak) when their sum exceeds weak_t2.
+    cv::Mat weak_mask = (edges.strength > options.weak_t1) & (edges.skeleton != 0);
+    for (const TracedChain& chain : traced) {
+      for (const cv::Point& p : chain.pixels) weak_mask.at<uchar>(p) = 0;
+    }
+    std::vector<TracedChain> weak =
+        TraceMask(weak_mask, edges, options.weak_t2, options.min_pixels);
+    traced.insert(
+        traced.end(), std::make_move_iterator(weak.begin()), std::make_move_iterator(weak.end()));
+  }
+  const auto strength_sum = [&](const std::vector<cv::Point>& pixels) {
+    double sum = 0.0;
+    for (const cv::Point& p : pixels) sum += edges.strength.at<float>(p);
+    return sum;
+  };
   std::vector<Chain> chains;
   chains.reserve(traced.size());
-  for (TracedChain& t : traced) {
+  for (size_t i = 0; i < traced.size(); ++i) {
+    TracedChain& t = traced[i];
     Chain chain;
+    chain.weak = i >= strong_count;
     chain.pixels = std::move(t.pixels);
     chain.closed = t.closed;
     chain.freeman = FreemanString(chain.pixels);
@@ -272,7 +304,7 @@ std::ostream& operator<<(std::ostream& os, const Chain& chain) {
        << chain.pixels.back().x << ", " << chain.pixels.back().y << ")";
   }
   return os << ", sum " << chain.strength_sum << ", polarity " << chain.polarity
-            << (chain.closed ? ", closed" : "") << "}";
+            << (chain.closed ? ", closed" : "") << (chain.weak ? ", weak" : "") << "}";
 }
 
 }  // namespace palletlab::recog

@@ -20,6 +20,13 @@ struct ChainOptions {
   double t2 = 100.0;
   // Chains with fewer pixels are dropped whatever their strength.
   int min_pixels = 3;
+  // Hysteresis (not in the thesis; off while weak_t1 < 0): the skeleton pixels above weak_t1
+  // that no strong chain holds are traced too, and those chains whose sum exceeds weak_t2 are
+  // returned after the strong ones, flagged weak. FitLines keeps a line of weak chains only where
+  // it continues a strong line (LineFitOptions::merge_collinear), so a low-contrast stretch of an
+  // edge is kept and weak noise is not.
+  double weak_t1 = -1.0;  // < 0 (off) or in [0, t1]
+  double weak_t2 = 0.0;   // in [0, t2]
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
@@ -36,10 +43,11 @@ struct Chain {
   // −1 when on the left, 0 when mixed.
   int polarity = 0;
   bool closed = false;  // a loop without end points or junctions
+  bool weak = false;    // a hysteresis chain (ChainOptions::weak_t1, weak_t2)
 };
 
-// Traces the skeleton of `edges` into chains (see the file comment). Order: by first pixel in
-// raster order of discovery; deterministic.
+// Traces the skeleton of `edges` into chains (see the file comment). Order: the strong chains by
+// first pixel in raster order of discovery, then the weak ones likewise; deterministic.
 std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edges);
 
 // The Freeman string of an 8-connected pixel path (throws std::invalid_argument on a gap).

@@ -73,7 +73,8 @@ Eigen::Vector2d Crossing(const Eigen::Vector2d& p,
 // qualifies. `points` holds the fitted points of each segment and is merged alongside.
 void MergeCollinear(const LineFitOptions& options,
                     std::vector<LineSegment2d>& segments,
-                    std::vector<std::vector<Eigen::Vector2d>>& points) {
+                    std::vector<std::vector<Eigen::Vector2d>>& points,
+                    std::vector<bool>& weak) {
   const double min_cos = std::cos(options.merge_angle_rad);
   std::vector<bool> alive(segments.size(), true);
   const auto line_distance = [](const LineSegment2d& s, const Eigen::Vector2d& p) {
@@ -90,11 +91,13 @@ void MergeCollinear(const LineFitOptions& options,
     if (a.polarity != 0 && b.polarity != 0 && a.polarity * (u.dot(v) > 0 ? 1 : -1) != b.polarity) {
       return std::nullopt;
     }
-    for (const Eigen::Vector2d& p : {b.start_px, b.end_px}) {
-      if (line_distance(a, p) > options.merge_offset_px) return std::nullopt;
-    }
-    for (const Eigen::Vector2d& p : {a.start_px, a.end_px}) {
-      if (line_distance(b, p) > options.merge_offset_px) return std::nullopt;
+    // The shorter one's ends against the longer one's line (the longer's direction is the better
+    // known; a short piece's direction error, carried over the long one's length, is not an
+    // offset). straight_union checks every point afterwards.
+    const LineSegment2d& longer = a.LengthPx() >= b.LengthPx() ? a : b;
+    const LineSegment2d& shorter = a.LengthPx() >= b.LengthPx() ? b : a;
+    for (const Eigen::Vector2d& p : {shorter.start_px, shorter.end_px}) {
+      if (line_distance(longer, p) > options.merge_offset_px) return std::nullopt;
     }
     const double a1 = a.LengthPx();
     const double b0 = u.dot(b.start_px - a.start_px);
@@ -141,6 +144,7 @@ void MergeCollinear(const LineFitOptions& options,
       union_points.insert(union_points.end(), points[best_j].begin(), points[best_j].end());
       points[best_j].clear();
       alive[best_j] = false;
+      weak[best_i] = weak[best_i] && weak[best_j];
       FittedLine fit = FitLine(union_points, 0, static_cast<int>(union_points.size()) - 1);
       const Eigen::Vector2d u = (a.end_px - a.start_px).normalized();
       if (fit.direction.dot(u) < 0) fit.direction = -fit.direction;
@@ -175,13 +179,16 @@ void MergeCollinear(const LineFitOptions& options,
   }
   std::vector<LineSegment2d> kept;
   std::vector<std::vector<Eigen::Vector2d>> kept_points;
+  std::vector<bool> kept_weak;
   for (size_t i = 0; i < segments.size(); ++i) {
     if (!alive[i]) continue;
     kept.push_back(segments[i]);
     kept_points.push_back(std::move(points[i]));
+    kept_weak.push_back(weak[i]);
   }
   segments = std::move(kept);
   points = std::move(kept_points);
+  weak = std::move(kept_weak);
 }
 
 }  // namespace
@@ -217,6 +224,7 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
   options.Check();
   std::vector<LineSegment2d> segments;
   std::vector<std::vector<Eigen::Vector2d>> fitted_points;  // of each segment
+  std::vector<bool> weak;                                   // of each segment: from a weak chain
   for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
     const Chain& chain = chains[c];
     std::vector<Eigen::Vector2d> points;
@@ -306,6 +314,7 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
       segment.last_pixel = std::min(last, last_index);
       segments.push_back(segment);
       fitted_points.emplace_back(points.begin() + first, points.begin() + last + 1);
+      weak.push_back(chain.weak);
     }
     // Reach of the dropped corner points: the chain points between this segment and its
     // neighbours (or the chain's end), within a few pixels of the end point.
@@ -338,8 +347,15 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
       }
     }
   }
-  if (options.merge_collinear) MergeCollinear(options, segments, fitted_points);
-  return segments;
+  if (options.merge_collinear) MergeCollinear(options, segments, fitted_points, weak);
+  // Hysteresis (ChainOptions::weak_t1): a line of weak chains alone is dropped; merged with a
+  // strong one it has become part of it.
+  std::vector<LineSegment2d> kept;
+  kept.reserve(segments.size());
+  for (size_t i = 0; i < segments.size(); ++i) {
+    if (!weak[i]) kept.push_back(segments[i]);
+  }
+  return kept;
 }
 
 LineGraph2d BuildLineGraph(const LineGraphOptions& options,

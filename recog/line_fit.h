@@ -32,6 +32,8 @@ struct LineFitOptions {
   // between them is at most merge_gap_px, their polarities agree, and every point of the union
   // stays within max_distance_px of the refitted line. Not in the thesis, whose images had
   // little noise; on rendered 16-spp images it recovers most edges broken by noise.
+  // Lines fitted to weak (hysteresis) chains, Chain::weak, are kept only when merged so into a
+  // line of a strong chain.
   bool merge_collinear = true;
   double merge_angle_rad = 0.05;  // 2.9°
   double merge_offset_px = 1.0;

@@ -1,6 +1,7 @@
 #include "recog/primitive_scoring.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -121,14 +122,33 @@ LineContrast MeasureLineContrast(const PrimitiveScoringOptions& options,
   constexpr double kEndClearance = 3.0;
   const double first = std::min(kEndClearance, length / 2), last = length - first;
   std::vector<double> differences;
+  // Profiles across the piece at offsets k · kProfileStep along the normal, k in [−kSteps, kSteps].
+  constexpr int kSteps = 8;
+  constexpr double kProfileStep = 0.5;
+  std::array<std::vector<double>, 2 * kSteps + 1> profile;
   for (double t = first; t <= last + 1e-9; t += 1.0) {
     const Eigen::Vector2d p = start_px + t * u;
     const auto left = Bilinear(grey, p + options.contrast_offset_px * normal);
     const auto right = Bilinear(grey, p - options.contrast_offset_px * normal);
     if (left && right) differences.push_back(*left - *right);
+    for (int k = -kSteps; k <= kSteps; ++k) {
+      if (const auto value = Bilinear(grey, p + k * kProfileStep * normal)) {
+        profile[k + kSteps].push_back(*value);
+      }
+    }
   }
   result.samples = static_cast<int>(differences.size());
   if (differences.empty()) return result;
+  // The strongest step of the median profile, between two neighbouring offsets.
+  double strongest = -1.0;
+  for (int k = 0; k < 2 * kSteps; ++k) {
+    if (profile[k].empty() || profile[k + 1].empty()) continue;
+    const double step = std::abs(Median(profile[k + 1]) - Median(profile[k]));
+    if (step > strongest) {
+      strongest = step;
+      result.edge_offset_px = (k + 0.5 - kSteps) * kProfileStep;
+    }
+  }
   const double median = Median(differences);
   std::vector<double> deviations;
   for (const double d : differences) deviations.push_back(std::abs(d - median));
@@ -466,7 +486,8 @@ std::ostream& operator<<(std::ostream& os, const LineMatch& match) {
 
 std::ostream& operator<<(std::ostream& os, const LineContrast& contrast) {
   return os << "LineContrast{" << contrast.contrast_grey << " grey, noise " << contrast.noise_grey
-            << " grey, " << contrast.samples << " samples}";
+            << " grey, strongest step at " << contrast.edge_offset_px << " px, " << contrast.samples
+            << " samples}";
 }
 
 std::ostream& operator<<(std::ostream& os, const TruthLineScore& score) {

@@ -27,8 +27,9 @@
 // bilinearly every pixel along it (3 px kept clear of either end) at ±contrast_offset_px across
 // it; its contrast is |median(left − right)| and its noise σ the robust s.d. of one pixel,
 // 1.4826 · MAD(left − right) / √2 (at least min_noise_grey). A piece whose contrast is below
-// min_contrast_sigma · σ is "not in the image": no detector can see it. Recall over the other
-// pieces is reported beside the overall recall, which counts every eligible piece.
+// min_contrast_sigma · σ is "not in the image": no detector can see it. The profile across the
+// piece also tells where the image's strongest step lies (LineContrast::edge_offset_px). Recall
+// over the other pieces is reported beside the overall recall, which counts every eligible piece.
 // Ellipse matching. A ground-truth circle is eligible for recall when at least
 // min_circle_visible_fraction of its parameter range is visible and its full major axis is at
 // least min_major_axis_px. A detection matches a circle when the centres are at most
@@ -129,6 +130,11 @@ struct LineContrast {
   double contrast_grey = 0.0;  // |median(left − right)|
   double noise_grey = 0.0;     // σ of one pixel, at least min_noise_grey
   int samples = 0;             // sample pairs inside the image
+  // Where the median grey profile across the piece (offsets −4…4 px, step 0.5 px, + along
+  // (−u.y, u.x) for u the unit vector start → end) steps most, px: near 0 when the image edge lies
+  // on the piece; ±2 or more when e.g. a shadow beside a silhouette puts the image's edge off the
+  // model edge.
+  double edge_offset_px = 0.0;
   double Ratio() const { return contrast_grey / noise_grey; }
 };
 

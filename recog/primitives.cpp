@@ -1,6 +1,8 @@
 #include "recog/primitives.h"
 
+#include <algorithm>
 #include <chrono>
+#include <iterator>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
@@ -29,15 +31,18 @@ void PrimitiveOptions::Check() const {
 PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
   PrimitiveOptions options;
   options.edges.method = method;
-  options.edges.sigma_px = 2.0;
+  options.edges.sigma_px = 1.5;
   options.lines.max_distance_px = 2.0;
+  options.lines.trim_distance_px = 0.5;
   options.lines.merge_angle_rad = 0.15;
   options.lines.merge_offset_px = 1.5;
   if (method == EdgeMethod::kThesis) {
     options.edges.structuring_element_px = 7;
-    options.edges.min_strength = 7.0;  // below T1, so the chains are unchanged
+    options.edges.min_strength = 4.5;  // below the hysteresis T1
     options.chains.t1 = 8.0;
     options.chains.t2 = 300.0;
+    options.chains.weak_t1 = 5.0;  // weak chains extend strong lines only
+    options.chains.weak_t2 = 100.0;
   } else {
     options.edges.canny_low_threshold = 4.0;
     options.edges.canny_high_threshold = 8.0;
@@ -63,7 +68,12 @@ ImagePrimitives DetectPrimitives(const PrimitiveOptions& options, const cv::Mat&
   result.times.lines_s = SecondsSince(start);
 
   start = Clock::now();
-  result.ellipses = DetectEllipses(options.ellipses, chains, edges);
+  // Hysteresis chains serve only to extend strong lines (ChainOptions::weak_t1).
+  std::vector<Chain> strong_chains;
+  std::copy_if(chains.begin(), chains.end(), std::back_inserter(strong_chains), [](const Chain& c) {
+    return !c.weak;
+  });
+  result.ellipses = DetectEllipses(options.ellipses, strong_chains, edges);
   result.times.ellipses_s = SecondsSince(start);
   return result;
 }

@@ -44,6 +44,9 @@ struct ImagePrimitives {
 // stronger smoothing, higher chain thresholds, a 2 px split tolerance and lenient collinear
 // merging. `method` picks the edge detector. Line recall on those frames: thesis 59 % (defaults
 // 20 %), Canny 63 %; on all 56 frames thesis 54.5 % (defaults 25.6 %) at 7.9 ms per image.
+// Retuned on /work/data/run56 (issue 6, lines6): σ 1.5 px instead of 2, corner trim 0.5 px and
+// chain hysteresis (weak T1 5, T2 100, kept only where they extend a strong line): line recall
+// 57.8 → 60.2 %, precision 28.4 → 28.4 %, median end error 0.40 → 0.31 px.
 PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method);
 
 // Runs the 2-D stage on an 8-bit single-channel image. Throws std::invalid_argument on an empty

@@ -255,6 +255,7 @@ nlohmann::json TruthLinesJson(const std::vector<recog::TruthLineScore>& scores) 
                      {"length_px", t.length_px},
                      {"contrast_grey", t.contrast ? t.contrast->contrast_grey : 0.0},
                      {"noise_grey", t.contrast ? t.contrast->noise_grey : 0.0},
+                     {"edge_offset_px", t.contrast ? t.contrast->edge_offset_px : 0.0},
                      {"found", t.found},
                      {"best_overlap", t.best_overlap},
                      {"coverage", t.coverage},

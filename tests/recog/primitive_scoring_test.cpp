@@ -184,6 +184,11 @@ TEST(ScorePrimitives, ContrastSplitsTheTruthIntoPiecesInAndNotInTheImage) {
   EXPECT_NEAR(step.contrast_grey, 40.0, 2.0);
   EXPECT_NEAR(step.noise_grey, 4.0, 1.0);
   EXPECT_EQ(step.samples, 75);  // every pixel from 3 px after the start to 3 px before the end
+  EXPECT_NEAR(step.edge_offset_px, 0.0, 0.5 + 1e-9);  // the step lies on the piece
+  // A piece 2.5 px right of the step: the step lies 2.5 px along the normal (−u.y, u.x) = (−1, 0)
+  // of start → end = +y.
+  const LineContrast off = MeasureLineContrast(options, grey, {52, 10}, {52, 90});
+  EXPECT_NEAR(off.edge_offset_px, 2.5, 0.5 + 1e-9);
   const LineContrast flat = MeasureLineContrast(options, grey, {75, 10}, {75, 90});
   EXPECT_LT(flat.Ratio(), 1.0);
 

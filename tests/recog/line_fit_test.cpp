@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <vector>
 
 #include "tests/recog/drawn_images.h"
 
@@ -42,6 +44,43 @@ TEST(FitLines, SplitsAnLShapedChainAtItsCorner) {
     EXPECT_LT(s.rms_px, 0.1) << s;
     EXPECT_NE(s.polarity, 0) << s;
   }
+}
+
+// Two chains of one edge, 100 px and 14 px with a 4 px gap between them; the short one's points
+// (sub-pixel offsets in the edge map) lie within 0.5 px of the long one's line, but its own
+// direction is off by 2.5°, so its line misses the long chain's far end by 4.8 px. The merge tests
+// the short piece against the long one's line and bridges the gap into one line.
+TEST(FitLines, BridgesTheGapToAShortCollinearPieceWithAPoorDirection) {
+  EdgeMap edges;
+  const cv::Size size(160, 40);
+  edges.strength = cv::Mat(size, CV_32F, cv::Scalar(0));
+  edges.skeleton = cv::Mat(size, CV_8U, cv::Scalar(0));
+  edges.subpixel_offset = cv::Mat(size, CV_32FC2, cv::Scalar(0, 0));
+  edges.gradient = cv::Mat(size, CV_32FC2, cv::Scalar(0, 10));  // bright below: one polarity
+  const double tilt = std::tan(2.5 * M_PI / 180.0);
+  std::vector<Chain> chains(2);
+  for (int x = 10; x <= 110; ++x) chains[0].pixels.emplace_back(x, 20);
+  for (int x = 114; x <= 128; ++x) {
+    // Zig-zag about y = 20.2 tilted by 2.5°: points at 20.2 + tilt · (x − 121), within 0.31 px.
+    const double y = 20.2 + tilt * (x - 121);
+    chains[1].pixels.emplace_back(x, static_cast<int>(std::lround(y)));
+    edges.subpixel_offset.at<cv::Vec2f>(chains[1].pixels.back()) =
+        cv::Vec2f(0.0F, static_cast<float>(y - std::lround(y)));
+  }
+  for (Chain& chain : chains) {
+    chain.freeman = FreemanString(chain.pixels);
+    chain.polarity = 1;
+  }
+  LineFitOptions options;
+  options.merge_angle_rad = 0.05;  // 2.9° ≥ the short piece's 2.5°
+  options.merge_offset_px = 1.0;
+  const std::vector<LineSegment2d> merged = FitLines(options, chains, edges);
+  ASSERT_EQ(merged.size(), 1u);
+  EXPECT_NEAR(merged[0].start_px.x(), 10.0, 0.5) << merged[0];
+  EXPECT_NEAR(merged[0].end_px.x(), 128.0, 0.5) << merged[0];
+  EXPECT_NEAR(merged[0].start_px.y(), 20.0, 0.2) << merged[0];
+  options.merge_collinear = false;
+  EXPECT_EQ(FitLines(options, chains, edges).size(), 2u);
 }
 
 TEST(BuildLineGraph, RecoversPolygonSidesAndRoundedCornersToHalfAPixel) {

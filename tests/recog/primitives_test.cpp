@@ -3,7 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "tests/recog/drawn_images.h"
 
@@ -11,6 +14,8 @@ namespace palletlab::recog {
 namespace {
 
 using ::testing::HasSubstr;
+
+constexpr double kWeakContrast = 14.0;  // grey levels
 
 TEST(DetectPrimitives, FindsTheSquareAndTheDiscOfADrawnImage) {
   testing::DrawnImage drawn(256, 256, 40);
@@ -33,6 +38,72 @@ TEST(DetectPrimitives, FindsTheSquareAndTheDiscOfADrawnImage) {
   const cv::Mat overlay = DrawPrimitives(image, found);
   EXPECT_EQ(overlay.type(), CV_8UC3);
   EXPECT_EQ(overlay.size(), image.size());
+}
+
+// An edge of a drawn image whose right half has a contrast below the chain threshold T1 of the
+// render preset: hysteresis keeps that half as the continuation of the strong left half, while a
+// rectangle of the same weak contrast on its own gives no line.
+cv::Mat HalfWeakEdgeImage(double weak_contrast) {
+  testing::DrawnImage drawn(240, 220, 100);
+  // Below y = 60.3: grey 160 left of x = 110.4 (contrast 60), 100 + weak_contrast right of it.
+  drawn.FillPolygon({{20.2, 60.3}, {110.4, 60.3}, {110.4, 130.6}, {20.2, 130.6}}, 160);
+  drawn.FillPolygon({{110.4, 60.3}, {210.7, 60.3}, {210.7, 130.6}, {110.4, 130.6}},
+                    100 + weak_contrast);
+  drawn.FillPolygon({{40.5, 160.2}, {180.3, 160.2}, {180.3, 200.4}, {40.5, 200.4}},
+                    100 + weak_contrast);
+  return drawn.Finish(0.7, 2.0, 11);
+}
+
+// The x range of the longest fitted line within 0.7 px of y = 60.3 and 3° of horizontal.
+Eigen::Vector2d TopEdgeExtent(const std::vector<LineSegment2d>& lines) {
+  Eigen::Vector2d best(0, 0);
+  for (const LineSegment2d& s : lines) {
+    const Eigen::Vector2d d = s.end_px - s.start_px;
+    if (std::abs(s.start_px.y() - 60.3) > 0.7 || std::abs(s.end_px.y() - 60.3) > 0.7 ||
+        std::abs(d.y()) > 0.05 * std::abs(d.x())) {
+      continue;
+    }
+    const Eigen::Vector2d x(std::min(s.start_px.x(), s.end_px.x()),
+                            std::max(s.start_px.x(), s.end_px.x()));
+    if (x[1] - x[0] > best[1] - best[0]) best = x;
+  }
+  return best;
+}
+
+TEST(FitLines, HysteresisExtendsAStrongLineIntoItsWeakHalfOnly) {
+  const cv::Mat image = HalfWeakEdgeImage(kWeakContrast);
+  PrimitiveOptions options = RenderedImagePrimitiveOptions(EdgeMethod::kThesis);
+  const EdgeMap edges = DetectEdges(options.edges, image);
+  std::vector<float> weak_strengths;
+  for (int x = 130; x < 190; ++x) {
+    for (int y = 58; y <= 62; ++y) {
+      if (edges.skeleton.at<uchar>(y, x) != 0)
+        weak_strengths.push_back(edges.strength.at<float>(y, x));
+    }
+  }
+  std::sort(weak_strengths.begin(), weak_strengths.end());
+  ASSERT_FALSE(weak_strengths.empty());
+  // The weak half lies between the hysteresis T1 and T1 (else the test tests nothing).
+  EXPECT_GT(weak_strengths[weak_strengths.size() / 2], options.chains.weak_t1);
+  EXPECT_LT(weak_strengths[weak_strengths.size() / 2], options.chains.t1);
+
+  // The T junction at (110.4, 60.3) leaves a 6 px gap between the strong line and the weak
+  // chain's straight part: bridge up to 10 px.
+  options.lines.merge_gap_px = 10.0;
+  const auto fit = [&] {
+    return FitLines(options.lines, ExtractChains(options.chains, edges), edges);
+  };
+  const std::vector<LineSegment2d> lines = fit();
+  const Eigen::Vector2d with = TopEdgeExtent(lines);
+  EXPECT_LT(with[0], 24.0);
+  EXPECT_GT(with[1], 206.0);
+  for (const LineSegment2d& s : lines) {
+    EXPECT_LT(std::max(s.start_px.y(), s.end_px.y()), 140.0) << "line on the weak rectangle " << s;
+  }
+  // Without hysteresis the weak half is lost.
+  options.chains.weak_t1 = -1.0;
+  const Eigen::Vector2d without = TopEdgeExtent(fit());
+  EXPECT_LT(without[1], 120.0);
 }
 
 TEST(DetectPrimitives, RejectsBadOptionsNamingTheField) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "tests/recog/drawn_images.h"
 
@@ -100,6 +101,29 @@ TEST(ExtractChains, ChainSumThresholdT2DropsWeakShortEdges) {
   const EdgeMap edges = DetectEdges(EdgeOptions{}, drawn.Finish(1.0, 0.5, 9));
   EXPECT_EQ(ExtractChains(ChainOptions{.t2 = 100}, edges).size(), 1u);
   EXPECT_EQ(ExtractChains(ChainOptions{.t2 = 0}, edges).size(), 2u);
+}
+
+TEST(ExtractChains, HysteresisReturnsWeakChainsAfterTheStrongOnesUnchanged) {
+  // A line at strength 10 (x 5..30) continued at strength 4 (x 31..55), and a lone weak line.
+  EdgeMap edges = SkeletonMap({{{5, 20}, {55, 20}}, {{5, 40}, {55, 40}}}, {64, 64});
+  edges.strength(cv::Rect(31, 20, 25, 1)).setTo(4.0F);
+  edges.strength(cv::Rect(5, 40, 51, 1)).setTo(4.0F);
+  ChainOptions options{.t1 = 5.0, .t2 = 100.0};
+  std::vector<Chain> chains = ExtractChains(options, edges);
+  ASSERT_EQ(chains.size(), 1u);  // the strong half: 26 pixels of 10
+  EXPECT_EQ(chains[0].pixels.size(), 26u) << chains[0];
+  EXPECT_FALSE(chains[0].weak);
+  options.weak_t1 = 3.0;
+  options.weak_t2 = 50.0;
+  chains = ExtractChains(options, edges);
+  ASSERT_EQ(chains.size(), 3u);
+  EXPECT_EQ(chains[0].pixels.size(), 26u) << chains[0];  // strong chain as without hysteresis
+  EXPECT_FALSE(chains[0].weak);
+  EXPECT_TRUE(chains[1].weak) << chains[1];
+  EXPECT_TRUE(chains[2].weak) << chains[2];
+  EXPECT_EQ(chains[1].pixels.size() + chains[2].pixels.size(), 25u + 51u);
+  options.weak_t1 = 6.0;  // above t1
+  EXPECT_THROW(ExtractChains(options, edges), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "recog/ellipse_fit.h"
 
+#include "recog/ellipse_search.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
@@ -210,6 +212,49 @@ std::vector<std::pair<int, int>> SplitByDirectionGrammar(const std::string& free
   return pieces;
 }
 
+std::vector<std::pair<int, int>> SplitStraightEnds(const std::vector<Eigen::Vector2d>& points_px,
+                                                   double tolerance_px,
+                                                   int min_straight_points) {
+  const int n = static_cast<int>(points_px.size());
+  // Longest run from `from` in direction `step` whose points all lie within tolerance of the
+  // chord from its first to its last point; returns the index of its last point. Grows until the
+  // first failure (noise may end a run early; the search rejoins what is cut too short).
+  const auto straight_run = [&](int from, int limit, int step) {
+    int last = from;
+    for (int j = from + 2 * step; step > 0 ? j <= limit : j >= limit; j += step) {
+      const Eigen::Vector2d chord = points_px[j] - points_px[from];
+      const double length = chord.norm();
+      if (!(length > 1e-9)) break;
+      bool ok = true;
+      for (int k = from + step; k != j && ok; k += step) {
+        const Eigen::Vector2d d = points_px[k] - points_px[from];
+        ok = std::abs(chord.x() * d.y() - chord.y() * d.x()) / length <= tolerance_px;
+      }
+      if (!ok) break;
+      last = j;
+    }
+    return last;
+  };
+  if (n < 2 * min_straight_points) return {{0, n - 1}};
+  std::vector<std::pair<int, int>> parts;
+  int begin = 0, end = n - 1;
+  const int head = straight_run(0, n - 1, +1);
+  if (head == n - 1) return {{0, n - 1}};  // all straight
+  if (head + 1 >= min_straight_points && n - head - 1 >= min_straight_points) {
+    parts.emplace_back(0, head);
+    begin = head + 1;
+  }
+  const int tail = straight_run(n - 1, begin, -1);
+  std::pair<int, int> tail_part{-1, -1};
+  if (n - tail >= min_straight_points && tail - begin >= min_straight_points) {
+    tail_part = {tail, n - 1};
+    end = tail - 1;
+  }
+  parts.emplace_back(begin, end);
+  if (tail_part.first >= 0) parts.push_back(tail_part);
+  return parts;
+}
+
 void EllipseOptions::Check() const {
   if (!(max_rms_px > 0.0)) throw std::invalid_argument("EllipseOptions.max_rms_px <= 0");
   if (min_points < 6) throw std::invalid_argument("EllipseOptions.min_points must be >= 6");
@@ -223,9 +268,64 @@ void EllipseOptions::Check() const {
   if (!(corner_angle_rad > 0.0) || corner_arm_px < 1) {
     throw std::invalid_argument("EllipseOptions.corner_angle_rad/corner_arm_px must be > 0");
   }
+  if (min_segment_points < 5 || min_straight_points < 2) {
+    throw std::invalid_argument(
+        "EllipseOptions.min_segment_points must be >= 5 and min_straight_points >= 2");
+  }
+  if (!(straight_tolerance_px > 0.0)) {
+    throw std::invalid_argument("EllipseOptions.straight_tolerance_px must be > 0");
+  }
+  if (search_budget_tests < 1 || !(search_budget_ratio > 0.0 && search_budget_ratio < 1.0) ||
+      !(search_quantisation_px > 0.0) || !(search_max_gap_px >= 0.0)) {
+    throw std::invalid_argument(
+        "EllipseOptions.search_*: budget >= 1, ratio in (0, 1), quantisation > 0, gap >= 0");
+  }
   if (!(min_line_deviation_px >= 0.0)) {
     throw std::invalid_argument("EllipseOptions.min_line_deviation_px < 0");
   }
+}
+
+std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& options,
+                                                     const std::vector<Chain>& chains,
+                                                     const EdgeMap& edges) {
+  options.Check();
+  std::vector<EllipseSegment> segments;
+  for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
+    const Chain& chain = chains[c];
+    std::vector<std::pair<int, int>> pieces;
+    for (const auto& [begin, end] : SplitByDirectionGrammar(chain.freeman)) {
+      for (const auto& piece : CutAtCorners(
+               chain.pixels, begin, end, options.corner_arm_px, options.corner_angle_rad)) {
+        pieces.push_back(piece);
+      }
+    }
+    for (const auto& [first, last] : pieces) {
+      if (last - first + 1 < options.min_segment_points) continue;
+      std::vector<Eigen::Vector2d> points;
+      for (int i = first; i <= last; ++i) {
+        const cv::Point& pixel = chain.pixels[i];
+        Eigen::Vector2d point(pixel.x, pixel.y);
+        if (options.use_subpixel) {
+          const cv::Vec2f offset = edges.subpixel_offset.at<cv::Vec2f>(pixel);
+          point += Eigen::Vector2d(offset[0], offset[1]);
+        }
+        points.push_back(point);
+      }
+      const std::vector<std::pair<int, int>> parts =
+          options.split_straight_ends
+              ? SplitStraightEnds(points, options.straight_tolerance_px, options.min_straight_points)
+              : std::vector<std::pair<int, int>>{{0, static_cast<int>(points.size()) - 1}};
+      for (const auto& [from, to] : parts) {
+        if (to - from + 1 < options.min_segment_points) continue;
+        EllipseSegment segment;
+        segment.chain = c;
+        segment.points_px.assign(points.begin() + from, points.begin() + to + 1);
+        segment.straight = LineDeviation(segment.points_px) < options.min_line_deviation_px;
+        segments.push_back(std::move(segment));
+      }
+    }
+  }
+  return segments;
 }
 
 std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
@@ -242,43 +342,61 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
            e.rms_residual_px <= options.max_rms_px;
   };
 
-  // Arcs: grammar pieces that are not straight, with their points and (when plausible) fit.
+  // Arcs: the segments with their points and (when plausible) fit. Straight segments seed
+  // nothing but may join an ellipse (a flank of a thin ellipse is straight within a pixel).
   struct Arc {
     std::vector<Eigen::Vector2d> points;
     std::vector<int> chains;
     std::optional<Ellipse2d> ellipse;
     bool absorbed = false;
+    bool straight = false;
   };
+  std::vector<Arc> segments;
+  for (EllipseSegment& segment : SegmentChainsForEllipses(options, chains, edges)) {
+    segments.push_back({std::move(segment.points_px), {segment.chain}, {}, false, segment.straight});
+  }
+
   std::vector<Arc> arcs;
-  for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
-    const Chain& chain = chains[c];
-    std::vector<std::pair<int, int>> pieces;
-    for (const auto& [begin, end] : SplitByDirectionGrammar(chain.freeman)) {
-      for (const auto& piece : CutAtCorners(
-               chain.pixels, begin, end, options.corner_arm_px, options.corner_angle_rad)) {
-        pieces.push_back(piece);
+  std::vector<bool> grouped(segments.size(), false);
+  if (options.search) {
+    // Takahashi's search (§2.1–2.2) groups segments of one ellipse across chains; each maximal
+    // set is refitted with `method` and must pass the acceptance test.
+    EllipseSearchOptions search;
+    search.top_level_budget_tests = options.search_budget_tests;
+    search.budget_ratio = options.search_budget_ratio;
+    search.quantisation_px = options.search_quantisation_px;
+    search.min_segment_points = options.min_segment_points;
+    search.min_semi_minor_px = options.min_semi_minor_px;
+    search.max_semi_major_px = options.max_semi_major_px;
+    search.max_gap_px = options.search_max_gap_px;
+    std::vector<std::vector<Eigen::Vector2d>> points;
+    for (const Arc& segment : segments) points.push_back(segment.points);
+    for (const EllipseCandidate& candidate : SearchEllipses(search, points).ellipses) {
+      // A set of one straight segment is a line, and a lone short arc decides nothing.
+      int curved_points = 0;
+      for (const int s : candidate.segments) {
+        if (!segments[s].straight) curved_points += static_cast<int>(segments[s].points.size());
       }
-    }
-    for (const auto& [first, last] : pieces) {
-      if (last - first + 1 < options.min_points / 2) continue;
+      if (curved_points < options.min_points) continue;
       Arc arc;
-      arc.chains = {c};
-      for (int i = first; i <= last; ++i) {
-        const cv::Point& pixel = chain.pixels[i];
-        Eigen::Vector2d point(pixel.x, pixel.y);
-        if (options.use_subpixel) {
-          const cv::Vec2f offset = edges.subpixel_offset.at<cv::Vec2f>(pixel);
-          point += Eigen::Vector2d(offset[0], offset[1]);
-        }
-        arc.points.push_back(point);
+      for (const int s : candidate.segments) {
+        arc.points.insert(arc.points.end(), segments[s].points.begin(), segments[s].points.end());
+        arc.chains.insert(arc.chains.end(), segments[s].chains.begin(), segments[s].chains.end());
       }
-      if (LineDeviation(arc.points) < options.min_line_deviation_px) continue;
-      if (static_cast<int>(arc.points.size()) >= options.min_points) {
-        arc.ellipse = fit(arc.points);
-        if (arc.ellipse && !plausible(*arc.ellipse)) arc.ellipse.reset();
-      }
+      arc.ellipse = fit(arc.points);
+      if (!arc.ellipse || !plausible(*arc.ellipse)) continue;
+      for (const int s : candidate.segments) grouped[s] = true;
       arcs.push_back(std::move(arc));
     }
+  }
+  for (size_t s = 0; s < segments.size(); ++s) {
+    if (grouped[s]) continue;
+    Arc& arc = segments[s];
+    if (!arc.straight && static_cast<int>(arc.points.size()) >= options.min_points) {
+      arc.ellipse = fit(arc.points);
+      if (arc.ellipse && !plausible(*arc.ellipse)) arc.ellipse.reset();
+    }
+    arcs.push_back(std::move(arc));
   }
   // Largest first, so that merging grows from the best-supported ellipses.
   std::stable_sort(arcs.begin(), arcs.end(), [](const Arc& a, const Arc& b) {

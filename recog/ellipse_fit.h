@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -49,6 +50,16 @@ void EvaluateEllipse(const std::vector<Eigen::Vector2d>& points_px, Ellipse2d& e
 // ranges of the chain (a string of n codes has n + 1 pixels; consecutive pieces share a pixel).
 std::vector<std::pair<int, int>> SplitByDirectionGrammar(const std::string& freeman);
 
+// Cuts straight runs off the ends of a point sequence (a piece of a chain): a run from an end
+// whose points lie within tolerance_px of its chord and that holds at least min_straight_points
+// points becomes its own part when the rest holds as many. A cylinder's silhouette line meets the
+// ellipse of its end face tangentially, so the direction grammar and the corner cut keep the two
+// in one piece; this separates them. Returns [first, last] index ranges, in order, disjoint,
+// covering the sequence.
+std::vector<std::pair<int, int>> SplitStraightEnds(const std::vector<Eigen::Vector2d>& points_px,
+                                                   double tolerance_px,
+                                                   int min_straight_points);
+
 enum class EllipseFitMethod { kAlgebraic, kDirect };
 
 struct EllipseOptions {
@@ -69,6 +80,18 @@ struct EllipseOptions {
   double corner_angle_rad = 0.7;
   int corner_arm_px = 4;
   bool merge = true;  // merge ellipses (and unaccepted arcs) while the union fits
+  int min_segment_points = 6;  // shorter pieces are dropped
+  // Straight ends of pieces are cut off (SplitStraightEnds) with this chord tolerance and length.
+  bool split_straight_ends = true;
+  double straight_tolerance_px = 0.5;
+  int min_straight_points = 10;
+  // Group pieces across chains with Takahashi's search (recog/ellipse_search.h) before merging;
+  // its parameters: U (tests), k, σ and the neighbourhood gap.
+  bool search = true;
+  int64_t search_budget_tests = 20000;
+  double search_budget_ratio = 0.5;
+  double search_quantisation_px = 1.0;
+  double search_max_gap_px = 20.0;
   // Fit to sub-pixel edge locations. The thesis fits pixel centres (the sub-pixel location is
   // biased on curved edges), but on our drawn tests the sub-pixel points halve the centre error
   // of partly occluded circles (0.68 px with pixel centres in DetectEllipses tests), so on.
@@ -76,6 +99,19 @@ struct EllipseOptions {
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
+
+// A piece of a chain that may belong to one ellipse.
+struct EllipseSegment {
+  std::vector<Eigen::Vector2d> points_px;  // sub-pixel locations when use_subpixel
+  int chain = 0;                           // index into the chains
+  bool straight = false;  // within min_line_deviation_px of a line: no ellipse on its own
+};
+
+// The chains split for ellipses: direction grammar, corners, straight ends (SplitStraightEnds);
+// pieces shorter than min_segment_points dropped. Order: by chain, then along it.
+std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& options,
+                                                     const std::vector<Chain>& chains,
+                                                     const EdgeMap& edges);
 
 // Finds ellipses in chains (see the file comment).
 std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,

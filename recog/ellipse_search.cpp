@@ -43,16 +43,39 @@ std::optional<Ellipse2d> FitTakahashiConic(const std::vector<Eigen::Vector2d>& p
   return EllipseFromConic(conic);
 }
 
+// Axis-aligned bounding box of points, (min x, min y, max x, max y).
+Eigen::Vector4d Bounds(const std::vector<Eigen::Vector2d>& points) {
+  Eigen::Vector4d box(1e300, 1e300, -1e300, -1e300);
+  for (const auto& p : points) {
+    box.head<2>() = box.head<2>().cwiseMin(p);
+    box.tail<2>() = box.tail<2>().cwiseMax(p);
+  }
+  return box;
+}
+
+// Largest per-axis gap between two boxes (0 when they overlap).
+double BoxGap(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+  const double gap_x = std::max({0.0, b[0] - a[2], a[0] - b[2]});
+  const double gap_y = std::max({0.0, b[1] - a[3], a[1] - b[3]});
+  return std::max(gap_x, gap_y);
+}
+
+Eigen::Vector4d Union(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+  return {std::min(a[0], b[0]), std::min(a[1], b[1]), std::max(a[2], b[2]), std::max(a[3], b[3])};
+}
+
 struct Search {
   const EllipseSearchOptions& options;
   const std::vector<std::vector<Eigen::Vector2d>>& segments;
-  std::vector<int> order;  // segment indices by descending length
+  std::vector<int> order;             // segment indices by descending length
+  std::vector<Eigen::Vector4d> boxes;  // per segment
   EllipseSearchResult result;
 
   // Search(n) of the paper: extends `set` by each segment from order[range_start] on, while the
   // tests spent inside this call (children included) stay below `budget`.
   void Level(std::vector<int>& set,
              const std::vector<Eigen::Vector2d>& points,
+             const Eigen::Vector4d& box,
              int range_start,
              double budget) {
     const int64_t spent_before = result.tests_used;
@@ -60,6 +83,11 @@ struct Search {
       if (static_cast<double>(result.tests_used - spent_before) >= budget) {
         result.budget_exhausted = true;
         return;
+      }
+      // The neighbourhood restriction costs no validity test.
+      if (!set.empty() && options.max_gap_px > 0 &&
+          BoxGap(box, boxes[order[i]]) > options.max_gap_px) {
+        continue;
       }
       const auto& segment = segments[order[i]];
       std::vector<Eigen::Vector2d> united = points;
@@ -69,7 +97,11 @@ struct Search {
       if (!ellipse) continue;
       set.push_back(order[i]);
       result.candidates.push_back({set, *ellipse});
-      Level(set, united, i + 1, budget * options.budget_ratio);
+      Level(set,
+            united,
+            set.size() == 1 ? boxes[order[i]] : Union(box, boxes[order[i]]),
+            i + 1,
+            budget * options.budget_ratio);
       set.pop_back();
     }
   }
@@ -87,6 +119,7 @@ void EllipseSearchOptions::Check() const {
   if (!(quantisation_px > 0.0)) {
     throw std::invalid_argument("EllipseSearchOptions.quantisation_px must be > 0");
   }
+  if (!(max_gap_px >= 0.0)) throw std::invalid_argument("EllipseSearchOptions.max_gap_px < 0");
   if (min_segment_points < 1) {
     throw std::invalid_argument("EllipseSearchOptions.min_segment_points must be >= 1");
   }
@@ -121,7 +154,7 @@ std::optional<Ellipse2d> ValidEllipse(const EllipseSearchOptions& options,
 EllipseSearchResult SearchEllipses(const EllipseSearchOptions& options,
                                    const std::vector<std::vector<Eigen::Vector2d>>& segments_px) {
   options.Check();
-  Search search{options, segments_px, {}, {}};
+  Search search{options, segments_px, {}, {}, {}};
   for (int i = 0; i < static_cast<int>(segments_px.size()); ++i) {
     if (static_cast<int>(segments_px[i].size()) >= options.min_segment_points) {
       search.order.push_back(i);
@@ -130,8 +163,10 @@ EllipseSearchResult SearchEllipses(const EllipseSearchOptions& options,
   std::stable_sort(search.order.begin(), search.order.end(), [&](int a, int b) {
     return segments_px[a].size() > segments_px[b].size();
   });
+  for (const auto& segment : segments_px) search.boxes.push_back(Bounds(segment));
   std::vector<int> set;
-  search.Level(set, {}, 0, static_cast<double>(options.top_level_budget_tests));
+  search.Level(
+      set, {}, Eigen::Vector4d::Zero(), 0, static_cast<double>(options.top_level_budget_tests));
 
   // Keep maximal sets: most points first, each segment used once.
   EllipseSearchResult& result = search.result;

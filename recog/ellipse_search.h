@@ -23,6 +23,11 @@ struct EllipseSearchOptions {
   int min_segment_points = 5;    // shorter segments are not searched
   double min_semi_minor_px = 3.0;
   double max_semi_major_px = 2000.0;
+  // Neighbourhood restriction (ours, not the paper's: it searched small images): a segment may
+  // join a set only when its bounding box lies within this many pixels of the set's bounding box.
+  // Without it every pair of segments in the image is tested, which on a 512 × 512 image with a
+  // few hundred segments spends the whole budget on impossible pairs. 0: no restriction.
+  double max_gap_px = 0.0;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

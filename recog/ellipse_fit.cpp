@@ -1,13 +1,13 @@
 #include "recog/ellipse_fit.h"
 
-#include "recog/ellipse_search.h"
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "recog/ellipse_search.h"
 
 namespace palletlab::recog {
 namespace {
@@ -95,6 +95,12 @@ std::vector<std::pair<int, int>> CutAtCorners(
   }
   pieces.emplace_back(start, last);
   return pieces;
+}
+
+// Ramanujan's approximation of the perimeter, pixels.
+double Perimeter(const Ellipse2d& ellipse) {
+  const double a = ellipse.semi_axes_px.x(), b = ellipse.semi_axes_px.y();
+  return M_PI * (3 * (a + b) - std::sqrt((3 * a + b) * (a + 3 * b)));
 }
 
 }  // namespace
@@ -268,6 +274,7 @@ void EllipseOptions::Check() const {
   if (!(corner_angle_rad > 0.0) || corner_arm_px < 1) {
     throw std::invalid_argument("EllipseOptions.corner_angle_rad/corner_arm_px must be > 0");
   }
+  if (end_trim_points < 0) throw std::invalid_argument("EllipseOptions.end_trim_points < 0");
   if (min_segment_points < 5 || min_straight_points < 2) {
     throw std::invalid_argument(
         "EllipseOptions.min_segment_points must be >= 5 and min_straight_points >= 2");
@@ -279,6 +286,9 @@ void EllipseOptions::Check() const {
       !(search_quantisation_px > 0.0) || !(search_max_gap_px >= 0.0)) {
     throw std::invalid_argument(
         "EllipseOptions.search_*: budget >= 1, ratio in (0, 1), quantisation > 0, gap >= 0");
+  }
+  if (!(min_support_fraction >= 0.0)) {
+    throw std::invalid_argument("EllipseOptions.min_support_fraction < 0");
   }
   if (!(min_line_deviation_px >= 0.0)) {
     throw std::invalid_argument("EllipseOptions.min_line_deviation_px < 0");
@@ -299,7 +309,15 @@ std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& optio
         pieces.push_back(piece);
       }
     }
-    for (const auto& [first, last] : pieces) {
+    for (const auto& [piece_first, piece_last] : pieces) {
+      // Near a junction or an end the smoothed edge bends towards the other contour: drop
+      // end_trim_points there (not at the ends of a closed chain's single piece).
+      const bool whole_loop = chain.closed && pieces.size() == 1;
+      const int trim = whole_loop || piece_last - piece_first + 1 <
+                                         options.min_segment_points + 2 * options.end_trim_points
+                           ? 0
+                           : options.end_trim_points;
+      const int first = piece_first + trim, last = piece_last - trim;
       if (last - first + 1 < options.min_segment_points) continue;
       std::vector<Eigen::Vector2d> points;
       for (int i = first; i <= last; ++i) {
@@ -313,7 +331,8 @@ std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& optio
       }
       const std::vector<std::pair<int, int>> parts =
           options.split_straight_ends
-              ? SplitStraightEnds(points, options.straight_tolerance_px, options.min_straight_points)
+              ? SplitStraightEnds(
+                    points, options.straight_tolerance_px, options.min_straight_points)
               : std::vector<std::pair<int, int>>{{0, static_cast<int>(points.size()) - 1}};
       for (const auto& [from, to] : parts) {
         if (to - from + 1 < options.min_segment_points) continue;
@@ -353,7 +372,8 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   };
   std::vector<Arc> segments;
   for (EllipseSegment& segment : SegmentChainsForEllipses(options, chains, edges)) {
-    segments.push_back({std::move(segment.points_px), {segment.chain}, {}, false, segment.straight});
+    segments.push_back(
+        {std::move(segment.points_px), {segment.chain}, {}, false, segment.straight});
   }
 
   std::vector<Arc> arcs;
@@ -369,15 +389,18 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
     search.min_semi_minor_px = options.min_semi_minor_px;
     search.max_semi_major_px = options.max_semi_major_px;
     search.max_gap_px = options.search_max_gap_px;
+    search.seed_any_segment = options.search_seed_any_segment;
     std::vector<std::vector<Eigen::Vector2d>> points;
     for (const Arc& segment : segments) points.push_back(segment.points);
     for (const EllipseCandidate& candidate : SearchEllipses(search, points).ellipses) {
-      // A set of one straight segment is a line, and a lone short arc decides nothing.
-      int curved_points = 0;
+      // A set of one straight segment is a line. Several straight ones may well be an ellipse:
+      // on a small circle the pieces between noise-induced cuts are straight within a pixel.
+      if (candidate.segments.size() == 1 && segments[candidate.segments[0]].straight) continue;
+      int set_points = 0;
       for (const int s : candidate.segments) {
-        if (!segments[s].straight) curved_points += static_cast<int>(segments[s].points.size());
+        set_points += static_cast<int>(segments[s].points.size());
       }
-      if (curved_points < options.min_points) continue;
+      if (set_points < options.min_points) continue;
       Arc arc;
       for (const int s : candidate.segments) {
         arc.points.insert(arc.points.end(), segments[s].points.begin(), segments[s].points.end());
@@ -437,7 +460,8 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
 
   std::vector<Ellipse2d> ellipses;
   for (Arc& arc : arcs) {
-    if (arc.absorbed || !arc.ellipse || arc.ellipse->arc_coverage < options.min_arc_coverage) {
+    if (arc.absorbed || !arc.ellipse || arc.ellipse->arc_coverage < options.min_arc_coverage ||
+        arc.ellipse->point_count < options.min_support_fraction * Perimeter(*arc.ellipse)) {
       continue;
     }
     std::sort(arc.chains.begin(), arc.chains.end());

@@ -1,8 +1,9 @@
 // Ellipses from chain codes (thesis §4.3.3): chain strings are split with the monotone-direction
-// grammar (12)/(13) so that each piece can belong to one ellipse; each piece gets the algebraic
-// least-squares conic fit of eq. (15); ellipses under an error threshold are accepted and then
-// merged while the union still fits. OpenCV's ellipse-specific fitEllipseDirect is offered for
-// comparison.
+// grammar (12)/(13), at corners and where a straight run ends tangentially in an arc; the pieces
+// are grouped across chains by Takahashi's search (§2.1–2.2, recog/ellipse_search.h); each group
+// and each remaining piece gets the algebraic least-squares conic fit of eq. (15) (or OpenCV's
+// ellipse-specific fitEllipseDirect, for comparison); ellipses under an RMS-distance threshold
+// with enough support are accepted and then merged while the union still fits.
 #pragma once
 
 #include <Eigen/Core>
@@ -71,6 +72,9 @@ struct EllipseOptions {
   double min_semi_minor_px = 3.0;
   double max_semi_major_px = 2000.0;
   double min_arc_coverage = 0.25;  // an accepted ellipse must be seen over this fraction
+  // ... and hold at least this many points per pixel of its perimeter (edge pixels are about one
+  // per pixel of arc): pairs of short noise pieces fit small ellipses they barely touch.
+  double min_support_fraction = 0.4;
   // Pieces this close to a straight line (max distance, pixels) are lines, not ellipses.
   double min_line_deviation_px = 1.0;
   // Besides the grammar, pieces are cut at corners: where the direction turns by more than
@@ -79,8 +83,9 @@ struct EllipseOptions {
   // circles).
   double corner_angle_rad = 0.7;
   int corner_arm_px = 4;
-  bool merge = true;  // merge ellipses (and unaccepted arcs) while the union fits
+  bool merge = true;           // merge ellipses (and unaccepted arcs) while the union fits
   int min_segment_points = 6;  // shorter pieces are dropped
+  int end_trim_points = 1;     // points dropped at both ends of a piece (see SegmentChains...)
   // Straight ends of pieces are cut off (SplitStraightEnds) with this chord tolerance and length.
   bool split_straight_ends = true;
   double straight_tolerance_px = 0.5;
@@ -92,6 +97,7 @@ struct EllipseOptions {
   double search_budget_ratio = 0.5;
   double search_quantisation_px = 1.0;
   double search_max_gap_px = 20.0;
+  bool search_seed_any_segment = true;  // EllipseSearchOptions::seed_any_segment
   // Fit to sub-pixel edge locations. The thesis fits pixel centres (the sub-pixel location is
   // biased on curved edges), but on our drawn tests the sub-pixel points halve the centre error
   // of partly occluded circles (0.68 px with pixel centres in DetectEllipses tests), so on.

@@ -67,7 +67,7 @@ Eigen::Vector4d Union(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
 struct Search {
   const EllipseSearchOptions& options;
   const std::vector<std::vector<Eigen::Vector2d>>& segments;
-  std::vector<int> order;             // segment indices by descending length
+  std::vector<int> order;              // segment indices by descending length
   std::vector<Eigen::Vector4d> boxes;  // per segment
   EllipseSearchResult result;
 
@@ -94,9 +94,10 @@ struct Search {
       united.insert(united.end(), segment.begin(), segment.end());
       ++result.tests_used;
       const std::optional<Ellipse2d> ellipse = ValidEllipse(options, united);
-      if (!ellipse) continue;
+      // With seed_any_segment a lone segment is extended even when it is no ellipse by itself.
+      if (!ellipse && !(set.empty() && options.seed_any_segment)) continue;
       set.push_back(order[i]);
-      result.candidates.push_back({set, *ellipse});
+      if (ellipse) result.candidates.push_back({set, *ellipse});
       Level(set,
             united,
             set.size() == 1 ? boxes[order[i]] : Union(box, boxes[order[i]]),

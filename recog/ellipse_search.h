@@ -28,6 +28,12 @@ struct EllipseSearchOptions {
   // Without it every pair of segments in the image is tested, which on a 512 × 512 image with a
   // few hundred segments spends the whole budget on impossible pairs. 0: no restriction.
   double max_gap_px = 0.0;
+  // Ours: the paper extends only valid sets, so a segment too short or too straight to be an
+  // ellipse alone (a piece of a small noisy circle: the conic of 10–20 points is as often a
+  // hyperbola) starts nothing, and an ellipse made only of such pieces is never found. With
+  // this, every segment seeds a search of its neighbours (at budget k·U, as a valid one); a set
+  // is still recorded only when valid.
+  bool seed_any_segment = false;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

@@ -33,6 +33,9 @@ PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
   options.lines.max_distance_px = 2.0;
   options.lines.merge_angle_rad = 0.15;
   options.lines.merge_offset_px = 1.5;
+  // Ellipses: measured on all 56 frames of run56, the tighter RMS keeps the recall (28 %) and
+  // raises the precision from 50 % to 69 % (noise pieces grouped by the search fit worse).
+  options.ellipses.max_rms_px = 0.3;
   if (method == EdgeMethod::kThesis) {
     options.edges.structuring_element_px = 7;
     options.edges.min_strength = 7.0;  // below T1, so the chains are unchanged

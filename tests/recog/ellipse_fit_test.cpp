@@ -145,5 +145,26 @@ TEST(DetectEllipses, FindsNoEllipseOnAPolygon) {
   EXPECT_TRUE(EllipsesOf(drawn.Finish(1.0, 2.0, 5)).empty());
 }
 
+TEST(SplitStraightEnds, CutsATangentLineOffAnArc) {
+  // A line of 30 points running into a tangent half circle (r = 15), as a cylinder's silhouette
+  // meets its end ellipse: the grammar keeps them in one piece, the split separates them.
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < 30; ++i) points.emplace_back(30.0 - i, 0.0);
+  for (double t = 1.0 / 15; t < M_PI; t += 1.0 / 15) {
+    points.emplace_back(-15 * std::sin(t), 15 - 15 * std::cos(t));
+  }
+  const auto parts = SplitStraightEnds(points, 0.5, 10);
+  ASSERT_EQ(parts.size(), 2u);
+  EXPECT_EQ(parts[0].first, 0);
+  EXPECT_NEAR(parts[0].second, 29, 4);  // the line, perhaps with the flattest few arc points
+  EXPECT_EQ(parts[1].first, parts[0].second + 1);
+  EXPECT_EQ(parts[1].second, static_cast<int>(points.size()) - 1);
+  // A straight piece and an arc alone are left whole.
+  const std::vector<Eigen::Vector2d> line(points.begin(), points.begin() + 30);
+  EXPECT_EQ(SplitStraightEnds(line, 0.5, 10).size(), 1u);
+  const std::vector<Eigen::Vector2d> arc(points.begin() + 30, points.end());
+  EXPECT_EQ(SplitStraightEnds(arc, 0.5, 10).size(), 1u);
+}
+
 }  // namespace
 }  // namespace palletlab::recog

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 namespace palletlab::recog {
@@ -79,6 +80,52 @@ TEST(ValidEllipse, UsesTheLargerAndSmallerEllipseBand) {
   EXPECT_FALSE(ValidEllipse(EllipseSearchOptions{.quantisation_px = 1.0}, points).has_value());
   // A straight line is no ellipse.
   EXPECT_FALSE(ValidEllipse(EllipseSearchOptions{}, Segment({0, 0}, {100, 50})).has_value());
+}
+
+TEST(SearchEllipses, SeedAnySegmentFindsACircleOfShortPieces) {
+  // A small circle (r = 12) in eight 0.45 rad pieces with gaps, each only about six points with
+  // 0.3 px jitter: a lone piece is rarely an ellipse by itself, so the paper's search (valid sets
+  // only) cannot start; seed_any_segment lets every piece seed its neighbours.
+  std::mt19937 rng(21);
+  const Eigen::Vector2d centre(60.4, 50.2);
+  std::vector<std::vector<Eigen::Vector2d>> segments;
+  for (int k = 0; k < 8; ++k) {
+    segments.push_back(Arc(centre, {12.0, 12.0}, 0.0, k * 0.785, k * 0.785 + 0.45, rng));
+  }
+  EllipseSearchOptions options{.top_level_budget_tests = 2000, .min_segment_points = 5};
+  options.max_gap_px = 20.0;
+  options.seed_any_segment = true;
+  const EllipseSearchResult with = SearchEllipses(options, segments);
+  ASSERT_FALSE(with.ellipses.empty());
+  const EllipseCandidate& best = with.ellipses.front();
+  EXPECT_GE(best.segments.size(), 6u) << best;
+  EXPECT_LE((best.ellipse.centre_px - centre).norm(), 0.5) << best;
+  options.seed_any_segment = false;
+  const EllipseSearchResult without = SearchEllipses(options, segments);
+  const bool found_without =
+      std::any_of(without.ellipses.begin(), without.ellipses.end(), [&](const EllipseCandidate& c) {
+        return c.segments.size() >= 6 && (c.ellipse.centre_px - centre).norm() <= 0.5;
+      });
+  EXPECT_FALSE(found_without);
+}
+
+TEST(SearchEllipses, NeighbourhoodRestrictionSkipsDistantSegments) {
+  std::mt19937 rng(22);
+  std::vector<std::vector<Eigen::Vector2d>> segments;
+  segments.push_back(Arc({100, 100}, {30, 30}, 0.0, 0.0, 1.5, rng));
+  segments.push_back(Arc({100, 100}, {30, 30}, 0.0, 3.0, 4.5, rng));  // same circle, 20 px away
+  segments.push_back(Arc({400, 400}, {30, 30}, 0.0, 0.0, 1.5, rng));  // far away
+  EllipseSearchOptions options;
+  options.max_gap_px = 30.0;
+  const EllipseSearchResult near = SearchEllipses(options, segments);
+  ASSERT_FALSE(near.ellipses.empty());
+  std::vector<int> set = near.ellipses.front().segments;
+  std::sort(set.begin(), set.end());
+  EXPECT_EQ(set, (std::vector<int>{0, 1}));
+  // Tests: 3 singletons, pair (0, 1) and nothing with segment 2 from 0 or 1.
+  EXPECT_LE(near.tests_used, 4);
+  options.max_gap_px = 0.0;
+  EXPECT_GT(SearchEllipses(options, segments).tests_used, near.tests_used);
 }
 
 }  // namespace

@@ -23,6 +23,17 @@ struct EllipseSearchOptions {
   int min_segment_points = 5;    // shorter segments are not searched
   double min_semi_minor_px = 3.0;
   double max_semi_major_px = 2000.0;
+  // Neighbourhood restriction (ours, not the paper's: it searched small images): a segment may
+  // join a set only when its bounding box lies within this many pixels of the set's bounding box.
+  // Without it every pair of segments in the image is tested, which on a 512 × 512 image with a
+  // few hundred segments spends the whole budget on impossible pairs. 0: no restriction.
+  double max_gap_px = 0.0;
+  // Ours: the paper extends only valid sets, so a segment too short or too straight to be an
+  // ellipse alone (a piece of a small noisy circle: the conic of 10–20 points is as often a
+  // hyperbola) starts nothing, and an ellipse made only of such pieces is never found. With
+  // this, every segment seeds a search of its neighbours (at budget k·U, as a valid one); a set
+  // is still recorded only when valid.
+  bool seed_any_segment = false;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

@@ -240,12 +240,18 @@ RenderSettings ReadRender(const json& value, const JsonLocation& at) {
       .Optional("samples_per_pixel", r.samples_per_pixel)
       .Optional("max_depth", r.max_depth)
       .Optional("seed", r.seed)
+      .Optional("regularise_roughness", r.regularise_roughness)
+      .Optional("indirect_clamp", r.indirect_clamp)
       .Finish();
   return r;
 }
 
 json RenderToJson(const RenderSettings& r) {
-  return {{"samples_per_pixel", r.samples_per_pixel}, {"max_depth", r.max_depth}, {"seed", r.seed}};
+  return {{"samples_per_pixel", r.samples_per_pixel},
+          {"max_depth", r.max_depth},
+          {"seed", r.seed},
+          {"regularise_roughness", r.regularise_roughness},
+          {"indirect_clamp", r.indirect_clamp}};
 }
 
 }  // namespace

@@ -5,3 +5,7 @@ palletlab_add_library(sim
   SOURCES ${sim_sources}
   PUBLIC_DEPS palletlab::scenes palletlab::cad
   PRIVATE_DEPS embree TBB::tbb palletlab::opencv)
+# The path tracer's inner loop takes square roots on every ray: without errno (which nothing here
+# reads) std::sqrt is one instruction instead of an instruction plus a range check and call.
+# The results are bit-identical.
+target_compile_options(palletlab_sim PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)

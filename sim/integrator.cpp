@@ -35,6 +35,10 @@ void PathTracerOptions::Check() const {
     throw std::invalid_argument("PathTracerOptions.roulette_start_depth must be >= 0");
   if (!(ray_offset_mm > 0.0))
     throw std::invalid_argument("PathTracerOptions.ray_offset_mm must be > 0");
+  if (!(regularise_roughness >= 0.0f && regularise_roughness <= 1.0f))
+    throw std::invalid_argument("PathTracerOptions.regularise_roughness must lie in [0, 1]");
+  if (!(indirect_clamp >= 0.0f) || std::isinf(indirect_clamp))
+    throw std::invalid_argument("PathTracerOptions.indirect_clamp must be finite and >= 0");
 }
 
 PathTracer::PathTracer(const EmbreeScene& scene,
@@ -65,6 +69,20 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
   float previous_pdf = 0.0f;
   Eigen::Vector3d previous_point = Eigen::Vector3d::Zero();
   Eigen::Vector3d previous_normal = Eigen::Vector3d::UnitZ();
+  // Fireflies (scenes::RenderSettings::regularise_roughness): a diffuse floor vertex whose BSDF
+  // sample hits glossy metal that reflects a tube is a caustic path that 16 samples find too
+  // rarely, each with a huge weight. Production renderers regularise such paths: after the first
+  // diffuse or rough vertex, later vertices are made at least as rough as
+  // options_.regularise_roughness, so light sampling at the metal vertex finds the tube and MIS
+  // spreads the caustic into a faint glow. Camera rays and first reflections are untouched.
+  bool regularise = false;
+  // Adds an indirect contribution (found after the first scattering vertex), clamped.
+  const auto add_indirect = [&](Rgb contribution) {
+    const float clamp = options_.indirect_clamp;
+    const float largest = contribution.maxCoeff();
+    if (clamp > 0.0f && largest > clamp) contribution *= clamp / largest;
+    radiance += contribution;
+  };
 
   for (int depth = 0;; ++depth) {
     const std::optional<RayHit> hit = depth == 0 ? first_hit : scene_.Intersect(ray);
@@ -85,14 +103,22 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
               lights_.Pdf(light, previous_point, previous_normal, ray.direction, t);
           weight = PowerHeuristic(previous_pdf, light_pdf);
         }
-        radiance += throughput * le * weight;
+        if (depth >= 2) {
+          add_indirect(throughput * le * weight);
+        } else {
+          radiance += throughput * le * weight;
+        }
       }
       break;
     }
     if (depth >= options_.max_depth) break;
 
     const ShadingObject& object = objects_[hit->instance];
-    const Bsdf& bsdf = object.bsdf;
+    const Bsdf bsdf =
+        regularise ? object.bsdf.WithMinimumRoughness(options_.regularise_roughness) : object.bsdf;
+    if (options_.regularise_roughness > 0.0f && bsdf.IsRougherThan(options_.regularise_roughness)) {
+      regularise = true;
+    }
     const Eigen::Vector3d point = ray.origin_mm + hit->t * ray.direction;
     const Eigen::Vector3d& normal_geometric = hit->normal_world;
     // Opaque materials are two-sided: shade on the side of the viewer. Glass keeps the outward
@@ -123,7 +149,13 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
           if (!scene_.Occluded(shadow)) {
             const float light_pdf = pick_pdf * sample->pdf;
             const float weight = PowerHeuristic(light_pdf, bsdf.Pdf(wo, wi));
-            radiance += throughput * f * sample->radiance * (cos_i * weight / light_pdf);
+            const Rgb contribution =
+                throughput * f * sample->radiance * (cos_i * weight / light_pdf);
+            if (depth >= 1) {
+              add_indirect(contribution);
+            } else {
+              radiance += contribution;
+            }
           }
         }
       }
@@ -138,7 +170,9 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     if (!sample) break;
     throughput *= sample->f * (std::abs(sample->wi.z()) / sample->pdf);
     if (!(throughput > 0.0f).any() || !throughput.allFinite()) break;
-    const Eigen::Vector3d wi_world = frame.ToWorld(sample->wi).cast<double>().normalized();
+    // Unit in double (the emitter tests take t as a distance); one division, not three.
+    const Eigen::Vector3d wi_world_raw = frame.ToWorld(sample->wi).cast<double>();
+    const Eigen::Vector3d wi_world = wi_world_raw * (1.0 / wi_world_raw.norm());
     previous_delta = sample->is_delta;
     previous_pdf = sample->pdf;
     previous_point = point;

@@ -27,8 +27,16 @@ struct PathTracerOptions {
   // Offset of spawned rays from the surface along the geometric normal, mm: above Embree's float
   // intersection error at 1 m (about 1e-4 mm), far below any feature of a part.
   double ray_offset_mm = 1e-2;
+  // Path regularisation against caustic fireflies (as scenes::RenderSettings, which documents
+  // the rule): after a diffuse or rough vertex, later vertices' GGX α is raised to at least this;
+  // 0 = off.
+  float regularise_roughness = 0.5f;
+  // Largest colour component of one indirect contribution (light reached after the first
+  // scattering vertex), radiance; larger ones are scaled down to it. 0 = off.
+  float indirect_clamp = 1.0f;
 
-  // Throws std::invalid_argument naming the field: negative depths or a non-positive offset.
+  // Throws std::invalid_argument naming the field: negative depths, a non-positive offset, a
+  // regularisation roughness outside [0, 1] or a negative clamp.
   void Check() const;
 };
 

@@ -128,6 +128,8 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     }
     bounds_low_.push_back(low - Eigen::Vector3d::Constant(1.0));
     bounds_high_.push_back(high + Eigen::Vector3d::Constant(1.0));
+    all_low_ = all_low_.cwiseMin(bounds_low_.back());
+    all_high_ = all_high_.cwiseMax(bounds_high_.back());
   }
   const int n = static_cast<int>(lights_.size());
   double total = 0.0;
@@ -203,11 +205,15 @@ std::optional<LightSample> LightSet::Sample(int light,
       const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - l.position_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
-      const double d_perp = perp.norm();
-      if (!(d_perp > l.radius_mm)) return std::nullopt;
-      const Eigen::Vector3d e1 = perp / d_perp;
+      // Divisions and square roots are most of this function's time: one of each where the
+      // formulas allow (sin β = √(1 − r² / d⊥²)).
+      const double d_perp2 = perp.squaredNorm();
+      const double r2 = l.radius_mm * l.radius_mm;
+      if (!(d_perp2 > r2)) return std::nullopt;
+      const double inv_d_perp2 = 1.0 / d_perp2;
+      const Eigen::Vector3d e1 = perp * std::sqrt(inv_d_perp2);
       const Eigen::Vector3d e2 = a.cross(e1);
-      const double sin_beta = SinVisibleHalfAngle(l.radius_mm, d_perp);
+      const double sin_beta = std::sqrt(std::max(0.0, 1.0 - r2 * inv_d_perp2));
       const double sin_phi = (2.0 * u.y() - 1.0) * sin_beta;
       const double cos_phi = std::sqrt(std::max(0.0, 1.0 - sin_phi * sin_phi));
       const Eigen::Vector3d nq = cos_phi * e1 + sin_phi * e2;
@@ -215,7 +221,7 @@ std::optional<LightSample> LightSet::Sample(int light,
       const Eigen::Vector3d to_light = q - point_mm;
       const double d2 = to_light.squaredNorm();
       sample.distance_mm = std::sqrt(d2);
-      sample.wi = to_light / sample.distance_mm;
+      sample.wi = to_light * (1.0 / sample.distance_mm);
       const double cos_l = -nq.dot(sample.wi);
       if (!(cos_l > 0.0) || !(cos_phi > 0.0)) return std::nullopt;
       sample.pdf =
@@ -308,16 +314,19 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
   // (slab test); cheaper than most exact tests and false for most rays. Undecided (NaN) cases
   // count as crossing.
   const double t_end = std::min(t_max, ray.t_far);
-  const auto crosses_box = [&](int i) {
+  // 1 / d once per ray, not per light and axis (divisions dominate the slab test).
+  const Eigen::Vector3d inv_d(d.x() != 0.0 ? 1.0 / d.x() : 0.0,
+                              d.y() != 0.0 ? 1.0 / d.y() : 0.0,
+                              d.z() != 0.0 ? 1.0 / d.z() : 0.0);
+  const auto crosses = [&](const Eigen::Vector3d& low, const Eigen::Vector3d& high) {
     double t0 = ray.t_near, t1 = t_end;
     for (int k = 0; k < 3; ++k) {
       if (d[k] == 0.0) {
-        if (o[k] < bounds_low_[i][k] || o[k] > bounds_high_[i][k]) return false;
+        if (o[k] < low[k] || o[k] > high[k]) return false;
         continue;
       }
-      const double inv = 1.0 / d[k];
-      double a = (bounds_low_[i][k] - o[k]) * inv;
-      double b = (bounds_high_[i][k] - o[k]) * inv;
+      double a = (low[k] - o[k]) * inv_d[k];
+      double b = (high[k] - o[k]) * inv_d[k];
       if (a > b) std::swap(a, b);
       if (a > t0) t0 = a;
       if (b < t1) t1 = b;
@@ -325,6 +334,9 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
     }
     return true;
   };
+  const auto crosses_box = [&](int i) { return crosses(bounds_low_[i], bounds_high_[i]); };
+  // Most rays miss all emitters: one test against the box around all of them first.
+  if (!crosses(all_low_, all_high_)) return best;
   for (int i = 0; i < Size(); ++i) {
     const scenes::Light& l = lights_[i];
     if (l.type != scenes::LightType::kAmbient && !crosses_box(i)) continue;

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -84,6 +85,9 @@ class LightSet {
   // environment), that rays must cross before the exact test.
   std::vector<Eigen::Vector3d> bounds_low_;
   std::vector<Eigen::Vector3d> bounds_high_;
+  // The box around all emitters' boxes (empty when there is none): most rays miss it.
+  Eigen::Vector3d all_low_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d all_high_ = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
   int environment_ = -1;
 };
 

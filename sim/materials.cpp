@@ -37,12 +37,6 @@ bool Refract(
   return true;
 }
 
-Rgb FresnelConductorRgb(float cos_theta_i, const Rgb& eta, const Rgb& kappa) {
-  return {FresnelConductor(cos_theta_i, eta[0], kappa[0]),
-          FresnelConductor(cos_theta_i, eta[1], kappa[1]),
-          FresnelConductor(cos_theta_i, eta[2], kappa[2])};
-}
-
 bool SameHemisphere(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   return a.z() * b.z() > 0.0f;
 }
@@ -53,12 +47,15 @@ ShadingFrame MakeShadingFrame(const Eigen::Vector3f& normal, const Eigen::Vector
   ShadingFrame frame;
   frame.n = normal;
   Eigen::Vector3f s = tangent_hint - tangent_hint.dot(normal) * normal;
-  if (s.squaredNorm() < 1e-6f) {
+  float s2 = s.squaredNorm();
+  if (s2 < 1e-6f) {
     // Any perpendicular (Duff et al. 2017 branchless basis would do; this is not hot).
     s = std::abs(normal.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
     s -= s.dot(normal) * normal;
+    s2 = s.squaredNorm();
   }
-  frame.s = s.normalized();
+  // As s.normalized(), with one division instead of three (this runs at every path vertex).
+  frame.s = s * (1.0f / std::sqrt(s2));
   frame.t = normal.cross(frame.s);
   return frame;
 }
@@ -74,6 +71,28 @@ float FresnelConductor(float cos_theta_i, float eta, float kappa) {
   const Complex r_parallel = (index * cos_theta_i - cos_t) / (index * cos_theta_i + cos_t);
   const Complex r_perpendicular = (cos_theta_i - index * cos_t) / (cos_theta_i + index * cos_t);
   return 0.5f * (std::norm(r_parallel) + std::norm(r_perpendicular));
+}
+
+// The conductor Fresnel reflectance of FresnelConductor for three channels at once, in real
+// arithmetic (the closed form of the complex equations, as pbrt-v3's FrConductor): the renderer
+// evaluates it two or three times per metal vertex, and std::complex<float> division and sqrt
+// (library calls that guard against overflow) cost more than the whole Embree query of the ray.
+Rgb FresnelConductor(float cos_theta_i, const Rgb& eta, const Rgb& kappa) {
+  const float c = std::clamp(cos_theta_i, 0.0f, 1.0f);
+  const float cos2 = c * c;
+  const float sin2 = 1.0f - cos2;
+  const Rgb eta2 = eta.square();
+  const Rgb kappa2 = kappa.square();
+  const Rgb t0 = eta2 - kappa2 - sin2;
+  const Rgb a2_plus_b2 = (t0.square() + 4.0f * eta2 * kappa2).sqrt();
+  const Rgb t1 = a2_plus_b2 + cos2;
+  const Rgb a = (0.5f * (a2_plus_b2 + t0)).max(0.0f).sqrt();
+  const Rgb t2 = 2.0f * c * a;
+  const Rgb rs = (t1 - t2) / (t1 + t2);
+  const Rgb t3 = cos2 * a2_plus_b2 + sin2 * sin2;
+  const Rgb t4 = t2 * sin2;
+  const Rgb rp = rs * (t3 - t4) / (t3 + t4);
+  return 0.5f * (rp + rs);
 }
 
 float FresnelDielectric(float cos_theta_i, float eta) {
@@ -152,6 +171,21 @@ Bsdf::Bsdf(const scenes::Material& material) {
   smooth_ = alpha < kSmoothAlpha;
 }
 
+Bsdf Bsdf::WithMinimumRoughness(float alpha) const {
+  Bsdf b = *this;
+  if (!(alpha > 0.0f) || model_ == scenes::MaterialModel::kDiffuse) return b;
+  b.alpha_u_ = std::max(alpha_u_, alpha);
+  b.alpha_v_ = std::max(alpha_v_, alpha);
+  b.smooth_ = smooth_ && alpha < kSmoothAlpha;
+  return b;
+}
+
+bool Bsdf::IsRougherThan(float alpha) const {
+  if (model_ == scenes::MaterialModel::kDiffuse || model_ == scenes::MaterialModel::kPlastic)
+    return true;
+  return !smooth_ && std::min(alpha_u_, alpha_v_) >= alpha;
+}
+
 Rgb Bsdf::Eval(const Eigen::Vector3f& wo, const Eigen::Vector3f& wi) const {
   const GgxDistribution ggx{alpha_u_, alpha_v_};
   switch (model_) {
@@ -161,7 +195,7 @@ Rgb Bsdf::Eval(const Eigen::Vector3f& wo, const Eigen::Vector3f& wi) const {
     case scenes::MaterialModel::kConductor: {
       if (wo.z() <= 0.0f || wi.z() <= 0.0f) return Rgb::Zero();
       const Eigen::Vector3f wm = (wo + wi).normalized();
-      return FresnelConductorRgb(wo.dot(wm), eta_, kappa_) *
+      return FresnelConductor(wo.dot(wm), eta_, kappa_) *
              (ggx.D(wm) * ggx.G(wo, wi) / (4.0f * wo.z() * wi.z()));
     }
     case scenes::MaterialModel::kPlastic: {

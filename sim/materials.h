@@ -42,6 +42,9 @@ struct BsdfSample {
 // Fresnel reflectance of a conductor with complex index η + iκ (relative to the outside) for the
 // cosine of the incidence angle, unpolarised light.
 float FresnelConductor(float cos_theta_i, float eta, float kappa);
+// The same for three channels, in real arithmetic (the closed form of the complex equations):
+// what the BSDF evaluates, several times per metal vertex.
+Rgb FresnelConductor(float cos_theta_i, const Rgb& eta, const Rgb& kappa);
 // Fresnel reflectance of a dielectric interface with relative index `eta` (inside / outside);
 // a negative cosine means the light arrives from inside.
 float FresnelDielectric(float cos_theta_i, float eta);
@@ -63,6 +66,15 @@ class Bsdf {
   std::optional<BsdfSample> Sample(const Eigen::Vector3f& wo,
                                    float u_lobe,
                                    const Eigen::Vector2f& u) const;
+
+  // Path regularisation (sim/integrator.h): this BSDF with its GGX roughness raised to at least
+  // `alpha` on both axes (smooth glass becomes rough glass when alpha exceeds the smooth limit).
+  // Lambert is unchanged. alpha <= 0 returns the BSDF as it is.
+  Bsdf WithMinimumRoughness(float alpha) const;
+  // True for materials that scatter diffusely (Lambert, and plastic's Lambert base) or whose
+  // GGX roughness is at least `alpha` on both axes: after such a vertex, the path tracer
+  // regularises later glossy vertices.
+  bool IsRougherThan(float alpha) const;
 
   // True when the BSDF is a pure delta distribution (smooth glass): no light sampling.
   bool IsDelta() const { return model_ == scenes::MaterialModel::kGlass && smooth_; }

@@ -182,6 +182,8 @@ Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
   impl_->lights = std::make_unique<LightSet>(input.lights);
   PathTracerOptions tracer_options;
   tracer_options.max_depth = input.render.max_depth;
+  tracer_options.regularise_roughness = static_cast<float>(input.render.regularise_roughness);
+  tracer_options.indirect_clamp = static_cast<float>(input.render.indirect_clamp);
   impl_->tracer =
       std::make_unique<PathTracer>(impl_->scene, impl_->shading, *impl_->lights, tracer_options);
 }
@@ -248,6 +250,9 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           // The pixel's camera rays are traced together in batches (coherent: they share most
           // of the traversal), then each path continues on its own. The batching depends only
           // on spp, so the image does not depend on threads or tiles.
+          // The pixel's part of the samples' stream keys, hashed once per pixel.
+          const std::uint64_t pixel_key =
+              PixelStreamKey(input.render.seed, camera_index, pixel, RandomPurpose::kPathTracing);
           Rgb sum = Rgb::Zero();
           for (int first = 0; first < spp; first += kCameraBatch) {
             const int end = std::min(spp, first + kCameraBatch);
@@ -256,7 +261,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
             std::array<std::optional<RayHit>, kCameraBatch> batch_hits;
             int n = 0;
             for (int s = first; s < end; ++s) {
-              PixelSampler sampler(input.render.seed, camera_index, pixel, s);
+              PixelSampler sampler(pixel_key, s);
               const float u = sampler.Next1D();
               const float v = sampler.Next1D();
               // Sample s jitters within stratum (column, row) of the strata x strata grid.
@@ -276,7 +281,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
             for (int i = 0; i < n; ++i) {
               const int s = batch_sample[i];
               // The sample's stream again, past the two numbers of its pixel position.
-              PixelSampler sampler(input.render.seed, camera_index, pixel, s);
+              PixelSampler sampler(pixel_key, s);
               sampler.Next1D();
               sampler.Next1D();
               FirstVertexNumbers numbers;

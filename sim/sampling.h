@@ -30,6 +30,32 @@ enum class RandomPurpose : std::uint64_t {
   kStratification = 3
 };
 
+// MixBits(d + golden ratio), the dimension half of HashKeys(key, d), for the first dimensions:
+// a pixel sample draws a few dozen numbers, and a table lookup halves the hashing per number
+// (the numbers are the same as without the table).
+inline constexpr int kDimensionTableSize = 64;
+struct DimensionTable {
+  std::uint64_t mixed[kDimensionTableSize];
+};
+constexpr DimensionTable MakeDimensionTable() {
+  DimensionTable table{};
+  for (int d = 0; d < kDimensionTableSize; ++d)
+    table.mixed[d] = MixBits(static_cast<std::uint64_t>(d) + 0x9E3779B97F4A7C15ull);
+  return table;
+}
+inline constexpr DimensionTable kDimensionTable = MakeDimensionTable();
+
+// The key of one pixel's streams: the part of a PixelSampler's key that does not depend on the
+// sample, so that a pixel's samples need one hash each instead of four.
+constexpr std::uint64_t PixelStreamKey(std::uint64_t seed,
+                                       int camera_index,
+                                       std::int64_t pixel_index,
+                                       RandomPurpose purpose) {
+  return HashKeys(HashKeys(HashKeys(seed, static_cast<std::uint64_t>(purpose)),
+                           static_cast<std::uint64_t>(camera_index)),
+                  static_cast<std::uint64_t>(pixel_index));
+}
+
 // The stream of uniform numbers of one (pixel, sample) pair. Next*() advance the dimension; the
 // value of dimension d depends only on the key and d, never on what other pixels have drawn.
 class PixelSampler {
@@ -39,13 +65,16 @@ class PixelSampler {
                std::int64_t pixel_index,
                std::int64_t sample_index,
                RandomPurpose purpose = RandomPurpose::kPathTracing)
-      : key_(HashKeys(HashKeys(HashKeys(HashKeys(seed, static_cast<std::uint64_t>(purpose)),
-                                        static_cast<std::uint64_t>(camera_index)),
-                               static_cast<std::uint64_t>(pixel_index)),
-                      static_cast<std::uint64_t>(sample_index))) {}
+      : PixelSampler(PixelStreamKey(seed, camera_index, pixel_index, purpose), sample_index) {}
+  // The same stream from the pixel's PixelStreamKey(seed, camera_index, pixel_index, purpose).
+  PixelSampler(std::uint64_t pixel_key, std::int64_t sample_index)
+      : key_(HashKeys(pixel_key, static_cast<std::uint64_t>(sample_index))) {}
 
-  // The raw 64-bit word of dimension `dimension` (does not advance).
-  std::uint64_t Bits(std::uint64_t dimension) const { return HashKeys(key_, dimension); }
+  // The raw 64-bit word of dimension `dimension` (does not advance): HashKeys(key, dimension).
+  std::uint64_t Bits(std::uint64_t dimension) const {
+    return dimension < kDimensionTableSize ? MixBits(key_ ^ kDimensionTable.mixed[dimension])
+                                           : HashKeys(key_, dimension);
+  }
 
   // Next 64-bit word.
   std::uint64_t NextBits() { return Bits(dimension_++); }

@@ -5,7 +5,8 @@
 // (sim/traversal_benchmark.h), their ratio, the time of a whole frame with its ground truth and
 // the projected time of a dataset; then the image noise at that quality: RMS difference, in grey
 // levels, to a high-spp reference on a crop around the first part, with the sensor's noise off,
-// next to the RMS noise the sensor itself adds.
+// next to the RMS noise the sensor itself adds, the count of fireflies and the mean grey level
+// against the unbiased (unregularised, unclamped) reference.
 #include <fmt/format.h>
 #include <tbb/global_control.h>
 
@@ -38,6 +39,8 @@ struct BenchRenderOptions {
   std::string spec = "thesis_protocol";  // built-in dataset spec
   int frame = 0;                         // frame of the spec
   int samples_per_pixel = 0;             // 0 = as the spec says
+  double regularise_roughness = -1.0;    // render.regularise_roughness; < 0 = as the spec says
+  double indirect_clamp = -1.0;          // render.indirect_clamp; < 0 = as the spec says
   int threads = 0;                       // 0 = all cores
   int reference_spp = 256;               // of the noise reference; 0 = no noise measurement
   int crop_px = 128;                     // side of the noise crop
@@ -102,6 +105,9 @@ void Run(const BenchRenderOptions& options) {
   const scenes::GeneratedFrame generated = scenes::GenerateFrame(spec, options.frame);
   scenes::Scene scene = generated.scene;
   if (options.samples_per_pixel > 0) scene.render.samples_per_pixel = options.samples_per_pixel;
+  if (options.regularise_roughness >= 0.0)
+    scene.render.regularise_roughness = options.regularise_roughness;
+  if (options.indirect_clamp >= 0.0) scene.render.indirect_clamp = options.indirect_clamp;
   const scenes::ResolvedScene resolved = scenes::ResolveScene(scenes::ResolveOptions{}, scene);
   std::vector<sim::PlacedMesh> placed;
   for (const scenes::ResolvedPart& part : resolved.parts) {
@@ -113,7 +119,7 @@ void Run(const BenchRenderOptions& options) {
   const int spp = input.render.samples_per_pixel;
   std::cout << fmt::format(
       "palletlab bench render: {} frame {} ({} parts), {} × {} stereo pair, {} spp, max depth {}, "
-      "{} threads\n",
+      "regularise roughness {}, indirect clamp {}, {} threads\n",
       options.spec,
       options.frame,
       resolved.parts.size(),
@@ -121,6 +127,8 @@ void Run(const BenchRenderOptions& options) {
       scene.rig.left.height_px,
       spp,
       input.render.max_depth,
+      input.render.regularise_roughness,
+      input.render.indirect_clamp,
       threads);
 
   // The renderer: both cameras of the pair.
@@ -208,8 +216,12 @@ void Run(const BenchRenderOptions& options) {
   quiet.sensor.shot_noise = false;
   quiet.sensor.read_noise_electrons = 0.0;
   const sim::RenderedImage test = sim::Renderer(quiet).Render(crop, 0);
+  // The reference is unbiased: no path regularisation, no clamp, so that the noise figure
+  // includes their bias and the mean grey levels below show it.
   sim::RenderInput reference_input = quiet;
   reference_input.render.samples_per_pixel = options.reference_spp;
+  reference_input.render.regularise_roughness = 0.0;
+  reference_input.render.indirect_clamp = 0.0;
   const Timer reference_timer;
   const sim::RenderedImage reference = sim::Renderer(reference_input).Render(crop, 0);
   const double reference_s = reference_timer.WallSeconds();
@@ -233,6 +245,23 @@ void Run(const BenchRenderOptions& options) {
       Rms(test.pixels, reference.pixels, reference.instance_id, true),
       Rms(noisy, reference.pixels, reference.instance_id, false),
       Rms(noisy, reference.pixels, reference.instance_id, true));
+  // Fireflies: pixels much brighter than the reference; bias: the crop's mean grey level.
+  int fireflies = 0;
+  double mean_test = 0.0, mean_reference = 0.0;
+  for (size_t i = 0; i < test.pixels.size(); ++i) {
+    fireflies += static_cast<int>(test.pixels[i]) > static_cast<int>(reference.pixels[i]) + 32;
+    mean_test += test.pixels[i];
+    mean_reference += reference.pixels[i];
+  }
+  mean_test /= static_cast<double>(std::max<size_t>(1, test.pixels.size()));
+  mean_reference /= static_cast<double>(std::max<size_t>(1, reference.pixels.size()));
+  std::cout << fmt::format(
+      "fireflies:  {} crop pixels more than 32 grey levels above the reference; mean grey {:.2f} "
+      "vs {:.2f} in the unbiased reference ({:+.2f} %)\n",
+      fireflies,
+      mean_test,
+      mean_reference,
+      mean_reference > 0.0 ? 100.0 * (mean_test / mean_reference - 1.0) : 0.0);
   if (!options.images_dir.empty()) {
     std::filesystem::create_directories(options.images_dir);
     const auto write = [&](const std::string& name, const sim::RenderedImage& image) {
@@ -265,6 +294,16 @@ Command AddBenchCommand(CLI::App& parent) {
       ->capture_default_str();
   render->add_option("--spp", options->samples_per_pixel, "Samples per pixel; 0 = as the spec says")
       ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+  render
+      ->add_option("--regularise-roughness",
+                   options->regularise_roughness,
+                   "render.regularise_roughness of the scene; < 0 = as the spec says")
+      ->capture_default_str();
+  render
+      ->add_option("--indirect-clamp",
+                   options->indirect_clamp,
+                   "render.indirect_clamp of the scene; < 0 = as the spec says")
       ->capture_default_str();
   render->add_option("--threads", options->threads, "Worker threads; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

@@ -38,6 +38,8 @@ Scene RichScene() {
   scene.sensor.read_noise_electrons = 3.3;
   scene.sensor.rgb = true;
   scene.render.seed = 18446744073709551615ull;
+  scene.render.regularise_roughness = 0.3;
+  scene.render.indirect_clamp = 2.5;
   Material polished = *MaterialPreset("steel");
   polished.roughness = 0.05;
   scene.materials["polished"] = polished;
@@ -56,6 +58,8 @@ TEST(SceneJson, WriteThenReadIsExact) {
   ASSERT_TRUE(back.parts[1].world_from_part.has_value());
   EXPECT_EQ(back.parts[1].world_from_part->matrix(), scene.parts[1].world_from_part->matrix());
   EXPECT_EQ(back.render.seed, scene.render.seed);
+  EXPECT_EQ(back.render.regularise_roughness, 0.3);
+  EXPECT_EQ(back.render.indirect_clamp, 2.5);
   EXPECT_EQ(back.materials.at("polished"), scene.materials.at("polished"));
   EXPECT_EQ(back.rig.left.world_from_cam.matrix(), scene.rig.left.world_from_cam.matrix());
 }
@@ -94,6 +98,12 @@ TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
   EXPECT_THAT(ErrorOf(R"({"lights": []})"), HasSubstr("at least one light"));
   EXPECT_THAT(ErrorOf(R"({"render": {"samples_per_pixel": 0}})"),
               HasSubstr("render.samples_per_pixel"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"regularise_roughness": 1.5}})"),
+              HasSubstr("bad.json: render.regularise_roughness must lie in [0, 1]"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"indirect_clamp": -1}})"),
+              HasSubstr("bad.json: render.indirect_clamp must be finite and >= 0"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"indirect_clamp": "off"}})"),
+              HasSubstr("bad.json: /render/indirect_clamp: expected a number, got a string"));
   EXPECT_THAT(
       ErrorOf(
           R"({"parts": [{"part": "pin", "world_from_part": {"R": [1,0,0,0,1,0,0,0,1], "t": [0,0,0]}, "yaw_deg": 4}]})"),

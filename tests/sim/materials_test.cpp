@@ -152,6 +152,48 @@ TEST(FresnelConductor, NormalIncidenceMatchesClosedForm) {
   EXPECT_NEAR(FresnelConductor(0.0f, 2.87f, 3.18f), 1.0f, 1e-5f);
 }
 
+TEST(FresnelConductor, RealClosedFormForThreeChannelsMatchesTheComplexEquations) {
+  for (const char* name : {"steel", "aluminium", "brass"}) {
+    const scenes::Material m = *scenes::MaterialPreset(name);
+    const Rgb eta = m.eta.cast<float>().array();
+    const Rgb kappa = m.kappa.cast<float>().array();
+    for (int i = 0; i <= 50; ++i) {
+      const float cos_theta = static_cast<float>(i) / 50.0f;
+      const Rgb rgb = FresnelConductor(cos_theta, eta, kappa);
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(rgb[c], FresnelConductor(cos_theta, eta[c], kappa[c]), 2e-5f)
+            << name << " cos " << cos_theta << " channel " << c;
+      }
+    }
+  }
+}
+
+TEST(Bsdf, MinimumRoughnessWidensGlossyLobesAndLeavesLambertAlone) {
+  const Eigen::Vector3f wo = Eigen::Vector3f(0.3f, 0.1f, 1.0f).normalized();
+  const Eigen::Vector3f mirror(-wo.x(), -wo.y(), wo.z());
+  const Bsdf steel(*scenes::MaterialPreset("steel"));  // GGX α 0.175 × 0.357
+  const Bsdf regularised = steel.WithMinimumRoughness(0.5f);
+  // The peak in the mirror direction drops, a direction far off it gains.
+  EXPECT_LT(regularised.Eval(wo, mirror)[1], 0.5f * steel.Eval(wo, mirror)[1]);
+  const Eigen::Vector3f off = Eigen::Vector3f(0.6f, -0.5f, 0.6f).normalized();
+  EXPECT_GT(regularised.Eval(wo, off)[1], steel.Eval(wo, off)[1]);
+  // Below the material's own roughness, nothing changes.
+  EXPECT_EQ(steel.WithMinimumRoughness(0.01f).Eval(wo, mirror)[1], steel.Eval(wo, mirror)[1]);
+  EXPECT_EQ(steel.WithMinimumRoughness(0.0f).Eval(wo, off)[1], steel.Eval(wo, off)[1]);
+  const Bsdf pallet(*scenes::MaterialPreset("pallet"));
+  EXPECT_EQ(pallet.WithMinimumRoughness(0.9f).Eval(wo, off)[0], pallet.Eval(wo, off)[0]);
+  // Smooth glass becomes rough glass, which light sampling can reach.
+  const Bsdf glass(*scenes::MaterialPreset("glass"));
+  EXPECT_TRUE(glass.IsDelta());
+  EXPECT_FALSE(glass.WithMinimumRoughness(0.5f).IsDelta());
+  // What counts as rough for the regularisation rule.
+  EXPECT_TRUE(pallet.IsRougherThan(0.5f));
+  EXPECT_TRUE(Bsdf(*scenes::MaterialPreset("plastic")).IsRougherThan(0.5f));
+  EXPECT_FALSE(steel.IsRougherThan(0.5f));
+  EXPECT_TRUE(regularised.IsRougherThan(0.5f));
+  EXPECT_FALSE(glass.IsRougherThan(0.5f));
+}
+
 TEST(FresnelDielectric, MatchesSchlickEndpointsAndTotalInternalReflection) {
   EXPECT_NEAR(FresnelDielectric(1.0f, 1.5f), 0.04f, 1e-6f);
   EXPECT_NEAR(FresnelDielectric(-1.0f, 1.5f), 0.04f, 1e-6f);  // from inside, same at normal

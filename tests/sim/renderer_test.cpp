@@ -6,8 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "cad/extrusion.h"
+#include "sim/integrator.h"
 #include "tests/cad/test_meshes.h"
 
 namespace palletlab::sim {
@@ -283,6 +286,67 @@ TEST(Renderer, ImageIsBitIdenticalForOneAndTwoThreads) {
   mean /= one.pixels.size();
   EXPECT_GT(mean, 10.0);
   EXPECT_LT(mean, 245.0);
+}
+
+scenes::PinholeCamera SmallDefaultCamera() {
+  scenes::PinholeCamera camera = scenes::DefaultScene().rig.left;
+  camera.width_px = 48;
+  camera.height_px = 48;
+  camera.intrinsics = {110.0, 110.0, 23.5, 23.5};
+  return camera;
+}
+
+double MeanRadiance(const RenderedImage& image) {
+  double sum = 0.0;
+  for (const float v : image.radiance_rgb) sum += v;
+  return sum / static_cast<double>(image.radiance_rgb.size());
+}
+
+TEST(Renderer, RegularisationAndClampLeaveDirectLightingAlone) {
+  // With one scattering event there is no vertex after a diffuse one and no indirect light.
+  RenderInput input = SteelBlockOnPallet(2);
+  input.render.max_depth = 1;
+  input.render.regularise_roughness = 0.0;
+  input.render.indirect_clamp = 0.0;
+  const RenderedImage plain = Renderer(input).Render(SmallDefaultCamera(), 0);
+  input.render.regularise_roughness = 0.8;
+  input.render.indirect_clamp = 1e-3;
+  const RenderedImage filtered = Renderer(input).Render(SmallDefaultCamera(), 0);
+  EXPECT_EQ(plain.radiance_rgb, filtered.radiance_rgb);
+}
+
+TEST(Renderer, IndirectClampRemovesEnergyAndRegularisationKeepsMostOfIt) {
+  RenderInput input = SteelBlockOnPallet(4);
+  input.render.regularise_roughness = 0.0;
+  input.render.indirect_clamp = 0.0;
+  const double unbiased = MeanRadiance(Renderer(input).Render(SmallDefaultCamera(), 0));
+  input.render.indirect_clamp = 0.01;
+  const double clamped = MeanRadiance(Renderer(input).Render(SmallDefaultCamera(), 0));
+  input.render.indirect_clamp = 0.0;
+  input.render.regularise_roughness = 0.5;
+  const double regularised = MeanRadiance(Renderer(input).Render(SmallDefaultCamera(), 0));
+  // A clamp far below the indirect light's level darkens the image; regularisation changes the
+  // mean by a few per cent at most (same seed, 4 spp: the difference is mostly noise).
+  EXPECT_LT(clamped, 0.99 * unbiased);
+  EXPECT_NEAR(regularised, unbiased, 0.05 * unbiased);
+}
+
+TEST(PathTracerOptions, CheckNamesBadRegularisationAndClamp) {
+  PathTracerOptions options;
+  options.regularise_roughness = 1.5f;
+  EXPECT_THROW(
+      {
+        try {
+          options.Check();
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("regularise_roughness"), std::string::npos);
+          throw;
+        }
+      },
+      std::invalid_argument);
+  options = PathTracerOptions{};
+  options.indirect_clamp = -1.0f;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
 }
 
 }  // namespace

@@ -32,6 +32,21 @@ TEST(PixelSampler, NumbersDoNotDependOnEvaluationOrder) {
   EXPECT_EQ(static_cast<float>(sampler.Bits(5) >> 40) * 0x1.0p-24f, forward[42 * kDims + 5]);
 }
 
+TEST(PixelSampler, PixelKeyAndDimensionTableGiveTheSameNumbersAsTheFullHash) {
+  // The renderer hashes the pixel's part of the key once (PixelStreamKey) and Bits looks the
+  // dimension's hash up in a table below kDimensionTableSize: neither may change a number.
+  const std::uint64_t pixel_key = PixelStreamKey(9, 1, 1234, RandomPurpose::kPathTracing);
+  for (const std::int64_t sample : {0, 5, 255}) {
+    PixelSampler full(9, 1, 1234, sample);
+    PixelSampler keyed(pixel_key, sample);
+    const std::uint64_t key = HashKeys(pixel_key, static_cast<std::uint64_t>(sample));
+    for (std::uint64_t d = 0; d < 2 * kDimensionTableSize; ++d) {
+      EXPECT_EQ(full.Bits(d), HashKeys(key, d)) << "sample " << sample << " dim " << d;
+      EXPECT_EQ(full.NextBits(), keyed.NextBits()) << "sample " << sample << " dim " << d;
+    }
+  }
+}
+
 TEST(PixelSampler, KeysGiveDifferentStreams) {
   const auto first = [](std::uint64_t seed,
                         int camera,

@@ -40,7 +40,7 @@ TEST(PixelSampler, PixelKeyAndDimensionTableGiveTheSameNumbersAsTheFullHash) {
     PixelSampler full(9, 1, 1234, sample);
     PixelSampler keyed(pixel_key, sample);
     const std::uint64_t key = HashKeys(pixel_key, static_cast<std::uint64_t>(sample));
-    for (std::uint64_t d = 0; d < 2 * kDimensionTableSize; ++d) {
+    for (std::uint64_t d = 0; d < std::uint64_t{2} * kDimensionTableSize; ++d) {
       EXPECT_EQ(full.Bits(d), HashKeys(key, d)) << "sample " << sample << " dim " << d;
       EXPECT_EQ(full.NextBits(), keyed.NextBits()) << "sample " << sample << " dim " << d;
     }

@@ -171,9 +171,10 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     if (!sample) break;
     throughput *= sample->f * (std::abs(sample->wi.z()) / sample->pdf);
     if (!(throughput > 0.0f).any() || !throughput.allFinite()) break;
-    // Unit in double (the emitter tests take t as a distance); one division, not three.
-    const Eigen::Vector3d wi_world_raw = frame.ToWorld(sample->wi).cast<double>();
-    const Eigen::Vector3d wi_world = wi_world_raw * (1.0 / wi_world_raw.norm());
+    // Unit (the emitter tests take t as a distance), normalised in float before the one
+    // conversion to double; one division, not three.
+    const Eigen::Vector3f wi_world_raw = frame.ToWorld(sample->wi);
+    const Eigen::Vector3d wi_world = (wi_world_raw * (1.0f / wi_world_raw.norm())).cast<double>();
     previous_delta = sample->is_delta;
     previous_pdf = sample->pdf;
     previous_point = point;

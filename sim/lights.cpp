@@ -34,13 +34,6 @@ scenes::Light Normalised(const scenes::Light& light) {
   return l;
 }
 
-// sin β of the half-angle β of the arc of a tube's cross-section visible from a point at
-// perpendicular distance d_perp from the axis (cos β = r / d_perp).
-double SinVisibleHalfAngle(double radius_mm, double d_perp_mm) {
-  const double c = std::clamp(radius_mm / d_perp_mm, -1.0, 1.0);
-  return std::sqrt(std::max(0.0, 1.0 - c * c));
-}
-
 }  // namespace
 
 LightSet::LightSet(const std::vector<scenes::Light>& lights) {
@@ -95,6 +88,13 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     weight.push_back(kPi * std::max(Luminance(ambient), 0.0));
   }
   for (const scenes::Light& l : lights_) {
+    TubeConstants tube;
+    if (l.type == scenes::LightType::kTube) {
+      tube.centre_mm = l.position_mm;
+      tube.radius2_mm2 = l.radius_mm * l.radius_mm;
+      tube.inv_two_radius_length = 1.0 / (2.0 * l.radius_mm * l.length_mm);
+    }
+    tubes_.push_back(tube);
     Eigen::Vector3d low = Eigen::Vector3d::Constant(kInf);
     Eigen::Vector3d high = Eigen::Vector3d::Constant(-kInf);
     switch (l.type) {
@@ -126,8 +126,8 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
         high = l.position_mm + Eigen::Vector3d::Constant(l.radius_mm);
         break;
     }
-    bounds_low_.push_back(low - Eigen::Vector3d::Constant(1.0));
-    bounds_high_.push_back(high + Eigen::Vector3d::Constant(1.0));
+    bounds_low_.push_back((low - Eigen::Vector3d::Constant(1.0)).cast<float>());
+    bounds_high_.push_back((high + Eigen::Vector3d::Constant(1.0)).cast<float>());
     all_low_ = all_low_.cwiseMin(bounds_low_.back());
     all_high_ = all_high_.cwiseMax(bounds_high_.back());
   }
@@ -202,30 +202,35 @@ std::optional<LightSample> LightSet::Sample(int light,
       // the arc (φ the angle from the direction towards the point): seen from afar, the arc's
       // projected width, so every sample carries about the same radiance (a uniform φ makes
       // samples near the silhouette nearly worthless, a per-sample spread of about 50 %).
+      // Divisions and square roots are most of this function's time: one chain of them where
+      // the formulas allow (sin β = √(1 − r² / d⊥²)), with the per-light constants of tubes_,
+      // and the pdf's division independent of 1 / distance. The geometry stays in double: in
+      // float, samples at the silhouette would miss the exact ray–cylinder test.
+      const TubeConstants& tube = tubes_[light];
       const Eigen::Vector3d& a = l.axis;
-      const Eigen::Vector3d v = point_mm - l.position_mm;
+      const Eigen::Vector3d v = point_mm - tube.centre_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
-      // Divisions and square roots are most of this function's time: one of each where the
-      // formulas allow (sin β = √(1 − r² / d⊥²)).
       const double d_perp2 = perp.squaredNorm();
-      const double r2 = l.radius_mm * l.radius_mm;
-      if (!(d_perp2 > r2)) return std::nullopt;
+      if (!(d_perp2 > tube.radius2_mm2)) return std::nullopt;
       const double inv_d_perp2 = 1.0 / d_perp2;
       const Eigen::Vector3d e1 = perp * std::sqrt(inv_d_perp2);
       const Eigen::Vector3d e2 = a.cross(e1);
-      const double sin_beta = std::sqrt(std::max(0.0, 1.0 - r2 * inv_d_perp2));
+      const double sin_beta = std::sqrt(std::max(0.0, 1.0 - tube.radius2_mm2 * inv_d_perp2));
       const double sin_phi = (2.0 * u.y() - 1.0) * sin_beta;
       const double cos_phi = std::sqrt(std::max(0.0, 1.0 - sin_phi * sin_phi));
       const Eigen::Vector3d nq = cos_phi * e1 + sin_phi * e2;
-      const Eigen::Vector3d q = l.position_mm + (u.x() - 0.5) * l.length_mm * a + l.radius_mm * nq;
-      const Eigen::Vector3d to_light = q - point_mm;
+      // q − point, with q = centre + (u.x − ½) L a + r nq.
+      const Eigen::Vector3d to_light = (u.x() - 0.5) * l.length_mm * a + l.radius_mm * nq - v;
       const double d2 = to_light.squaredNorm();
-      sample.distance_mm = std::sqrt(d2);
-      sample.wi = to_light * (1.0 / sample.distance_mm);
-      const double cos_l = -nq.dot(sample.wi);
-      if (!(cos_l > 0.0) || !(cos_phi > 0.0)) return std::nullopt;
-      sample.pdf =
-          static_cast<float>(d2 * cos_phi / (2.0 * sin_beta * l.radius_mm * l.length_mm * cos_l));
+      const double distance = std::sqrt(d2);
+      // cos_l · distance: the pdf needs no 1 / distance.
+      const double cos_l_distance = -nq.dot(to_light);
+      if (!(cos_l_distance > 0.0) || !(cos_phi > 0.0)) return std::nullopt;
+      sample.distance_mm = distance;
+      sample.wi = to_light * (1.0 / distance);
+      // d² cos φ / (2 sin β r L cos_l), cos_l = cos_l_distance / distance.
+      sample.pdf = static_cast<float>(d2 * distance * cos_phi * tube.inv_two_radius_length /
+                                      (sin_beta * cos_l_distance));
       return sample;
     }
     case scenes::LightType::kPoint: {
@@ -275,19 +280,24 @@ float LightSet::Pdf(int light,
       return static_cast<float>(t_mm * t_mm / (l.size_mm.prod() * cos_l));
     }
     case scenes::LightType::kTube: {
+      // As Sample: no normalisation, one division.
+      const TubeConstants& tube = tubes_[light];
       const Eigen::Vector3d& a = l.axis;
-      const Eigen::Vector3d v = point_mm - l.position_mm;
+      const Eigen::Vector3d v = point_mm - tube.centre_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
-      const double d_perp = perp.norm();
-      if (!(d_perp > l.radius_mm)) return 0.0f;
-      const Eigen::Vector3d q = point_mm + t_mm * wi - l.position_mm;
-      const Eigen::Vector3d nq = (q - q.dot(a) * a).normalized();
-      const double cos_l = -nq.dot(wi);
-      const double cos_phi = nq.dot(perp / d_perp);
-      if (!(cos_l > 0.0) || !(cos_phi > 0.0)) return 0.0f;
-      const double sin_beta = SinVisibleHalfAngle(l.radius_mm, d_perp);
-      return static_cast<float>(t_mm * t_mm * cos_phi /
-                                (2.0 * sin_beta * l.radius_mm * l.length_mm * cos_l));
+      const double d_perp2 = perp.squaredNorm();
+      if (!(d_perp2 > tube.radius2_mm2)) return 0.0f;
+      const Eigen::Vector3d q = v + t_mm * wi;
+      const Eigen::Vector3d q_perp = q - q.dot(a) * a;
+      // Unnormalised: cos_l = −q⊥ · wi / |q⊥|, cos φ = q⊥ · perp / (|q⊥| d⊥).
+      const double cos_l_q = -q_perp.dot(wi);
+      const double cos_phi_q_d = q_perp.dot(perp);
+      if (!(cos_l_q > 0.0) || !(cos_phi_q_d > 0.0)) return 0.0f;
+      // d⊥ sin β = √(d⊥² − r²)
+      const double d_perp_sin_beta = std::sqrt(std::max(0.0, d_perp2 - tube.radius2_mm2));
+      // t² cos φ / (2 sin β r L cos_l) = t² (q⊥ · perp) / (d⊥ sin β 2 r L (−q⊥ · wi)).
+      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * tube.inv_two_radius_length /
+                                (d_perp_sin_beta * cos_l_q));
     }
     case scenes::LightType::kPoint: {
       const double dc2 = (l.position_mm - point_mm).squaredNorm();
@@ -313,20 +323,24 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
   // Whether the ray's parameter interval [t_near, min(t_max, t_far)) crosses light i's box
   // (slab test); cheaper than most exact tests and false for most rays. Undecided (NaN) cases
   // count as crossing.
-  const double t_end = std::min(t_max, ray.t_far);
+  // In float (the boxes are padded by 1 mm, far more than float's rounding at scene scale).
+  const float t_near = static_cast<float>(ray.t_near);
+  const float t_end = static_cast<float>(std::min(t_max, ray.t_far));
+  const Eigen::Vector3f o_f = o.cast<float>();
+  const Eigen::Vector3f d_f = d.cast<float>();
   // 1 / d once per ray, not per light and axis (divisions dominate the slab test).
-  const Eigen::Vector3d inv_d(d.x() != 0.0 ? 1.0 / d.x() : 0.0,
-                              d.y() != 0.0 ? 1.0 / d.y() : 0.0,
-                              d.z() != 0.0 ? 1.0 / d.z() : 0.0);
-  const auto crosses = [&](const Eigen::Vector3d& low, const Eigen::Vector3d& high) {
-    double t0 = ray.t_near, t1 = t_end;
+  const Eigen::Vector3f inv_d(d_f.x() != 0.0f ? 1.0f / d_f.x() : 0.0f,
+                              d_f.y() != 0.0f ? 1.0f / d_f.y() : 0.0f,
+                              d_f.z() != 0.0f ? 1.0f / d_f.z() : 0.0f);
+  const auto crosses = [&](const Eigen::Vector3f& low, const Eigen::Vector3f& high) {
+    float t0 = t_near, t1 = t_end;
     for (int k = 0; k < 3; ++k) {
-      if (d[k] == 0.0) {
-        if (o[k] < low[k] || o[k] > high[k]) return false;
+      if (d_f[k] == 0.0f) {
+        if (o_f[k] < low[k] || o_f[k] > high[k]) return false;
         continue;
       }
-      double a = (low[k] - o[k]) * inv_d[k];
-      double b = (high[k] - o[k]) * inv_d[k];
+      float a = (low[k] - o_f[k]) * inv_d[k];
+      float b = (high[k] - o_f[k]) * inv_d[k];
       if (a > b) std::swap(a, b);
       if (a > t0) t0 = a;
       if (b < t1) t1 = b;

@@ -77,17 +77,27 @@ class LightSet {
   Rgb EnvironmentRadiance() const;
 
  private:
+  // Per-light constants of a tube, computed once per scene so that sampling (at every path
+  // vertex) needs no per-ray division by the light's size.
+  struct TubeConstants {
+    Eigen::Vector3d centre_mm = Eigen::Vector3d::Zero();
+    double radius2_mm2 = 0.0;
+    double inv_two_radius_length = 0.0;  // 1 / (2 r L), mm⁻²
+  };
+
   std::vector<scenes::Light> lights_;
+  std::vector<TubeConstants> tubes_;  // per light; meaningful for tubes only
   std::vector<Rgb> radiance_;
   std::vector<float> pick_probability_;
   std::vector<float> pick_cdf_;
   // Per light: an axis-aligned box around the emitter, padded by 1 mm (empty for the
   // environment), that rays must cross before the exact test.
-  std::vector<Eigen::Vector3d> bounds_low_;
-  std::vector<Eigen::Vector3d> bounds_high_;
+  // In float: the padding dwarfs float's rounding, and the slab test runs for every ray.
+  std::vector<Eigen::Vector3f> bounds_low_;
+  std::vector<Eigen::Vector3f> bounds_high_;
   // The box around all emitters' boxes (empty when there is none): most rays miss it.
-  Eigen::Vector3d all_low_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d all_high_ = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  Eigen::Vector3f all_low_ = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  Eigen::Vector3f all_high_ = Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity());
   int environment_ = -1;
 };
 

@@ -25,11 +25,16 @@ bool IsUsable(const cad::TriangleMesh& mesh, const Eigen::Vector3i& t) {
   return (mesh.vertices_mm[t[1]] - a).cross(mesh.vertices_mm[t[2]] - a).squaredNorm() > 0.0;
 }
 
-void CheckRay(const Ray& ray) {
+// Out of line and cold, so that CheckRay, which runs for every ray, inlines into its callers.
+[[noreturn, gnu::noinline, gnu::cold]] void ThrowInvalidRay() {
+  throw std::invalid_argument(
+      "EmbreeScene: invalid ray (non-finite, zero direction or t_near < 0)");
+}
+
+inline void CheckRay(const Ray& ray) {
   if (!ray.origin_mm.allFinite() || !ray.direction.allFinite() ||
       ray.direction.squaredNorm() == 0.0 || !(ray.t_near >= 0.0) || std::isnan(ray.t_far)) {
-    throw std::invalid_argument(
-        "EmbreeScene: invalid ray (non-finite, zero direction or t_near < 0)");
+    ThrowInvalidRay();
   }
 }
 

@@ -14,6 +14,7 @@
 
 #include "scenes/material.h"
 #include "scenes/scene_generators.h"
+#include "sim/sensor.h"
 
 namespace palletlab::sim {
 
@@ -42,21 +43,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The sensor's output as an 8-bit grey image (RGB sensors: Rec. 601 luma, rounded).
-scenes::GrayImage GrayOf(const RenderedImage& image) {
-  scenes::GrayImage gray = scenes::MakeImage<std::uint8_t>(image.width, image.height);
-  const size_t count = gray.pixels.size();
-  if (image.channels == 1) {
-    std::copy(image.pixels.begin(), image.pixels.begin() + count, gray.pixels.begin());
-  } else {
-    for (size_t i = 0; i < count; ++i) {
-      const int r = image.pixels[3 * i], g = image.pixels[3 * i + 1], b = image.pixels[3 * i + 2];
-      gray.pixels[i] = static_cast<std::uint8_t>((299 * r + 587 * g + 114 * b + 500) / 1000);
-    }
-  }
-  return gray;
-}
-
 scenes::ViewTruth RenderView(const Renderer& renderer,
                              const GroundTruthScenes& truth_scenes,
                              const scenes::ResolvedScene& resolved,
@@ -75,7 +61,7 @@ scenes::ViewTruth RenderView(const Renderer& renderer,
   view.camera = truth.camera;
   view.gt = std::move(truth.gt);
   view.gt_info = std::move(truth.gt_info);
-  view.gray = GrayOf(image);
+  view.gray = GrayOfSensorPixels(image.width, image.height, image.channels, image.pixels);
   if (image.channels == 3) view.rgb = {image.width, image.height, image.pixels};
   view.depth = std::move(truth.depth);
   view.masks = std::move(truth.masks);

@@ -47,19 +47,7 @@ scenes::GrayImage NoisyGrayImage(const StereoRadiance& radiance,
                                                        image.radiance_rgb,
                                                        NoiseSeed(radiance.render_seed, repeat),
                                                        camera_index);
-  scenes::GrayImage gray = scenes::MakeImage<std::uint8_t>(image.width, image.height);
-  const size_t count = gray.pixels.size();
-  if (!radiance.sensor.rgb) {
-    std::copy(
-        pixels.begin(), pixels.begin() + static_cast<std::ptrdiff_t>(count), gray.pixels.begin());
-  } else {
-    // Rec. 601 luma, rounded, as the dataset generator stores an RGB camera's grey image.
-    for (size_t i = 0; i < count; ++i) {
-      const int r = pixels[3 * i], g = pixels[3 * i + 1], b = pixels[3 * i + 2];
-      gray.pixels[i] = static_cast<std::uint8_t>((299 * r + 587 * g + 114 * b + 500) / 1000);
-    }
-  }
-  return gray;
+  return GrayOfSensorPixels(image.width, image.height, radiance.sensor.rgb ? 3 : 1, pixels);
 }
 
 }  // namespace palletlab::sim

@@ -98,4 +98,22 @@ std::vector<std::uint8_t> ApplySensor(const scenes::Sensor& sensor,
   return pixels;
 }
 
+scenes::GrayImage GrayOfSensorPixels(int width,
+                                     int height,
+                                     int channels,
+                                     const std::vector<std::uint8_t>& pixels) {
+  if (channels != 1 && channels != 3)
+    throw std::invalid_argument("GrayOfSensorPixels: channels must be 1 or 3");
+  scenes::GrayImage gray = scenes::MakeImage<std::uint8_t>(width, height);
+  const size_t count = gray.pixels.size();
+  if (pixels.size() != count * static_cast<size_t>(channels))
+    throw std::invalid_argument("GrayOfSensorPixels: pixel buffer of the wrong size");
+  if (channels == 1) return {width, height, pixels};
+  for (size_t i = 0; i < count; ++i) {
+    const int r = pixels[3 * i], g = pixels[3 * i + 1], b = pixels[3 * i + 2];
+    gray.pixels[i] = static_cast<std::uint8_t>((299 * r + 587 * g + 114 * b + 500) / 1000);
+  }
+  return gray;
+}
+
 }  // namespace palletlab::sim

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "scenes/image_png.h"
 #include "scenes/scene.h"
 
 namespace palletlab::sim {
@@ -30,5 +31,14 @@ std::vector<std::uint8_t> ApplySensor(const scenes::Sensor& sensor,
                                       const std::vector<float>& radiance_rgb,
                                       std::uint64_t seed,
                                       int camera_index);
+
+// The grey image stored for a sensor's output `pixels` (width × height × channels, channels 1 or
+// 3): a grey sensor's pixels as they are, an RGB sensor's as Rec. 601 luma, rounded (what
+// datasets write to gray_left/ and gray_right/). Throws std::invalid_argument for other channel
+// counts or a buffer of the wrong size.
+scenes::GrayImage GrayOfSensorPixels(int width,
+                                     int height,
+                                     int channels,
+                                     const std::vector<std::uint8_t>& pixels);
 
 }  // namespace palletlab::sim

@@ -203,5 +203,15 @@ TEST(ApplySensor, RejectsBadInput) {
   EXPECT_THROW(ApplySensor(bad, 1, 1, std::vector<float>(3), 1, 0), std::invalid_argument);
 }
 
+TEST(GrayOfSensorPixels, KeepsGreyAndTakesRec601LumaOfRgb) {
+  const std::vector<std::uint8_t> grey = {0, 17, 255, 128};
+  EXPECT_EQ(GrayOfSensorPixels(2, 2, 1, grey).pixels, grey);
+  // Pure red, green, blue and white: 0.299, 0.587, 0.114 and 1 of 255, rounded.
+  const std::vector<std::uint8_t> rgb = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};
+  EXPECT_EQ(GrayOfSensorPixels(2, 2, 3, rgb).pixels, (std::vector<std::uint8_t>{76, 150, 29, 255}));
+  EXPECT_THROW(GrayOfSensorPixels(2, 2, 2, rgb), std::invalid_argument);
+  EXPECT_THROW(GrayOfSensorPixels(2, 2, 3, grey), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace palletlab::sim

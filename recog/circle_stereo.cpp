@@ -234,8 +234,9 @@ std::optional<ObservedCircle> ThesisCircle(const CircleStereoOptions& options,
     planes.push_back(plane);
     supports.push_back(support);
   }
-  // A circle per plane, its ε (eq. 35) over the plane's points; the plausible one (centre in the
-  // region, radius consistent with the left ellipse's size) with the smaller ε wins (Table 4-1).
+  // A circle per plane, its ε (eq. 35) over the plane's points; the plausible one (explaining
+  // enough of the section rays, centre in the region, radius consistent with the left ellipse's
+  // size) with the smaller ε wins (Table 4-1).
   std::optional<ObservedCircle> best;
   double best_section_error = 0.0;
   for (size_t k = 0; k < planes.size(); ++k) {
@@ -270,6 +271,7 @@ std::optional<ObservedCircle> ThesisCircle(const CircleStereoOptions& options,
       circle = *fit;
       on_circle = kept;
     }
+    if (static_cast<double>(on_circle.size()) < options.min_section_coverage * n) continue;
     if (!region.Contains(circle.centre)) continue;
     const double expected_radius =
         left.semi_axes_px.x() * circle.centre.z() / cameras.rig.left.intrinsics.fx;
@@ -365,6 +367,9 @@ void CircleStereoOptions::Check() const {
     throw std::invalid_argument("CircleStereoOptions.plane_thickness_mm <= 0");
   }
   if (!(max_fit_error > 0.0)) throw std::invalid_argument("CircleStereoOptions.max_fit_error <= 0");
+  if (!(min_section_coverage >= 0.0 && min_section_coverage <= 1.0)) {
+    throw std::invalid_argument("CircleStereoOptions.min_section_coverage must lie in [0, 1]");
+  }
   if (!(max_centre_epipolar_px >= 0.0)) {
     throw std::invalid_argument("CircleStereoOptions.max_centre_epipolar_px < 0");
   }
@@ -481,6 +486,7 @@ std::ostream& operator<<(std::ostream& os, const CircleStereoOptions& options) {
             << ", window_points=" << options.window_points
             << ", plane_thickness_mm=" << options.plane_thickness_mm
             << ", max_fit_error=" << options.max_fit_error
+            << ", min_section_coverage=" << options.min_section_coverage
             << ", max_centre_epipolar_px=" << options.max_centre_epipolar_px
             << ", max_major_axis_difference=" << options.max_major_axis_difference
             << ", max_normal_disagreement_rad=" << options.max_normal_disagreement_rad

@@ -30,6 +30,13 @@ struct CircleStereoOptions {
   // ε, the largest accepted circle-fit error: the RMS of (d_i − r)/r over the points of the
   // circle (eq. 35, whose printed form is partly illegible; 0.15).
   double max_fit_error = 0.15;
+  // A plane's circle must explain at least this fraction of the N section rays (after its
+  // outlier trimming). Each ray of the right ellipse crosses the true circle once, so the true
+  // plane keeps most of them; a slab of the other interpretation holds only a short, locally
+  // planar arc, whose circle fit can have a smaller ε than the true one (6 of 213 printed disks
+  // of the circle-sheet experiment, 17–28° off). The thesis ranks by ε alone; we rank by ε among
+  // the planes with this coverage.
+  double min_section_coverage = 0.5;
   // Epipolar constraint: the right ellipse's centre at most this far from the epipolar line of
   // the left ellipse's centre, pixels (the thesis gives no value; an ellipse's centre is not the
   // image of the circle's centre, which moves it off the line by up to a few pixels).

@@ -164,6 +164,16 @@ void Run(const CircleSheetsCommandOptions& options) {
                                        t.radius_mm);
         acc.normal_error_deg.push_back(
             std::acos(std::min(1.0, std::abs(c.circle.normal.dot(t.normal)))) * 180 / M_PI);
+        spdlog::debug(
+            "placement {} ({}): disk {} (r {} mm): centre {:.2f} % r, radius {:.2f} %, "
+            "normal {:.2f} deg",
+            k,
+            kMethods[m],
+            c.truth,
+            t.radius_mm,
+            acc.centre_error_pct.back(),
+            acc.radius_error_pct.back(),
+            acc.normal_error_deg.back());
       }
       // Distances between grid neighbours that were both found (Table 4-2).
       for (int row = 0; row < frame.rows; ++row) {

@@ -5,6 +5,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "recog/stereo.h"
+#include "scenes/circle_sheets.h"
+#include "sim/printed_sheet.h"
 #include "tests/recog/stereo_test_scene.h"
 #include "tests/testing/eigen_matchers.h"
 
@@ -163,7 +166,57 @@ TEST(CircleStereo, OptionsAreChecked) {
   EXPECT_THROW(CircleStereoOptions{.section_points = 4}.Check(), std::invalid_argument);
   EXPECT_THROW(CircleStereoOptions{.window_points = 2}.Check(), std::invalid_argument);
   EXPECT_THROW(CircleStereoOptions{.plane_thickness_mm = 0}.Check(), std::invalid_argument);
+  EXPECT_THROW(CircleStereoOptions{.min_section_coverage = 1.5}.Check(), std::invalid_argument);
   EXPECT_NO_THROW(CircleStereoOptions{}.Check());
+}
+
+}  // namespace
+}  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// A pair the 2-D stage detected on the circle-sheet experiment (placement 7, a 24.75 mm disk;
+// conics in undistorted pixels, copied from a run). The slab of the other interpretation holds
+// a short arc whose circle fit has a smaller ε than the true plane's (0.0019 against 0.0059):
+// ranked by ε alone the thesis method returned a circle 28° off. The coverage rule keeps it.
+TEST(ThesisCircle, ShortArcOfTheOtherInterpretationDoesNotWin) {
+  const scenes::CircleSheetFrame frame = scenes::CircleSheetFrames()[7];
+  const StereoCameras cameras = StereoCamerasFromRig(frame.scene.rig);
+  const auto ellipse = [](const Eigen::Matrix<double, 6, 1>& conic) {
+    const std::optional<Ellipse2d> e = EllipseFromConic(conic);
+    EXPECT_TRUE(e.has_value());
+    return e.value_or(Ellipse2d{});
+  };
+  Eigen::Matrix<double, 6, 1> left_conic, right_conic;
+  left_conic << 7.6946530364523856e-06, -3.3035201259958507e-07, 1.0262487256598145e-05,
+      -0.0032140430533977144, -0.0051750778284695752, 0.99998144399387956;
+  right_conic << 7.1130105625149074e-06, 1.2342730342617963e-06, 9.3182925281180359e-06,
+      -0.0033734067070901957, -0.0050283061665484458, 0.9999816678946345;
+  const StereoOptions stereo = PalletStereoOptions(frame.scene.rig);
+  const auto circle =
+      ReconstructCirclePair(CircleStereoOptions{.method = CircleStereoMethod::kThesis},
+                            stereo.region,
+                            cameras,
+                            ellipse(left_conic),
+                            ellipse(right_conic));
+  ASSERT_TRUE(circle.has_value());
+  // The printed disk nearest the reconstruction, in the left camera frame.
+  const Eigen::Isometry3d left_from_world = frame.scene.rig.left.world_from_cam.inverse();
+  double nearest = 1e9;
+  cad::Circle3d truth;
+  for (const cad::Circle3d& disk : sim::PrintedCirclesInWorld(frame.scene.printed_sheets[0])) {
+    const Eigen::Vector3d centre = left_from_world * disk.centre_mm;
+    if ((centre - circle->circle.centre_mm).norm() < nearest) {
+      nearest = (centre - circle->circle.centre_mm).norm();
+      truth = disk;
+      truth.centre_mm = centre;
+      truth.normal = left_from_world.linear() * disk.normal;
+    }
+  }
+  EXPECT_NEAR(truth.radius_mm, 24.75, 1e-9);
+  EXPECT_LT(nearest, 0.01 * truth.radius_mm) << circle->circle;
+  EXPECT_LT(NormalAngle(circle->circle.normal, truth.normal), 1.0 * M_PI / 180) << circle->circle;
 }
 
 }  // namespace

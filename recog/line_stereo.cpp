@@ -28,6 +28,7 @@ struct SegmentGeometry {
   Eigen::Vector3d start_ray;
   Eigen::Vector3d end_ray;
   int polarity = 0;
+  double length_px = 0.0;
 };
 
 SegmentGeometry GeometryOf(const StereoCameras& cameras,
@@ -45,6 +46,7 @@ SegmentGeometry GeometryOf(const StereoCameras& cameras,
   g.start_ray = RayDirection(cameras, side, segment.start_px);
   g.end_ray = RayDirection(cameras, side, segment.end_px);
   g.polarity = segment.polarity;
+  g.length_px = (segment.end_px - segment.start_px).norm();
   return g;
 }
 
@@ -161,6 +163,9 @@ std::optional<StereoLine> ReconstructPair(const LineStereoOptions& options,
                                           const StereoCameras& cameras,
                                           const SegmentGeometry& left,
                                           const SegmentGeometry& right) {
+  if (left.length_px < options.min_length_px || right.length_px < options.min_length_px) {
+    return std::nullopt;
+  }
   // Epipolar constraint: the bands overlap (margin converted at the left focal length).
   const double margin_rad = options.epipolar_margin_px / cameras.rig.left.intrinsics.fx;
   if (std::max(left.row_min, right.row_min) > std::min(left.row_max, right.row_max) + margin_rad) {
@@ -296,6 +301,9 @@ Eigen::Vector3d GroupVertex(const std::vector<int>& members,
 void LineStereoOptions::Check() const {
   if (!(epipolar_margin_px >= 0.0)) {
     throw std::invalid_argument("LineStereoOptions.epipolar_margin_px must be >= 0");
+  }
+  if (!(min_length_px >= 0.0)) {
+    throw std::invalid_argument("LineStereoOptions.min_length_px must be >= 0");
   }
   if (!(near_epipolar_angle_rad >= 0.0 && near_epipolar_angle_rad <= M_PI / 2)) {
     throw std::invalid_argument("LineStereoOptions.near_epipolar_angle_rad must be in [0, π/2]");
@@ -512,6 +520,7 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
 
 std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options) {
   return os << "LineStereoOptions{epipolar_margin_px=" << options.epipolar_margin_px
+            << ", min_length_px=" << options.min_length_px
             << ", near_epipolar_angle_rad=" << options.near_epipolar_angle_rad
             << ", max_plane_e=" << options.max_plane_e
             << ", max_endpoint_e=" << options.max_endpoint_e

@@ -20,6 +20,12 @@ struct LineStereoOptions {
   // Epipolar constraint: the epipolar bands swept by the two segments (their extents in epipolar
   // row) must overlap, allowing this margin, pixels (the thesis gives no value).
   double epipolar_margin_px = 2.0;
+  // Both image segments of a pair must be at least this long, pixels (the thesis gives no value).
+  // A short segment's direction is ill-determined — on rendered images the last pixel or two at
+  // each end bend into the corner rounding — so the plane through it, and the 3-D line, tilt;
+  // on run56b, pairs with a segment under 15 px had a quarter of the matched end points but
+  // half of those more than 1.5 mm off.
+  double min_length_px = 15.0;
   // Pairs whose image lines make a smaller angle than this with the epipolar lines (the smaller
   // of the two views) use the end-point method of §4.4.4, radians (the thesis gives no value;
   // 8°, where the plane crossing's error from 0.1 px of line noise equals the end-point method's
@@ -94,7 +100,7 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
                                   const LineGraph2d& right);
 
 // One pair, without the uniqueness and continuity steps: nothing when the pair fails a
-// constraint (bands, polarity, region, thresholds, behind a camera).
+// constraint (length, bands, polarity, region, thresholds, behind a camera).
 std::optional<StereoLine> ReconstructLinePair(const LineStereoOptions& options,
                                               const RegionOfInterest& region,
                                               const StereoCameras& cameras,

@@ -44,6 +44,7 @@ struct StereoCommandOptions {
   double near_epipolar_deg = 8.0;
   double max_plane_e = recog::LineStereoOptions{}.max_plane_e;
   bool no_polarity = false;
+  double min_line_px = recog::LineStereoOptions{}.min_length_px;
   std::string line_end_points = "average";
   std::string input = "detected";  // or "truth": the ground-truth visible features as primitives
   double match_mm = 3.0;
@@ -63,6 +64,9 @@ struct TruthSegment {
   int instance = 0;
   int model_edge = 0;
   bool counts_for_recall = false;  // at least min_visible_px long in both views
+  // Where a and b lie on the model edge (0 its start, 1 its end): a piece end strictly inside
+  // (0, 1) is cut by an occlusion or the image border, not a model vertex.
+  double t_a = 0.0, t_b = 1.0;
 };
 
 struct TruthCircle {
@@ -125,8 +129,13 @@ std::vector<TruthSegment> TruthSegments(const scenes::FrameTruth& frame,
           t[end] = closest ? std::clamp(closest->s, 0.0, 1.0) : (end == 0 ? 0.0 : 1.0);
         }
         if (!ok || std::abs(t[1] - t[0]) < 1e-9) continue;
-        segments.push_back(
-            {a + t[0] * (b - a), a + t[1] * (b - a), static_cast<int>(k), edge.model_edge, recall});
+        segments.push_back({a + t[0] * (b - a),
+                            a + t[1] * (b - a),
+                            static_cast<int>(k),
+                            edge.model_edge,
+                            recall,
+                            t[0],
+                            t[1]});
       }
     }
   }
@@ -424,6 +433,7 @@ void Run(const StereoCommandOptions& options) {
   stereo.lines.near_epipolar_angle_rad = options.near_epipolar_deg * M_PI / 180.0;
   stereo.lines.max_plane_e = options.max_plane_e;
   stereo.lines.use_polarity = !options.no_polarity;
+  stereo.lines.min_length_px = options.min_line_px;
   stereo.lines.end_points = options.line_end_points == "overlap"
                                 ? recog::LineStereoOptions::EndPoints::kOverlap
                                 : recog::LineStereoOptions::EndPoints::kAverage;
@@ -487,18 +497,38 @@ void Run(const StereoCommandOptions& options) {
           nearest = &s;
         }
       }
-      nlohmann::json edge_json = {{"start", edge.start},
-                                  {"end", edge.end},
-                                  {"confidence", edge.confidence},
-                                  {"near_epipolar", edge.near_epipolar},
-                                  {"polarity", edge.polarity},
-                                  {"left_segment", edge.left_segment},
-                                  {"right_segment", edge.right_segment},
-                                  {"epipolar_angle_deg", angle_deg}};
+      nlohmann::json edge_json = {
+          {"start", edge.start},
+          {"end", edge.end},
+          {"confidence", edge.confidence},
+          {"near_epipolar", edge.near_epipolar},
+          {"polarity", edge.polarity},
+          {"left_segment", edge.left_segment},
+          {"right_segment", edge.right_segment},
+          {"epipolar_angle_deg", angle_deg},
+          // The line's own end points, before continuity merged them.
+          {"line_mm",
+           {Vector(result.lines.lines[k].start_mm), Vector(result.lines.lines[k].end_mm)}}};
       if (!nearest) ++total.lines_unscored;
       if (nearest) {
         const double da = DistanceToSegment(a, *nearest), db = DistanceToSegment(b, *nearest);
         edge_json["end_point_errors_mm"] = {da, db};
+        // The nearest truth piece and each end point's position along it (0 at a, 1 at b) and
+        // distance across it, for analysing the errors (extension beyond the piece vs depth).
+        const Eigen::Vector3d piece = nearest->b - nearest->a;
+        const auto along = [&](const Eigen::Vector3d& p) {
+          return (p - nearest->a).dot(piece) / piece.squaredNorm();
+        };
+        const auto across = [&](const Eigen::Vector3d& p) {
+          return (p - nearest->a - along(p) * piece).norm();
+        };
+        edge_json["truth"] = {{"instance", nearest->instance},
+                              {"model_edge", nearest->model_edge},
+                              {"a_mm", Vector(nearest->a)},
+                              {"b_mm", Vector(nearest->b)},
+                              {"model_edge_t", {nearest->t_a, nearest->t_b}},
+                              {"end_point_t", {along(a), along(b)}},
+                              {"end_point_across_mm", {across(a), across(b)}}};
         size_t bin = 0;
         while (bin + 2 < kAngleBinsDeg.size() && angle_deg >= kAngleBinsDeg[bin + 1]) ++bin;
         for (const double d : {da, db}) {
@@ -769,6 +799,11 @@ Command AddStereoCommand(CLI::App& parent) {
                   "overlap (overlap threshold, end points where both views see the edge, several "
                   "partners along disjoint parts)")
       ->check(CLI::IsMember({"average", "overlap"}))
+      ->capture_default_str();
+  app->add_option("--min-line-px",
+                  options->min_line_px,
+                  "Both image segments of a line pair must be at least this long, pixels")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app->add_flag("--no-polarity", options->no_polarity, "Do not use the polarity constraint");
   app->add_option("--match-mm",

@@ -146,6 +146,24 @@ TEST(LineStereo, NearEpipolarPairUsesEndPoints) {
   EXPECT_FALSE(crossed.has_value());
 }
 
+TEST(LineStereo, ShortSegmentsRejected) {
+  const StereoCameras cameras = DefaultCameras();
+  // A 6 mm piece of a box edge images at about 11 px: below the default 15 px, above 5 px.
+  const Box box = MakeBox();
+  const auto [i, j] = box.edges[4];
+  const Eigen::Vector3d a = box.corners[i];
+  const Eigen::Vector3d b = a + 6.0 * (box.corners[j] - a).normalized();
+  const LineSegment2d l = ProjectSegment(cameras, StereoSide::kLeft, a, b, box.bright[4]);
+  const LineSegment2d r = ProjectSegment(cameras, StereoSide::kRight, a, b, box.bright[4]);
+  ASSERT_LT(std::max(l.LengthPx(), r.LengthPx()), 15.0);
+  ASSERT_GT(std::min(l.LengthPx(), r.LengthPx()), 5.0);
+  EXPECT_FALSE(ReconstructLinePair({}, {}, cameras, l, r).has_value());
+  const auto line = ReconstructLinePair(LineStereoOptions{.min_length_px = 5.0}, {}, cameras, l, r);
+  ASSERT_TRUE(line.has_value());
+  EXPECT_THAT(line->start_mm, IsNear(a, 1e-6));
+  EXPECT_THAT(line->end_mm, IsNear(b, 1e-6));
+}
+
 TEST(LineStereo, PolarityMismatchRejected) {
   const StereoCameras cameras = DefaultCameras();
   const Box box = MakeBox();
@@ -265,6 +283,7 @@ TEST(LineStereo, NoisyBoxWithinStatedBound) {
 
 TEST(LineStereo, OptionsAreChecked) {
   EXPECT_THROW(LineStereoOptions{.max_plane_e = 0}.Check(), std::invalid_argument);
+  EXPECT_THROW(LineStereoOptions{.min_length_px = -1}.Check(), std::invalid_argument);
   EXPECT_THROW(LineStereoOptions{.near_epipolar_angle_rad = 2.0}.Check(), std::invalid_argument);
   EXPECT_THROW((RegionOfInterest{.min_depth_mm = 10, .max_depth_mm = 5}.Check()),
                std::invalid_argument);

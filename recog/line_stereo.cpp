@@ -370,6 +370,56 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
       candidates.push_back(*line);
     }
   }
+  if (options.near_epipolar_needs_corners) {
+    // The other segments at the junction of each segment end, per image.
+    const auto partners_of_ends = [](const LineGraph2d& graph) {
+      std::vector<std::vector<int>> partners(2 * graph.segments.size());
+      for (const Junction2d& junction : graph.junctions) {
+        for (const SegmentEnd& a : junction.ends) {
+          for (const SegmentEnd& b : junction.ends) {
+            if (a.segment != b.segment) partners[2 * a.segment + a.end].push_back(b.segment);
+          }
+        }
+      }
+      return partners;
+    };
+    const std::vector<std::vector<int>> left_partners = partners_of_ends(left);
+    const std::vector<std::vector<int>> right_partners = partners_of_ends(right);
+    std::map<std::pair<int, int>, bool>
+        plane_pair;  // (left, right) segment → a plane-crossing pair
+    // The partners only have to show that the corner is the same in both views, not give a
+    // well-determined line of their own: no length limit for them.
+    LineStereoOptions partner_options = options;
+    partner_options.min_length_px = 0.0;
+    partner_options.end_points = LineStereoOptions::EndPoints::kOverlap;
+    const auto is_plane_pair = [&](int l, int r) {
+      const auto [it, inserted] = plane_pair.emplace(std::pair{l, r}, false);
+      if (inserted) {
+        const std::optional<StereoLine> line =
+            ReconstructPair(partner_options, region, cameras, left_geometry[l], right_geometry[r]);
+        it->second = line && !line->near_epipolar;
+      }
+      return it->second;
+    };
+    const auto at_corner = [&](const StereoLine& line, int e) {
+      for (const int l : left_partners[2 * line.left_segment + e]) {
+        const int right_end = line.right_reversed ? 1 - e : e;
+        for (const int r : right_partners[2 * line.right_segment + right_end]) {
+          if (is_plane_pair(l, r)) return true;
+        }
+      }
+      return false;
+    };
+    std::vector<StereoLine> cornered;
+    for (const StereoLine& line : candidates) {
+      if (!line.near_epipolar || (at_corner(line, 0) && at_corner(line, 1))) {
+        cornered.push_back(line);
+      } else {
+        ++result.uncornered_pairs;
+      }
+    }
+    candidates = std::move(cornered);
+  }
   result.reconstructed_pairs = static_cast<int>(candidates.size());
 
   // Uniqueness: the best partner both ways, by confidence; with kOverlap, greedily by E, a
@@ -525,6 +575,7 @@ std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options) {
             << ", max_plane_e=" << options.max_plane_e
             << ", max_endpoint_e=" << options.max_endpoint_e
             << ", use_polarity=" << options.use_polarity << ", unique=" << options.unique
+            << ", near_epipolar_needs_corners=" << options.near_epipolar_needs_corners
             << ", restore_continuity=" << options.restore_continuity
             << ", max_gap_mm=" << options.max_gap_mm
             << ", max_gap_one_view_mm=" << options.max_gap_one_view_mm << "}";

@@ -2,7 +2,8 @@
 // constraints of §4.4.5 (epipolar bands overlap, polarity sign, region of interest) is
 // reconstructed — by crossing the two back-projected planes with end points from averaged
 // projections and confidence E (eq. 19), or, for near-epipolar lines, from the end-point rays
-// (eq. 20); the best partner both ways is kept (uniqueness); then the connectivity of the 2-D
+// (eq. 20), kept only when both ends lie at corners seen alike in both views; the best partner
+// both ways is kept (uniqueness); then the connectivity of the 2-D
 // junction graphs is restored in 3-D (continuity), giving a graph of 3-D vertices and edges.
 #pragma once
 
@@ -56,6 +57,14 @@ struct LineStereoOptions {
   // confidence); with EndPoints::kOverlap, pairs in order of E (eq. 19) unless they share more
   // than a fifth of a segment with a pair already kept.
   bool unique = true;
+  // Near-epipolar lines only at corners seen alike (thesis §4.4.4: the end-point method "will
+  // only work well if both endpoints can be found accurately in both images, for instance at
+  // corners"): in ReconstructLines a near-epipolar pair is kept only when each of its ends lies
+  // in a junction of both images whose other segments include a left and a right one that form
+  // a plane-crossing pair themselves (all constraints above) — the same corner in both views.
+  // A free end, or one where the edge ends at different lines in the two views (an occluding
+  // contour seen from two sides, a T-junction), has a disparity unrelated to the edge's depth.
+  bool near_epipolar_needs_corners = true;
   // Continuity: end points whose segments meet in a junction of BOTH images become one vertex
   // when at most max_gap_mm apart; in a junction of one image only, when at most
   // max_gap_one_view_mm apart (the thesis gives no values).
@@ -88,8 +97,9 @@ struct LineStereoResult {
   std::vector<Eigen::Vector3d> vertices_mm;  // after continuity, left camera frame
   std::vector<ObservedEdge> edges;           // lines[k] became edges[k]
   int candidate_pairs = 0;                   // pairs inside the epipolar bands
-  int reconstructed_pairs = 0;               // of those, reconstructed and inside the thresholds
-  int joined_ends = 0;                       // line end points merged into a shared vertex
+  int uncornered_pairs = 0;     // near-epipolar pairs dropped for an end not at a shared corner
+  int reconstructed_pairs = 0;  // of those, reconstructed and inside the thresholds
+  int joined_ends = 0;          // line end points merged into a shared vertex
 };
 
 // The 3-D lines of two line graphs in UNDISTORTED pixels (see UndistortPrimitives).

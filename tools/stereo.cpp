@@ -44,6 +44,7 @@ struct StereoCommandOptions {
   double near_epipolar_deg = 8.0;
   double max_plane_e = recog::LineStereoOptions{}.max_plane_e;
   bool no_polarity = false;
+  bool near_epipolar_anywhere = false;
   double min_line_px = recog::LineStereoOptions{}.min_length_px;
   std::string line_end_points = "average";
   std::string input = "detected";  // or "truth": the ground-truth visible features as primitives
@@ -434,6 +435,7 @@ void Run(const StereoCommandOptions& options) {
   stereo.lines.max_plane_e = options.max_plane_e;
   stereo.lines.use_polarity = !options.no_polarity;
   stereo.lines.min_length_px = options.min_line_px;
+  stereo.lines.near_epipolar_needs_corners = !options.near_epipolar_anywhere;
   stereo.lines.end_points = options.line_end_points == "overlap"
                                 ? recog::LineStereoOptions::EndPoints::kOverlap
                                 : recog::LineStereoOptions::EndPoints::kAverage;
@@ -806,6 +808,9 @@ Command AddStereoCommand(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app->add_flag("--no-polarity", options->no_polarity, "Do not use the polarity constraint");
+  app->add_flag("--near-epipolar-anywhere",
+                options->near_epipolar_anywhere,
+                "Keep near-epipolar lines whose ends are not at corners seen alike in both views");
   app->add_option("--match-mm",
                   options->match_mm,
                   "A line whose end points are this close to a model edge counts as found, mm")

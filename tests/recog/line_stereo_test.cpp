@@ -164,6 +164,64 @@ TEST(LineStereo, ShortSegmentsRejected) {
   EXPECT_THAT(line->end_mm, IsNear(b, 1e-6));
 }
 
+// A near-epipolar edge a → b along the baseline with an edge running down the image from each of
+// its ends (a U seen from the front), as a line graph of one view: segment 0 the near-epipolar
+// edge, 1 and 2 the edges from a and b, junctions at a and b. `b_partner_down` false turns the
+// edge at b upwards (the view sees the edge end at a different line); `b_junction` false leaves
+// b a free end.
+LineGraph2d UGraph(const StereoCameras& cameras,
+                   StereoSide side,
+                   bool b_partner_down = true,
+                   bool b_junction = true) {
+  const Eigen::Vector3d baseline = cameras.Centre(StereoSide::kRight).normalized();
+  const Eigen::Vector3d a = LeftFromWorld() * Eigen::Vector3d(-20, 10, 5);
+  const Eigen::Vector3d b = a + 45.0 * baseline;
+  const Eigen::Vector3d down(0, 30, 0), out(0, 0, -10), side_step(-8, 0, 0);
+  // The edge at b shorter than the one at a, so that neither pairs with the other.
+  const Eigen::Vector3d b_far = b_partner_down ? Eigen::Vector3d(b + 0.7 * down) : b - 0.7 * down;
+  LineGraph2d graph;
+  graph.segments.push_back(ProjectSegment(cameras, side, a, b, 0.5 * (a + b) + out));
+  graph.segments.push_back(ProjectSegment(cameras, side, a, a + down, a + 0.5 * down + side_step));
+  graph.segments.push_back(ProjectSegment(cameras, side, b, b_far, 0.5 * (b + b_far) + side_step));
+  graph.junctions.push_back({graph.segments[0].start_px, {{0, 0}, {1, 0}}});
+  if (b_junction) graph.junctions.push_back({graph.segments[0].end_px, {{0, 1}, {2, 0}}});
+  return graph;
+}
+
+bool HasNearEpipolarLine(const LineStereoResult& result) {
+  return std::any_of(result.lines.begin(), result.lines.end(), [](const StereoLine& line) {
+    return line.near_epipolar && line.left_segment == 0 && line.right_segment == 0;
+  });
+}
+
+TEST(LineStereo, NearEpipolarLineKeptAtCornersSeenAlike) {
+  const StereoCameras cameras = DefaultCameras();
+  const LineStereoResult result = ReconstructLines(
+      {}, {}, cameras, UGraph(cameras, StereoSide::kLeft), UGraph(cameras, StereoSide::kRight));
+  EXPECT_TRUE(HasNearEpipolarLine(result));
+  EXPECT_EQ(result.uncornered_pairs, 0);
+  EXPECT_EQ(result.lines.size(), 3u);
+}
+
+TEST(LineStereo, NearEpipolarLineDroppedAtFreeOrDifferentEnds) {
+  const StereoCameras cameras = DefaultCameras();
+  const LineGraph2d left = UGraph(cameras, StereoSide::kLeft);
+  for (const bool free_end : {true, false}) {
+    // b is a free end in the right view, or the edge at b runs the other way there.
+    const LineGraph2d right = UGraph(cameras, StereoSide::kRight, free_end, !free_end);
+    const LineStereoResult result = ReconstructLines({}, {}, cameras, left, right);
+    EXPECT_FALSE(HasNearEpipolarLine(result)) << "free end " << free_end << "\n"
+                                              << ::testing::PrintToString(result.lines);
+    EXPECT_EQ(result.uncornered_pairs, 1) << "free end " << free_end << "\n"
+                                          << ::testing::PrintToString(result.lines);
+    const LineStereoResult anywhere = ReconstructLines(
+        LineStereoOptions{.near_epipolar_needs_corners = false}, {}, cameras, left, right);
+    EXPECT_TRUE(HasNearEpipolarLine(anywhere)) << "free end " << free_end << "\n"
+                                               << ::testing::PrintToString(result.lines);
+    EXPECT_EQ(anywhere.uncornered_pairs, 0);
+  }
+}
+
 TEST(LineStereo, PolarityMismatchRejected) {
   const StereoCameras cameras = DefaultCameras();
   const Box box = MakeBox();

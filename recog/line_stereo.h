@@ -3,8 +3,8 @@
 // reconstructed — by crossing the two back-projected planes with end points from averaged
 // projections and confidence E (eq. 19), or, for near-epipolar lines, from the end-point rays
 // (eq. 20), kept only when both ends lie at corners seen alike in both views; the best partner
-// both ways is kept (uniqueness); then the connectivity of the 2-D
-// junction graphs is restored in 3-D (continuity), giving a graph of 3-D vertices and edges.
+// both ways is kept (uniqueness); then the connectivity of the 2-D junction graphs is restored
+// in 3-D (continuity), giving a graph of 3-D vertices and edges.
 #pragma once
 
 #include <Eigen/Core>

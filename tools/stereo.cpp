@@ -435,7 +435,9 @@ void Run(const StereoCommandOptions& options) {
   stereo.lines.max_plane_e = options.max_plane_e;
   stereo.lines.use_polarity = !options.no_polarity;
   stereo.lines.min_length_px = options.min_line_px;
-  stereo.lines.near_epipolar_needs_corners = !options.near_epipolar_anywhere;
+  // The truth primitives have no junctions, so no corners to check near-epipolar lines at.
+  stereo.lines.near_epipolar_needs_corners =
+      !options.near_epipolar_anywhere && options.input != "truth";
   stereo.lines.end_points = options.line_end_points == "overlap"
                                 ? recog::LineStereoOptions::EndPoints::kOverlap
                                 : recog::LineStereoOptions::EndPoints::kAverage;
@@ -810,7 +812,8 @@ Command AddStereoCommand(CLI::App& parent) {
   app->add_flag("--no-polarity", options->no_polarity, "Do not use the polarity constraint");
   app->add_flag("--near-epipolar-anywhere",
                 options->near_epipolar_anywhere,
-                "Keep near-epipolar lines whose ends are not at corners seen alike in both views");
+                "Keep near-epipolar lines whose ends are not at corners seen alike in both views "
+                "(always with --input truth, whose primitives have no junctions)");
   app->add_option("--match-mm",
                   options->match_mm,
                   "A line whose end points are this close to a model edge counts as found, mm")

@@ -14,6 +14,9 @@ namespace {
 
 // Two partners of one segment may share at most this fraction of the shorter's part of it.
 constexpr double kMaxSharedFraction = 0.2;
+// Segments of one junction closer than this to collinear make it a T-junction, radians (15°,
+// LineGraphOptions' angle below which lines are never crossed into a corner).
+constexpr double kTAngleRad = 0.2618;
 
 // What a segment contributes to every pair it is part of, computed once per image.
 struct SegmentGeometry {
@@ -372,9 +375,25 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
   }
   if (options.near_epipolar_needs_corners) {
     // The other segments at the junction of each segment end, per image.
+    // A T-junction — two of its segments within kTAngleRad of collinear, the pieces of a line
+    // split where another ends at it — is no corner: the line ending there is occluded (or, for
+    // the split line, has no end there at all), at a point that differs between the views.
     const auto partners_of_ends = [](const LineGraph2d& graph) {
       std::vector<std::vector<int>> partners(2 * graph.segments.size());
+      const auto collinear = [&](int a, int b) {
+        const Eigen::Vector2d u = graph.segments[a].end_px - graph.segments[a].start_px;
+        const Eigen::Vector2d v = graph.segments[b].end_px - graph.segments[b].start_px;
+        return std::abs(u.normalized().dot(v.normalized())) > std::cos(kTAngleRad);
+      };
       for (const Junction2d& junction : graph.junctions) {
+        bool t_junction = false;
+        for (size_t x = 0; x < junction.ends.size(); ++x) {
+          for (size_t y = x + 1; y < junction.ends.size(); ++y) {
+            const int a = junction.ends[x].segment, b = junction.ends[y].segment;
+            t_junction = t_junction || (a != b && collinear(a, b));
+          }
+        }
+        if (t_junction) continue;
         for (const SegmentEnd& a : junction.ends) {
           for (const SegmentEnd& b : junction.ends) {
             if (a.segment != b.segment) partners[2 * a.segment + a.end].push_back(b.segment);

@@ -62,8 +62,9 @@ struct LineStereoOptions {
   // corners"): in ReconstructLines a near-epipolar pair is kept only when each of its ends lies
   // in a junction of both images whose other segments include a left and a right one that form
   // a plane-crossing pair themselves (all constraints above) — the same corner in both views.
-  // A free end, or one where the edge ends at different lines in the two views (an occluding
-  // contour seen from two sides, a T-junction), has a disparity unrelated to the edge's depth.
+  // A free end, one where the edge ends at different lines in the two views (e.g. an occluding
+  // contour seen from two sides), or one at a T-junction (two of its segments within 15° of
+  // collinear: the edge occluded there) has a disparity unrelated to the edge's depth.
   bool near_epipolar_needs_corners = true;
   // Continuity: end points whose segments meet in a junction of BOTH images become one vertex
   // when at most max_gap_mm apart; in a junction of one image only, when at most

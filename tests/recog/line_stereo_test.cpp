@@ -168,11 +168,12 @@ TEST(LineStereo, ShortSegmentsRejected) {
 // its ends (a U seen from the front), as a line graph of one view: segment 0 the near-epipolar
 // edge, 1 and 2 the edges from a and b, junctions at a and b. `b_partner_down` false turns the
 // edge at b upwards (the view sees the edge end at a different line); `b_junction` false leaves
-// b a free end.
+// b a free end; `b_t_junction` continues the edge at b upwards past b (a T-junction).
 LineGraph2d UGraph(const StereoCameras& cameras,
                    StereoSide side,
                    bool b_partner_down = true,
-                   bool b_junction = true) {
+                   bool b_junction = true,
+                   bool b_t_junction = false) {
   const Eigen::Vector3d baseline = cameras.Centre(StereoSide::kRight).normalized();
   const Eigen::Vector3d a = LeftFromWorld() * Eigen::Vector3d(-20, 10, 5);
   const Eigen::Vector3d b = a + 45.0 * baseline;
@@ -185,6 +186,12 @@ LineGraph2d UGraph(const StereoCameras& cameras,
   graph.segments.push_back(ProjectSegment(cameras, side, b, b_far, 0.5 * (b + b_far) + side_step));
   graph.junctions.push_back({graph.segments[0].start_px, {{0, 0}, {1, 0}}});
   if (b_junction) graph.junctions.push_back({graph.segments[0].end_px, {{0, 1}, {2, 0}}});
+  if (b_t_junction) {
+    // The edge at b continues upwards past b: segment 0 ends at a T.
+    const Eigen::Vector3d up = b - 0.5 * down;
+    graph.segments.push_back(ProjectSegment(cameras, side, b, up, 0.5 * (b + up) + side_step));
+    graph.junctions.back().ends.push_back({3, 0});
+  }
   return graph;
 }
 
@@ -220,6 +227,17 @@ TEST(LineStereo, NearEpipolarLineDroppedAtFreeOrDifferentEnds) {
                                                << ::testing::PrintToString(result.lines);
     EXPECT_EQ(anywhere.uncornered_pairs, 0);
   }
+}
+
+TEST(LineStereo, NearEpipolarLineDroppedAtTJunction) {
+  const StereoCameras cameras = DefaultCameras();
+  const LineGraph2d left = UGraph(cameras, StereoSide::kLeft, true, true, true);
+  const LineGraph2d right = UGraph(cameras, StereoSide::kRight, true, true, true);
+  const LineStereoResult result = ReconstructLines({}, {}, cameras, left, right);
+  EXPECT_FALSE(HasNearEpipolarLine(result)) << ::testing::PrintToString(result.lines);
+  EXPECT_EQ(result.uncornered_pairs, 1);
+  EXPECT_TRUE(HasNearEpipolarLine(ReconstructLines(
+      LineStereoOptions{.near_epipolar_needs_corners = false}, {}, cameras, left, right)));
 }
 
 TEST(LineStereo, PolarityMismatchRejected) {

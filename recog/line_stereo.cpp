@@ -14,6 +14,9 @@ namespace {
 
 // Two partners of one segment may share at most this fraction of the shorter's part of it.
 constexpr double kMaxSharedFraction = 0.2;
+// Segments of one junction closer than this to collinear make it a T-junction, radians (15°,
+// LineGraphOptions' angle below which lines are never crossed into a corner).
+constexpr double kTAngleRad = 0.2618;
 
 // What a segment contributes to every pair it is part of, computed once per image.
 struct SegmentGeometry {
@@ -28,6 +31,7 @@ struct SegmentGeometry {
   Eigen::Vector3d start_ray;
   Eigen::Vector3d end_ray;
   int polarity = 0;
+  double length_px = 0.0;
 };
 
 SegmentGeometry GeometryOf(const StereoCameras& cameras,
@@ -45,6 +49,7 @@ SegmentGeometry GeometryOf(const StereoCameras& cameras,
   g.start_ray = RayDirection(cameras, side, segment.start_px);
   g.end_ray = RayDirection(cameras, side, segment.end_px);
   g.polarity = segment.polarity;
+  g.length_px = (segment.end_px - segment.start_px).norm();
   return g;
 }
 
@@ -161,6 +166,9 @@ std::optional<StereoLine> ReconstructPair(const LineStereoOptions& options,
                                           const StereoCameras& cameras,
                                           const SegmentGeometry& left,
                                           const SegmentGeometry& right) {
+  if (left.length_px < options.min_length_px || right.length_px < options.min_length_px) {
+    return std::nullopt;
+  }
   // Epipolar constraint: the bands overlap (margin converted at the left focal length).
   const double margin_rad = options.epipolar_margin_px / cameras.rig.left.intrinsics.fx;
   if (std::max(left.row_min, right.row_min) > std::min(left.row_max, right.row_max) + margin_rad) {
@@ -297,6 +305,9 @@ void LineStereoOptions::Check() const {
   if (!(epipolar_margin_px >= 0.0)) {
     throw std::invalid_argument("LineStereoOptions.epipolar_margin_px must be >= 0");
   }
+  if (!(min_length_px >= 0.0)) {
+    throw std::invalid_argument("LineStereoOptions.min_length_px must be >= 0");
+  }
   if (!(near_epipolar_angle_rad >= 0.0 && near_epipolar_angle_rad <= M_PI / 2)) {
     throw std::invalid_argument("LineStereoOptions.near_epipolar_angle_rad must be in [0, π/2]");
   }
@@ -361,6 +372,72 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
       line->right_segment = j;
       candidates.push_back(*line);
     }
+  }
+  if (options.near_epipolar_needs_corners) {
+    // The other segments at the junction of each segment end, per image.
+    // A T-junction — two of its segments within kTAngleRad of collinear, the pieces of a line
+    // split where another ends at it — is no corner: the line ending there is occluded (or, for
+    // the split line, has no end there at all), at a point that differs between the views.
+    const auto partners_of_ends = [](const LineGraph2d& graph) {
+      std::vector<std::vector<int>> partners(2 * graph.segments.size());
+      const auto collinear = [&](int a, int b) {
+        const Eigen::Vector2d u = graph.segments[a].end_px - graph.segments[a].start_px;
+        const Eigen::Vector2d v = graph.segments[b].end_px - graph.segments[b].start_px;
+        return std::abs(u.normalized().dot(v.normalized())) > std::cos(kTAngleRad);
+      };
+      for (const Junction2d& junction : graph.junctions) {
+        bool t_junction = false;
+        for (size_t x = 0; x < junction.ends.size(); ++x) {
+          for (size_t y = x + 1; y < junction.ends.size(); ++y) {
+            const int a = junction.ends[x].segment, b = junction.ends[y].segment;
+            t_junction = t_junction || (a != b && collinear(a, b));
+          }
+        }
+        if (t_junction) continue;
+        for (const SegmentEnd& a : junction.ends) {
+          for (const SegmentEnd& b : junction.ends) {
+            if (a.segment != b.segment) partners[2 * a.segment + a.end].push_back(b.segment);
+          }
+        }
+      }
+      return partners;
+    };
+    const std::vector<std::vector<int>> left_partners = partners_of_ends(left);
+    const std::vector<std::vector<int>> right_partners = partners_of_ends(right);
+    std::map<std::pair<int, int>, bool>
+        plane_pair;  // (left, right) segment → a plane-crossing pair
+    // The partners only have to show that the corner is the same in both views, not give a
+    // well-determined line of their own: no length limit for them.
+    LineStereoOptions partner_options = options;
+    partner_options.min_length_px = 0.0;
+    partner_options.end_points = LineStereoOptions::EndPoints::kOverlap;
+    const auto is_plane_pair = [&](int l, int r) {
+      const auto [it, inserted] = plane_pair.emplace(std::pair{l, r}, false);
+      if (inserted) {
+        const std::optional<StereoLine> line =
+            ReconstructPair(partner_options, region, cameras, left_geometry[l], right_geometry[r]);
+        it->second = line && !line->near_epipolar;
+      }
+      return it->second;
+    };
+    const auto at_corner = [&](const StereoLine& line, int e) {
+      for (const int l : left_partners[2 * line.left_segment + e]) {
+        const int right_end = line.right_reversed ? 1 - e : e;
+        for (const int r : right_partners[2 * line.right_segment + right_end]) {
+          if (is_plane_pair(l, r)) return true;
+        }
+      }
+      return false;
+    };
+    std::vector<StereoLine> cornered;
+    for (const StereoLine& line : candidates) {
+      if (!line.near_epipolar || (at_corner(line, 0) && at_corner(line, 1))) {
+        cornered.push_back(line);
+      } else {
+        ++result.uncornered_pairs;
+      }
+    }
+    candidates = std::move(cornered);
   }
   result.reconstructed_pairs = static_cast<int>(candidates.size());
 
@@ -512,10 +589,12 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
 
 std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options) {
   return os << "LineStereoOptions{epipolar_margin_px=" << options.epipolar_margin_px
+            << ", min_length_px=" << options.min_length_px
             << ", near_epipolar_angle_rad=" << options.near_epipolar_angle_rad
             << ", max_plane_e=" << options.max_plane_e
             << ", max_endpoint_e=" << options.max_endpoint_e
             << ", use_polarity=" << options.use_polarity << ", unique=" << options.unique
+            << ", near_epipolar_needs_corners=" << options.near_epipolar_needs_corners
             << ", restore_continuity=" << options.restore_continuity
             << ", max_gap_mm=" << options.max_gap_mm
             << ", max_gap_one_view_mm=" << options.max_gap_one_view_mm << "}";

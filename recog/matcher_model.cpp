@@ -3,14 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 namespace palletlab::recog {
 
 MatcherModel PrepareModel(const std::string& name,
                           int obj_id,
-                          const cad::WireframeModel& wireframe) {
+                          const cad::WireframeModel& wireframe,
+                          const cad::TriangleMesh& mesh) {
   MatcherModel model;
+  model.mesh = mesh;
   model.name = name;
   model.obj_id = obj_id;
   model.wireframe = wireframe;
@@ -78,6 +81,29 @@ MatcherModel PrepareModel(const std::string& name,
         circle.radius_mm * (Eigen::Vector3d::Ones() - n.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
     model.box_min_mm = model.box_min_mm.cwiseMin(circle.centre_mm - extent);
     model.box_max_mm = model.box_max_mm.cwiseMax(circle.centre_mm + extent);
+  }
+  for (const ModelLine& line : model.lines) {
+    const int count =
+        std::max(1, static_cast<int>(std::ceil(line.length_mm / kFeatureSampleSpacingMm)));
+    for (int k = 0; k < count; ++k) {
+      const double t = (k + 0.5) / count;
+      model.samples.push_back(
+          {line.start_mm + t * (line.end_mm - line.start_mm), line.length_mm / count});
+    }
+  }
+  for (const cad::Circle3d& circle : wireframe.circles) {
+    const double circumference = 2.0 * std::numbers::pi * circle.radius_mm;
+    const int count =
+        std::max(8, static_cast<int>(std::ceil(circumference / kFeatureSampleSpacingMm)));
+    const Eigen::Vector3d n = circle.normal.normalized();
+    const Eigen::Vector3d u = n.unitOrthogonal();
+    const Eigen::Vector3d w = n.cross(u);
+    for (int k = 0; k < count; ++k) {
+      const double angle = 2.0 * std::numbers::pi * k / count;
+      model.samples.push_back(
+          {circle.centre_mm + circle.radius_mm * (std::cos(angle) * u + std::sin(angle) * w),
+           circumference / count});
+    }
   }
   return model;
 }

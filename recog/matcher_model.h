@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cad/triangle_mesh.h"
 #include "cad/wireframe_model.h"
 
 namespace palletlab::recog {
@@ -32,6 +33,13 @@ struct ModelCorner {
   double cosine = 0.0;  // of the angle between the edges, both directed away from the vertex
 };
 
+// A point on a visible model feature (straight edge or circle), part frame, standing for
+// `length_mm` of it: the features the verification of recog/visible_coverage.h predicts.
+struct FeatureSample {
+  Eigen::Vector3d point_mm = Eigen::Vector3d::Zero();
+  double length_mm = 0.0;
+};
+
 struct MatcherModel {
   std::string name;
   int obj_id = 0;
@@ -42,13 +50,23 @@ struct MatcherModel {
   double length_mm = 0.0;                                // cad::VisibleFeatureLength
   Eigen::Vector3d box_min_mm = Eigen::Vector3d::Zero();  // of vertices and circles, part frame
   Eigen::Vector3d box_max_mm = Eigen::Vector3d::Zero();
+  // The part's surface (part frame, mm), for predicting which features a pose shows; empty when
+  // the model was prepared from a wireframe alone (no visibility prediction then).
+  cad::TriangleMesh mesh;
+  // Samples of the visible straight edges and circles, at most kFeatureSampleSpacingMm apart.
+  std::vector<FeatureSample> samples;
 };
+
+// Largest distance of neighbouring feature samples, mm.
+inline constexpr double kFeatureSampleSpacingMm = 2.0;
 
 // Throws std::invalid_argument when an edge refers to a missing vertex, a circle has a
 // non-positive radius or the model has no visible feature.
+// `mesh` (part frame, mm) may be empty.
 MatcherModel PrepareModel(const std::string& name,
                           int obj_id,
-                          const cad::WireframeModel& wireframe);
+                          const cad::WireframeModel& wireframe,
+                          const cad::TriangleMesh& mesh = {});
 
 // The lowest point of the model's vertices and circles above the plane with unit normal
 // `up_in_part` through `point_in_part`, mm (negative below).

@@ -87,6 +87,10 @@ void MatcherOptions::Check() const {
           "second_best_margin",
           "in [0, 1)",
           second_best_margin);
+  Require(min_visible_coverage >= 0.0 && min_visible_coverage <= 1.0,
+          "min_visible_coverage",
+          "in [0, 1]",
+          min_visible_coverage);
   Require(num_threads >= 0, "num_threads", ">= 0", num_threads);
 }
 
@@ -104,7 +108,8 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << "] r, alpha=" << options.table_weight_below
             << ", beta=" << options.table_weight_above << ", rounds=" << options.refinement_rounds
             << ", symmetries=" << options.use_symmetries
-            << ", second_best=" << options.second_best_check << ", threads=" << options.num_threads
+            << ", second_best=" << options.second_best_check
+            << ", coverage=" << options.min_visible_coverage << ", threads=" << options.num_threads
             << "}";
 }
 

@@ -112,6 +112,16 @@ struct MatcherOptions {
   bool second_best_check = false;
   double second_best_margin = 0.01;
 
+  // Not in the thesis: negative evidence (recog/visible_coverage.h). Reject an accepted
+  // hypothesis when observed features support less than this fraction of the model features its
+  // pose predicts visible (not hidden by the part's own mesh from the left camera). The thesis
+  // counts only positive support (§5.5, §5.7.1), so a block laid on a cylinder's two silhouette
+  // lines is accepted although most of the edges it predicts are not there. 0 switches it off.
+  // Default 0.4: on the default 56-pair stereo dataset the right parts' coverage was 0.42–0.92
+  // (one at 0.24 with a pose 94° off), that of wrong parts mostly below 0.39, with a few blocks
+  // taken for similar blocks at up to 0.62. Occlusion by other parts is not predicted.
+  double min_visible_coverage = 0.4;
+
   // Threads for hypothesis testing (tbb::parallel_for); 1 runs serially, 0 uses all cores. The
   // result does not depend on it.
   int num_threads = 0;

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "recog/rigid_fit.h"
+#include "recog/visible_coverage.h"
 
 namespace palletlab::recog {
 namespace {
@@ -281,7 +282,7 @@ std::vector<MatcherModel> PrepareModels(const std::vector<cad::Part>& parts) {
   std::vector<MatcherModel> models;
   models.reserve(parts.size());
   for (const cad::Part& part : parts)
-    models.push_back(PrepareModel(part.name, part.obj_id, part.wireframe));
+    models.push_back(PrepareModel(part.name, part.obj_id, part.wireframe, part.mesh));
   return models;
 }
 
@@ -461,6 +462,24 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
 
   const Clock::time_point stage = Clock::now();
   const Removal removal(options_, models_, observation, table_in_cam.has_value(), stats);
+  // Negative evidence before rigidity, so that a wrong part does not push out a right one.
+  for (Candidate& c : accepted) {
+    if (!c.alive) continue;
+    const VisibleCoverage coverage = ComputeVisibleCoverage(
+        options_, observation, models_[c.hypothesis.model], c.hypothesis.cam_from_part);
+    if (options_.debug) {
+      std::ostringstream text;
+      text << coverage;
+      spdlog::info("matcher: accepted '{}' support {} mm: {}",
+                   models_[c.hypothesis.model].name,
+                   c.match.support_mm,
+                   text.str());
+    }
+    if (coverage.Fraction() < options_.min_visible_coverage) {
+      c.alive = false;
+      ++stats.rejected_coverage;
+    }
+  }
   removal.Rigidity(accepted);
   if (options_.second_best_check) removal.SecondBest(accepted);
   stats.removal_s += SecondsSince(stage);
@@ -513,10 +532,10 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << stats.rejected_support << ", table " << stats.rejected_table << ", conflict "
             << stats.rejected_conflict << ", refinement " << stats.rejected_refinement
             << ", rigidity " << stats.rejected_rigidity << ", second best "
-            << stats.rejected_second_best << "; accepted " << stats.accepted
-            << "; times generation " << stats.generation_s << " s, testing " << stats.testing_s
-            << " s, refinement " << stats.refinement_s << " s, removal " << stats.removal_s
-            << " s, total " << stats.total_s << " s}";
+            << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
+            << "; accepted " << stats.accepted << "; times generation " << stats.generation_s
+            << " s, testing " << stats.testing_s << " s, refinement " << stats.refinement_s
+            << " s, removal " << stats.removal_s << " s, total " << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

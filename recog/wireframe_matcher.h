@@ -42,6 +42,7 @@ struct MatcherStats {
   int rejected_refinement = 0;   // too few point pairs to refine (§5.8)
   int rejected_rigidity = 0;     // two parts in one space (§5.7.2)
   int rejected_second_best = 0;  // §7.6.4
+  int rejected_coverage = 0;     // too little of the predicted visible model observed
   int accepted = 0;
   double generation_s = 0.0;
   double testing_s = 0.0;     // first test of every hypothesis

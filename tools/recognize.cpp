@@ -169,6 +169,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.refine_before_conflicts = false;
     matcher_options.max_passes = 1;
     matcher_options.vertex_pair_distance_mm = 0.0;
+    matcher_options.min_visible_coverage = 0.0;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -307,7 +308,8 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                         {"conflict", stats.rejected_conflict},
                         {"refinement", stats.rejected_refinement},
                         {"rigidity", stats.rejected_rigidity},
-                        {"second_best", stats.rejected_second_best}}},
+                        {"second_best", stats.rejected_second_best},
+                        {"coverage", stats.rejected_coverage}}},
                       {"accepted", stats.accepted},
                       {"times_s",
                        {{"generation", stats.generation_s},
@@ -437,7 +439,8 @@ Command AddRecognizeCommand(CLI::App& parent) {
       "--thesis-only",
       options->thesis_only,
       "Switch off the matcher's additions to the thesis (rotation sweep for single circles, "
-      "conflicts after the first refinement, passes on unexplained features, vertex pairs)");
+      "conflicts after the first refinement, passes on unexplained features, vertex pairs, "
+      "visible-feature coverage)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

@@ -285,6 +285,8 @@ TEST(MatcherOptions, CheckNamesTheBadField) {
   EXPECT_THAT(message({.upper_end_point_limit = 0.5}),
               HasSubstr("MatcherOptions.upper_end_point_limit"));
   EXPECT_THAT(message({.max_radius_ratio = 0.9}), HasSubstr("MatcherOptions.max_radius_ratio"));
+  EXPECT_THAT(message({.min_visible_coverage = 1.5}),
+              HasSubstr("MatcherOptions.min_visible_coverage"));
   EXPECT_THAT(message({.num_threads = -1}), HasSubstr("MatcherOptions.num_threads"));
   EXPECT_THROW(WireframeMatcher(MatcherOptions{.refinement_rounds = -1}, {}),
                std::invalid_argument);
@@ -341,8 +343,10 @@ TEST(StartFeatures, S5ResolvesTheRotationThatS3LeavesOpen) {
   }
   ASSERT_EQ(observed.edges.size(), 1u);
   const std::vector<MatcherModel> models = {PrepareModel(hex->name, hex->obj_id, hex->wireframe)};
-  const MatcherOptions without{.unresolved_rotation_steps = 0};
-  const MatcherOptions with{.use_s5 = true, .unresolved_rotation_steps = 0};
+  // Two features of many: the negative evidence of the coverage check is off here.
+  const MatcherOptions without{.unresolved_rotation_steps = 0, .min_visible_coverage = 0.0};
+  const MatcherOptions with{
+      .use_s5 = true, .unresolved_rotation_steps = 0, .min_visible_coverage = 0.0};
   const MatcherResult s3_only = WireframeMatcher(without, models).Match(observed);
   const MatcherResult s5 = WireframeMatcher(with, models).Match(observed);
   ASSERT_FALSE(s3_only.parts.empty());

@@ -1,0 +1,111 @@
+#include "recog/visible_coverage.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace palletlab::recog {
+namespace {
+
+// A sample this close to the surface along its viewing ray (mm) is not hidden by the faces that
+// meet at it.
+constexpr double kSurfaceMarginMm = 0.25;
+
+// Whether the segment origin + t·direction, t in (0, t_max), crosses the triangle (a, b, c).
+// Möller–Trumbore, hand-written: a handful of small meshes and a few hypotheses per image do not
+// warrant a ray-tracing library in recog/ (Embree stays in sim/).
+bool SegmentHitsTriangle(const Eigen::Vector3d& origin,
+                         const Eigen::Vector3d& direction,
+                         double t_max,
+                         const Eigen::Vector3d& a,
+                         const Eigen::Vector3d& b,
+                         const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e1 = b - a;
+  const Eigen::Vector3d e2 = c - a;
+  const Eigen::Vector3d p = direction.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-12) return false;  // parallel to the triangle
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d s = origin - a;
+  const double u = s.dot(p) * inv;
+  if (u < 0.0 || u > 1.0) return false;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = direction.dot(q) * inv;
+  if (v < 0.0 || u + v > 1.0) return false;
+  const double t = e2.dot(q) * inv;
+  return t > 0.0 && t < t_max;
+}
+
+bool Hidden(const cad::TriangleMesh& mesh,
+            const Eigen::Vector3d& camera_in_part,
+            const Eigen::Vector3d& point_in_part) {
+  const Eigen::Vector3d ray = point_in_part - camera_in_part;
+  const double distance = ray.norm();
+  if (distance <= kSurfaceMarginMm) return false;
+  const Eigen::Vector3d direction = ray / distance;
+  const double t_max = distance - kSurfaceMarginMm;
+  for (const Eigen::Vector3i& triangle : mesh.triangles) {
+    if (SegmentHitsTriangle(camera_in_part,
+                            direction,
+                            t_max,
+                            mesh.vertices_mm[triangle[0]],
+                            mesh.vertices_mm[triangle[1]],
+                            mesh.vertices_mm[triangle[2]])) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool Supported(const MatcherOptions& options,
+               const PreparedObservation& observation,
+               const Eigen::Vector3d& point_in_cam) {
+  const double r = options.scale_mm;
+  for (size_t e = 0; e < observation.edge_starts_mm.size(); ++e) {
+    const Eigen::Vector3d& a = observation.edge_starts_mm[e];
+    const Eigen::Vector3d ab = observation.edge_ends_mm[e] - a;
+    const double length_sq = ab.squaredNorm();
+    const double t =
+        length_sq > 0.0 ? std::clamp((point_in_cam - a).dot(ab) / length_sq, 0.0, 1.0) : 0.0;
+    if ((point_in_cam - (a + t * ab)).norm() < r) return true;
+  }
+  for (size_t c = 0; c < observation.circle_centres_mm.size(); ++c) {
+    const Eigen::Vector3d offset = point_in_cam - observation.circle_centres_mm[c];
+    const double d1 = observation.circle_normals[c].dot(offset);
+    const double d3 =
+        (offset - d1 * observation.circle_normals[c]).norm() - observation.circle_radii_mm[c];
+    if (d1 * d1 + d3 * d3 < r * r) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+double VisibleCoverage::Fraction() const {
+  return predicted_visible_mm > 0.0 ? observed_mm / predicted_visible_mm : 1.0;
+}
+
+VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
+                                       const PreparedObservation& observation,
+                                       const MatcherModel& model,
+                                       const Eigen::Isometry3d& cam_from_part) {
+  const Eigen::Vector3d camera_in_part = cam_from_part.inverse().translation();
+  VisibleCoverage coverage;
+  for (const FeatureSample& sample : model.samples) {
+    if (!model.mesh.triangles.empty() && Hidden(model.mesh, camera_in_part, sample.point_mm)) {
+      continue;
+    }
+    coverage.predicted_visible_mm += sample.length_mm;
+    if (Supported(options, observation, cam_from_part * sample.point_mm)) {
+      coverage.observed_mm += sample.length_mm;
+    }
+  }
+  return coverage;
+}
+
+std::ostream& operator<<(std::ostream& os, const VisibleCoverage& coverage) {
+  return os << "VisibleCoverage{predicted visible " << coverage.predicted_visible_mm
+            << " mm, observed " << coverage.observed_mm << " mm, fraction " << coverage.Fraction()
+            << "}";
+}
+
+}  // namespace palletlab::recog

@@ -1,0 +1,34 @@
+// Negative evidence for the verification of a hypothesis (thesis §5.7 counts only positive
+// support; this is an addition): the model features a pose predicts visible from the left camera
+// — samples of the straight edges and circles not hidden by the part's own surface — and how
+// much of them observed features support. A hypothesis that explains a few observed lines but
+// predicts many visible edges nobody observed (a block laid on a cylinder's two silhouette
+// lines) has a low coverage, the right model a high one.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <ostream>
+
+#include "recog/hypothesis_testing.h"
+#include "recog/matcher_model.h"
+#include "recog/matcher_options.h"
+
+namespace palletlab::recog {
+
+struct VisibleCoverage {
+  double predicted_visible_mm = 0.0;  // length of the model features the pose shows
+  double observed_mm = 0.0;           // of that, within r of an observed edge or circle
+  // observed / predicted visible; 1 when nothing is predicted visible.
+  double Fraction() const;
+};
+
+// The coverage of `model` at `cam_from_part` (left camera frame, camera at the origin). Without a
+// mesh in the model every feature counts as visible.
+VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
+                                       const PreparedObservation& observation,
+                                       const MatcherModel& model,
+                                       const Eigen::Isometry3d& cam_from_part);
+
+std::ostream& operator<<(std::ostream& os, const VisibleCoverage& coverage);
+
+}  // namespace palletlab::recog

@@ -22,9 +22,11 @@ double TorusDistance(const cad::Circle3d& circle,
 }  // namespace
 
 PreparedObservation PrepareObservation(const MatcherOptions& options,
-                                       const ObservedWireframe& observed) {
+                                       const ObservedWireframe& observed,
+                                       const Eigen::Vector3d& viewpoint_mm) {
   options.Check();
   PreparedObservation prepared;
+  prepared.viewpoint_mm = viewpoint_mm;
   for (const ObservedEdge& edge : observed.edges) {
     const Eigen::Vector3d a = observed.vertices_mm.at(edge.start);
     const Eigen::Vector3d b = observed.vertices_mm.at(edge.end);
@@ -66,6 +68,15 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
 
   double distance_sum = 0.0;  // Σ mean distance × matched length
 
+  // The model's straight edges and, not in the thesis, the silhouette lines of its cylinders at
+  // this pose (a lying cylinder shows two straight edges no wireframe edge stands for).
+  std::vector<ModelLine> limbs;
+  if (!model.cylinders.empty()) limbs = LimbLines(model, part_from_cam * observation.viewpoint_mm);
+  const auto for_each_line = [&](const auto& body) {
+    for (const ModelLine& line : model.lines) body(line);
+    for (const ModelLine& line : limbs) body(line);
+  };
+
   // Straight edges (§5.5.2): the best model edge for each observed edge.
   for (size_t e = 0; e < edge_count; ++e) {
     const Eigen::Vector3d a_obs = part_from_cam * observation.edge_starts_mm[e];
@@ -74,17 +85,17 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
     double best_distance = 0.0;
     Eigen::Vector3d best_a = Eigen::Vector3d::Zero();
     Eigen::Vector3d best_b = Eigen::Vector3d::Zero();
-    for (const ModelLine& line : model.lines) {
+    for_each_line([&](const ModelLine& line) {
       const Eigen::Vector3d v = (line.end_mm - line.start_mm) / line.length_mm;  // eq. 64
       const double lambda_a = (a_obs - line.start_mm).dot(v);                    // eq. 65
       const double lambda_b = (b_obs - line.start_mm).dot(v);
       const Eigen::Vector3d a_proj = line.start_mm + lambda_a * v;  // eq. 66
       const Eigen::Vector3d b_proj = line.start_mm + lambda_b * v;
-      if ((a_obs - a_proj).norm() >= r || (b_obs - b_proj).norm() >= r) continue;  // eq. 67–68
+      if ((a_obs - a_proj).norm() >= r || (b_obs - b_proj).norm() >= r) return;  // eq. 67–68
       const double t_low = std::min(lambda_a, lambda_b) / line.length_mm;
       const double t_high = std::max(lambda_a, lambda_b) / line.length_mm;
       if (t_low <= -options.lower_end_point_limit || t_high >= options.upper_end_point_limit) {
-        continue;  // eq. 69–70
+        return;  // eq. 69–70
       }
       // eq. 71, limited to the model edge so that support never exceeds the model length.
       const double overlap = (std::min(t_high, 1.0) - std::max(t_low, 0.0)) * line.length_mm;
@@ -96,8 +107,9 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
         best_overlap = overlap;
         best_distance = distance;
         // An end point near a model vertex is paired with the vertex itself (a corner fixes
-        // the position along the edge too); otherwise with its projection (eq. 66).
-        const double snap = options.vertex_pair_distance_mm;
+        // the position along the edge too); otherwise with its projection (eq. 66). A
+        // silhouette line ends at no corner.
+        const double snap = line.edge >= 0 ? options.vertex_pair_distance_mm : 0.0;
         best_a = (a_obs - line.start_mm).norm() < snap ? line.start_mm
                  : (a_obs - line.end_mm).norm() < snap ? line.end_mm
                                                        : a_proj;
@@ -105,7 +117,7 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
                  : (b_obs - line.end_mm).norm() < snap ? line.end_mm
                                                        : b_proj;
       }
-    }
+    });
     if (best_overlap <= 0.0) continue;
     ++match.matched_edges;
     match.support_mm += best_overlap;

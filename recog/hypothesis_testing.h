@@ -29,10 +29,16 @@ struct PreparedObservation {
   // Length of each feature, edges first, then circles (circumference): ‖O‖ is their sum.
   std::vector<double> feature_lengths_mm;
   double total_length_mm = 0.0;
+  // Where silhouette (limb) lines of curved surfaces are predicted from: stereo reconstructs a
+  // silhouette as the intersection of the two cameras' tangent planes, which lies on the limb
+  // seen from between the cameras. Left camera frame, mm.
+  Eigen::Vector3d viewpoint_mm = Eigen::Vector3d::Zero();
 };
 
-PreparedObservation PrepareObservation(const MatcherOptions& options,
-                                       const ObservedWireframe& observed);
+PreparedObservation PrepareObservation(
+    const MatcherOptions& options,
+    const ObservedWireframe& observed,
+    const Eigen::Vector3d& viewpoint_mm = Eigen::Vector3d::Zero());
 
 // The table (pallet top) in the left camera frame: unit normal pointing up, away from the
 // supporting side (thesis §5.7.2).

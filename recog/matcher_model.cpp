@@ -7,6 +7,136 @@
 #include <stdexcept>
 
 namespace palletlab::recog {
+namespace {
+
+// Whether a ray from the axis point `origin` outwards along `direction` meets the mesh at
+// `radius_mm` (within the tessellation's chord error).
+bool MeshSurfaceAt(const cad::TriangleMesh& mesh,
+                   const Eigen::Vector3d& origin,
+                   const Eigen::Vector3d& direction,
+                   double radius_mm) {
+  const double tolerance = 0.05 + 0.02 * radius_mm;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const std::optional<double> hit = RayTriangleDistance(
+        origin, direction, mesh.vertices_mm[t[0]], mesh.vertices_mm[t[1]], mesh.vertices_mm[t[2]]);
+    if (hit && std::abs(*hit - radius_mm) < tolerance) return true;
+  }
+  return false;
+}
+
+// The cylinders between coaxial circles of equal radius on a continuous symmetry axis: each
+// circle with the next one of the same radius along the axis, kept when the mesh has its
+// surface half-way between them in three directions.
+std::vector<ModelCylinder> FindCylinders(const cad::WireframeModel& wireframe,
+                                         const cad::TriangleMesh& mesh) {
+  std::vector<ModelCylinder> cylinders;
+  if (mesh.triangles.empty()) return cylinders;
+  for (const cad::ContinuousSymmetry& symmetry : wireframe.symmetries.continuous) {
+    const Eigen::Vector3d k = symmetry.axis.normalized();
+    const auto on_axis = [&](const cad::Circle3d& c) {
+      return c.normal.normalized().cross(k).norm() < 1e-6 &&
+             (c.centre_mm - symmetry.offset_mm).cross(k).norm() < 1e-6;
+    };
+    for (size_t i = 0; i < wireframe.circles.size(); ++i) {
+      const cad::Circle3d& a = wireframe.circles[i];
+      if (!on_axis(a)) continue;
+      const double za = k.dot(a.centre_mm - symmetry.offset_mm);
+      int next = -1;
+      double next_z = 0.0;
+      for (size_t j = 0; j < wireframe.circles.size(); ++j) {
+        const cad::Circle3d& b = wireframe.circles[j];
+        if (j == i || !on_axis(b) || std::abs(b.radius_mm - a.radius_mm) > 1e-6 * a.radius_mm)
+          continue;
+        const double zb = k.dot(b.centre_mm - symmetry.offset_mm);
+        if (zb > za + 1e-6 && (next < 0 || zb < next_z)) {
+          next = static_cast<int>(j);
+          next_z = zb;
+        }
+      }
+      if (next < 0) continue;
+      const Eigen::Vector3d middle = a.centre_mm + 0.5 * (next_z - za) * k;
+      const Eigen::Vector3d u = k.unitOrthogonal();
+      const Eigen::Vector3d w = k.cross(u);
+      bool surface = true;
+      for (const double angle : {0.1, 2.2, 4.3}) {
+        surface =
+            surface &&
+            MeshSurfaceAt(mesh, middle, std::cos(angle) * u + std::sin(angle) * w, a.radius_mm);
+      }
+      if (surface) cylinders.push_back({a.centre_mm, k, next_z - za, a.radius_mm});
+    }
+  }
+  // One surface split by a circle of its own radius (e.g. the end of a bore inside it) is one
+  // cylinder: its silhouette line runs over the whole length.
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t i = 0; i < cylinders.size() && !merged; ++i) {
+      for (size_t j = 0; j < cylinders.size() && !merged; ++j) {
+        ModelCylinder& a = cylinders[i];
+        const ModelCylinder& b = cylinders[j];
+        if (i == j || std::abs(a.radius_mm - b.radius_mm) > 1e-6 * a.radius_mm ||
+            a.axis.dot(b.axis) < 1.0 - 1e-6 ||
+            (a.start_mm + a.length_mm * a.axis - b.start_mm).norm() > 1e-3) {
+          continue;
+        }
+        a.length_mm += b.length_mm;
+        cylinders.erase(cylinders.begin() + static_cast<std::ptrdiff_t>(j));
+        merged = true;
+      }
+    }
+  }
+  return cylinders;
+}
+
+}  // namespace
+
+std::optional<double> RayTriangleDistance(const Eigen::Vector3d& origin,
+                                          const Eigen::Vector3d& direction,
+                                          const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b,
+                                          const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e1 = b - a;
+  const Eigen::Vector3d e2 = c - a;
+  const Eigen::Vector3d p = direction.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-12) return std::nullopt;  // parallel to the triangle
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d s = origin - a;
+  const double u = s.dot(p) * inv;
+  if (u < 0.0 || u > 1.0) return std::nullopt;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = direction.dot(q) * inv;
+  if (v < 0.0 || u + v > 1.0) return std::nullopt;
+  const double t = e2.dot(q) * inv;
+  if (!(t > 0.0)) return std::nullopt;
+  return t;
+}
+
+std::vector<ModelLine> LimbLines(const MatcherModel& model, const Eigen::Vector3d& camera_in_part) {
+  std::vector<ModelLine> limbs;
+  for (const ModelCylinder& cylinder : model.cylinders) {
+    const Eigen::Vector3d offset = camera_in_part - cylinder.start_mm;
+    const Eigen::Vector3d across = offset - offset.dot(cylinder.axis) * cylinder.axis;
+    const double distance = across.norm();
+    if (distance <= cylinder.radius_mm) continue;
+    const Eigen::Vector3d d = across / distance;
+    const Eigen::Vector3d e = cylinder.axis.cross(d);
+    // The tangent points: cos φ = R / D from the axis towards the camera.
+    const double cosine = cylinder.radius_mm / distance;
+    const double sine = std::sqrt(1.0 - cosine * cosine);
+    for (const double side : {-1.0, 1.0}) {
+      ModelLine line;
+      line.edge = -1;
+      line.start_vertex = -1;
+      line.end_vertex = -1;
+      line.start_mm = cylinder.start_mm + cylinder.radius_mm * (cosine * d + side * sine * e);
+      line.end_mm = line.start_mm + cylinder.length_mm * cylinder.axis;
+      line.length_mm = cylinder.length_mm;
+      limbs.push_back(line);
+    }
+  }
+  return limbs;
+}
 
 MatcherModel PrepareModel(const std::string& name,
                           int obj_id,
@@ -105,6 +235,7 @@ MatcherModel PrepareModel(const std::string& name,
            circumference / count});
     }
   }
+  model.cylinders = FindCylinders(wireframe, mesh);
   return model;
 }
 

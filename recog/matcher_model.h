@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -16,7 +17,7 @@ namespace palletlab::recog {
 
 // A visible straight model edge, part frame, mm.
 struct ModelLine {
-  int edge = 0;  // index into WireframeModel::edges
+  int edge = 0;  // index into WireframeModel::edges; −1 for a silhouette line (LimbLines)
   int start_vertex = 0;
   int end_vertex = 0;
   Eigen::Vector3d start_mm = Eigen::Vector3d::Zero();
@@ -40,6 +41,16 @@ struct FeatureSample {
   double length_mm = 0.0;
 };
 
+// A cylindrical surface of a solid of revolution between two coaxial model circles of one
+// radius (verified on the mesh), part frame, mm. Its silhouette (limb) lines seen from a
+// camera are observable straight edges that no wireframe edge stands for.
+struct ModelCylinder {
+  Eigen::Vector3d start_mm = Eigen::Vector3d::Zero();  // centre of the first circle
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();     // unit, towards the second circle
+  double length_mm = 0.0;
+  double radius_mm = 0.0;
+};
+
 struct MatcherModel {
   std::string name;
   int obj_id = 0;
@@ -55,6 +66,8 @@ struct MatcherModel {
   cad::TriangleMesh mesh;
   // Samples of the visible straight edges and circles, at most kFeatureSampleSpacingMm apart.
   std::vector<FeatureSample> samples;
+  // Cylindrical surfaces (only for a model with a continuous symmetry and a mesh).
+  std::vector<ModelCylinder> cylinders;
 };
 
 // Largest distance of neighbouring feature samples, mm.
@@ -67,6 +80,20 @@ MatcherModel PrepareModel(const std::string& name,
                           int obj_id,
                           const cad::WireframeModel& wireframe,
                           const cad::TriangleMesh& mesh = {});
+
+// The two silhouette lines of every cylinder of the model seen from `camera_in_part` (the
+// generators where the viewing rays touch the surface), part frame; none for a camera inside a
+// cylinder's radius.
+std::vector<ModelLine> LimbLines(const MatcherModel& model, const Eigen::Vector3d& camera_in_part);
+
+// Distance t along the unit `direction` from `origin` at which the ray crosses the triangle
+// (a, b, c), if it does at t > 0. Möller–Trumbore, hand-written: the meshes are a few hundred
+// triangles and need no ray-tracing library in recog/ (Embree stays in sim/).
+std::optional<double> RayTriangleDistance(const Eigen::Vector3d& origin,
+                                          const Eigen::Vector3d& direction,
+                                          const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b,
+                                          const Eigen::Vector3d& c);
 
 // The lowest point of the model's vertices and circles above the plane with unit normal
 // `up_in_part` through `point_in_part`, mm (negative below).

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 namespace palletlab::recog {
 namespace {
@@ -9,31 +11,6 @@ namespace {
 // A sample this close to the surface along its viewing ray (mm) is not hidden by the faces that
 // meet at it.
 constexpr double kSurfaceMarginMm = 0.25;
-
-// Whether the segment origin + t·direction, t in (0, t_max), crosses the triangle (a, b, c).
-// Möller–Trumbore, hand-written: a handful of small meshes and a few hypotheses per image do not
-// warrant a ray-tracing library in recog/ (Embree stays in sim/).
-bool SegmentHitsTriangle(const Eigen::Vector3d& origin,
-                         const Eigen::Vector3d& direction,
-                         double t_max,
-                         const Eigen::Vector3d& a,
-                         const Eigen::Vector3d& b,
-                         const Eigen::Vector3d& c) {
-  const Eigen::Vector3d e1 = b - a;
-  const Eigen::Vector3d e2 = c - a;
-  const Eigen::Vector3d p = direction.cross(e2);
-  const double det = e1.dot(p);
-  if (std::abs(det) < 1e-12) return false;  // parallel to the triangle
-  const double inv = 1.0 / det;
-  const Eigen::Vector3d s = origin - a;
-  const double u = s.dot(p) * inv;
-  if (u < 0.0 || u > 1.0) return false;
-  const Eigen::Vector3d q = s.cross(e1);
-  const double v = direction.dot(q) * inv;
-  if (v < 0.0 || u + v > 1.0) return false;
-  const double t = e2.dot(q) * inv;
-  return t > 0.0 && t < t_max;
-}
 
 bool Hidden(const cad::TriangleMesh& mesh,
             const Eigen::Vector3d& camera_in_part,
@@ -44,14 +21,12 @@ bool Hidden(const cad::TriangleMesh& mesh,
   const Eigen::Vector3d direction = ray / distance;
   const double t_max = distance - kSurfaceMarginMm;
   for (const Eigen::Vector3i& triangle : mesh.triangles) {
-    if (SegmentHitsTriangle(camera_in_part,
-                            direction,
-                            t_max,
-                            mesh.vertices_mm[triangle[0]],
-                            mesh.vertices_mm[triangle[1]],
-                            mesh.vertices_mm[triangle[2]])) {
-      return true;
-    }
+    const std::optional<double> t = RayTriangleDistance(camera_in_part,
+                                                        direction,
+                                                        mesh.vertices_mm[triangle[0]],
+                                                        mesh.vertices_mm[triangle[1]],
+                                                        mesh.vertices_mm[triangle[2]]);
+    if (t && *t < t_max) return true;
   }
   return false;
 }
@@ -90,6 +65,9 @@ VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
                                        const Eigen::Isometry3d& cam_from_part) {
   const Eigen::Vector3d camera_in_part = cam_from_part.inverse().translation();
   VisibleCoverage coverage;
+  // Only wireframe features are predicted: silhouette lines of curved surfaces (LimbLines) are
+  // supporting evidence when observed, but stereo recovers them too unreliably (a smooth
+  // shading edge, a different generator in each camera) for their absence to count against.
   for (const FeatureSample& sample : model.samples) {
     if (!model.mesh.triangles.empty() && Hidden(model.mesh, camera_in_part, sample.point_mm)) {
       continue;

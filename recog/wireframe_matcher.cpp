@@ -84,7 +84,28 @@ class Removal {
         ++stats_.rejected_table;
       }
     }
-    if (!bad_only) ResolveConflicts(candidates);
+    if (bad_only) return;
+    // Not in the thesis: negative evidence (MatcherOptions::min_visible_coverage) as one more
+    // bad-match criterion, so that a hypothesis predicting many unobserved edges is gone
+    // before it can win a conflict against the right one on its support (eq. 84).
+    if (options_.min_visible_coverage > 0.0) {
+      std::vector<char> low(candidates.size(), 0);
+      ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
+        const Candidate& c = candidates[i];
+        if (!c.alive) return;
+        low[i] =
+            ComputeVisibleCoverage(
+                options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
+                .Fraction() < options_.min_visible_coverage;
+      });
+      for (size_t i = 0; i < candidates.size(); ++i) {
+        if (low[i]) {
+          candidates[i].alive = false;
+          ++stats_.rejected_coverage;
+        }
+      }
+    }
+    ResolveConflicts(candidates);
   }
 
   // Greedy in order of support: a candidate survives only if it wins against every kept
@@ -299,6 +320,7 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
                                const std::vector<MatcherModel>& models,
                                const ObservedWireframe& observed,
                                const std::optional<TablePlane>& table_in_cam,
+                               const Eigen::Vector3d& viewpoint_in_cam,
                                MatcherStats& stats) {
   Clock::time_point stage = Clock::now();
   const GenerationResult generation = GenerateHypotheses(options, observed, models);
@@ -308,7 +330,7 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
   stats.generation.feature_pairs += generation.stats.feature_pairs;
   stats.generation.symmetric_duplicates += generation.stats.symmetric_duplicates;
   stats.hypotheses += static_cast<int>(generation.hypotheses.size());
-  const PreparedObservation observation = PrepareObservation(options, observed);
+  const PreparedObservation observation = PrepareObservation(options, observed, viewpoint_in_cam);
   stats.generation_s += SecondsSince(stage);
 
   std::vector<Candidate> candidates;
@@ -424,7 +446,8 @@ ObservedWireframe Unexplained(const ObservedWireframe& observed,
 }  // namespace
 
 MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
-                                      const std::optional<TablePlane>& table_in_cam) const {
+                                      const std::optional<TablePlane>& table_in_cam,
+                                      const Eigen::Vector3d& viewpoint_in_cam) const {
   const Clock::time_point start = Clock::now();
   MatcherResult result;
   MatcherStats& stats = result.stats;
@@ -439,7 +462,8 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
   for (int pass = 0; pass < options_.max_passes; ++pass) {
     if (remaining.edges.empty() && remaining.circles.empty()) break;
     ++stats.passes;
-    std::vector<Candidate> found = RunPass(options_, models_, remaining, table_in_cam, stats);
+    std::vector<Candidate> found =
+        RunPass(options_, models_, remaining, table_in_cam, viewpoint_in_cam, stats);
     if (found.empty()) break;
     remaining = Unexplained(remaining, found, edge_origin, circle_origin);
     for (Candidate& c : found) accepted.push_back(std::move(c));
@@ -447,7 +471,7 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
 
   // The accepted hypotheses of all passes scored against the whole observation, so that the
   // rigidity check compares like with like.
-  const PreparedObservation observation = PrepareObservation(options_, observed);
+  const PreparedObservation observation = PrepareObservation(options_, observed, viewpoint_in_cam);
   if (stats.passes > 1) {
     ForEachHypothesis(options_.num_threads, accepted.size(), [&](size_t i) {
       Candidate& c = accepted[i];

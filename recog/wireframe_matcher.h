@@ -65,9 +65,12 @@ class WireframeMatcher {
   WireframeMatcher(const MatcherOptions& options, std::vector<MatcherModel> models);
 
   // Matches the observation (left camera frame, mm) against every model. `table_in_cam`, when
-  // given, enables the table limits and score (§5.7.2).
+  // given, enables the table limits and score (§5.7.2). `viewpoint_in_cam` is where silhouette
+  // lines of the models' cylinders are predicted from (PreparedObservation::viewpoint_mm): for
+  // stereo the middle of the baseline, by default the left camera.
   MatcherResult Match(const ObservedWireframe& observed,
-                      const std::optional<TablePlane>& table_in_cam = std::nullopt) const;
+                      const std::optional<TablePlane>& table_in_cam = std::nullopt,
+                      const Eigen::Vector3d& viewpoint_in_cam = Eigen::Vector3d::Zero()) const;
 
   const MatcherOptions& Options() const { return options_; }
   const std::vector<MatcherModel>& Models() const { return models_; }

@@ -106,6 +106,16 @@ Eigen::Isometry3d Pose(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& t
   return pose;
 }
 
+// Silhouettes of curved surfaces are seen from between the cameras: the middle of the baseline
+// in the left camera frame, from the frame's camera poses (like the table plane).
+Eigen::Vector3d BaselineMiddle(const scenes::FrameTruth& frame) {
+  const Eigen::Isometry3d left_from_world =
+      Pose(frame.left.camera.cam_R_w2c, frame.left.camera.cam_t_w2c_mm);
+  const Eigen::Isometry3d right_from_world =
+      Pose(frame.right.camera.cam_R_w2c, frame.right.camera.cam_t_w2c_mm);
+  return 0.5 * (left_from_world * right_from_world.inverse()).translation();
+}
+
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
@@ -211,7 +221,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
       table =
           recog::TableInCamera(Pose(frame.left.camera.cam_R_w2c, frame.left.camera.cam_t_w2c_mm));
     }
-    const recog::MatcherResult result = matcher.Match(observed, table);
+    const recog::MatcherResult result = matcher.Match(observed, table, BaselineMiddle(frame));
     const recog::MatcherStats& stats = result.stats;
     // The time of the whole recognition of the pair: 2-D stage, stereo and matching.
     const double time_s = observation.primitives_s + observation.stereo_s + stats.total_s;

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "cad/part_catalogue.h"
 #include "recog/wireframe_matcher.h"
 
@@ -107,7 +111,47 @@ TEST(VisibleCoverage, AFullyObservedBlockIsAccepted) {
       WireframeMatcher(MatcherOptions{}, models).Match(AllFeatures(block, ObliquePose()));
   ASSERT_FALSE(result.parts.empty()) << result.stats;
   EXPECT_EQ(result.parts.front().name, "slotted_block");
-  EXPECT_EQ(result.stats.rejected_coverage, 0) << result.stats;
+  EXPECT_EQ(result.parts.size(), 1u) << result.stats;
+  // Wrong poses are rejected on their coverage on the way; the right one is fully covered.
+  const PreparedObservation observation =
+      PrepareObservation(MatcherOptions{}, AllFeatures(block, ObliquePose()));
+  const std::vector<MatcherModel>::const_iterator model =
+      std::find_if(models.begin(), models.end(), [](const MatcherModel& m) {
+        return m.name == "slotted_block";
+      });
+  EXPECT_NEAR(ComputeVisibleCoverage(
+                  MatcherOptions{}, observation, *model, result.parts.front().cam_from_part)
+                  .Fraction(),
+              1.0,
+              1e-6);
+}
+
+}  // namespace
+}  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+TEST(MatcherModel, FindsTheCylindersOfSolidsOfRevolutionOnTheirMesh) {
+  const auto cylinders = [](const std::string& name) {
+    const cad::Part& part = PartNamed(name);
+    return PrepareModel(part.name, part.obj_id, part.wireframe, part.mesh).cylinders;
+  };
+  // The pin: Ø10 × 40 with 1 mm chamfers at both ends.
+  const std::vector<ModelCylinder> pin = cylinders("pin");
+  ASSERT_EQ(pin.size(), 1u);
+  EXPECT_NEAR(pin[0].radius_mm, 5.0, 1e-9);
+  EXPECT_NEAR(pin[0].length_mm, 38.0, 1e-9);
+  // The sleeve: outside Ø40 × 50 and the bore.
+  EXPECT_EQ(cylinders("sleeve").size(), 2u);
+  // No continuous symmetry: none (the hex prism's bore is a cylinder, but the matcher has no use
+  // for it).
+  EXPECT_TRUE(cylinders("hex_prism_bore").empty());
+  EXPECT_TRUE(cylinders("small_block").empty());
+  // Without a mesh nothing can be verified: none.
+  const cad::Part& shaft = PartNamed("long_shaft");
+  EXPECT_TRUE(PrepareModel(shaft.name, shaft.obj_id, shaft.wireframe).cylinders.empty());
+  EXPECT_EQ(cylinders("long_shaft").size(), 1u);
 }
 
 }  // namespace

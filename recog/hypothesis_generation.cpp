@@ -1,7 +1,9 @@
 #include "recog/hypothesis_generation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include "recog/rigid_fit.h"
 #include "recog/symmetric_pose.h"
@@ -285,6 +287,95 @@ void GenerateFrom(const MatcherOptions& options,
   }
 }
 
+// Not in the thesis: hypotheses of a solid of revolution from two observed lines that may be the
+// silhouette (limb) lines of one of its cylinders — parallel within
+// options.silhouette_max_angle_rad, as far apart as the diameter (within Δl), overlapping along
+// their direction and no longer than the cylinder (the upper end-point limit). The axis runs
+// midway between them; along it the cylinder is centred on the lines, or its one end or the
+// other put at theirs, each with the axis either way round. The rotation about the axis is free
+// (the model is a solid of revolution). A lying pin or shaft shows no circle, only these lines,
+// and s1–s3 then give no hypothesis of it.
+void GenerateFromSilhouettes(const MatcherOptions& options,
+                             const ObservedWireframe& observed,
+                             const std::vector<MatcherModel>& models,
+                             std::vector<int>& pairs_per_model,
+                             GenerationResult& result) {
+  const double min_cosine = std::cos(options.silhouette_max_angle_rad);
+  for (size_t m = 0; m < models.size(); ++m) {
+    const MatcherModel& model = models[m];
+    for (const ModelCylinder& cylinder : model.cylinders) {
+      for (size_t i = 0; i < observed.edges.size(); ++i) {
+        for (size_t j = i + 1; j < observed.edges.size(); ++j) {
+          if (pairs_per_model[m] >= options.max_feature_pairs_per_model) break;
+          const Eigen::Vector3d ai = observed.vertices_mm.at(observed.edges[i].start);
+          const Eigen::Vector3d bi = observed.vertices_mm.at(observed.edges[i].end);
+          Eigen::Vector3d aj = observed.vertices_mm.at(observed.edges[j].start);
+          Eigen::Vector3d bj = observed.vertices_mm.at(observed.edges[j].end);
+          const double li = (bi - ai).norm();
+          const double lj = (bj - aj).norm();
+          if (li <= 0.0 || lj <= 0.0) continue;
+          const Eigen::Vector3d di = (bi - ai) / li;
+          Eigen::Vector3d dj = (bj - aj) / lj;
+          if (std::abs(di.dot(dj)) < min_cosine) continue;
+          if (di.dot(dj) < 0.0) {
+            std::swap(aj, bj);
+            dj = -dj;
+          }
+          const Eigen::Vector3d k = (di + dj).normalized();
+          const Eigen::Vector3d mi = 0.5 * (ai + bi);
+          const Eigen::Vector3d mj = 0.5 * (aj + bj);
+          const Eigen::Vector3d gap = (mj - mi) - (mj - mi).dot(k) * k;
+          if (!SimilarLength(options, gap.norm(), 2.0 * cylinder.radius_mm)) continue;
+          // Intervals along k from mi.
+          const double i0 = (ai - mi).dot(k), i1 = (bi - mi).dot(k);
+          const double j0 = (aj - mi).dot(k), j1 = (bj - mi).dot(k);
+          const double overlap = std::min(i1, j1) - std::max(i0, j0);
+          if (overlap < 0.5 * std::min(li, lj)) continue;
+          const double low = std::min(i0, j0);
+          const double high = std::max(i1, j1);
+          if (high - low >= options.upper_end_point_limit * cylinder.length_mm) continue;
+          const Eigen::Vector3d axis_origin = mi + 0.5 * gap;  // on the axis, at t = 0
+          std::vector<double> starts = {0.5 * (low + high) - 0.5 * cylinder.length_mm};
+          if (high - low < cylinder.length_mm - options.scale_mm) {
+            starts.push_back(low);
+            starts.push_back(high - cylinder.length_mm);
+          }
+          for (const double direction : {1.0, -1.0}) {
+            const Eigen::Vector3d axis_in_cam = direction * k;
+            const Eigen::Matrix3d rotation =
+                Eigen::Quaterniond::FromTwoVectors(cylinder.axis, axis_in_cam).toRotationMatrix();
+            for (const double start : starts) {
+              // The cylinder's first circle at `start` (k = 1) or its mirror (k = −1).
+              const double first = direction > 0.0 ? start : start + cylinder.length_mm;
+              Hypothesis hypothesis;
+              hypothesis.model = static_cast<int>(m);
+              hypothesis.start_feature = -1;
+              hypothesis.cam_from_part.linear() = rotation;
+              hypothesis.cam_from_part.translation() =
+                  axis_origin + first * k - rotation * cylinder.start_mm;
+              ++pairs_per_model[m];
+              ++result.stats.feature_pairs;
+              bool duplicate = false;
+              for (const Hypothesis& earlier : result.hypotheses) {
+                if (earlier.model == hypothesis.model && !earlier.rotation_unresolved &&
+                    SameUpToSymmetry(options, model, earlier, hypothesis)) {
+                  duplicate = true;
+                  break;
+                }
+              }
+              if (duplicate) {
+                ++result.stats.symmetric_duplicates;
+              } else {
+                result.hypotheses.push_back(hypothesis);
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 GenerationResult GenerateHypotheses(const MatcherOptions& options,
@@ -302,7 +393,10 @@ GenerationResult GenerateHypotheses(const MatcherOptions& options,
   // s2 only when s1 gives no feature pair (§5.9.3).
   const bool s1_used = [&] {
     for (const Hypothesis& h : result.hypotheses) {
-      if (result.start_features[h.start_feature].kind == StartFeatureKind::kCorner) return true;
+      if (h.start_feature >= 0 &&
+          result.start_features[h.start_feature].kind == StartFeatureKind::kCorner) {
+        return true;
+      }
     }
     return false;
   }();
@@ -327,6 +421,9 @@ GenerationResult GenerateHypotheses(const MatcherOptions& options,
     s2_result.stats.symmetric_duplicates += result.stats.symmetric_duplicates;
     s2_result.stats.used_s2 = true;
     result = std::move(s2_result);
+  }
+  if (options.use_silhouettes) {
+    GenerateFromSilhouettes(options, observed, models, pairs_per_model, result);
   }
   return result;
 }

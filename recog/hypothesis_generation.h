@@ -19,7 +19,7 @@ namespace palletlab::recog {
 struct Hypothesis {
   int model = 0;  // index into the models
   Eigen::Isometry3d cam_from_part = Eigen::Isometry3d::Identity();
-  int start_feature = 0;  // index into GenerationResult::start_features
+  int start_feature = 0;  // index into GenerationResult::start_features; −1 from silhouettes
   // From a single circle (s3): the rotation about the circle's axis is arbitrary (§5.3.3).
   bool rotation_unresolved = false;
   int model_circle = -1;  // s3: index into the model's circles whose axis is unresolved

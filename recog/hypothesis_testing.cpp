@@ -71,7 +71,8 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
   // The model's straight edges and, not in the thesis, the silhouette lines of its cylinders at
   // this pose (a lying cylinder shows two straight edges no wireframe edge stands for).
   std::vector<ModelLine> limbs;
-  if (!model.cylinders.empty()) limbs = LimbLines(model, part_from_cam * observation.viewpoint_mm);
+  if (options.use_silhouettes && !model.cylinders.empty())
+    limbs = LimbLines(model, part_from_cam * observation.viewpoint_mm);
   const auto for_each_line = [&](const auto& body) {
     for (const ModelLine& line : model.lines) body(line);
     for (const ModelLine& line : limbs) body(line);

@@ -29,6 +29,10 @@ void MatcherOptions::Check() const {
           "max_cosine_difference",
           "in [0, 2]",
           max_cosine_difference);
+  Require(silhouette_max_angle_rad >= 0.0 && silhouette_max_angle_rad < 1.5708,
+          "silhouette_max_angle_rad",
+          "in [0, pi / 2)",
+          silhouette_max_angle_rad);
   Require(max_start_features >= 1, "max_start_features", ">= 1", max_start_features);
   Require(used_start_features >= 1, "used_start_features", ">= 1", used_start_features);
   Require(max_feature_pairs_per_model >= 1,

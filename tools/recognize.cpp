@@ -180,6 +180,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.max_passes = 1;
     matcher_options.vertex_pair_distance_mm = 0.0;
     matcher_options.min_visible_coverage = 0.0;
+    matcher_options.use_silhouettes = false;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -450,7 +451,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
       options->thesis_only,
       "Switch off the matcher's additions to the thesis (rotation sweep for single circles, "
       "conflicts after the first refinement, passes on unexplained features, vertex pairs, "
-      "visible-feature coverage)");
+      "visible-feature coverage, silhouette lines)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numbers>
 #include <string>
 #include <vector>
 
 #include "cad/part_catalogue.h"
+#include "recog/symmetric_pose.h"
 #include "recog/wireframe_matcher.h"
 
 namespace palletlab::recog {
@@ -152,6 +154,45 @@ TEST(MatcherModel, FindsTheCylindersOfSolidsOfRevolutionOnTheirMesh) {
   const cad::Part& shaft = PartNamed("long_shaft");
   EXPECT_TRUE(PrepareModel(shaft.name, shaft.obj_id, shaft.wireframe).cylinders.empty());
   EXPECT_EQ(cylinders("long_shaft").size(), 1u);
+}
+
+}  // namespace
+}  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// A pin lying on a table seen obliquely: stereo sees its two silhouette lines and no circle.
+TEST(Silhouettes, ALyingPinIsRecognisedFromItsSilhouetteLines) {
+  const cad::Part& pin = PartNamed("pin");
+  const MatcherModel model = PrepareModel(pin.name, pin.obj_id, pin.wireframe, pin.mesh);
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = (Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitX()) *
+                    Eigen::AngleAxisd(0.5 * std::numbers::pi, Eigen::Vector3d::UnitY()))
+                       .toRotationMatrix();
+  truth.translation() = Eigen::Vector3d(10.0, 5.0, 650.0);
+  ObservedWireframe observed;
+  for (const ModelLine& limb : LimbLines(model, truth.inverse().translation())) {
+    const int first = static_cast<int>(observed.vertices_mm.size());
+    observed.vertices_mm.push_back(truth * limb.start_mm);
+    observed.vertices_mm.push_back(truth * limb.end_mm);
+    observed.edges.push_back({first, first + 1});
+  }
+  ASSERT_EQ(observed.edges.size(), 2u);
+  const MatcherResult result = WireframeMatcher(MatcherOptions{}, PrepareModels(Catalogue()))
+                                   .Match(observed, std::nullopt, Eigen::Vector3d::Zero());
+  ASSERT_FALSE(result.parts.empty()) << result.stats;
+  EXPECT_EQ(result.parts.front().name, "pin") << result.parts.front();
+  const PoseDifference error =
+      MinimalPoseDifference(pin.wireframe.symmetries, result.parts.front().cam_from_part, truth);
+  EXPECT_LT(error.rotation_rad, 1e-3) << error;
+  EXPECT_LT(error.translation_mm, 0.5) << error;
+
+  // Without silhouettes no hypothesis of a solid of revolution comes from two lines.
+  const MatcherResult without =
+      WireframeMatcher(MatcherOptions{.use_silhouettes = false}, PrepareModels(Catalogue()))
+          .Match(observed);
+  for (const MatchedPart& part : without.parts) EXPECT_NE(part.name, "pin");
 }
 
 }  // namespace

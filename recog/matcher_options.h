@@ -24,10 +24,10 @@ struct MatcherOptions {
   // Not in the thesis: hypotheses of solids of revolution from two parallel observed lines as
   // far apart as a cylinder's diameter, its silhouette lines (recog/hypothesis_generation.h), and
   // silhouette lines as support in testing. A lying pin shows no circle, only those lines.
-  // Default true; parallel within silhouette_max_angle_rad, default 0.1 rad (5.7°, about the
-  // direction error of 20 mm stereo lines with 1 mm end-point error).
+  // Default true; parallel within silhouette_max_angle_rad, default 0.15 rad (8.6°: two 40 mm
+  // lines whose end points are each 1.5 mm off in depth, the stereo depth error at 650 mm).
   bool use_silhouettes = true;
-  double silhouette_max_angle_rad = 0.1;
+  double silhouette_max_angle_rad = 0.15;
 
   // Δl: largest relative difference of the lengths (radii) of similar features. Default 0.3.
   double max_relative_length_difference = 0.3;

@@ -55,6 +55,8 @@ struct Candidate {
   HypothesisMatch match;
   bool alive = true;
   double rival_support_mm = 0.0;  // best conflicting hypothesis of another model (§7.6.4)
+  // VisibleCoverage::Fraction at the current pose, when the coverage check computed it.
+  std::optional<double> coverage;
 };
 
 class Removal {
@@ -93,10 +95,12 @@ class Removal {
       ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
         const Candidate& c = candidates[i];
         if (!c.alive) return;
-        low[i] =
+        const double fraction =
             ComputeVisibleCoverage(
                 options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
-                .Fraction() < options_.min_visible_coverage;
+                .Fraction();
+        candidates[i].coverage = fraction;  // each i writes its own slot
+        low[i] = fraction < options_.min_visible_coverage;
       });
       for (size_t i = 0; i < candidates.size(); ++i) {
         if (low[i]) {
@@ -209,6 +213,10 @@ class Removal {
         distance_resolution) {
       return challenger.match.mean_distance_mm < holder.match.mean_distance_mm;
     }
+    // With the coverage check on, the model explained more completely is the one with more of
+    // its predicted visible features observed (e.g. a dovetail block over a stepped block of the
+    // same size on the same four edges); otherwise support relative to the whole model length.
+    if (challenger.coverage && holder.coverage) return *challenger.coverage > *holder.coverage;
     return challenger.match.support_mm / models_[challenger.hypothesis.model].length_mm >
            holder.match.support_mm / models_[holder.hypothesis.model].length_mm;
   }
@@ -335,7 +343,8 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
 
   std::vector<Candidate> candidates;
   candidates.reserve(generation.hypotheses.size());
-  for (const Hypothesis& h : generation.hypotheses) candidates.push_back({h, {}, true, 0.0});
+  for (const Hypothesis& h : generation.hypotheses)
+    candidates.push_back({h, {}, true, 0.0, std::nullopt});
   std::vector<int> tests(candidates.size(), 0);
   const auto test_all = [&](bool resolve_rotation) {
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
@@ -363,6 +372,7 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
       if (!c.alive) return;
+      c.coverage.reset();  // the pose changes
       const std::optional<RigidFitResult> fit =
           FitRigidTransform(c.match.model_points_mm, c.match.observed_points_mm, c.match.weights);
       if (!fit) {

@@ -2,7 +2,9 @@
 // feature pairs, symmetry removal), testing of every hypothesis in parallel (TBB, results
 // independent of the thread count), removal of bad and conflicting hypotheses with the table
 // information, three rounds of refinement from all matched point pairs each followed by removal,
-// the rigidity check, and optionally the second-best reject of §7.6.4.
+// the rigidity check, and optionally the second-best reject of §7.6.4. Not in the thesis: the
+// visible-feature coverage check (negative evidence, recog/visible_coverage.h) with every
+// removal, and hypotheses of solids of revolution from their silhouette lines.
 #pragma once
 
 #include <Eigen/Geometry>

@@ -29,6 +29,10 @@ void MatcherOptions::Check() const {
           "max_cosine_difference",
           "in [0, 2]",
           max_cosine_difference);
+  Require(silhouette_max_angle_rad >= 0.0 && silhouette_max_angle_rad < 1.5708,
+          "silhouette_max_angle_rad",
+          "in [0, pi / 2)",
+          silhouette_max_angle_rad);
   Require(max_start_features >= 1, "max_start_features", ">= 1", max_start_features);
   Require(used_start_features >= 1, "used_start_features", ">= 1", used_start_features);
   Require(max_feature_pairs_per_model >= 1,
@@ -87,6 +91,10 @@ void MatcherOptions::Check() const {
           "second_best_margin",
           "in [0, 1)",
           second_best_margin);
+  Require(min_visible_coverage >= 0.0 && min_visible_coverage <= 1.0,
+          "min_visible_coverage",
+          "in [0, 1]",
+          min_visible_coverage);
   Require(num_threads >= 0, "num_threads", ">= 0", num_threads);
 }
 
@@ -104,7 +112,8 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << "] r, alpha=" << options.table_weight_below
             << ", beta=" << options.table_weight_above << ", rounds=" << options.refinement_rounds
             << ", symmetries=" << options.use_symmetries
-            << ", second_best=" << options.second_best_check << ", threads=" << options.num_threads
+            << ", second_best=" << options.second_best_check
+            << ", coverage=" << options.min_visible_coverage << ", threads=" << options.num_threads
             << "}";
 }
 

@@ -21,6 +21,14 @@ struct MatcherOptions {
   // that the defaults are the thesis's (measured in the report of the recognize command).
   bool use_s5 = false;
 
+  // Not in the thesis: hypotheses of solids of revolution from two parallel observed lines as
+  // far apart as a cylinder's diameter, its silhouette lines (recog/hypothesis_generation.h), and
+  // silhouette lines as support in testing. A lying pin shows no circle, only those lines.
+  // Default true; parallel within silhouette_max_angle_rad, default 0.15 rad (8.6°: two 40 mm
+  // lines whose end points are each 1.5 mm off in depth, the stereo depth error at 650 mm).
+  bool use_silhouettes = true;
+  double silhouette_max_angle_rad = 0.15;
+
   // Δl: largest relative difference of the lengths (radii) of similar features. Default 0.3.
   double max_relative_length_difference = 0.3;
   // Δa: largest difference of the cosines of the angle between two edges. Default 0.2.
@@ -111,6 +119,16 @@ struct MatcherOptions {
   // support. Default off; margin 0.01 (the "less than 1 %" of §7.6.4).
   bool second_best_check = false;
   double second_best_margin = 0.01;
+
+  // Not in the thesis: negative evidence (recog/visible_coverage.h). Reject an accepted
+  // hypothesis when observed features support less than this fraction of the model features its
+  // pose predicts visible (not hidden by the part's own mesh from the left camera). The thesis
+  // counts only positive support (§5.5, §5.7.1), so a block laid on a cylinder's two silhouette
+  // lines is accepted although most of the edges it predicts are not there. 0 switches it off.
+  // Default 0.4: on the default 56-pair stereo dataset the right parts' coverage was 0.42–0.92
+  // (one at 0.24 with a pose 94° off), that of wrong parts mostly below 0.39, with a few blocks
+  // taken for similar blocks at up to 0.62. Occlusion by other parts is not predicted.
+  double min_visible_coverage = 0.4;
 
   // Threads for hypothesis testing (tbb::parallel_for); 1 runs serially, 0 uses all cores. The
   // result does not depend on it.

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "recog/rigid_fit.h"
+#include "recog/visible_coverage.h"
 
 namespace palletlab::recog {
 namespace {
@@ -54,6 +55,8 @@ struct Candidate {
   HypothesisMatch match;
   bool alive = true;
   double rival_support_mm = 0.0;  // best conflicting hypothesis of another model (§7.6.4)
+  // VisibleCoverage::Fraction at the current pose, when the coverage check computed it.
+  std::optional<double> coverage;
 };
 
 class Removal {
@@ -83,7 +86,30 @@ class Removal {
         ++stats_.rejected_table;
       }
     }
-    if (!bad_only) ResolveConflicts(candidates);
+    if (bad_only) return;
+    // Not in the thesis: negative evidence (MatcherOptions::min_visible_coverage) as one more
+    // bad-match criterion, so that a hypothesis predicting many unobserved edges is gone
+    // before it can win a conflict against the right one on its support (eq. 84).
+    if (options_.min_visible_coverage > 0.0) {
+      std::vector<char> low(candidates.size(), 0);
+      ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
+        const Candidate& c = candidates[i];
+        if (!c.alive) return;
+        const double fraction =
+            ComputeVisibleCoverage(
+                options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
+                .Fraction();
+        candidates[i].coverage = fraction;  // each i writes its own slot
+        low[i] = fraction < options_.min_visible_coverage;
+      });
+      for (size_t i = 0; i < candidates.size(); ++i) {
+        if (low[i]) {
+          candidates[i].alive = false;
+          ++stats_.rejected_coverage;
+        }
+      }
+    }
+    ResolveConflicts(candidates);
   }
 
   // Greedy in order of support: a candidate survives only if it wins against every kept
@@ -187,6 +213,10 @@ class Removal {
         distance_resolution) {
       return challenger.match.mean_distance_mm < holder.match.mean_distance_mm;
     }
+    // With the coverage check on, the model explained more completely is the one with more of
+    // its predicted visible features observed (e.g. a dovetail block over a stepped block of the
+    // same size on the same four edges); otherwise support relative to the whole model length.
+    if (challenger.coverage && holder.coverage) return *challenger.coverage > *holder.coverage;
     return challenger.match.support_mm / models_[challenger.hypothesis.model].length_mm >
            holder.match.support_mm / models_[holder.hypothesis.model].length_mm;
   }
@@ -281,7 +311,7 @@ std::vector<MatcherModel> PrepareModels(const std::vector<cad::Part>& parts) {
   std::vector<MatcherModel> models;
   models.reserve(parts.size());
   for (const cad::Part& part : parts)
-    models.push_back(PrepareModel(part.name, part.obj_id, part.wireframe));
+    models.push_back(PrepareModel(part.name, part.obj_id, part.wireframe, part.mesh));
   return models;
 }
 
@@ -298,6 +328,7 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
                                const std::vector<MatcherModel>& models,
                                const ObservedWireframe& observed,
                                const std::optional<TablePlane>& table_in_cam,
+                               const Eigen::Vector3d& viewpoint_in_cam,
                                MatcherStats& stats) {
   Clock::time_point stage = Clock::now();
   const GenerationResult generation = GenerateHypotheses(options, observed, models);
@@ -307,12 +338,13 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
   stats.generation.feature_pairs += generation.stats.feature_pairs;
   stats.generation.symmetric_duplicates += generation.stats.symmetric_duplicates;
   stats.hypotheses += static_cast<int>(generation.hypotheses.size());
-  const PreparedObservation observation = PrepareObservation(options, observed);
+  const PreparedObservation observation = PrepareObservation(options, observed, viewpoint_in_cam);
   stats.generation_s += SecondsSince(stage);
 
   std::vector<Candidate> candidates;
   candidates.reserve(generation.hypotheses.size());
-  for (const Hypothesis& h : generation.hypotheses) candidates.push_back({h, {}, true, 0.0});
+  for (const Hypothesis& h : generation.hypotheses)
+    candidates.push_back({h, {}, true, 0.0, std::nullopt});
   std::vector<int> tests(candidates.size(), 0);
   const auto test_all = [&](bool resolve_rotation) {
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
@@ -340,6 +372,7 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
       if (!c.alive) return;
+      c.coverage.reset();  // the pose changes
       const std::optional<RigidFitResult> fit =
           FitRigidTransform(c.match.model_points_mm, c.match.observed_points_mm, c.match.weights);
       if (!fit) {
@@ -423,7 +456,8 @@ ObservedWireframe Unexplained(const ObservedWireframe& observed,
 }  // namespace
 
 MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
-                                      const std::optional<TablePlane>& table_in_cam) const {
+                                      const std::optional<TablePlane>& table_in_cam,
+                                      const Eigen::Vector3d& viewpoint_in_cam) const {
   const Clock::time_point start = Clock::now();
   MatcherResult result;
   MatcherStats& stats = result.stats;
@@ -438,7 +472,8 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
   for (int pass = 0; pass < options_.max_passes; ++pass) {
     if (remaining.edges.empty() && remaining.circles.empty()) break;
     ++stats.passes;
-    std::vector<Candidate> found = RunPass(options_, models_, remaining, table_in_cam, stats);
+    std::vector<Candidate> found =
+        RunPass(options_, models_, remaining, table_in_cam, viewpoint_in_cam, stats);
     if (found.empty()) break;
     remaining = Unexplained(remaining, found, edge_origin, circle_origin);
     for (Candidate& c : found) accepted.push_back(std::move(c));
@@ -446,7 +481,7 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
 
   // The accepted hypotheses of all passes scored against the whole observation, so that the
   // rigidity check compares like with like.
-  const PreparedObservation observation = PrepareObservation(options_, observed);
+  const PreparedObservation observation = PrepareObservation(options_, observed, viewpoint_in_cam);
   if (stats.passes > 1) {
     ForEachHypothesis(options_.num_threads, accepted.size(), [&](size_t i) {
       Candidate& c = accepted[i];
@@ -461,6 +496,24 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
 
   const Clock::time_point stage = Clock::now();
   const Removal removal(options_, models_, observation, table_in_cam.has_value(), stats);
+  // Negative evidence before rigidity, so that a wrong part does not push out a right one.
+  for (Candidate& c : accepted) {
+    if (!c.alive) continue;
+    const VisibleCoverage coverage = ComputeVisibleCoverage(
+        options_, observation, models_[c.hypothesis.model], c.hypothesis.cam_from_part);
+    if (options_.debug) {
+      std::ostringstream text;
+      text << coverage;
+      spdlog::info("matcher: accepted '{}' support {} mm: {}",
+                   models_[c.hypothesis.model].name,
+                   c.match.support_mm,
+                   text.str());
+    }
+    if (coverage.Fraction() < options_.min_visible_coverage) {
+      c.alive = false;
+      ++stats.rejected_coverage;
+    }
+  }
   removal.Rigidity(accepted);
   if (options_.second_best_check) removal.SecondBest(accepted);
   stats.removal_s += SecondsSince(stage);
@@ -513,10 +566,10 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << stats.rejected_support << ", table " << stats.rejected_table << ", conflict "
             << stats.rejected_conflict << ", refinement " << stats.rejected_refinement
             << ", rigidity " << stats.rejected_rigidity << ", second best "
-            << stats.rejected_second_best << "; accepted " << stats.accepted
-            << "; times generation " << stats.generation_s << " s, testing " << stats.testing_s
-            << " s, refinement " << stats.refinement_s << " s, removal " << stats.removal_s
-            << " s, total " << stats.total_s << " s}";
+            << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
+            << "; accepted " << stats.accepted << "; times generation " << stats.generation_s
+            << " s, testing " << stats.testing_s << " s, refinement " << stats.refinement_s
+            << " s, removal " << stats.removal_s << " s, total " << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

@@ -2,7 +2,9 @@
 // feature pairs, symmetry removal), testing of every hypothesis in parallel (TBB, results
 // independent of the thread count), removal of bad and conflicting hypotheses with the table
 // information, three rounds of refinement from all matched point pairs each followed by removal,
-// the rigidity check, and optionally the second-best reject of §7.6.4.
+// the rigidity check, and optionally the second-best reject of §7.6.4. Not in the thesis: the
+// visible-feature coverage check (negative evidence, recog/visible_coverage.h) with every
+// removal, and hypotheses of solids of revolution from their silhouette lines.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -42,6 +44,7 @@ struct MatcherStats {
   int rejected_refinement = 0;   // too few point pairs to refine (§5.8)
   int rejected_rigidity = 0;     // two parts in one space (§5.7.2)
   int rejected_second_best = 0;  // §7.6.4
+  int rejected_coverage = 0;     // too little of the predicted visible model observed
   int accepted = 0;
   double generation_s = 0.0;
   double testing_s = 0.0;     // first test of every hypothesis
@@ -64,9 +67,12 @@ class WireframeMatcher {
   WireframeMatcher(const MatcherOptions& options, std::vector<MatcherModel> models);
 
   // Matches the observation (left camera frame, mm) against every model. `table_in_cam`, when
-  // given, enables the table limits and score (§5.7.2).
+  // given, enables the table limits and score (§5.7.2). `viewpoint_in_cam` is where silhouette
+  // lines of the models' cylinders are predicted from (PreparedObservation::viewpoint_mm): for
+  // stereo the middle of the baseline, by default the left camera.
   MatcherResult Match(const ObservedWireframe& observed,
-                      const std::optional<TablePlane>& table_in_cam = std::nullopt) const;
+                      const std::optional<TablePlane>& table_in_cam = std::nullopt,
+                      const Eigen::Vector3d& viewpoint_in_cam = Eigen::Vector3d::Zero()) const;
 
   const MatcherOptions& Options() const { return options_; }
   const std::vector<MatcherModel>& Models() const { return models_; }

@@ -106,6 +106,16 @@ Eigen::Isometry3d Pose(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& t
   return pose;
 }
 
+// Silhouettes of curved surfaces are seen from between the cameras: the middle of the baseline
+// in the left camera frame, from the frame's camera poses (like the table plane).
+Eigen::Vector3d BaselineMiddle(const scenes::FrameTruth& frame) {
+  const Eigen::Isometry3d left_from_world =
+      Pose(frame.left.camera.cam_R_w2c, frame.left.camera.cam_t_w2c_mm);
+  const Eigen::Isometry3d right_from_world =
+      Pose(frame.right.camera.cam_R_w2c, frame.right.camera.cam_t_w2c_mm);
+  return 0.5 * (left_from_world * right_from_world.inverse()).translation();
+}
+
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
@@ -169,6 +179,8 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.refine_before_conflicts = false;
     matcher_options.max_passes = 1;
     matcher_options.vertex_pair_distance_mm = 0.0;
+    matcher_options.min_visible_coverage = 0.0;
+    matcher_options.use_silhouettes = false;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -210,7 +222,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
       table =
           recog::TableInCamera(Pose(frame.left.camera.cam_R_w2c, frame.left.camera.cam_t_w2c_mm));
     }
-    const recog::MatcherResult result = matcher.Match(observed, table);
+    const recog::MatcherResult result = matcher.Match(observed, table, BaselineMiddle(frame));
     const recog::MatcherStats& stats = result.stats;
     // The time of the whole recognition of the pair: 2-D stage, stereo and matching.
     const double time_s = observation.primitives_s + observation.stereo_s + stats.total_s;
@@ -307,7 +319,8 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                         {"conflict", stats.rejected_conflict},
                         {"refinement", stats.rejected_refinement},
                         {"rigidity", stats.rejected_rigidity},
-                        {"second_best", stats.rejected_second_best}}},
+                        {"second_best", stats.rejected_second_best},
+                        {"coverage", stats.rejected_coverage}}},
                       {"accepted", stats.accepted},
                       {"times_s",
                        {{"generation", stats.generation_s},
@@ -437,7 +450,8 @@ Command AddRecognizeCommand(CLI::App& parent) {
       "--thesis-only",
       options->thesis_only,
       "Switch off the matcher's additions to the thesis (rotation sweep for single circles, "
-      "conflicts after the first refinement, passes on unexplained features, vertex pairs)");
+      "conflicts after the first refinement, passes on unexplained features, vertex pairs, "
+      "visible-feature coverage, silhouette lines)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

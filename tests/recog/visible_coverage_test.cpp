@@ -1,0 +1,199 @@
+#include "recog/visible_coverage.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "cad/part_catalogue.h"
+#include "recog/symmetric_pose.h"
+#include "recog/wireframe_matcher.h"
+
+namespace palletlab::recog {
+namespace {
+
+const std::vector<cad::Part>& Catalogue() {
+  static const std::vector<cad::Part> parts = cad::BuildCatalogue({});
+  return parts;
+}
+
+const cad::Part& PartNamed(const std::string& name) {
+  for (const cad::Part& part : Catalogue()) {
+    if (part.name == name) return part;
+  }
+  throw std::runtime_error("no part " + name);
+}
+
+// The part 650 mm in front of the camera, tilted so that three faces of a block face it.
+Eigen::Isometry3d ObliquePose() {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()) *
+                   Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()))
+                      .toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(5.0, -10.0, 650.0);
+  return pose;
+}
+
+// Every straight edge and circle of the part at the pose, hidden ones included.
+ObservedWireframe AllFeatures(const cad::Part& part, const Eigen::Isometry3d& cam_from_part) {
+  ObservedWireframe observed;
+  for (const Eigen::Vector3d& v : part.wireframe.vertices_mm)
+    observed.vertices_mm.push_back(cam_from_part * v);
+  for (const cad::WireframeEdge& edge : part.wireframe.edges) {
+    if (!edge.seam) observed.edges.push_back({edge.start, edge.end});
+  }
+  return observed;
+}
+
+TEST(VisibleCoverage, TheOwnMeshHidesTheBackEdgesOfABlock) {
+  const cad::Part& block = PartNamed("small_block");
+  const MatcherModel model = PrepareModel(block.name, block.obj_id, block.wireframe, block.mesh);
+  const MatcherOptions options;
+  const PreparedObservation all = PrepareObservation(options, AllFeatures(block, ObliquePose()));
+  const VisibleCoverage full = ComputeVisibleCoverage(options, all, model, ObliquePose());
+  // A box seen in general position shows 9 of its 12 edges; the 3 at the hidden corner meet
+  // there, one of each length (30, 20, 15 mm): 260 − 65 = 195 mm visible.
+  EXPECT_NEAR(full.predicted_visible_mm, 195.0, 1e-6) << full;
+  EXPECT_NEAR(full.Fraction(), 1.0, 1e-9) << full;
+
+  const PreparedObservation none = PrepareObservation(options, ObservedWireframe{});
+  const VisibleCoverage empty = ComputeVisibleCoverage(options, none, model, ObliquePose());
+  EXPECT_NEAR(empty.predicted_visible_mm, 195.0, 1e-6) << empty;
+  EXPECT_EQ(empty.observed_mm, 0.0) << empty;
+
+  // Without a mesh every feature counts as visible.
+  const MatcherModel wire_only = PrepareModel(block.name, block.obj_id, block.wireframe);
+  EXPECT_NEAR(ComputeVisibleCoverage(options, none, wire_only, ObliquePose()).predicted_visible_mm,
+              260.0,
+              1e-6);
+}
+
+// What stereo makes of a cylinder (Ø20 × 60) lying on a table that the camera sees 650 mm away
+// at 30° from its normal: its two silhouette lines and its end circles seen edge-on as two
+// short lines, a 60 × 20 rectangle.
+ObservedWireframe LyingCylinderOutline() {
+  const Eigen::Isometry3d cam_from_table =
+      Eigen::Translation3d(0.0, 0.0, 650.0) * Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitX());
+  ObservedWireframe observed;
+  for (const Eigen::Vector3d& v : {Eigen::Vector3d(-30.0, -10.0, 0.0),
+                                   Eigen::Vector3d(30.0, -10.0, 0.0),
+                                   Eigen::Vector3d(30.0, 10.0, 0.0),
+                                   Eigen::Vector3d(-30.0, 10.0, 0.0)}) {
+    observed.vertices_mm.push_back(cam_from_table * v);
+  }
+  observed.edges = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  return observed;
+}
+
+TEST(VisibleCoverage, ACylinderOutlineIsNotAcceptedAsABlock) {
+  std::vector<cad::Part> blocks;
+  for (const cad::Part& part : Catalogue()) {
+    if (part.wireframe.circles.empty()) blocks.push_back(part);
+  }
+  const std::vector<MatcherModel> models = PrepareModels(blocks);
+  MatcherOptions without;
+  without.min_visible_coverage = 0.0;
+  const MatcherResult positive_only =
+      WireframeMatcher(without, models).Match(LyingCylinderOutline());
+  // Positive support alone accepts some block on the rectangle: the case the term is for.
+  ASSERT_FALSE(positive_only.parts.empty()) << positive_only.stats;
+
+  const MatcherResult verified =
+      WireframeMatcher(MatcherOptions{}, models).Match(LyingCylinderOutline());
+  EXPECT_TRUE(verified.parts.empty()) << verified.parts.front();
+  EXPECT_GT(verified.stats.rejected_coverage, 0) << verified.stats;
+}
+
+TEST(VisibleCoverage, AFullyObservedBlockIsAccepted) {
+  const std::vector<MatcherModel> models = PrepareModels(Catalogue());
+  const cad::Part& block = PartNamed("slotted_block");
+  const MatcherResult result =
+      WireframeMatcher(MatcherOptions{}, models).Match(AllFeatures(block, ObliquePose()));
+  ASSERT_FALSE(result.parts.empty()) << result.stats;
+  EXPECT_EQ(result.parts.front().name, "slotted_block");
+  EXPECT_EQ(result.parts.size(), 1u) << result.stats;
+  // Wrong poses are rejected on their coverage on the way; the right one is fully covered.
+  const PreparedObservation observation =
+      PrepareObservation(MatcherOptions{}, AllFeatures(block, ObliquePose()));
+  const std::vector<MatcherModel>::const_iterator model =
+      std::find_if(models.begin(), models.end(), [](const MatcherModel& m) {
+        return m.name == "slotted_block";
+      });
+  EXPECT_NEAR(ComputeVisibleCoverage(
+                  MatcherOptions{}, observation, *model, result.parts.front().cam_from_part)
+                  .Fraction(),
+              1.0,
+              1e-6);
+}
+
+}  // namespace
+}  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+TEST(MatcherModel, FindsTheCylindersOfSolidsOfRevolutionOnTheirMesh) {
+  const auto cylinders = [](const std::string& name) {
+    const cad::Part& part = PartNamed(name);
+    return PrepareModel(part.name, part.obj_id, part.wireframe, part.mesh).cylinders;
+  };
+  // The pin: Ø10 × 40 with 1 mm chamfers at both ends.
+  const std::vector<ModelCylinder> pin = cylinders("pin");
+  ASSERT_EQ(pin.size(), 1u);
+  EXPECT_NEAR(pin[0].radius_mm, 5.0, 1e-9);
+  EXPECT_NEAR(pin[0].length_mm, 38.0, 1e-9);
+  // The sleeve: outside Ø40 × 50 and the bore.
+  EXPECT_EQ(cylinders("sleeve").size(), 2u);
+  // No continuous symmetry: none (the hex prism's bore is a cylinder, but the matcher has no use
+  // for it).
+  EXPECT_TRUE(cylinders("hex_prism_bore").empty());
+  EXPECT_TRUE(cylinders("small_block").empty());
+  // Without a mesh nothing can be verified: none.
+  const cad::Part& shaft = PartNamed("long_shaft");
+  EXPECT_TRUE(PrepareModel(shaft.name, shaft.obj_id, shaft.wireframe).cylinders.empty());
+  EXPECT_EQ(cylinders("long_shaft").size(), 1u);
+}
+
+}  // namespace
+}  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// A pin lying on a table seen obliquely: stereo sees its two silhouette lines and no circle.
+TEST(Silhouettes, ALyingPinIsRecognisedFromItsSilhouetteLines) {
+  const cad::Part& pin = PartNamed("pin");
+  const MatcherModel model = PrepareModel(pin.name, pin.obj_id, pin.wireframe, pin.mesh);
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = (Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitX()) *
+                    Eigen::AngleAxisd(0.5 * std::numbers::pi, Eigen::Vector3d::UnitY()))
+                       .toRotationMatrix();
+  truth.translation() = Eigen::Vector3d(10.0, 5.0, 650.0);
+  ObservedWireframe observed;
+  for (const ModelLine& limb : LimbLines(model, truth.inverse().translation())) {
+    const int first = static_cast<int>(observed.vertices_mm.size());
+    observed.vertices_mm.push_back(truth * limb.start_mm);
+    observed.vertices_mm.push_back(truth * limb.end_mm);
+    observed.edges.push_back({first, first + 1});
+  }
+  ASSERT_EQ(observed.edges.size(), 2u);
+  const MatcherResult result = WireframeMatcher(MatcherOptions{}, PrepareModels(Catalogue()))
+                                   .Match(observed, std::nullopt, Eigen::Vector3d::Zero());
+  ASSERT_FALSE(result.parts.empty()) << result.stats;
+  EXPECT_EQ(result.parts.front().name, "pin") << result.parts.front();
+  const PoseDifference error =
+      MinimalPoseDifference(pin.wireframe.symmetries, result.parts.front().cam_from_part, truth);
+  EXPECT_LT(error.rotation_rad, 1e-3) << error;
+  EXPECT_LT(error.translation_mm, 0.5) << error;
+
+  // Without silhouettes no hypothesis of a solid of revolution comes from two lines.
+  const MatcherResult without =
+      WireframeMatcher(MatcherOptions{.use_silhouettes = false}, PrepareModels(Catalogue()))
+          .Match(observed);
+  for (const MatchedPart& part : without.parts) EXPECT_NE(part.name, "pin");
+}
+
+}  // namespace
+}  // namespace palletlab::recog

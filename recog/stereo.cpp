@@ -26,6 +26,13 @@ StereoOptions PalletStereoOptions(const scenes::StereoRig& rig) {
   return options;
 }
 
+StereoOptions RecognitionStereoOptions(const scenes::StereoRig& rig) {
+  StereoOptions options = PalletStereoOptions(rig);
+  options.lines.min_length_px = 0.0;
+  options.lines.near_epipolar_needs_corners = false;
+  return options;
+}
+
 StereoResult ReconstructStereo(const StereoOptions& options,
                                const StereoCameras& cameras,
                                const ImagePrimitives& left,

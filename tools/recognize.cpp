@@ -73,7 +73,7 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
         options.calibration.empty() ? reader.ReadCalibration()
                                     : scenes::ReadCalibrationFile(options.calibration);
     const recog::StereoCameras cameras = recog::StereoCamerasFromRig(calibration.rig);
-    const recog::StereoOptions stereo = recog::PalletStereoOptions(calibration.rig);
+    const recog::StereoOptions stereo = recog::RecognitionStereoOptions(calibration.rig);
     stereo.Check();
     // The 2-D stage tuned for rendered images (`palletlab primitives --preset render`).
     const recog::PrimitiveOptions primitives =

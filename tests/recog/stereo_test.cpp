@@ -71,5 +71,32 @@ TEST(ReconstructWireframe, TimesAndOptionChecks) {
   EXPECT_THROW(ReconstructWireframe(bad, cameras, {}, {}), std::invalid_argument);
 }
 
+TEST(RecognitionStereoOptions, KeepsTheShortLinesTheAccuracyDefaultsDrop) {
+  // A free 4 mm edge across the baseline (about 7 px): too short for the accuracy defaults, kept for the matcher.
+  const StereoCameras cameras = DefaultCameras();
+  const Eigen::Isometry3d left_from_world = LeftFromWorld();
+  const Eigen::Vector3d a = left_from_world * Eigen::Vector3d(-40, -30, 25);
+  const Eigen::Vector3d b = left_from_world * Eigen::Vector3d(-40, -26, 25);
+  const Eigen::Vector3d face = left_from_world * Eigen::Vector3d(-30, -28, 25);
+  const auto short_edge = [&](StereoSide side) {
+    ImagePrimitives primitives;
+    primitives.lines.segments.push_back(ProjectSegment(cameras, side, a, b, face));
+    return primitives;
+  };
+  const ImagePrimitives left = short_edge(StereoSide::kLeft);
+  const ImagePrimitives right = short_edge(StereoSide::kRight);
+  ASSERT_LT((left.lines.segments[0].end_px - left.lines.segments[0].start_px).norm(), 15.0);
+  const StereoOptions accuracy = PalletStereoOptions(scenes::DefaultRig());
+  const StereoOptions recognition = RecognitionStereoOptions(scenes::DefaultRig());
+  EXPECT_TRUE(ReconstructWireframe(accuracy, cameras, left, right).edges.empty());
+  StereoOptions long_enough = accuracy;
+  long_enough.lines.min_length_px = 5.0;
+  EXPECT_EQ(ReconstructWireframe(long_enough, cameras, left, right).edges.size(), 1u);
+  const ObservedWireframe kept = ReconstructWireframe(recognition, cameras, left, right);
+  ASSERT_EQ(kept.edges.size(), 1u) << kept;
+  EXPECT_FALSE(recognition.lines.near_epipolar_needs_corners);
+  EXPECT_TRUE(recognition.region.use_box);
+}
+
 }  // namespace
 }  // namespace palletlab::recog

@@ -187,6 +187,7 @@ void PrimitiveScoringOptions::Check() const {
     throw std::invalid_argument("PrimitiveScoringOptions.min_circle_visible_fraction must be <= 1");
   }
   non_negative(min_major_axis_px, "min_major_axis_px");
+  non_negative(min_minor_axis_px, "min_minor_axis_px");
   positive(max_centre_error_px, "max_centre_error_px");
   non_negative(max_axis_error_px, "max_axis_error_px");
   non_negative(max_axis_error_fraction, "max_axis_error_fraction");
@@ -209,6 +210,11 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   true_detected_lines += other.true_detected_lines;
   truth_ellipses += other.truth_ellipses;
   truth_ellipses_found += other.truth_ellipses_found;
+  truth_ellipses_excluded_hidden += other.truth_ellipses_excluded_hidden;
+  truth_ellipses_excluded_small += other.truth_ellipses_excluded_small;
+  truth_ellipses_excluded_thin += other.truth_ellipses_excluded_thin;
+  truth_ellipses_thin_found_as_line += other.truth_ellipses_thin_found_as_line;
+  truth_ellipses_with_thin_found += other.truth_ellipses_with_thin_found;
   detected_ellipses += other.detected_ellipses;
   true_detected_ellipses += other.true_detected_ellipses;
   const auto append = [](std::vector<double>& to, const std::vector<double>& from) {
@@ -232,6 +238,9 @@ double PrimitiveCounts::LineCoverage() const {
 double PrimitiveCounts::LinePrecision() const { return Ratio(true_detected_lines, detected_lines); }
 double PrimitiveCounts::EllipseRecall() const {
   return Ratio(truth_ellipses_found, truth_ellipses);
+}
+double PrimitiveCounts::EllipseRecallWithThin() const {
+  return Ratio(truth_ellipses_with_thin_found, truth_ellipses + truth_ellipses_excluded_thin);
 }
 double PrimitiveCounts::EllipsePrecision() const {
   return Ratio(true_detected_ellipses, detected_ellipses);
@@ -405,21 +414,49 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
   struct TruthEllipse {
     int instance, circle;
     Ellipse2d ellipse;
-    bool visible, eligible;
+    bool visible, eligible, thin;
   };
   std::vector<TruthEllipse> circles;
   for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
     for (int c = 0; c < static_cast<int>(truth[i].circles.size()); ++c) {
       const scenes::ProjectedCircle& circle = truth[i].circles[c];
-      const auto ellipse = EllipseFromConic(circle.conic);
-      if (!ellipse) continue;  // seen edge-on or through the camera centre: no ellipse
       const double visible = VisibleFraction(circle);
-      const bool eligible = visible >= options.min_circle_visible_fraction &&
-                            2 * ellipse->semi_axes_px.x() >= options.min_major_axis_px;
-      circles.push_back({i, c, *ellipse, visible > 0.0, eligible});
-      if (eligible) {
-        score.overall.truth_ellipses += 1;
-        score.by_obj_id[obj_ids[i]].truth_ellipses += 1;
+      const bool shown = visible >= options.min_circle_visible_fraction;
+      std::array<PrimitiveCounts*, 2> counts = {&score.overall, &score.by_obj_id[obj_ids[i]]};
+      const auto ellipse = EllipseFromConic(circle.conic);
+      if (!ellipse) {
+        // Seen exactly edge-on or through the camera centre: no ellipse (counted as hidden).
+        for (PrimitiveCounts* count : counts) count->truth_ellipses_excluded_hidden += 1;
+        continue;
+      }
+      const bool large = 2 * ellipse->semi_axes_px.x() >= options.min_major_axis_px;
+      const bool wide = 2 * ellipse->semi_axes_px.y() >= options.min_minor_axis_px;
+      const bool eligible = shown && large && wide;
+      const bool thin = shown && large && !wide;
+      circles.push_back({i, c, *ellipse, visible > 0.0, eligible, thin});
+      for (PrimitiveCounts* count : counts) {
+        count->truth_ellipses += eligible ? 1 : 0;
+        count->truth_ellipses_excluded_hidden += shown ? 0 : 1;
+        count->truth_ellipses_excluded_small += shown && !large ? 1 : 0;
+        count->truth_ellipses_excluded_thin += thin ? 1 : 0;
+      }
+      if (!thin) continue;
+      // Found as a line: a detected segment matches the major axis as a line piece.
+      const Eigen::Vector2d u(std::cos(ellipse->angle_rad), std::sin(ellipse->angle_rad));
+      TruthPiece axis{i,
+                      -1,
+                      c,
+                      ellipse->centre_px - ellipse->semi_axes_px.x() * u,
+                      ellipse->centre_px + ellipse->semi_axes_px.x() * u};
+      axis.length = 2 * ellipse->semi_axes_px.x();
+      axis.direction = u;
+      const bool as_line =
+          std::any_of(detected.lines.begin(), detected.lines.end(), [&](const LineSegment2d& d) {
+            const auto overlap = Overlap(options, axis, d);
+            return overlap && overlap->t1 - overlap->t0 >= options.min_line_overlap * axis.length;
+          });
+      for (PrimitiveCounts* count : counts) {
+        count->truth_ellipses_thin_found_as_line += as_line ? 1 : 0;
       }
     }
   }
@@ -428,7 +465,7 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     int circle, detection;
     double centre_error;
   };
-  std::vector<EllipseCandidate> ellipse_candidates;
+  std::vector<EllipseCandidate> ellipse_candidates;  // with eligible or thin circles
   score.ellipse_is_true.assign(ellipse_count, false);
   for (int d = 0; d < ellipse_count; ++d) {
     const Ellipse2d& e = detected.ellipses[d];
@@ -440,7 +477,9 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
         continue;
       }
       if (circles[c].visible) score.ellipse_is_true[d] = true;
-      if (circles[c].eligible) ellipse_candidates.push_back({c, d, centre_error});
+      if (circles[c].eligible || circles[c].thin) {
+        ellipse_candidates.push_back({c, d, centre_error});
+      }
     }
     score.overall.detected_ellipses += 1;
     score.overall.true_detected_ellipses += score.ellipse_is_true[d] ? 1 : 0;
@@ -448,16 +487,30 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
   std::stable_sort(ellipse_candidates.begin(),
                    ellipse_candidates.end(),
                    [](const auto& a, const auto& b) { return a.centre_error < b.centre_error; });
-  std::vector<bool> circle_taken(circles.size()), ellipse_taken(ellipse_count);
-  for (const EllipseCandidate& c : ellipse_candidates) {
-    if (circle_taken[c.circle] || ellipse_taken[c.detection]) continue;
-    circle_taken[c.circle] = ellipse_taken[c.detection] = true;
-    const TruthEllipse& t = circles[c.circle];
-    EllipseMatch match{t.instance, t.circle, c.detection, c.centre_error};
-    match.axis_errors_px =
-        (detected.ellipses[c.detection].semi_axes_px - t.ellipse.semi_axes_px).cwiseAbs();
-    score.ellipse_matches.push_back(match);
-    for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[t.instance]]}) {
+  // One-to-one greedy matching by centre error, over the eligible circles or (with_thin) over
+  // the thin ones as well.
+  const auto match_circles = [&](bool with_thin) {
+    std::vector<EllipseMatch> matches;
+    std::vector<bool> circle_taken(circles.size()), ellipse_taken(ellipse_count);
+    for (const EllipseCandidate& c : ellipse_candidates) {
+      const TruthEllipse& t = circles[c.circle];
+      if (!(t.eligible || (with_thin && t.thin))) continue;
+      if (circle_taken[c.circle] || ellipse_taken[c.detection]) continue;
+      circle_taken[c.circle] = ellipse_taken[c.detection] = true;
+      EllipseMatch match{t.instance, t.circle, c.detection, c.centre_error};
+      match.axis_errors_px =
+          (detected.ellipses[c.detection].semi_axes_px - t.ellipse.semi_axes_px).cwiseAbs();
+      matches.push_back(match);
+    }
+    return matches;
+  };
+  for (const EllipseMatch& match : match_circles(true)) {
+    score.overall.truth_ellipses_with_thin_found += 1;
+    score.by_obj_id[obj_ids[match.instance]].truth_ellipses_with_thin_found += 1;
+  }
+  score.ellipse_matches = match_circles(false);
+  for (const EllipseMatch& match : score.ellipse_matches) {
+    for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[match.instance]]}) {
       counts->truth_ellipses_found += 1;
       counts->centre_errors_px.push_back(match.centre_error_px);
       counts->axis_errors_px.push_back(match.axis_errors_px[0]);
@@ -472,8 +525,11 @@ std::ostream& operator<<(std::ostream& os, const PrimitiveCounts& counts) {
             << "/" << counts.truth_lines << " found, " << counts.true_detected_lines << "/"
             << counts.detected_lines << " detections true, median end error "
             << Median(counts.end_point_errors_px) << " px; ellipses " << counts.truth_ellipses_found
-            << "/" << counts.truth_ellipses << " found, " << counts.true_detected_ellipses << "/"
-            << counts.detected_ellipses << " detections true, median centre error "
+            << "/" << counts.truth_ellipses
+            << " found (excluded: " << counts.truth_ellipses_excluded_hidden << " hidden, "
+            << counts.truth_ellipses_excluded_small << " small, "
+            << counts.truth_ellipses_excluded_thin << " thin), " << counts.true_detected_ellipses
+            << "/" << counts.detected_ellipses << " detections true, median centre error "
             << Median(counts.centre_errors_px) << " px; " << counts.MillisecondsPerImage()
             << " ms per image}";
 }

@@ -31,12 +31,19 @@
 // piece also tells where the image's strongest step lies (LineContrast::edge_offset_px). Recall
 // over the other pieces is reported beside the overall recall, which counts every eligible piece.
 // Ellipse matching. A ground-truth circle is eligible for recall when at least
-// min_circle_visible_fraction of its parameter range is visible and its full major axis is at
-// least min_major_axis_px. A detection matches a circle when the centres are at most
-// max_centre_error_px apart and both semi-axes agree within max(max_axis_error_px,
-// max_axis_error_fraction · semi-axis); eligible circles are matched one-to-one greedily by
-// centre error. A detection is true (precision) when it matches any circle with a visible arc.
-// The ground-truth conic is in undistorted pixels: exact for the default rig (no distortion).
+// min_circle_visible_fraction of its parameter range is visible, its full major axis is at
+// least min_major_axis_px and its full minor axis at least min_minor_axis_px. The last is a
+// choice: a circle seen nearly edge-on (2b < 3 px) is, as an image primitive, a line — its two
+// flanks lie closer than the edge detector's smoothing resolves, so no edge chain follows the
+// ellipse — and it is excluded from ellipse recall. Such a "thin" circle counts as found as a line
+// when a detected segment matches its major axis (centre ± a along it) as a line piece is
+// matched; and the recall that counts thin circles as eligible is kept beside the strict one.
+// Excluded circles are counted by their first failing test (hidden, small, thin). A detection
+// matches a circle when the centres are at most max_centre_error_px apart and both semi-axes agree
+// within max(max_axis_error_px, max_axis_error_fraction · semi-axis); eligible circles are matched
+// one-to-one greedily by centre error. A detection is true (precision) when it matches any circle
+// with a visible arc. The ground-truth conic is in undistorted pixels: exact for the default rig
+// (no distortion).
 #pragma once
 
 #include <Eigen/Core>
@@ -60,7 +67,10 @@ struct PrimitiveScoringOptions {
   double min_detected_line_length_px = 10.0;  // shorter detections are not counted for precision
   double min_circle_visible_fraction = 0.5;   // issue 6: at least 50 % of the arc visible
   double min_major_axis_px = 20.0;            // issue 6: major axis (2a) at least 20 px
-  bool share_line_detections = true;          // see the file comment
+  // Ours: minor axis (2b) at least this, px; a thinner ellipse is a line (see the file comment).
+  // 0 counts every circle that passes the other two tests.
+  double min_minor_axis_px = 3.0;
+  bool share_line_detections = true;  // see the file comment
   double max_centre_error_px = 3.0;
   double max_axis_error_px = 2.0;
   double max_axis_error_fraction = 0.1;
@@ -95,6 +105,16 @@ struct PrimitiveCounts {
   int true_detected_lines = 0;  // of those, over visible ground truth
   int truth_ellipses = 0;       // eligible circles
   int truth_ellipses_found = 0;
+  // Circles not eligible, by the first failing test (see the file comment): visible fraction
+  // below min_circle_visible_fraction (degenerate conics, seen exactly edge-on, included), major
+  // axis too short, minor axis too short.
+  int truth_ellipses_excluded_hidden = 0;
+  int truth_ellipses_excluded_small = 0;
+  int truth_ellipses_excluded_thin = 0;
+  int truth_ellipses_thin_found_as_line =
+      0;  // thin circles whose major axis a detected line matches
+  // Matched when the thin circles count as eligible too (a separate one-to-one matching).
+  int truth_ellipses_with_thin_found = 0;
   int detected_ellipses = 0;  // overall only
   int true_detected_ellipses = 0;
   std::vector<double> end_point_errors_px;  // both ends of each matched line
@@ -109,6 +129,7 @@ struct PrimitiveCounts {
   double LineCoverage() const;
   double LinePrecision() const;
   double EllipseRecall() const;
+  double EllipseRecallWithThin() const;  // counting the thin circles as eligible ellipses
   double EllipsePrecision() const;
   double MillisecondsPerImage() const;
 };

@@ -46,6 +46,7 @@ struct PrimitivesCommandOptions {
   double max_line_distance_px = recog::PrimitiveScoringOptions{}.max_line_distance_px;
   double max_line_angle_deg =
       recog::PrimitiveScoringOptions{}.max_line_angle_rad * 180.0 / std::numbers::pi;
+  double min_minor_axis_px = recog::PrimitiveScoringOptions{}.min_minor_axis_px;
 };
 
 // One detector run on one grey image.
@@ -182,7 +183,8 @@ cv::Mat TruthPanel(const cv::Mat& grey,
       if (!ellipse) continue;
       const bool counted =
           recog::VisibleFraction(truth[i].circles[c]) >= scoring.min_circle_visible_fraction &&
-          2 * ellipse->semi_axes_px.x() >= scoring.min_major_axis_px;
+          2 * ellipse->semi_axes_px.x() >= scoring.min_major_axis_px &&
+          2 * ellipse->semi_axes_px.y() >= scoring.min_minor_axis_px;
       DrawEllipse(panel,
                   *ellipse,
                   !counted                        ? kBlue
@@ -238,6 +240,12 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"truth_ellipses", c.truth_ellipses},
           {"truth_ellipses_found", c.truth_ellipses_found},
           {"ellipse_recall", number(c.EllipseRecall())},
+          {"truth_ellipses_excluded_hidden", c.truth_ellipses_excluded_hidden},
+          {"truth_ellipses_excluded_small", c.truth_ellipses_excluded_small},
+          {"truth_ellipses_excluded_thin", c.truth_ellipses_excluded_thin},
+          {"truth_ellipses_thin_found_as_line", c.truth_ellipses_thin_found_as_line},
+          {"truth_ellipses_with_thin_found", c.truth_ellipses_with_thin_found},
+          {"ellipse_recall_with_thin", number(c.EllipseRecallWithThin())},
           {"detected_ellipses", c.detected_ellipses},
           {"true_detected_ellipses", c.true_detected_ellipses},
           {"ellipse_precision", number(c.EllipsePrecision())},
@@ -291,6 +299,7 @@ void Run(const PrimitivesCommandOptions& options) {
   recog::PrimitiveScoringOptions scoring;
   scoring.max_line_distance_px = options.max_line_distance_px;
   scoring.max_line_angle_rad = options.max_line_angle_deg * std::numbers::pi / 180.0;
+  scoring.min_minor_axis_px = options.min_minor_axis_px;
   scoring.Check();
   const std::filesystem::path out(options.out_dir);
   if (!options.out_dir.empty()) std::filesystem::create_directories(out / "overlays");
@@ -351,7 +360,8 @@ void Run(const PrimitivesCommandOptions& options) {
   std::cout << fmt::format(
       "palletlab primitives: {} frames ({} images) of {}; lines: visible ground-truth pieces "
       "> {:.0f} px, match within {:.1f} px and {:.0f} deg over >= {:.0f} % of the piece; "
-      "ellipses: circles >= {:.0f} % visible with major axis >= {:.0f} px\n"
+      "ellipses: circles >= {:.0f} % visible with major axis >= {:.0f} px and minor axis >= "
+      "{:.1f} px (thinner ones are lines)\n"
       "'line rec' counts every such piece; 'rec in img' only those with grey contrast >= {:.0f} "
       "sigma (|median(left - right)| at +-{:.0f} px against the local noise sigma), the others are "
       "not in the image\n",
@@ -364,6 +374,7 @@ void Run(const PrimitivesCommandOptions& options) {
       100.0 * scoring.min_line_overlap,
       100.0 * scoring.min_circle_visible_fraction,
       scoring.min_major_axis_px,
+      scoring.min_minor_axis_px,
       scoring.min_contrast_sigma,
       scoring.contrast_offset_px);
   const std::string row = "{:<20} {:>9} {:>10} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}\n";
@@ -422,6 +433,28 @@ void Run(const PrimitivesCommandOptions& options) {
       c.truth_lines,
       scoring.min_contrast_sigma,
       c.truth_lines_in_image_found);
+  for (size_t d = 0; d < detectors.size(); ++d) {
+    if (d != 0 && detectors[d].name == "lsd") continue;
+    const recog::PrimitiveCounts& e = overall[d];
+    std::cout << fmt::format(
+        "{}: ellipses {} of {} counted circles found ({}); excluded: {} hidden (< {:.0f} % "
+        "visible), {} small (major axis < {:.0f} px), {} thin (minor axis < {:.1f} px, {} of them "
+        "found as a line); counting the thin ones: {} of {} found ({})\n",
+        detectors[d].label,
+        e.truth_ellipses_found,
+        e.truth_ellipses,
+        Percent(e.EllipseRecall()),
+        e.truth_ellipses_excluded_hidden,
+        100.0 * scoring.min_circle_visible_fraction,
+        e.truth_ellipses_excluded_small,
+        scoring.min_major_axis_px,
+        e.truth_ellipses_excluded_thin,
+        scoring.min_minor_axis_px,
+        e.truth_ellipses_thin_found_as_line,
+        e.truth_ellipses_with_thin_found,
+        e.truth_ellipses + e.truth_ellipses_excluded_thin,
+        Percent(e.EllipseRecallWithThin()));
+  }
   if (options.out_dir.empty()) return;
 
   nlohmann::json summary = {
@@ -436,6 +469,7 @@ void Run(const PrimitivesCommandOptions& options) {
         {"min_detected_line_length_px", scoring.min_detected_line_length_px},
         {"min_circle_visible_fraction", scoring.min_circle_visible_fraction},
         {"min_major_axis_px", scoring.min_major_axis_px},
+        {"min_minor_axis_px", scoring.min_minor_axis_px},
         {"max_centre_error_px", scoring.max_centre_error_px},
         {"max_axis_error_px", scoring.max_axis_error_px},
         {"max_axis_error_fraction", scoring.max_axis_error_fraction},
@@ -490,6 +524,12 @@ Command AddPrimitivesCommand(CLI::App& parent) {
                   options->max_line_angle_deg,
                   "Line matching: largest angle between a detection and a ground-truth piece")
       ->check(CLI::Range(0.01, 89.0))
+      ->capture_default_str();
+  app->add_option("--min-minor-axis-px",
+                  options->min_minor_axis_px,
+                  "Ellipse recall: circles whose full minor axis is shorter are lines, not counted "
+                  "(0: count them)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   return {app, [options] { Run(*options); }};
 }

@@ -166,6 +166,43 @@ TEST(ScorePrimitives, EllipsesCountWhenHalfVisibleAndLargeEnough) {
   EXPECT_EQ(sum.centre_errors_px.size(), 2u);
 }
 
+TEST(ScorePrimitives, ThinEllipsesAreLinesAndCountedApart) {
+  scenes::ViewFeatures truth(1);
+  using Arcs = std::vector<Eigen::Vector2d>;
+  const double pi = std::numbers::pi;
+  // A wide circle, two near edge-on ones (full minor axis 2 px < 3 px), one 30 % visible and
+  // one small: each excluded for its first failing test.
+  truth[0].circles = {{0, ConicOf(100, 100, 30, 20, 0.0), Arcs{{0, 2 * pi}}},
+                      {1, ConicOf(200, 100, 25, 1.0, 0.0), Arcs{{0, 2 * pi}}},
+                      {2, ConicOf(300, 100, 25, 1.0, pi / 2), Arcs{{0, 2 * pi}}},
+                      {3, ConicOf(100, 300, 30, 1.0, 0.0), Arcs{{0, 0.6 * pi}}},
+                      {4, ConicOf(300, 300, 8, 1.0, 0.0), Arcs{{0, 2 * pi}}}};
+  DetectedPrimitives detected;
+  detected.ellipses = {EllipseAt(100.2, 100, 30, 20, 0.0), EllipseAt(300, 100.3, 25, 1.2, pi / 2)};
+  // The flank of thin circle 1 found as a line over 80 % of its major axis, 1 px off it.
+  detected.lines = {Line(180, 101, 220, 101)};
+  const PrimitiveCounts counts =
+      ScorePrimitives(PrimitiveScoringOptions{}, truth, {7}, detected).overall;
+  EXPECT_EQ(counts.truth_ellipses, 1);
+  EXPECT_EQ(counts.truth_ellipses_found, 1);
+  EXPECT_EQ(counts.truth_ellipses_excluded_thin, 2);
+  EXPECT_EQ(counts.truth_ellipses_excluded_hidden, 1);
+  EXPECT_EQ(counts.truth_ellipses_excluded_small, 1);
+  EXPECT_EQ(counts.truth_ellipses_thin_found_as_line, 1);
+  EXPECT_EQ(counts.truth_ellipses_with_thin_found, 2);
+  EXPECT_DOUBLE_EQ(counts.EllipseRecall(), 1.0);
+  EXPECT_DOUBLE_EQ(counts.EllipseRecallWithThin(), 2.0 / 3.0);
+  EXPECT_EQ(counts.true_detected_ellipses, 2);
+
+  // With the minor-axis test off, the thin circles are eligible.
+  const PrimitiveCounts all =
+      ScorePrimitives(PrimitiveScoringOptions{.min_minor_axis_px = 0.0}, truth, {7}, detected)
+          .overall;
+  EXPECT_EQ(all.truth_ellipses, 3);
+  EXPECT_EQ(all.truth_ellipses_found, 2);
+  EXPECT_EQ(all.truth_ellipses_excluded_thin, 0);
+}
+
 TEST(ScorePrimitives, ContrastSplitsTheTruthIntoPiecesInAndNotInTheImage) {
   // Left of x = 49.5 grey 100, right of it 140 (a step of 40), Gaussian noise σ = 4 (fixed seed).
   cv::Mat grey(100, 100, CV_8UC1, cv::Scalar(100));

@@ -293,6 +293,116 @@ void EllipseOptions::Check() const {
   if (!(min_line_deviation_px >= 0.0)) {
     throw std::invalid_argument("EllipseOptions.min_line_deviation_px < 0");
   }
+  if (!(grow_band_px > 0.0) || !(grow_max_angle_rad > 0.0 && grow_max_angle_rad < M_PI / 2) ||
+      grow_iterations < 1 || grow_extend_sectors < 0 || !(grow_inlier_px > 0.0) ||
+      !(grow_max_rms_px > 0.0)) {
+    throw std::invalid_argument(
+        "EllipseOptions.grow_*: band > 0, angle in (0, pi/2), iterations >= 1");
+  }
+}
+
+std::optional<Ellipse2d> GrowEllipse(const EllipseOptions& options,
+                                     const EdgeMap& edges,
+                                     const Ellipse2d& seed,
+                                     const std::vector<Eigen::Vector2d>& seed_points_px) {
+  const auto fit = [&](const std::vector<Eigen::Vector2d>& points) {
+    return options.method == EllipseFitMethod::kAlgebraic ? FitEllipseAlgebraic(points)
+                                                          : FitEllipseDirect(points);
+  };
+  const double min_cos = std::cos(options.grow_max_angle_rad);
+  const cv::Size size = edges.skeleton.size();
+  std::optional<Ellipse2d> current = seed;
+  std::vector<Eigen::Vector2d> support = seed_points_px;
+  constexpr int kSectors = 36;
+  for (int iteration = 0; iteration < options.grow_iterations; ++iteration) {
+    const double a = current->semi_axes_px.x(), b = current->semi_axes_px.y();
+    if (!(a <= options.max_semi_major_px)) return std::nullopt;
+    const Eigen::Vector2d u(std::cos(current->angle_rad), std::sin(current->angle_rad));
+    const Eigen::Vector2d v(-u.y(), u.x());
+    // The ten-degree sectors (of the eccentric angle) the support covers, widened by
+    // grow_extend_sectors on either side: the arc grows step by step, since a fit to a short arc
+    // predicts its neighbourhood well but the far side of the ellipse poorly.
+    const auto sector_of = [](double phi) {
+      return std::clamp(static_cast<int>((phi + M_PI) / (2 * M_PI) * kSectors), 0, kSectors - 1);
+    };
+    std::array<bool, kSectors> covered{};
+    for (const Eigen::Vector2d& p : support) {
+      const Eigen::Vector2d d = p - current->centre_px;
+      covered[sector_of(std::atan2(d.dot(v) / b, d.dot(u) / a))] = true;
+    }
+    std::array<bool, kSectors> allowed{};
+    for (int k = 0; k < kSectors; ++k) {
+      for (int j = -options.grow_extend_sectors; j <= options.grow_extend_sectors && !allowed[k];
+           ++j) {
+        allowed[k] = covered[(k + j + kSectors) % kSectors];
+      }
+    }
+    // Samples about 0.5 px apart along the outline; at each, the skeleton pixel nearest the
+    // prediction along the normal (offsets in steps of 0.5 px) whose gradient is parallel to
+    // the normal. A pixel is taken once.
+    std::vector<int> taken;
+    std::vector<Eigen::Vector2d> points;
+    const double step = 0.5 / a;
+    for (double t = -M_PI; t < M_PI; t += step) {
+      if (!allowed[sector_of(t)]) continue;
+      const Eigen::Vector2d p = current->centre_px + a * std::cos(t) * u + b * std::sin(t) * v;
+      const Eigen::Vector2d n = (std::cos(t) / a * u + std::sin(t) / b * v).normalized();
+      for (double s = 0.0; s <= options.grow_band_px + 1e-9; s += 0.5) {
+        bool hit = false;
+        for (const double sign : {1.0, -1.0}) {
+          if (s == 0.0 && sign < 0) continue;
+          const Eigen::Vector2d q = p + sign * s * n;
+          const cv::Point pixel(static_cast<int>(std::lround(q.x())),
+                                static_cast<int>(std::lround(q.y())));
+          if (pixel.x < 0 || pixel.y < 0 || pixel.x >= size.width || pixel.y >= size.height ||
+              edges.skeleton.at<std::uint8_t>(pixel) == 0) {
+            continue;
+          }
+          const cv::Vec2f g = edges.gradient.at<cv::Vec2f>(pixel);
+          const double norm = std::hypot(g[0], g[1]);
+          if (!(norm > 0) || std::abs(g[0] * n.x() + g[1] * n.y()) < min_cos * norm) continue;
+          hit = true;
+          const int index = pixel.y * size.width + pixel.x;
+          if (std::find(taken.end() - std::min<std::ptrdiff_t>(taken.size(), 8),
+                        taken.end(),
+                        index) != taken.end()) {
+            break;  // the same pixel as a recent sample
+          }
+          taken.push_back(index);
+          Eigen::Vector2d point(pixel.x, pixel.y);
+          if (options.use_subpixel) {
+            const cv::Vec2f offset = edges.subpixel_offset.at<cv::Vec2f>(pixel);
+            point += Eigen::Vector2d(offset[0], offset[1]);
+          }
+          points.push_back(point);
+          break;
+        }
+        if (hit) break;
+      }
+    }
+    if (static_cast<int>(points.size()) < options.min_points) return std::nullopt;
+    current = fit(points);
+    if (!current) return std::nullopt;
+    // Noise zero crossings inside the band: keep the points within grow_inlier_px of the fit and
+    // refit (one trimming step of an iteratively reweighted fit).
+    std::vector<Eigen::Vector2d> inliers;
+    for (const Eigen::Vector2d& point : points) {
+      if (SampsonDistance(current->conic, point) <= options.grow_inlier_px) {
+        inliers.push_back(point);
+      }
+    }
+    if (static_cast<int>(inliers.size()) < options.min_points) return std::nullopt;
+    current = fit(inliers);
+    if (!current || current->semi_axes_px.y() < options.min_semi_minor_px ||
+        current->semi_axes_px.x() > options.max_semi_major_px ||
+        current->rms_residual_px > options.grow_max_rms_px) {
+      return std::nullopt;
+    }
+    const bool grew = inliers.size() > support.size();
+    support = std::move(inliers);
+    if (!grew && iteration > 0) break;  // converged
+  }
+  return current;
 }
 
 std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& options,
@@ -377,6 +487,7 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   }
 
   std::vector<Arc> arcs;
+  std::vector<Arc> search_seeds;  // groups of the search that failed max_rms_px only
   std::vector<bool> grouped(segments.size(), false);
   if (options.search) {
     // Takahashi's search (§2.1–2.2) groups segments of one ellipse across chains; each maximal
@@ -407,7 +518,16 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
         arc.chains.insert(arc.chains.end(), segments[s].chains.begin(), segments[s].chains.end());
       }
       arc.ellipse = fit(arc.points);
-      if (!arc.ellipse || !plausible(*arc.ellipse)) continue;
+      if (!arc.ellipse) continue;
+      if (!plausible(*arc.ellipse)) {
+        // Too loose for max_rms_px but maybe a good prediction: a seed of guided completion.
+        if (options.grow && arc.ellipse->rms_residual_px <= options.grow_max_rms_px &&
+            arc.ellipse->semi_axes_px.y() >= options.min_semi_minor_px &&
+            arc.ellipse->semi_axes_px.x() <= options.max_semi_major_px) {
+          search_seeds.push_back(std::move(arc));
+        }
+        continue;
+      }
       for (const int s : candidate.segments) grouped[s] = true;
       arcs.push_back(std::move(arc));
     }
@@ -458,16 +578,44 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
     }
   }
 
+  const auto accepted = [&](const Ellipse2d& e) {
+    return e.arc_coverage >= options.min_arc_coverage &&
+           e.point_count >= options.min_support_fraction * Perimeter(e);
+  };
+  // Two ellipses are the same when centres and both semi-axes agree within a pixel (concentric
+  // ellipses a few pixels apart stay apart).
+  const auto same = [](const Ellipse2d& a, const Ellipse2d& b) {
+    return (a.centre_px - b.centre_px).norm() <= 1.0 &&
+           (a.semi_axes_px - b.semi_axes_px).cwiseAbs().maxCoeff() <= 1.0;
+  };
   std::vector<Ellipse2d> ellipses;
+  std::vector<Arc*> to_grow;
   for (Arc& arc : arcs) {
-    if (arc.absorbed || !arc.ellipse || arc.ellipse->arc_coverage < options.min_arc_coverage ||
-        arc.ellipse->point_count < options.min_support_fraction * Perimeter(*arc.ellipse)) {
+    if (arc.absorbed || !arc.ellipse) continue;
+    if (!accepted(*arc.ellipse)) {
+      if (options.grow) to_grow.push_back(&arc);
       continue;
     }
     std::sort(arc.chains.begin(), arc.chains.end());
     arc.chains.erase(std::unique(arc.chains.begin(), arc.chains.end()), arc.chains.end());
     arc.ellipse->chains = arc.chains;
     ellipses.push_back(*arc.ellipse);
+  }
+  // Guided completion of the arcs too short to be accepted, largest first, then of the search's
+  // loose groups.
+  for (Arc& arc : search_seeds) to_grow.push_back(&arc);
+  for (Arc* arc : to_grow) {
+    std::optional<Ellipse2d> grown = GrowEllipse(options, edges, *arc->ellipse, arc->points);
+    if (!grown || !accepted(*grown) || grown->arc_coverage < options.grow_min_arc_coverage ||
+        std::any_of(ellipses.begin(), ellipses.end(), [&](const Ellipse2d& e) {
+          return same(e, *grown);
+        })) {
+      continue;
+    }
+    std::sort(arc->chains.begin(), arc->chains.end());
+    arc->chains.erase(std::unique(arc->chains.begin(), arc->chains.end()), arc->chains.end());
+    grown->chains = arc->chains;
+    ellipses.push_back(*grown);
   }
   return ellipses;
 }

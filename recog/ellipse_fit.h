@@ -3,7 +3,9 @@
 // are grouped across chains by Takahashi's search (§2.1–2.2, recog/ellipse_search.h); each group
 // and each remaining piece gets the algebraic least-squares conic fit of eq. (15) (or OpenCV's
 // ellipse-specific fitEllipseDirect, for comparison); ellipses under an RMS-distance threshold
-// with enough support are accepted and then merged while the union still fits.
+// with enough support are accepted and then merged while the union still fits. Ours (issue 6):
+// an arc too short to be accepted, or a search group slightly too loose, seeds a guided completion
+// (GrowEllipse) over the low-threshold edge skeleton.
 #pragma once
 
 #include <Eigen/Core>
@@ -102,6 +104,24 @@ struct EllipseOptions {
   // biased on curved edges), but on our drawn tests the sub-pixel points halve the centre error
   // of partly occluded circles (0.68 px with pixel centres in DetectEllipses tests), so on.
   bool use_subpixel = true;
+  // Guided completion (ours, issue 6; GrowEllipse): an ellipse fitted to an arc too short to be
+  // accepted (coverage or support too low) predicts where the rest of its outline lies; the edge
+  // skeleton pixels within grow_band_px of the prediction whose gradient lies within
+  // grow_max_angle_rad of the ellipse's normal are collected and refitted, grow_iterations times.
+  // The skeleton keeps every zero crossing above EdgeOptions::min_strength, below the chain
+  // thresholds: the low-contrast rest of an outline (a dark end face on a dark background) that
+  // forms no chain of its own is found where a strong arc predicts it. The result must pass the
+  // same acceptance tests as any ellipse.
+  bool grow = true;
+  double grow_band_px = 1.5;
+  double grow_max_angle_rad = 0.35;  // 20°
+  int grow_iterations = 10;
+  int grow_extend_sectors = 3;  // each iteration looks 30° beyond the support's ten-degree sectors
+  double grow_inlier_px = 1.0;  // points farther from a refit are dropped before the next
+  double grow_max_rms_px = 0.45;  // max_rms_px of the grown ellipses
+  // A grown ellipse rests on weak edges: it must cover this fraction of its outline (as well as
+  // min_arc_coverage and min_support_fraction).
+  double grow_min_arc_coverage = 0.7;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
@@ -118,6 +138,14 @@ struct EllipseSegment {
 std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& options,
                                                      const std::vector<Chain>& chains,
                                                      const EdgeMap& edges);
+
+// Guided completion of `seed` (see EllipseOptions::grow): the refitted ellipse with its support
+// points, or nothing when a refit fails (too few points, no ellipse, RMS above max_rms_px or
+// semi-axes out of range). Acceptance (coverage, support) is left to the caller.
+std::optional<Ellipse2d> GrowEllipse(const EllipseOptions& options,
+                                     const EdgeMap& edges,
+                                     const Ellipse2d& seed,
+                                     const std::vector<Eigen::Vector2d>& seed_points_px);
 
 // Finds ellipses in chains (see the file comment).
 std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,

@@ -47,6 +47,8 @@ struct ImagePrimitives {
 // Retuned on /work/data/run56 (issue 6, lines6): σ 1.5 px instead of 2, corner trim 0.5 px and
 // chain hysteresis (weak T1 5, T2 100, kept only where they extend a strong line): line recall
 // 57.8 → 60.2 %, precision 28.4 → 28.4 %, median end error 0.40 → 0.31 px.
+// Guided ellipse completion (EllipseOptions::grow, issue 6 ellipse6), on by default: on run56b
+// ellipse recall 28.8 → 30.6 % (counted circles, thin ones excluded), precision 70.8 → 70.4 %.
 PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method);
 
 // Runs the 2-D stage on an 8-bit single-channel image. Throws std::invalid_argument on an empty

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 #include "recog/ellipse_fit.h"
 #include "tests/recog/drawn_images.h"
@@ -88,6 +90,21 @@ TEST(DetectEllipses, FindsTwoConcentricEllipses) {
   EXPECT_EQ(ellipses.size(), 2u) << Describe(ellipses);
 }
 
+TEST(DetectEllipses, FindsTwoConcentricEllipsesFivePixelsApart) {
+  // A sleeve end seen obliquely: rim and bore 5 px apart along both axes, bright ring on a dark
+  // background with a darker bore.
+  for (const unsigned seed : {21u, 22u, 23u}) {
+    DrawnImage drawn(128, 128, 50);
+    const Eigen::Vector2d centre(63.4, 64.7);
+    drawn.FillEllipse(centre, {34.0, 20.0}, 0.4, 170);
+    drawn.FillEllipse(centre, {29.0, 15.0}, 0.4, 20);
+    const auto ellipses = EllipsesOf(drawn.Finish(1.0, 4.0, seed), EllipseOptions{});
+    EXPECT_NE(Matching(ellipses, centre, {34.0, 20.0}), nullptr) << seed << Describe(ellipses);
+    EXPECT_NE(Matching(ellipses, centre, {29.0, 15.0}), nullptr) << seed << Describe(ellipses);
+    EXPECT_EQ(ellipses.size(), 2u) << seed << Describe(ellipses);
+  }
+}
+
 // An ellipse behind an occluder whose straight edge runs parallel to the major axis, shift_px
 // beyond the centre towards the hidden side, meeting the arc at T-junctions.
 cv::Mat Occluded(const Eigen::Vector2d& centre, double shift_px) {
@@ -123,6 +140,68 @@ TEST(DetectEllipses, FindsAHalfVisibleEllipseBehindAnOccluder) {
     });
   };
   EXPECT_TRUE(near(ellipses)) << Describe(ellipses);
+}
+
+// Points of the ellipse between eccentric angles from and to (radians), one per pixel of arc.
+std::vector<Eigen::Vector2d> ArcPoints(const Eigen::Vector2d& centre,
+                                       const Eigen::Vector2d& semi_axes,
+                                       double angle,
+                                       double from,
+                                       double to) {
+  const Eigen::Vector2d u(std::cos(angle), std::sin(angle)), v(-u.y(), u.x());
+  std::vector<Eigen::Vector2d> points;
+  for (double t = from; t <= to; t += 1.0 / semi_axes.x()) {
+    points.push_back(centre + semi_axes.x() * std::cos(t) * u + semi_axes.y() * std::sin(t) * v);
+  }
+  return points;
+}
+
+TEST(GrowEllipse, CompletesALowContrastOutlineFromAShortArc) {
+  // A dark end face on a dark background: 12 grey levels of contrast, noise s.d. 2.
+  DrawnImage drawn(128, 128, 40);
+  const Eigen::Vector2d centre(62.6, 65.3), axes(36.0, 18.0);
+  drawn.FillEllipse(centre, axes, 0.3, 52);
+  EdgeOptions edge_options;
+  edge_options.sigma_px = 1.5;
+  const EdgeMap edges = DetectEdges(edge_options, drawn.Finish(1.0, 2.0, 31));
+  // The seed: an ellipse fitted to a quarter of the outline, 0.3 px off it.
+  std::vector<Eigen::Vector2d> seed_points = ArcPoints(centre, axes, 0.3, 0.2, 0.2 + M_PI / 2);
+  for (Eigen::Vector2d& p : seed_points) p += Eigen::Vector2d(0.2, -0.2);
+  const std::optional<Ellipse2d> seed = FitEllipseAlgebraic(seed_points);
+  ASSERT_TRUE(seed.has_value());
+  EllipseOptions options;
+  const std::optional<Ellipse2d> grown = GrowEllipse(options, edges, *seed, seed_points);
+  ASSERT_TRUE(grown.has_value());
+  EXPECT_LE((grown->centre_px - centre).norm(), 0.5) << *grown;
+  EXPECT_LE((grown->semi_axes_px - axes).cwiseAbs().maxCoeff(), 0.5) << *grown;
+  EXPECT_GE(grown->arc_coverage, 0.9) << *grown;
+  // One iteration reaches only 30° beyond the seed's sectors.
+  options.grow_iterations = 1;
+  const std::optional<Ellipse2d> once = GrowEllipse(options, edges, *seed, seed_points);
+  ASSERT_TRUE(once.has_value());
+  EXPECT_LE(once->arc_coverage, 0.5) << *once;
+}
+
+TEST(GrowEllipse, StaysOnItsOwnOfTwoConcentricOutlines) {
+  // Rim and bore 5 px apart: grown from an arc of either, each stays on its own outline.
+  DrawnImage drawn(128, 128, 50);
+  const Eigen::Vector2d centre(63.4, 64.7);
+  drawn.FillEllipse(centre, {34.0, 20.0}, 0.4, 170);
+  drawn.FillEllipse(centre, {29.0, 15.0}, 0.4, 20);
+  EdgeOptions edge_options;
+  edge_options.sigma_px = 1.5;
+  const EdgeMap edges = DetectEdges(edge_options, drawn.Finish(1.0, 4.0, 32));
+  for (const Eigen::Vector2d& axes : {Eigen::Vector2d(34.0, 20.0), Eigen::Vector2d(29.0, 15.0)}) {
+    const std::vector<Eigen::Vector2d> seed_points = ArcPoints(centre, axes, 0.4, 1.0, 2.6);
+    const std::optional<Ellipse2d> seed = FitEllipseAlgebraic(seed_points);
+    ASSERT_TRUE(seed.has_value());
+    const std::optional<Ellipse2d> grown = GrowEllipse(EllipseOptions{}, edges, *seed, seed_points);
+    ASSERT_TRUE(grown.has_value()) << axes.transpose();
+    // Close edges of opposite polarity repel each other under smoothing by up to 1 px.
+    EXPECT_LE((grown->centre_px - centre).norm(), 0.5) << *grown;
+    EXPECT_LE((grown->semi_axes_px - axes).cwiseAbs().maxCoeff(), 1.2) << *grown;
+    EXPECT_GE(grown->arc_coverage, 0.9) << *grown;
+  }
 }
 
 TEST(DetectEllipses, FindsNoEllipseInNoise) {

@@ -294,8 +294,8 @@ void EllipseOptions::Check() const {
     throw std::invalid_argument("EllipseOptions.min_line_deviation_px < 0");
   }
   if (!(grow_band_px > 0.0) || !(grow_max_angle_rad > 0.0 && grow_max_angle_rad < M_PI / 2) ||
-      grow_iterations < 1 || grow_extend_sectors < 0 || !(grow_inlier_px > 0.0) ||
-      !(grow_max_rms_px > 0.0)) {
+      grow_iterations < 1 || grow_extend_sectors < 0 || grow_max_seeds < 0 ||
+      !(grow_inlier_px > 0.0) || !(grow_max_rms_px > 0.0)) {
     throw std::invalid_argument(
         "EllipseOptions.grow_*: band > 0, angle in (0, pi/2), iterations >= 1");
   }
@@ -521,7 +521,8 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
       if (!arc.ellipse) continue;
       if (!plausible(*arc.ellipse)) {
         // Too loose for max_rms_px but maybe a good prediction: a seed of guided completion.
-        if (options.grow && arc.ellipse->rms_residual_px <= options.grow_max_rms_px &&
+        if (options.grow && static_cast<int>(search_seeds.size()) < options.grow_max_seeds &&
+            arc.ellipse->rms_residual_px <= options.grow_max_rms_px &&
             arc.ellipse->semi_axes_px.y() >= options.min_semi_minor_px &&
             arc.ellipse->semi_axes_px.x() <= options.max_semi_major_px) {
           search_seeds.push_back(std::move(arc));

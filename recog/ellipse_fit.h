@@ -122,6 +122,7 @@ struct EllipseOptions {
   // A grown ellipse rests on weak edges: it must cover this fraction of its outline (as well as
   // min_arc_coverage and min_support_fraction).
   double grow_min_arc_coverage = 0.7;
+  int grow_max_seeds = 100;  // loose search groups grown at most (bounds the time)
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

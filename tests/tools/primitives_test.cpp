@@ -54,6 +54,9 @@ TEST(PrimitivesCommand, ScoresOursAndThePeersAndWritesSummaryAndOverlays) {
   EXPECT_THAT(result.out, HasSubstr("ours (thesis)"));
   EXPECT_THAT(result.out, HasSubstr("OpenCV LSD"));
   EXPECT_THAT(result.out, HasSubstr("small_block"));
+  // The ellipse eligibility: exclusions by reason and the recall counting thin circles.
+  EXPECT_THAT(result.out, HasSubstr("thin (minor axis < 3.0 px"));
+  EXPECT_THAT(result.out, HasSubstr("counting the thin ones"));
 
   std::ifstream summary_file(out / "primitives.json");
   ASSERT_TRUE(summary_file.good());
@@ -63,6 +66,9 @@ TEST(PrimitivesCommand, ScoresOursAndThePeersAndWritesSummaryAndOverlays) {
   EXPECT_EQ(ours["images"], 2);
   EXPECT_GT(ours["truth_lines"].get<int>(), 4);  // a block shows several edges in each view
   EXPECT_GT(ours["truth_lines_found"].get<int>(), 0);
+  EXPECT_TRUE(ours.contains("truth_ellipses_excluded_thin"));
+  EXPECT_TRUE(ours.contains("ellipse_recall_with_thin"));
+  EXPECT_EQ(summary["scoring"]["min_minor_axis_px"], 3.0);
   EXPECT_TRUE(summary["methods"].contains("lsd"));
   const bool edge_drawing = summary["methods"].contains("edge_drawing");
   EXPECT_EQ(result.out.find("OpenCV EdgeDrawing") != std::string::npos, edge_drawing);

@@ -27,7 +27,42 @@ Ray SpawnRay(const Eigen::Vector3d& point_mm,
   return ray;
 }
 
+// The shading frame at a hit of `object`'s triangle `triangle` with (world, unit) normal
+// `normal`: the precomputed tangent rotated into the world where there is one (the tangent of
+// MakeShadingFrame does not change when the normal flips), else MakeShadingFrame.
+ShadingFrame FrameAt(const ShadingObject& object, int triangle, const Eigen::Vector3f& normal) {
+  if (object.tangents_object && triangle >= 0 &&
+      triangle < static_cast<int>(object.tangents_object->size())) {
+    const Eigen::Vector3f& tangent = (*object.tangents_object)[triangle];
+    if (!std::isnan(tangent.x())) {
+      ShadingFrame frame;
+      frame.n = normal;
+      frame.s = object.world_from_object * tangent;
+      frame.t = normal.cross(frame.s);
+      return frame;
+    }
+  }
+  return MakeShadingFrame(normal, object.tangent_world);
+}
+
 }  // namespace
+
+std::vector<Eigen::Vector3f> ShadingTangentsOfMesh(const cad::TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3f> tangents(mesh.triangles.size(),
+                                        Eigen::Vector3f::Constant(std::nanf("")));
+  const int n = static_cast<int>(mesh.vertices_mm.size());
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const Eigen::Vector3i& t = mesh.triangles[i];
+    if ((t.array() < 0).any() || (t.array() >= n).any()) continue;
+    const Eigen::Vector3d& a = mesh.vertices_mm[t[0]];
+    const Eigen::Vector3d normal =
+        (mesh.vertices_mm[t[1]] - a).cross(mesh.vertices_mm[t[2]] - a).normalized();
+    if (!normal.allFinite()) continue;
+    if (const auto s = ShadingTangent(normal.cast<float>(), Eigen::Vector3f::UnitX()))
+      tangents[i] = *s;
+  }
+  return tangents;
+}
 
 void PathTracerOptions::Check() const {
   if (max_depth < 0) throw std::invalid_argument("PathTracerOptions.max_depth must be >= 0");
@@ -126,7 +161,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     // normal, which tells inside from outside.
     Eigen::Vector3d normal = normal_geometric;
     if (!bsdf.IsTransmissive() && normal.dot(ray.direction) > 0.0) normal = -normal;
-    const ShadingFrame frame = MakeShadingFrame(normal.cast<float>(), object.tangent_world);
+    const ShadingFrame frame = FrameAt(object, hit->triangle, normal.cast<float>());
     const Eigen::Vector3f wo = frame.ToLocal((-ray.direction).cast<float>());
 
     // Next-event estimation: one light, chosen by power, one sample on it.
@@ -171,10 +206,10 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     if (!sample) break;
     throughput *= sample->f * (std::abs(sample->wi.z()) / sample->pdf);
     if (!(throughput > 0.0f).any() || !throughput.allFinite()) break;
-    // Unit (the emitter tests take t as a distance), normalised in float before the one
-    // conversion to double; one division, not three.
-    const Eigen::Vector3f wi_world_raw = frame.ToWorld(sample->wi);
-    const Eigen::Vector3d wi_world = (wi_world_raw * (1.0f / wi_world_raw.norm())).cast<double>();
+    // Unit to float rounding (the emitter tests take t as a distance) without normalising: the
+    // BSDFs return unit local directions and the frame is orthonormal, so |wi| − 1 is a few
+    // float ulps, and a square root and a division leave the vertex's dependency chain.
+    const Eigen::Vector3d wi_world = frame.ToWorld(sample->wi).cast<double>();
     previous_delta = sample->is_delta;
     previous_pdf = sample->pdf;
     previous_point = point;

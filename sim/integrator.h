@@ -8,9 +8,11 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
+#include "cad/triangle_mesh.h"
 #include "sim/embree_scene.h"
 #include "sim/lights.h"
 #include "sim/materials.h"
@@ -48,11 +50,21 @@ struct ShadingObject {
   Eigen::Vector3f tangent_world = Eigen::Vector3f::UnitX();
   // A printed sheet's disks (sim/printed_sheet.h): the ink's BSDF where the pattern says.
   std::shared_ptr<const PatternShading> pattern = nullptr;
+  // Optional, precomputed once per mesh (ShadingTangentsOfMesh): per triangle of the instanced
+  // mesh (RayHit::triangle), the shading tangent in the object frame, NaN where the grain is
+  // (nearly) parallel to the triangle's normal; with the object's rotation `world_from_object`,
+  // the path tracer then rotates the tangent instead of building it at every vertex.
+  std::shared_ptr<const std::vector<Eigen::Vector3f>> tangents_object = nullptr;
+  Eigen::Matrix3f world_from_object = Eigen::Matrix3f::Identity();
 
   const Bsdf& BsdfAt(const Eigen::Vector3d& point_world) const {
     return pattern && pattern->InkAtWorld(point_world) ? pattern->ink : bsdf;
   }
 };
+
+// Per triangle of `mesh` (object frame, the grain along x): ShadingTangent(n, x) of the
+// triangle's unit normal n, or NaN where there is none (or the triangle is degenerate).
+std::vector<Eigen::Vector3f> ShadingTangentsOfMesh(const cad::TriangleMesh& mesh);
 
 // Ray counts of one or more paths (integers, so sums are independent of thread order).
 struct PathStats {

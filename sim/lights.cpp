@@ -202,35 +202,40 @@ std::optional<LightSample> LightSet::Sample(int light,
       // the arc (φ the angle from the direction towards the point): seen from afar, the arc's
       // projected width, so every sample carries about the same radiance (a uniform φ makes
       // samples near the silhouette nearly worthless, a per-sample spread of about 50 %).
-      // Divisions and square roots are most of this function's time: one chain of them where
-      // the formulas allow (sin β = √(1 − r² / d⊥²)), with the per-light constants of tubes_,
-      // and the pdf's division independent of 1 / distance. The geometry stays in double: in
-      // float, samples at the silhouette would miss the exact ray–cylinder test.
+      // Divisions and square roots are most of this function's time, and they sit on the path
+      // vertex's dependency chain: the formulas are arranged so that they run in two rounds of
+      // independent operations (d⊥ sin β, d⊥ cos φ and 1 / d⊥² first; then the distance, 1 / d²
+      // and the pdf's division), with the per-light constants of tubes_. The geometry stays in
+      // double: in float, samples at the silhouette would miss the exact ray–cylinder test.
       const TubeConstants& tube = tubes_[light];
       const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - tube.centre_mm;
       const Eigen::Vector3d perp = v - v.dot(a) * a;
       const double d_perp2 = perp.squaredNorm();
       if (!(d_perp2 > tube.radius2_mm2)) return std::nullopt;
+      // sin φ = w sin β with w uniform in [−1, 1); sin β = √(1 − r² / d⊥²).
+      const double w = 2.0 * u.y() - 1.0;
+      const double h2 = d_perp2 - tube.radius2_mm2;  // (d⊥ sin β)², > 0
+      const double h = std::sqrt(h2);                // d⊥ sin β
+      // d⊥ cos φ = √(d⊥² − (w d⊥ sin β)²), computed from d⊥² directly (not from h).
+      const double c = std::sqrt(std::max(0.0, d_perp2 - w * w * h2));
       const double inv_d_perp2 = 1.0 / d_perp2;
-      const Eigen::Vector3d e1 = perp * std::sqrt(inv_d_perp2);
-      const Eigen::Vector3d e2 = a.cross(e1);
-      const double sin_beta = std::sqrt(std::max(0.0, 1.0 - tube.radius2_mm2 * inv_d_perp2));
-      const double sin_phi = (2.0 * u.y() - 1.0) * sin_beta;
-      const double cos_phi = std::sqrt(std::max(0.0, 1.0 - sin_phi * sin_phi));
-      const Eigen::Vector3d nq = cos_phi * e1 + sin_phi * e2;
+      // nq = cos φ e1 + sin φ e2 with e1 = perp / d⊥, e2 = a × e1.
+      const Eigen::Vector3d nq = (c * perp + (w * h) * a.cross(perp)) * inv_d_perp2;
       // q − point, with q = centre + (u.x − ½) L a + r nq.
       const Eigen::Vector3d to_light = (u.x() - 0.5) * l.length_mm * a + l.radius_mm * nq - v;
       const double d2 = to_light.squaredNorm();
-      const double distance = std::sqrt(d2);
       // cos_l · distance: the pdf needs no 1 / distance.
       const double cos_l_distance = -nq.dot(to_light);
-      if (!(cos_l_distance > 0.0) || !(cos_phi > 0.0)) return std::nullopt;
+      if (!(cos_l_distance > 0.0) || !(c > 0.0)) return std::nullopt;
+      const double distance = std::sqrt(d2);
+      const double inv_d2 = 1.0 / d2;
       sample.distance_mm = distance;
-      sample.wi = to_light * (1.0 / distance);
-      // d² cos φ / (2 sin β r L cos_l), cos_l = cos_l_distance / distance.
-      sample.pdf = static_cast<float>(d2 * distance * cos_phi * tube.inv_two_radius_length /
-                                      (sin_beta * cos_l_distance));
+      sample.wi = to_light * (distance * inv_d2);
+      // d² cos φ / (2 sin β r L cos_l) with cos φ / sin β = c / h, cos_l = cos_l_distance /
+      // distance.
+      sample.pdf =
+          static_cast<float>(d2 * distance * c * tube.inv_two_radius_length / (h * cos_l_distance));
       return sample;
     }
     case scenes::LightType::kPoint: {

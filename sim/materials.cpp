@@ -43,23 +43,6 @@ bool SameHemisphere(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
 
 }  // namespace
 
-ShadingFrame MakeShadingFrame(const Eigen::Vector3f& normal, const Eigen::Vector3f& tangent_hint) {
-  ShadingFrame frame;
-  frame.n = normal;
-  Eigen::Vector3f s = tangent_hint - tangent_hint.dot(normal) * normal;
-  float s2 = s.squaredNorm();
-  if (s2 < 1e-6f) {
-    // Any perpendicular (Duff et al. 2017 branchless basis would do; this is not hot).
-    s = std::abs(normal.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
-    s -= s.dot(normal) * normal;
-    s2 = s.squaredNorm();
-  }
-  // As s.normalized(), with one division instead of three (this runs at every path vertex).
-  frame.s = s * (1.0f / std::sqrt(s2));
-  frame.t = normal.cross(frame.s);
-  return frame;
-}
-
 float FresnelConductor(float cos_theta_i, float eta, float kappa) {
   // Exact unpolarised Fresnel equations with a complex index (as pbrt-v4's FrComplex).
   using Complex = std::complex<float>;

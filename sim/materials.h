@@ -7,6 +7,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
 #include <optional>
 
 #include "scenes/material.h"
@@ -27,10 +29,37 @@ struct ShadingFrame {
   }
 };
 
+// The tangent of MakeShadingFrame: `tangent_hint` made perpendicular to `normal` (unit) and
+// normalised; nothing when the hint is (nearly) parallel to the normal. Inline, as
+// MakeShadingFrame: it runs at every path vertex, on the vertex's dependency chain.
+inline std::optional<Eigen::Vector3f> ShadingTangent(const Eigen::Vector3f& normal,
+                                                     const Eigen::Vector3f& tangent_hint) {
+  const Eigen::Vector3f s = tangent_hint - tangent_hint.dot(normal) * normal;
+  const float s2 = s.squaredNorm();
+  if (s2 < 1e-6f) return std::nullopt;
+  // As s.normalized(), with one division instead of three.
+  return Eigen::Vector3f(s * (1.0f / std::sqrt(s2)));
+}
+
 // The frame with normal `normal` (unit) whose tangent is `tangent_hint` made perpendicular to it
 // (the grain direction of anisotropic materials); any perpendicular tangent when the hint is
 // (nearly) parallel to the normal.
-ShadingFrame MakeShadingFrame(const Eigen::Vector3f& normal, const Eigen::Vector3f& tangent_hint);
+inline ShadingFrame MakeShadingFrame(const Eigen::Vector3f& normal,
+                                     const Eigen::Vector3f& tangent_hint) {
+  ShadingFrame frame;
+  frame.n = normal;
+  if (const auto s = ShadingTangent(normal, tangent_hint)) {
+    frame.s = *s;
+  } else {
+    // Any perpendicular (Duff et al. 2017 branchless basis would do; this is rare).
+    Eigen::Vector3f p =
+        std::abs(normal.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
+    p -= p.dot(normal) * normal;
+    frame.s = p * (1.0f / std::sqrt(p.squaredNorm()));
+  }
+  frame.t = normal.cross(frame.s);
+  return frame;
+}
 
 struct BsdfSample {
   Eigen::Vector3f wi = Eigen::Vector3f::UnitZ();  // sampled direction, local frame

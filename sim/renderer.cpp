@@ -175,10 +175,15 @@ Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
   impl_->input = input;
   impl_->options = options;
   std::vector<int> embree_mesh(input.meshes.size(), -1);
+  std::vector<std::shared_ptr<const std::vector<Eigen::Vector3f>>> mesh_tangents(
+      input.meshes.size());
   for (size_t i = 0; i < input.objects.size(); ++i) {
     const RenderObject& object = input.objects[i];
-    if (embree_mesh[object.mesh] < 0)
+    if (embree_mesh[object.mesh] < 0) {
       embree_mesh[object.mesh] = impl_->scene.AddMesh(input.meshes[object.mesh]);
+      mesh_tangents[object.mesh] = std::make_shared<const std::vector<Eigen::Vector3f>>(
+          ShadingTangentsOfMesh(input.meshes[object.mesh]));
+    }
     const int instance =
         impl_->scene.AddInstance(embree_mesh[object.mesh], object.world_from_object);
     if (instance >= static_cast<int>(impl_->instance_object.size())) {
@@ -189,6 +194,8 @@ Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
     impl_->shading[instance] =
         ShadingObject{Bsdf(object.material),
                       (object.world_from_object.linear() * Eigen::Vector3d::UnitX()).cast<float>()};
+    impl_->shading[instance].tangents_object = mesh_tangents[object.mesh];
+    impl_->shading[instance].world_from_object = object.world_from_object.linear().cast<float>();
     if (object.pattern) {
       impl_->shading[instance].pattern =
           MakePatternShading(*object.pattern, object.world_from_object);

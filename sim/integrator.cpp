@@ -164,7 +164,17 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     const ShadingFrame frame = FrameAt(object, hit->triangle, normal.cast<float>());
     const Eigen::Vector3f wo = frame.ToLocal((-ray.direction).cast<float>());
 
-    // Next-event estimation: one light, chosen by power, one sample on it.
+    // Next-event estimation: one light, chosen by power, one sample on it. Its shadow ray is
+    // traced after the BSDF sample below, which does not depend on it: the light sample's chain
+    // of square roots and divisions then overlaps the BSDF sample's instead of stalling the
+    // occlusion query (the numbers are drawn in the same order either way).
+    bool shadow_pending = false;
+    Ray shadow;
+    Rgb shadow_f = Rgb::Zero();
+    Eigen::Vector3f shadow_wi = Eigen::Vector3f::UnitZ();
+    float shadow_cos_i = 0.0f;
+    float shadow_light_pdf = 0.0f;
+    Rgb shadow_radiance = Rgb::Zero();
     if (!bsdf.IsDelta() && !lights_.Empty()) {
       float pick_pdf = 0.0f;
       const float u_pick = sampler.Next1D();
@@ -173,29 +183,35 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
       Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
       if (stratified) u.x() = lights_.RemapPick(light, first.light);
       if (const auto sample = lights_.Sample(light, point, normal, u)) {
-        const Eigen::Vector3f wi = frame.ToLocal(sample->wi.cast<float>());
-        const Rgb f = bsdf.Eval(wo, wi);
-        const float cos_i = std::abs(wi.z());
-        if ((f > 0.0f).any() && cos_i > 0.0f && (sample->radiance > 0.0f).any()) {
-          Ray shadow = SpawnRay(point, normal_geometric, sample->wi, options_.ray_offset_mm);
+        shadow_wi = frame.ToLocal(sample->wi.cast<float>());
+        shadow_f = bsdf.Eval(wo, shadow_wi);
+        shadow_cos_i = std::abs(shadow_wi.z());
+        if ((shadow_f > 0.0f).any() && shadow_cos_i > 0.0f && (sample->radiance > 0.0f).any()) {
+          shadow = SpawnRay(point, normal_geometric, sample->wi, options_.ray_offset_mm);
           if (std::isfinite(sample->distance_mm)) {
             shadow.t_far = std::max(0.0, sample->distance_mm - 2.0 * options_.ray_offset_mm);
           }
-          ++stats.shadow_rays;
-          if (!scene_.Occluded(shadow)) {
-            const float light_pdf = pick_pdf * sample->pdf;
-            const float weight = PowerHeuristic(light_pdf, bsdf.Pdf(wo, wi));
-            const Rgb contribution =
-                throughput * f * sample->radiance * (cos_i * weight / light_pdf);
-            if (depth >= 1) {
-              add_indirect(contribution);
-            } else {
-              radiance += contribution;
-            }
-          }
+          shadow_light_pdf = pick_pdf * sample->pdf;
+          shadow_radiance = sample->radiance;
+          shadow_pending = true;
         }
       }
     }
+    // The light sample's contribution, with the throughput of this vertex, unless blocked.
+    const Rgb vertex_throughput = throughput;
+    const auto trace_shadow = [&] {
+      if (!shadow_pending) return;
+      ++stats.shadow_rays;
+      if (scene_.Occluded(shadow)) return;
+      const float weight = PowerHeuristic(shadow_light_pdf, bsdf.Pdf(wo, shadow_wi));
+      const Rgb contribution = vertex_throughput * shadow_f * shadow_radiance *
+                               (shadow_cos_i * weight / shadow_light_pdf);
+      if (depth >= 1) {
+        add_indirect(contribution);
+      } else {
+        radiance += contribution;
+      }
+    };
 
     // Continue the path by sampling the BSDF.
     const float u_lobe = sampler.Next1D();
@@ -203,9 +219,15 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     if (depth == 0 && (first.bsdf.array() >= 0.0f).all() && (first.bsdf.array() < 1.0f).all())
       u = first.bsdf;
     const std::optional<BsdfSample> sample = bsdf.Sample(wo, u_lobe, u);
-    if (!sample) break;
+    if (!sample) {
+      trace_shadow();
+      break;
+    }
     throughput *= sample->f * (std::abs(sample->wi.z()) / sample->pdf);
-    if (!(throughput > 0.0f).any() || !throughput.allFinite()) break;
+    if (!(throughput > 0.0f).any() || !throughput.allFinite()) {
+      trace_shadow();
+      break;
+    }
     // Unit to float rounding (the emitter tests take t as a distance) without normalising: the
     // BSDFs return unit local directions and the frame is orthonormal, so |wi| − 1 is a few
     // float ulps, and a square root and a division leave the vertex's dependency chain.
@@ -215,6 +237,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     previous_point = point;
     previous_normal = normal;
     ray = SpawnRay(point, normal_geometric, wi_world, options_.ray_offset_mm);
+    trace_shadow();
 
     // Russian roulette: continue with probability max(throughput), at least 5 %.
     if (depth + 1 >= options_.roulette_start_depth) {

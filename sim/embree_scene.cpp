@@ -72,7 +72,8 @@ struct EmbreeScene::Impl {
   bool committed = false;
 
   // The hit of `ray` that Embree reported in `rayhit`, refined in double precision.
-  std::optional<RayHit> Refine(const Ray& ray, const RTCRayHit& rayhit) const;
+  // `refine_t` false: t is Embree's float tfar (see IntersectUnrefined).
+  std::optional<RayHit> Refine(const Ray& ray, const RTCRayHit& rayhit, bool refine_t = true) const;
 };
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
@@ -184,8 +185,22 @@ std::optional<RayHit> EmbreeScene::Intersect(const Ray& ray) const {
   return impl_->Refine(ray, rayhit);
 }
 
+std::optional<RayHit> EmbreeScene::IntersectUnrefined(const Ray& ray) const {
+  if (!impl_->committed) throw std::logic_error("EmbreeScene::IntersectUnrefined before Commit");
+  CheckRay(ray);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rayhit{};
+  rayhit.ray = ToEmbree(ray);
+  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->top, &context, &rayhit);
+  return impl_->Refine(ray, rayhit, false);
+}
+
 void EmbreeScene::IntersectCoherent(std::span<const Ray> rays,
-                                    std::span<std::optional<RayHit>> hits) const {
+                                    std::span<std::optional<RayHit>> hits,
+                                    bool refine_t) const {
   if (!impl_->committed) throw std::logic_error("EmbreeScene::IntersectCoherent before Commit");
   if (rays.size() != hits.size())
     throw std::invalid_argument("EmbreeScene::IntersectCoherent: rays and hits differ in size");
@@ -205,11 +220,14 @@ void EmbreeScene::IntersectCoherent(std::span<const Ray> rays,
       batch[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     }
     rtcIntersect1M(impl_->top, &context, batch.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
-    for (size_t i = 0; i < n; ++i) hits[first + i] = impl_->Refine(rays[first + i], batch[i]);
+    for (size_t i = 0; i < n; ++i)
+      hits[first + i] = impl_->Refine(rays[first + i], batch[i], refine_t);
   }
 }
 
-std::optional<RayHit> EmbreeScene::Impl::Refine(const Ray& ray, const RTCRayHit& rayhit) const {
+std::optional<RayHit> EmbreeScene::Impl::Refine(const Ray& ray,
+                                                const RTCRayHit& rayhit,
+                                                bool refine_t) const {
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
 
   const int instance = static_cast<int>(rayhit.hit.instID[0]);
@@ -224,6 +242,10 @@ std::optional<RayHit> EmbreeScene::Impl::Refine(const Ray& ray, const RTCRayHit&
   hit.instance = instance;
   hit.triangle = kept_to_original[mesh_id][rayhit.hit.primID];
   hit.normal_world = world_from_part.linear() * plane.head<3>();
+  if (!refine_t) {
+    hit.t = static_cast<double>(rayhit.ray.tfar);
+    return hit;
+  }
   const double offset = plane[3] + hit.normal_world.dot(world_from_part.translation());
   const double denominator = hit.normal_world.dot(ray.direction);
   hit.t = std::abs(denominator) > 1e-12

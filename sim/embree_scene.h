@@ -58,12 +58,20 @@ class EmbreeScene {
   // Closest hit along the ray, if any. A ray with a non-finite origin or direction, a zero
   // direction or a negative t_near throws std::invalid_argument (Embree would abort).
   std::optional<RayHit> Intersect(const Ray& ray) const;
+  // As Intersect, but the hit's t is Embree's float ray parameter (relative error about 1e-7,
+  // 1e-4 mm at 1 m) instead of its refinement in double: for path vertices, whose points need
+  // only be far closer than the ray offset, and where the refinement's division lengthens every
+  // vertex's chain of dependent operations. The normal is the same as Intersect's.
+  std::optional<RayHit> IntersectUnrefined(const Ray& ray) const;
 
   // Closest hits of many rays at once, hits[i] for rays[i] (as Intersect would return them):
   // rtcIntersect1M flagged coherent, for rays that start together and diverge little (the camera
   // rays of one pixel), whose traversal then shares work. Throws as Intersect, and
   // std::invalid_argument when the spans differ in size.
-  void IntersectCoherent(std::span<const Ray> rays, std::span<std::optional<RayHit>> hits) const;
+  // `refine_t` false: t as IntersectUnrefined's.
+  void IntersectCoherent(std::span<const Ray> rays,
+                         std::span<std::optional<RayHit>> hits,
+                         bool refine_t = true) const;
 
   // True when anything lies on the ray between t_near and t_far.
   bool Occluded(const Ray& ray) const;

@@ -120,7 +120,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
   };
 
   for (int depth = 0;; ++depth) {
-    const std::optional<RayHit> hit = depth == 0 ? first_hit : scene_.Intersect(ray);
+    const std::optional<RayHit> hit = depth == 0 ? first_hit : scene_.IntersectUnrefined(ray);
     ++stats.scene_rays;
     const double t_hit = hit ? hit->t : std::numeric_limits<double>::infinity();
 

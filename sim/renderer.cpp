@@ -300,7 +300,8 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               ++n;
             }
             impl_->scene.IntersectCoherent(std::span<const Ray>(batch_rays.data(), n),
-                                           std::span<std::optional<RayHit>>(batch_hits.data(), n));
+                                           std::span<std::optional<RayHit>>(batch_hits.data(), n),
+                                           /*refine_t=*/false);
             for (int i = 0; i < n; ++i) {
               const int s = batch_sample[i];
               // The sample's stream again, past the two numbers of its pixel position.

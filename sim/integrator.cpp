@@ -27,7 +27,42 @@ Ray SpawnRay(const Eigen::Vector3d& point_mm,
   return ray;
 }
 
+// The shading frame at a hit of `object`'s triangle `triangle` with (world, unit) normal
+// `normal`: the precomputed tangent rotated into the world where there is one (the tangent of
+// MakeShadingFrame does not change when the normal flips), else MakeShadingFrame.
+ShadingFrame FrameAt(const ShadingObject& object, int triangle, const Eigen::Vector3f& normal) {
+  if (object.tangents_object && triangle >= 0 &&
+      triangle < static_cast<int>(object.tangents_object->size())) {
+    const Eigen::Vector3f& tangent = (*object.tangents_object)[triangle];
+    if (!std::isnan(tangent.x())) {
+      ShadingFrame frame;
+      frame.n = normal;
+      frame.s = object.world_from_object * tangent;
+      frame.t = normal.cross(frame.s);
+      return frame;
+    }
+  }
+  return MakeShadingFrame(normal, object.tangent_world);
+}
+
 }  // namespace
+
+std::vector<Eigen::Vector3f> ShadingTangentsOfMesh(const cad::TriangleMesh& mesh) {
+  std::vector<Eigen::Vector3f> tangents(mesh.triangles.size(),
+                                        Eigen::Vector3f::Constant(std::nanf("")));
+  const int n = static_cast<int>(mesh.vertices_mm.size());
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const Eigen::Vector3i& t = mesh.triangles[i];
+    if ((t.array() < 0).any() || (t.array() >= n).any()) continue;
+    const Eigen::Vector3d& a = mesh.vertices_mm[t[0]];
+    const Eigen::Vector3d normal =
+        (mesh.vertices_mm[t[1]] - a).cross(mesh.vertices_mm[t[2]] - a).normalized();
+    if (!normal.allFinite()) continue;
+    if (const auto s = ShadingTangent(normal.cast<float>(), Eigen::Vector3f::UnitX()))
+      tangents[i] = *s;
+  }
+  return tangents;
+}
 
 void PathTracerOptions::Check() const {
   if (max_depth < 0) throw std::invalid_argument("PathTracerOptions.max_depth must be >= 0");
@@ -85,7 +120,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
   };
 
   for (int depth = 0;; ++depth) {
-    const std::optional<RayHit> hit = depth == 0 ? first_hit : scene_.Intersect(ray);
+    const std::optional<RayHit> hit = depth == 0 ? first_hit : scene_.IntersectUnrefined(ray);
     ++stats.scene_rays;
     const double t_hit = hit ? hit->t : std::numeric_limits<double>::infinity();
 
@@ -126,10 +161,20 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     // normal, which tells inside from outside.
     Eigen::Vector3d normal = normal_geometric;
     if (!bsdf.IsTransmissive() && normal.dot(ray.direction) > 0.0) normal = -normal;
-    const ShadingFrame frame = MakeShadingFrame(normal.cast<float>(), object.tangent_world);
+    const ShadingFrame frame = FrameAt(object, hit->triangle, normal.cast<float>());
     const Eigen::Vector3f wo = frame.ToLocal((-ray.direction).cast<float>());
 
-    // Next-event estimation: one light, chosen by power, one sample on it.
+    // Next-event estimation: one light, chosen by power, one sample on it. Its shadow ray is
+    // traced after the BSDF sample below, which does not depend on it: the light sample's chain
+    // of square roots and divisions then overlaps the BSDF sample's instead of stalling the
+    // occlusion query (the numbers are drawn in the same order either way).
+    bool shadow_pending = false;
+    Ray shadow;
+    Rgb shadow_f = Rgb::Zero();
+    Eigen::Vector3f shadow_wi = Eigen::Vector3f::UnitZ();
+    float shadow_cos_i = 0.0f;
+    float shadow_light_pdf = 0.0f;
+    Rgb shadow_radiance = Rgb::Zero();
     if (!bsdf.IsDelta() && !lights_.Empty()) {
       float pick_pdf = 0.0f;
       const float u_pick = sampler.Next1D();
@@ -138,29 +183,35 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
       Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
       if (stratified) u.x() = lights_.RemapPick(light, first.light);
       if (const auto sample = lights_.Sample(light, point, normal, u)) {
-        const Eigen::Vector3f wi = frame.ToLocal(sample->wi.cast<float>());
-        const Rgb f = bsdf.Eval(wo, wi);
-        const float cos_i = std::abs(wi.z());
-        if ((f > 0.0f).any() && cos_i > 0.0f && (sample->radiance > 0.0f).any()) {
-          Ray shadow = SpawnRay(point, normal_geometric, sample->wi, options_.ray_offset_mm);
+        shadow_wi = frame.ToLocal(sample->wi.cast<float>());
+        shadow_f = bsdf.Eval(wo, shadow_wi);
+        shadow_cos_i = std::abs(shadow_wi.z());
+        if ((shadow_f > 0.0f).any() && shadow_cos_i > 0.0f && (sample->radiance > 0.0f).any()) {
+          shadow = SpawnRay(point, normal_geometric, sample->wi, options_.ray_offset_mm);
           if (std::isfinite(sample->distance_mm)) {
             shadow.t_far = std::max(0.0, sample->distance_mm - 2.0 * options_.ray_offset_mm);
           }
-          ++stats.shadow_rays;
-          if (!scene_.Occluded(shadow)) {
-            const float light_pdf = pick_pdf * sample->pdf;
-            const float weight = PowerHeuristic(light_pdf, bsdf.Pdf(wo, wi));
-            const Rgb contribution =
-                throughput * f * sample->radiance * (cos_i * weight / light_pdf);
-            if (depth >= 1) {
-              add_indirect(contribution);
-            } else {
-              radiance += contribution;
-            }
-          }
+          shadow_light_pdf = pick_pdf * sample->pdf;
+          shadow_radiance = sample->radiance;
+          shadow_pending = true;
         }
       }
     }
+    // The light sample's contribution, with the throughput of this vertex, unless blocked.
+    const Rgb vertex_throughput = throughput;
+    const auto trace_shadow = [&] {
+      if (!shadow_pending) return;
+      ++stats.shadow_rays;
+      if (scene_.Occluded(shadow)) return;
+      const float weight = PowerHeuristic(shadow_light_pdf, bsdf.Pdf(wo, shadow_wi));
+      const Rgb contribution = vertex_throughput * shadow_f * shadow_radiance *
+                               (shadow_cos_i * weight / shadow_light_pdf);
+      if (depth >= 1) {
+        add_indirect(contribution);
+      } else {
+        radiance += contribution;
+      }
+    };
 
     // Continue the path by sampling the BSDF.
     const float u_lobe = sampler.Next1D();
@@ -168,18 +219,25 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     if (depth == 0 && (first.bsdf.array() >= 0.0f).all() && (first.bsdf.array() < 1.0f).all())
       u = first.bsdf;
     const std::optional<BsdfSample> sample = bsdf.Sample(wo, u_lobe, u);
-    if (!sample) break;
+    if (!sample) {
+      trace_shadow();
+      break;
+    }
     throughput *= sample->f * (std::abs(sample->wi.z()) / sample->pdf);
-    if (!(throughput > 0.0f).any() || !throughput.allFinite()) break;
-    // Unit (the emitter tests take t as a distance), normalised in float before the one
-    // conversion to double; one division, not three.
-    const Eigen::Vector3f wi_world_raw = frame.ToWorld(sample->wi);
-    const Eigen::Vector3d wi_world = (wi_world_raw * (1.0f / wi_world_raw.norm())).cast<double>();
+    if (!(throughput > 0.0f).any() || !throughput.allFinite()) {
+      trace_shadow();
+      break;
+    }
+    // Unit to float rounding (the emitter tests take t as a distance) without normalising: the
+    // BSDFs return unit local directions and the frame is orthonormal, so |wi| − 1 is a few
+    // float ulps, and a square root and a division leave the vertex's dependency chain.
+    const Eigen::Vector3d wi_world = frame.ToWorld(sample->wi).cast<double>();
     previous_delta = sample->is_delta;
     previous_pdf = sample->pdf;
     previous_point = point;
     previous_normal = normal;
     ray = SpawnRay(point, normal_geometric, wi_world, options_.ray_offset_mm);
+    trace_shadow();
 
     // Russian roulette: continue with probability max(throughput), at least 5 %.
     if (depth + 1 >= options_.roulette_start_depth) {

@@ -72,7 +72,8 @@ TEST(ReconstructWireframe, TimesAndOptionChecks) {
 }
 
 TEST(RecognitionStereoOptions, KeepsTheShortLinesTheAccuracyDefaultsDrop) {
-  // A free 4 mm edge across the baseline (about 7 px): too short for the accuracy defaults, kept for the matcher.
+  // A free 4 mm edge across the baseline (about 7 px): too short for the accuracy defaults, kept
+  // for the matcher.
   const StereoCameras cameras = DefaultCameras();
   const Eigen::Isometry3d left_from_world = LeftFromWorld();
   const Eigen::Vector3d a = left_from_world * Eigen::Vector3d(-40, -30, 25);

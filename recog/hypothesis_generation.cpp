@@ -228,6 +228,23 @@ bool SameUpToSymmetry(const MatcherOptions& options,
          difference.translation_mm <= options.symmetry_max_translation_mm;
 }
 
+// Appends `hypothesis` unless an earlier one of the same model (and the same resolution of the
+// rotation about a symmetry axis) is the same pose up to the model's symmetries; counts those.
+void AddUnlessSymmetricDuplicate(const MatcherOptions& options,
+                                 const MatcherModel& model,
+                                 const Hypothesis& hypothesis,
+                                 GenerationResult& result) {
+  for (const Hypothesis& earlier : result.hypotheses) {
+    if (earlier.model == hypothesis.model &&
+        earlier.rotation_unresolved == hypothesis.rotation_unresolved &&
+        SameUpToSymmetry(options, model, earlier, hypothesis)) {
+      ++result.stats.symmetric_duplicates;
+      return;
+    }
+  }
+  result.hypotheses.push_back(hypothesis);
+}
+
 // Runs the start features in preference order until options.used_start_features of them found
 // feature pairs; appends to `result`.
 void GenerateFrom(const MatcherOptions& options,
@@ -267,20 +284,7 @@ void GenerateFrom(const MatcherOptions& options,
       // Symmetry removal right after estimation (§5.1, §5.6.1): compare with every earlier
       // hypothesis of the same model.
       for (const Hypothesis& hypothesis : collector.Hypotheses()) {
-        bool duplicate = false;
-        for (const Hypothesis& earlier : result.hypotheses) {
-          if (earlier.model == hypothesis.model &&
-              earlier.rotation_unresolved == hypothesis.rotation_unresolved &&
-              SameUpToSymmetry(options, models[m], earlier, hypothesis)) {
-            duplicate = true;
-            break;
-          }
-        }
-        if (duplicate) {
-          ++result.stats.symmetric_duplicates;
-        } else {
-          result.hypotheses.push_back(hypothesis);
-        }
+        AddUnlessSymmetricDuplicate(options, models[m], hypothesis, result);
       }
     }
     if (used) ++result.stats.used_start_features;
@@ -355,19 +359,7 @@ void GenerateFromSilhouettes(const MatcherOptions& options,
                   axis_origin + first * k - rotation * cylinder.start_mm;
               ++pairs_per_model[m];
               ++result.stats.feature_pairs;
-              bool duplicate = false;
-              for (const Hypothesis& earlier : result.hypotheses) {
-                if (earlier.model == hypothesis.model && !earlier.rotation_unresolved &&
-                    SameUpToSymmetry(options, model, earlier, hypothesis)) {
-                  duplicate = true;
-                  break;
-                }
-              }
-              if (duplicate) {
-                ++result.stats.symmetric_duplicates;
-              } else {
-                result.hypotheses.push_back(hypothesis);
-              }
+              AddUnlessSymmetricDuplicate(options, model, hypothesis, result);
             }
           }
         }

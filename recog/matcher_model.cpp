@@ -4,7 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
+
+#include "cad/triangle_intersection.h"
 
 namespace palletlab::recog {
 namespace {
@@ -17,8 +20,10 @@ bool MeshSurfaceAt(const cad::TriangleMesh& mesh,
                    double radius_mm) {
   const double tolerance = 0.05 + 0.02 * radius_mm;
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    const std::optional<double> hit = RayTriangleDistance(
-        origin, direction, mesh.vertices_mm[t[0]], mesh.vertices_mm[t[1]], mesh.vertices_mm[t[2]]);
+    const std::optional<double> hit = cad::RayTriangleHit(
+        origin,
+        direction,
+        {mesh.vertices_mm[t[0]], mesh.vertices_mm[t[1]], mesh.vertices_mm[t[2]]});
     if (hit && std::abs(*hit - radius_mm) < tolerance) return true;
   }
   return false;
@@ -89,28 +94,6 @@ std::vector<ModelCylinder> FindCylinders(const cad::WireframeModel& wireframe,
 }
 
 }  // namespace
-
-std::optional<double> RayTriangleDistance(const Eigen::Vector3d& origin,
-                                          const Eigen::Vector3d& direction,
-                                          const Eigen::Vector3d& a,
-                                          const Eigen::Vector3d& b,
-                                          const Eigen::Vector3d& c) {
-  const Eigen::Vector3d e1 = b - a;
-  const Eigen::Vector3d e2 = c - a;
-  const Eigen::Vector3d p = direction.cross(e2);
-  const double det = e1.dot(p);
-  if (std::abs(det) < 1e-12) return std::nullopt;  // parallel to the triangle
-  const double inv = 1.0 / det;
-  const Eigen::Vector3d s = origin - a;
-  const double u = s.dot(p) * inv;
-  if (u < 0.0 || u > 1.0) return std::nullopt;
-  const Eigen::Vector3d q = s.cross(e1);
-  const double v = direction.dot(q) * inv;
-  if (v < 0.0 || u + v > 1.0) return std::nullopt;
-  const double t = e2.dot(q) * inv;
-  if (!(t > 0.0)) return std::nullopt;
-  return t;
-}
 
 std::vector<ModelLine> LimbLines(const MatcherModel& model, const Eigen::Vector3d& camera_in_part) {
   std::vector<ModelLine> limbs;

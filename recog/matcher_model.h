@@ -5,7 +5,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -85,15 +84,6 @@ MatcherModel PrepareModel(const std::string& name,
 // generators where the viewing rays touch the surface), part frame; none for a camera inside a
 // cylinder's radius.
 std::vector<ModelLine> LimbLines(const MatcherModel& model, const Eigen::Vector3d& camera_in_part);
-
-// Distance t along the unit `direction` from `origin` at which the ray crosses the triangle
-// (a, b, c), if it does at t > 0. Möller–Trumbore, hand-written: the meshes are a few hundred
-// triangles and need no ray-tracing library in recog/ (Embree stays in sim/).
-std::optional<double> RayTriangleDistance(const Eigen::Vector3d& origin,
-                                          const Eigen::Vector3d& direction,
-                                          const Eigen::Vector3d& a,
-                                          const Eigen::Vector3d& b,
-                                          const Eigen::Vector3d& c);
 
 // The lowest point of the model's vertices and circles above the plane with unit normal
 // `up_in_part` through `point_in_part`, mm (negative below).

@@ -5,6 +5,8 @@
 #include <optional>
 #include <vector>
 
+#include "cad/triangle_intersection.h"
+
 namespace palletlab::recog {
 namespace {
 
@@ -21,11 +23,11 @@ bool Hidden(const cad::TriangleMesh& mesh,
   const Eigen::Vector3d direction = ray / distance;
   const double t_max = distance - kSurfaceMarginMm;
   for (const Eigen::Vector3i& triangle : mesh.triangles) {
-    const std::optional<double> t = RayTriangleDistance(camera_in_part,
+    const std::optional<double> t = cad::RayTriangleHit(camera_in_part,
                                                         direction,
-                                                        mesh.vertices_mm[triangle[0]],
-                                                        mesh.vertices_mm[triangle[1]],
-                                                        mesh.vertices_mm[triangle[2]]);
+                                                        {mesh.vertices_mm[triangle[0]],
+                                                         mesh.vertices_mm[triangle[1]],
+                                                         mesh.vertices_mm[triangle[2]]});
     if (t && *t < t_max) return true;
   }
   return false;

@@ -74,6 +74,18 @@ struct EmbreeScene::Impl {
   // The hit of `ray` that Embree reported in `rayhit`, refined in double precision.
   // `refine_t` false: t is Embree's float tfar (see IntersectUnrefined).
   std::optional<RayHit> Refine(const Ray& ray, const RTCRayHit& rayhit, bool refine_t = true) const;
+  // The closest hit of one (checked) ray, as Embree reports it.
+  RTCRayHit TraceClosest(const Ray& ray) const {
+    CheckRay(ray);
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rayhit{};
+    rayhit.ray = ToEmbree(ray);
+    rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(top, &context, &rayhit);
+    return rayhit;
+  }
 };
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
@@ -174,28 +186,12 @@ void EmbreeScene::Commit() {
 
 std::optional<RayHit> EmbreeScene::Intersect(const Ray& ray) const {
   if (!impl_->committed) throw std::logic_error("EmbreeScene::Intersect before Commit");
-  CheckRay(ray);
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRayHit rayhit{};
-  rayhit.ray = ToEmbree(ray);
-  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->top, &context, &rayhit);
-  return impl_->Refine(ray, rayhit);
+  return impl_->Refine(ray, impl_->TraceClosest(ray));
 }
 
 std::optional<RayHit> EmbreeScene::IntersectUnrefined(const Ray& ray) const {
   if (!impl_->committed) throw std::logic_error("EmbreeScene::IntersectUnrefined before Commit");
-  CheckRay(ray);
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRayHit rayhit{};
-  rayhit.ray = ToEmbree(ray);
-  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->top, &context, &rayhit);
-  return impl_->Refine(ray, rayhit, false);
+  return impl_->Refine(ray, impl_->TraceClosest(ray), false);
 }
 
 void EmbreeScene::IntersectCoherent(std::span<const Ray> rays,

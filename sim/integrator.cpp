@@ -55,9 +55,10 @@ std::vector<Eigen::Vector3f> ShadingTangentsOfMesh(const cad::TriangleMesh& mesh
     const Eigen::Vector3i& t = mesh.triangles[i];
     if ((t.array() < 0).any() || (t.array() >= n).any()) continue;
     const Eigen::Vector3d& a = mesh.vertices_mm[t[0]];
-    const Eigen::Vector3d normal =
-        (mesh.vertices_mm[t[1]] - a).cross(mesh.vertices_mm[t[2]] - a).normalized();
-    if (!normal.allFinite()) continue;
+    const Eigen::Vector3d cross = (mesh.vertices_mm[t[1]] - a).cross(mesh.vertices_mm[t[2]] - a);
+    // Eigen's normalized() returns a zero vector unchanged: test the degenerate case first.
+    if (!(cross.norm() > 0.0) || !cross.allFinite()) continue;
+    const Eigen::Vector3d normal = cross.normalized();
     if (const auto s = ShadingTangent(normal.cast<float>(), Eigen::Vector3f::UnitX()))
       tangents[i] = *s;
   }

@@ -38,6 +38,12 @@ TEST(EmbreeScene, DepthOfATiltedPlaneIsExactToMicrometres) {
     EXPECT_NEAR(hit->t, exact_t, 1e-6);
     EXPECT_EQ(hit->instance, instance);
     EXPECT_THAT(hit->normal_world, IsNear(normal, 1e-12));
+    // Path vertices take Embree's float t (about 1e-7 relative): far inside the ray offset.
+    const auto unrefined = scene.IntersectUnrefined(ray);
+    ASSERT_TRUE(unrefined.has_value());
+    EXPECT_NEAR(unrefined->t, exact_t, 1e-3);
+    EXPECT_EQ(unrefined->instance, instance);
+    EXPECT_THAT(unrefined->normal_world, IsNear(normal, 1e-12));
   }
 }
 

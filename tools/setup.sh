@@ -74,8 +74,11 @@ case "$mode" in
   test)
     log "testing the Release build"
     ctest --test-dir "$here/build/release" --output-on-failure -j "$jobs"
+    # -O1 -g1 (line tables: symbolised stack traces, no variable info) compiles in about half the
+    # time of RelWithDebInfo's -O2 -g, which keeps CI on 2 cores well inside its time limit; the
+    # tests run somewhat slower, which costs far less than the build saves.
     configure_and_build "$here/build/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPALLETLAB_SANITIZE=ON \
-      -DPALLETLAB_BUILD_BENCHMARKS=OFF
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DPALLETLAB_BUILD_BENCHMARKS=OFF
     log "testing under AddressSanitizer + UndefinedBehaviorSanitizer"
     # alloc_dealloc_mismatch=0 and tools/lsan.supp: Debian's OpenCV 4.6 ximgproc EdgeDrawing (the
     # peer detector of `palletlab primitives`) frees a new[] buffer with delete and leaks small

@@ -315,6 +315,9 @@ void LineStereoOptions::Check() const {
   if (!(max_endpoint_e > 0.0)) {
     throw std::invalid_argument("LineStereoOptions.max_endpoint_e <= 0");
   }
+  if (!(unique_tie_confidence >= 0.0 && unique_tie_confidence <= 1.0)) {
+    throw std::invalid_argument("LineStereoOptions.unique_tie_confidence must be in [0, 1]");
+  }
   if (!(max_gap_mm >= 0.0 && max_gap_one_view_mm >= 0.0)) {
     throw std::invalid_argument("LineStereoOptions.max_gap_mm/max_gap_one_view_mm must be >= 0");
   }
@@ -457,8 +460,9 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
     }
     for (size_t k = 0; k < candidates.size(); ++k) {
       const StereoLine& c = candidates[k];
-      if (best_of_left[c.left_segment] == static_cast<int>(k) &&
-          best_of_right[c.right_segment] == static_cast<int>(k)) {
+      const double tie = options.unique_tie_confidence;
+      if (c.confidence >= candidates[best_of_left[c.left_segment]].confidence - tie &&
+          c.confidence >= candidates[best_of_right[c.right_segment]].confidence - tie) {
         result.lines.push_back(c);
       }
     }
@@ -594,6 +598,7 @@ std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options) {
             << ", max_plane_e=" << options.max_plane_e
             << ", max_endpoint_e=" << options.max_endpoint_e
             << ", use_polarity=" << options.use_polarity << ", unique=" << options.unique
+            << ", unique_tie_confidence=" << options.unique_tie_confidence
             << ", near_epipolar_needs_corners=" << options.near_epipolar_needs_corners
             << ", restore_continuity=" << options.restore_continuity
             << ", max_gap_mm=" << options.max_gap_mm

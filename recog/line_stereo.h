@@ -57,6 +57,12 @@ struct LineStereoOptions {
   // confidence); with EndPoints::kOverlap, pairs in order of E (eq. 19) unless they share more
   // than a fifth of a segment with a pair already kept.
   bool unique = true;
+  // With EndPoints::kAverage, a pair whose confidence is within this of the best of both its
+  // segments is kept too: uniqueness cannot choose between partners it rates alike — e.g. a
+  // lying shaft's silhouette line and the edge of its highlight strip, both as long as the
+  // left segment and of the same polarity (both E ≈ 0) — and picking one by chance drops the
+  // right pair as often as not; the matcher verifies every line. 0 (thesis): only the best pair.
+  double unique_tie_confidence = 0.0;
   // Near-epipolar lines only at corners seen alike (thesis §4.4.4: the end-point method "will
   // only work well if both endpoints can be found accurately in both images, for instance at
   // corners"): in ReconstructLines a near-epipolar pair is kept only when each of its ends lies

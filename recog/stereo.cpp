@@ -30,6 +30,9 @@ StereoOptions RecognitionStereoOptions(const scenes::StereoRig& rig) {
   StereoOptions options = PalletStereoOptions(rig);
   options.lines.min_length_px = 0.0;
   options.lines.near_epipolar_needs_corners = false;
+  // Partners within 0.02 in confidence (ΔE = 0.01: 1 % of the segment length at the ends) are
+  // rated alike: keep them all (LineStereoOptions::unique_tie_confidence).
+  options.lines.unique_tie_confidence = 0.02;
   return options;
 }
 

@@ -325,6 +325,44 @@ TEST(LineStereo, UniquenessPrefersTheBetterPartner) {
   EXPECT_THAT(result.lines[0].start_mm, IsNear(box.corners[i], 1e-6));
 }
 
+// Two parallel 3-D lines of one length and polarity, 8 mm apart at the same depth — a lying
+// shaft's silhouette line and the edge of its highlight strip. The true partner of the first
+// left segment ends 0.5 px short in the right image; the other right segment, which belongs to
+// the second line, then rates a hair better for it, and strict uniqueness, which keeps only
+// mutual best partners, loses the first line. unique_tie_confidence keeps partners rated alike.
+TEST(LineStereo, UniquenessTieKeepsPartnersRatedAlike) {
+  const StereoCameras cameras = DefaultCameras();
+  const Eigen::Vector3d a0(0, -40, 640), a1(0, 40, 640);
+  const Eigen::Vector3d offset(8, 0, 0);
+  const Eigen::Vector3d bright(20, 0, 640);  // the same side of both lines
+  LineGraph2d left, right;
+  for (const Eigen::Vector3d& shift : {Eigen::Vector3d::Zero().eval(), offset}) {
+    left.segments.push_back(
+        ProjectSegment(cameras, StereoSide::kLeft, a0 + shift, a1 + shift, bright + shift));
+    right.segments.push_back(
+        ProjectSegment(cameras, StereoSide::kRight, a0 + shift, a1 + shift, bright + shift));
+  }
+  LineSegment2d& short_partner = right.segments[0];
+  short_partner.end_px -= 0.5 * (short_partner.end_px - short_partner.start_px).normalized();
+  const auto found =
+      [](const LineStereoResult& result, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return std::any_of(result.lines.begin(), result.lines.end(), [&](const StereoLine& line) {
+          return DistanceToSegment(line.start_mm, a, b) < 0.5 &&
+                 DistanceToSegment(line.end_mm, a, b) < 0.5;
+        });
+      };
+  const LineStereoResult strict = ReconstructLines({}, {}, cameras, left, right);
+  EXPECT_EQ(strict.candidate_pairs, 4);
+  EXPECT_FALSE(found(strict, a0, a1));
+  EXPECT_TRUE(found(strict, a0 + offset, a1 + offset));
+  const LineStereoResult ties =
+      ReconstructLines({.unique_tie_confidence = 0.02}, {}, cameras, left, right);
+  EXPECT_TRUE(found(ties, a0, a1));
+  EXPECT_TRUE(found(ties, a0 + offset, a1 + offset));
+  // The price: both crossed pairs too, 45 and 40 mm off in depth, for the matcher to reject.
+  EXPECT_EQ(ties.lines.size(), 4u);
+}
+
 TEST(LineStereo, NoisyBoxWithinStatedBound) {
   // 0.2 px Gaussian noise on every end point (fixed seed). With 650 mm range, 120 mm baseline and
   // f = 1141 px, a pixel of disparity is 3.1 mm of depth, so 0.2 px gives about 0.6 mm, and
@@ -361,6 +399,7 @@ TEST(LineStereo, OptionsAreChecked) {
   EXPECT_THROW(LineStereoOptions{.max_plane_e = 0}.Check(), std::invalid_argument);
   EXPECT_THROW(LineStereoOptions{.min_length_px = -1}.Check(), std::invalid_argument);
   EXPECT_THROW(LineStereoOptions{.near_epipolar_angle_rad = 2.0}.Check(), std::invalid_argument);
+  EXPECT_THROW(LineStereoOptions{.unique_tie_confidence = -0.1}.Check(), std::invalid_argument);
   EXPECT_THROW((RegionOfInterest{.min_depth_mm = 10, .max_depth_mm = 5}.Check()),
                std::invalid_argument);
   EXPECT_NO_THROW(LineStereoOptions{}.Check());

@@ -13,24 +13,31 @@ namespace palletlab::recog {
 namespace {
 
 // Whether a ray from the axis point `origin` outwards along `direction` meets the mesh at
-// `radius_mm` (within the tessellation's chord error).
-bool MeshSurfaceAt(const cad::TriangleMesh& mesh,
-                   const Eigen::Vector3d& origin,
-                   const Eigen::Vector3d& direction,
-                   double radius_mm) {
+// `radius_mm` (within the tessellation's chord error) on a face whose outward normal points away
+// from the axis: an outer (convex) surface, not a bore. A bore has no silhouette line: the ray
+// from a camera outside it that touches its surface runs through the wall just before (the
+// points of a tangent lie outside the circle it touches), so the generator is always hidden.
+bool OuterMeshSurfaceAt(const cad::TriangleMesh& mesh,
+                        const Eigen::Vector3d& origin,
+                        const Eigen::Vector3d& direction,
+                        double radius_mm) {
   const double tolerance = 0.05 + 0.02 * radius_mm;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3i& v = mesh.triangles[t];
     const std::optional<double> hit = cad::RayTriangleHit(
         origin,
         direction,
-        {mesh.vertices_mm[t[0]], mesh.vertices_mm[t[1]], mesh.vertices_mm[t[2]]});
-    if (hit && std::abs(*hit - radius_mm) < tolerance) return true;
+        {mesh.vertices_mm[v[0]], mesh.vertices_mm[v[1]], mesh.vertices_mm[v[2]]});
+    if (hit && std::abs(*hit - radius_mm) < tolerance &&
+        cad::TriangleNormal(mesh, static_cast<int>(t)).dot(direction) > 0.0) {
+      return true;
+    }
   }
   return false;
 }
 
 // The cylinders between coaxial circles of equal radius on a continuous symmetry axis: each
-// circle with the next one of the same radius along the axis, kept when the mesh has its
+// circle with the next one of the same radius along the axis, kept when the mesh has its outer
 // surface half-way between them in three directions.
 std::vector<ModelCylinder> FindCylinders(const cad::WireframeModel& wireframe,
                                          const cad::TriangleMesh& mesh) {
@@ -65,8 +72,8 @@ std::vector<ModelCylinder> FindCylinders(const cad::WireframeModel& wireframe,
       bool surface = true;
       for (const double angle : {0.1, 2.2, 4.3}) {
         surface =
-            surface &&
-            MeshSurfaceAt(mesh, middle, std::cos(angle) * u + std::sin(angle) * w, a.radius_mm);
+            surface && OuterMeshSurfaceAt(
+                           mesh, middle, std::cos(angle) * u + std::sin(angle) * w, a.radius_mm);
       }
       if (surface) cylinders.push_back({a.centre_mm, k, next_z - za, a.radius_mm});
     }

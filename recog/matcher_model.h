@@ -40,9 +40,10 @@ struct FeatureSample {
   double length_mm = 0.0;
 };
 
-// A cylindrical surface of a solid of revolution between two coaxial model circles of one
-// radius (verified on the mesh), part frame, mm. Its silhouette (limb) lines seen from a
-// camera are observable straight edges that no wireframe edge stands for.
+// An outer cylindrical surface of a solid of revolution between two coaxial model circles of one
+// radius (verified on the mesh, outward normals pointing away from the axis; a bore has no
+// silhouette), part frame, mm. Its silhouette (limb) lines seen from a camera are observable
+// straight edges that no wireframe edge stands for.
 struct ModelCylinder {
   Eigen::Vector3d start_mm = Eigen::Vector3d::Zero();  // centre of the first circle
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();     // unit, towards the second circle

@@ -144,8 +144,15 @@ TEST(MatcherModel, FindsTheCylindersOfSolidsOfRevolutionOnTheirMesh) {
   ASSERT_EQ(pin.size(), 1u);
   EXPECT_NEAR(pin[0].radius_mm, 5.0, 1e-9);
   EXPECT_NEAR(pin[0].length_mm, 38.0, 1e-9);
-  // The sleeve: outside Ø40 × 50 and the bore.
-  EXPECT_EQ(cylinders("sleeve").size(), 2u);
+  // The sleeve: outside Ø40 × 50; its bore (Ø24) has no silhouette line, so it is no cylinder.
+  const std::vector<ModelCylinder> sleeve = cylinders("sleeve");
+  ASSERT_EQ(sleeve.size(), 1u);
+  EXPECT_NEAR(sleeve[0].radius_mm, 20.0, 1e-9);
+  // The glass tube: the outer surfaces only (Ø30 and the Ø36 collars), not its Ø26 bore.
+  const std::vector<ModelCylinder> tube = cylinders("glass_tube");
+  EXPECT_FALSE(tube.empty());
+  for (const ModelCylinder& cylinder : tube)
+    EXPECT_GT(cylinder.radius_mm, 14.0) << cylinder.radius_mm;
   // No continuous symmetry: none (the hex prism's bore is a cylinder, but the matcher has no use
   // for it).
   EXPECT_TRUE(cylinders("hex_prism_bore").empty());

@@ -31,7 +31,8 @@ StereoOptions RecognitionStereoOptions(const scenes::StereoRig& rig) {
   options.lines.min_length_px = 0.0;
   options.lines.near_epipolar_needs_corners = false;
   // Partners within 0.02 in confidence (ΔE = 0.01: 1 % of the segment length at the ends) are
-  // rated alike: keep them all (LineStereoOptions::unique_tie_confidence).
+  // rated alike: keep them all (LineStereoOptions::unique_tie_confidence). On run_final the
+  // matcher's counts are the same from 0.005 to 0.05 (46 / 3 / 7 against 44 / 3 / 9 with 0).
   options.lines.unique_tie_confidence = 0.02;
   return options;
 }

@@ -46,11 +46,12 @@ StereoOptions PalletStereoOptions(const scenes::StereoRig& rig);
 // PalletStereoOptions for the wireframe matcher, which wants recall more than the accuracy of
 // each line: it keeps short segments (min_length_px 0) and near-epipolar lines without corners
 // at both ends, and keeps the partners uniqueness rates alike (unique_tie_confidence 0.02: a
-// lying shaft's silhouette and highlight edges). Both rules of the accuracy defaults drop lines the
-// matcher needs: a lying cylinder's silhouette lines end at no corner, and short lines hold many
-// parts' end faces. On run56b the matcher finds 44 of 56 parts with these settings and 36 with the
-// accuracy defaults (whose matched end points have p95 1.38 mm against 2.13 mm here). Every line is
-// verified against the model within the matcher's scale r, so a less accurate one costs little.
+// lying shaft's silhouette and highlight edges). The first two rules of the accuracy defaults drop
+// lines the matcher needs: a lying cylinder's silhouette lines end at no corner, and short lines
+// hold many parts' end faces. On run56b the matcher finds 44 of 56 parts with these settings and 36
+// with the accuracy defaults (whose matched end points have p95 1.38 mm against 2.13 mm here).
+// Every line is verified against the model within the matcher's scale r, so a less accurate one
+// costs little.
 StereoOptions RecognitionStereoOptions(const scenes::StereoRig& rig);
 
 // Reconstructs the wireframe of a pair from the primitives DetectPrimitives found in the left

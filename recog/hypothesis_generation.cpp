@@ -35,20 +35,30 @@ class PairCollector {
                 const MatcherModel& model,
                 int model_index,
                 int start_feature,
-                int budget)
+                int budget,
+                const std::optional<TablePlane>& table_in_cam)
       : options_(options),
         observed_(observed),
         model_(model),
         model_index_(model_index),
         start_feature_(start_feature),
-        budget_(budget) {}
+        budget_(budget),
+        table_in_cam_(table_in_cam) {}
 
   const std::vector<Hypothesis>& Hypotheses() const { return hypotheses_; }
+  int OutsideTable() const { return outside_table_; }
 
   void Add(const Points& model_points, const Points& observed_points, int unresolved_circle = -1) {
     if (static_cast<int>(hypotheses_.size()) >= budget_) return;
     const std::optional<RigidFitResult> fit = FitRigidTransform(model_points, observed_points);
     if (!fit) return;
+    // MatcherOptions::table_limits_in_generation; a pose from one circle is still to be rotated.
+    if (options_.table_limits_in_generation && table_in_cam_ && unresolved_circle < 0 &&
+        !WithinTableLimits(
+            options_, LowestHeightAboveTable(model_, fit->target_from_source, *table_in_cam_))) {
+      ++outside_table_;
+      return;
+    }
     hypotheses_.push_back({model_index_,
                            fit->target_from_source,
                            start_feature_,
@@ -212,7 +222,9 @@ class PairCollector {
   int model_index_;
   int start_feature_;
   int budget_;
+  const std::optional<TablePlane>& table_in_cam_;
   std::vector<Hypothesis> hypotheses_;
+  int outside_table_ = 0;
 };
 
 bool SameUpToSymmetry(const MatcherOptions& options,
@@ -246,24 +258,33 @@ void AddUnlessSymmetricDuplicate(const MatcherOptions& options,
 }
 
 // Runs the start features in preference order until options.used_start_features of them found
-// feature pairs; appends to `result`.
+// feature pairs or options.max_start_features were considered; one whose pairs all fall outside
+// the table limits is passed over (MatcherOptions::max_start_features_outside_table). Appends to
+// `result`.
 void GenerateFrom(const MatcherOptions& options,
                   const ObservedWireframe& observed,
                   const std::vector<MatcherModel>& models,
                   const std::vector<StartFeature>& start_features,
+                  const std::optional<TablePlane>& table_in_cam,
                   std::vector<int>& pairs_per_model,
                   GenerationResult& result) {
+  int considered = 0;
+  int passed_over = 0;
   for (const StartFeature& feature : start_features) {
-    if (result.stats.used_start_features >= options.used_start_features) break;
+    if (result.stats.used_start_features >= options.used_start_features ||
+        considered >= options.max_start_features) {
+      break;
+    }
     const int feature_index = static_cast<int>(result.start_features.size());
     result.start_features.push_back(feature);
     ++result.stats.start_features;
     bool used = false;
+    int outside_table = 0;
     for (size_t m = 0; m < models.size(); ++m) {
       const int budget = options.max_feature_pairs_per_model - pairs_per_model[m];
       if (budget <= 0) continue;
       PairCollector collector(
-          options, observed, models[m], static_cast<int>(m), feature_index, budget);
+          options, observed, models[m], static_cast<int>(m), feature_index, budget, table_in_cam);
       switch (feature.kind) {
         case StartFeatureKind::kCorner:
           collector.Corner(feature);
@@ -280,6 +301,8 @@ void GenerateFrom(const MatcherOptions& options,
       }
       pairs_per_model[m] += static_cast<int>(collector.Hypotheses().size());
       result.stats.feature_pairs += static_cast<int>(collector.Hypotheses().size());
+      result.stats.outside_table += collector.OutsideTable();
+      outside_table += collector.OutsideTable();
       used = used || !collector.Hypotheses().empty();
       // Symmetry removal right after estimation (§5.1, §5.6.1): compare with every earlier
       // hypothesis of the same model.
@@ -288,6 +311,12 @@ void GenerateFrom(const MatcherOptions& options,
       }
     }
     if (used) ++result.stats.used_start_features;
+    if (!used && outside_table > 0 && passed_over < options.max_start_features_outside_table) {
+      ++passed_over;
+      ++result.stats.passed_over_start_features;
+    } else {
+      ++considered;
+    }
   }
 }
 
@@ -302,6 +331,7 @@ void GenerateFrom(const MatcherOptions& options,
 void GenerateFromSilhouettes(const MatcherOptions& options,
                              const ObservedWireframe& observed,
                              const std::vector<MatcherModel>& models,
+                             const std::optional<TablePlane>& table_in_cam,
                              std::vector<int>& pairs_per_model,
                              GenerationResult& result) {
   const double min_cosine = std::cos(options.silhouette_max_angle_rad);
@@ -357,6 +387,15 @@ void GenerateFromSilhouettes(const MatcherOptions& options,
               hypothesis.cam_from_part.linear() = rotation;
               hypothesis.cam_from_part.translation() =
                   axis_origin + first * k - rotation * cylinder.start_mm;
+              // MatcherOptions::table_limits_in_generation (the lowest point of a solid of
+              // revolution does not depend on the free rotation about its axis).
+              if (options.table_limits_in_generation && table_in_cam &&
+                  !WithinTableLimits(
+                      options,
+                      LowestHeightAboveTable(model, hypothesis.cam_from_part, *table_in_cam))) {
+                ++result.stats.outside_table;
+                continue;
+              }
               ++pairs_per_model[m];
               ++result.stats.feature_pairs;
               AddUnlessSymmetricDuplicate(options, model, hypothesis, result);
@@ -372,14 +411,22 @@ void GenerateFromSilhouettes(const MatcherOptions& options,
 
 GenerationResult GenerateHypotheses(const MatcherOptions& options,
                                     const ObservedWireframe& observed,
-                                    const std::vector<MatcherModel>& models) {
+                                    const std::vector<MatcherModel>& models,
+                                    const std::optional<TablePlane>& table_in_cam) {
   options.Check();
   GenerationResult result;
   std::vector<int> pairs_per_model(models.size(), 0);
+  // Start features past max_start_features, for those passed over for the table limits.
+  const auto select = [&](MatcherOptions select_options, bool pairs_without_common_vertex) {
+    if (options.table_limits_in_generation && table_in_cam)
+      select_options.max_start_features += options.max_start_features_outside_table;
+    return SelectStartFeatures(select_options, observed, pairs_without_common_vertex);
+  };
   GenerateFrom(options,
                observed,
                models,
-               SelectStartFeatures(options, observed, /*pairs_without_common_vertex=*/false),
+               select(options, /*pairs_without_common_vertex=*/false),
+               table_in_cam,
                pairs_per_model,
                result);
   // s2 only when s1 gives no feature pair (§5.9.3).
@@ -402,7 +449,8 @@ GenerationResult GenerateHypotheses(const MatcherOptions& options,
     GenerateFrom(s2_options,
                  observed,
                  models,
-                 SelectStartFeatures(s2_options, observed, /*pairs_without_common_vertex=*/true),
+                 select(s2_options, /*pairs_without_common_vertex=*/true),
+                 table_in_cam,
                  pairs_per_model,
                  s2_result);
     s2_result.hypotheses.insert(
@@ -410,12 +458,14 @@ GenerationResult GenerateHypotheses(const MatcherOptions& options,
     s2_result.stats.start_features += result.stats.start_features;
     s2_result.stats.used_start_features += result.stats.used_start_features;
     s2_result.stats.feature_pairs += result.stats.feature_pairs;
+    s2_result.stats.outside_table += result.stats.outside_table;
+    s2_result.stats.passed_over_start_features += result.stats.passed_over_start_features;
     s2_result.stats.symmetric_duplicates += result.stats.symmetric_duplicates;
     s2_result.stats.used_s2 = true;
     result = std::move(s2_result);
   }
   if (options.use_silhouettes) {
-    GenerateFromSilhouettes(options, observed, models, pairs_per_model, result);
+    GenerateFromSilhouettes(options, observed, models, table_in_cam, pairs_per_model, result);
   }
   return result;
 }
@@ -432,8 +482,9 @@ std::ostream& operator<<(std::ostream& os, const Hypothesis& hypothesis) {
 std::ostream& operator<<(std::ostream& os, const GenerationStats& stats) {
   return os << "GenerationStats{start features " << stats.start_features << " (used "
             << stats.used_start_features << (stats.used_s2 ? ", s2" : "") << "), feature pairs "
-            << stats.feature_pairs << ", symmetric duplicates " << stats.symmetric_duplicates
-            << "}";
+            << stats.feature_pairs << ", outside table " << stats.outside_table
+            << " (start features passed over " << stats.passed_over_start_features << ")"
+            << ", symmetric duplicates " << stats.symmetric_duplicates << "}";
 }
 
 }  // namespace palletlab::recog

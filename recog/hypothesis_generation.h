@@ -5,9 +5,11 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <ostream>
 #include <vector>
 
+#include "recog/hypothesis_testing.h"
 #include "recog/matcher_model.h"
 #include "recog/matcher_options.h"
 #include "recog/observed_wireframe.h"
@@ -26,11 +28,13 @@ struct Hypothesis {
 };
 
 struct GenerationStats {
-  int start_features = 0;        // considered (at most options.max_start_features)
-  int used_start_features = 0;   // of those, with at least one feature pair
-  bool used_s2 = false;          // s1 found nothing, s2 was used instead
-  int feature_pairs = 0;         // hypotheses computed, before symmetry removal
-  int symmetric_duplicates = 0;  // removed as equal to an earlier one up to a symmetry
+  int start_features = 0;       // considered (at most options.max_start_features)
+  int used_start_features = 0;  // of those, with at least one feature pair
+  bool used_s2 = false;         // s1 found nothing, s2 was used instead
+  int feature_pairs = 0;        // hypotheses computed, before symmetry removal
+  int outside_table = 0;        // feature pairs dropped for the table limits (not counted above)
+  int passed_over_start_features = 0;  // all their pairs outside the table limits (not counted)
+  int symmetric_duplicates = 0;        // removed as equal to an earlier one up to a symmetry
 };
 
 struct GenerationResult {
@@ -39,11 +43,13 @@ struct GenerationResult {
   GenerationStats stats;
 };
 
-// Observed features in the left camera frame (mm), models in their part frames. Throws
-// std::invalid_argument for bad options or indices.
+// Observed features in the left camera frame (mm), models in their part frames. `table_in_cam`,
+// when given and options.table_limits_in_generation, drops feature pairs outside the table
+// limits (eq. 85–86) before they count. Throws std::invalid_argument for bad options or indices.
 GenerationResult GenerateHypotheses(const MatcherOptions& options,
                                     const ObservedWireframe& observed,
-                                    const std::vector<MatcherModel>& models);
+                                    const std::vector<MatcherModel>& models,
+                                    const std::optional<TablePlane>& table_in_cam = std::nullopt);
 
 std::ostream& operator<<(std::ostream& os, const Hypothesis& hypothesis);
 std::ostream& operator<<(std::ostream& os, const GenerationStats& stats);

@@ -55,6 +55,21 @@ PreparedObservation PrepareObservation(const MatcherOptions& options,
   return prepared;
 }
 
+double LowestHeightAboveTable(const MatcherModel& model,
+                              const Eigen::Isometry3d& cam_from_part,
+                              const TablePlane& table_in_cam) {
+  const Eigen::Isometry3d part_from_cam = cam_from_part.inverse();
+  const Eigen::Vector3d up_in_part = part_from_cam.linear() * table_in_cam.normal();
+  const Eigen::Vector3d table_point_in_part =
+      part_from_cam * (-table_in_cam.offset() * table_in_cam.normal());
+  return LowestHeight(model, up_in_part, table_point_in_part);
+}
+
+bool WithinTableLimits(const MatcherOptions& options, double lowest_height_mm) {
+  return lowest_height_mm > -options.table_below_factor * options.scale_mm &&
+         lowest_height_mm < options.table_above_factor * options.scale_mm;
+}
+
 HypothesisMatch TestHypothesis(const MatcherOptions& options,
                                const PreparedObservation& observation,
                                const MatcherModel& model,
@@ -199,13 +214,9 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
 
   // World information (§5.7.2): the lowest model point relative to the table.
   if (table_in_cam) {
-    const Eigen::Vector3d up_in_part = part_from_cam.linear() * table_in_cam->normal();
-    const Eigen::Vector3d table_point_in_part =
-        part_from_cam * (-table_in_cam->offset() * table_in_cam->normal());
-    const double lowest = LowestHeight(model, up_in_part, table_point_in_part);
+    const double lowest = LowestHeightAboveTable(model, cam_from_part, *table_in_cam);
     match.lowest_height_mm = lowest;
-    match.within_table_limits =
-        lowest > -options.table_below_factor * r && lowest < options.table_above_factor * r;
+    match.within_table_limits = WithinTableLimits(options, lowest);
     // eq. 87 for the lowest point, the one that decides whether the part rests on the table.
     match.table_score = lowest < 0.0 ? options.table_weight_below * lowest * lowest
                                      : options.table_weight_above * lowest * lowest;

@@ -44,6 +44,14 @@ PreparedObservation PrepareObservation(
 // supporting side (thesis §5.7.2).
 using TablePlane = Eigen::Hyperplane<double, 3>;
 
+// Height of the lowest point of `model` at `cam_from_part` above the table, mm (negative below;
+// LowestHeight of recog/matcher_model.h), and whether it lies within the table limits of eq.
+// 85–86: −table_below_factor · r < height < table_above_factor · r.
+double LowestHeightAboveTable(const MatcherModel& model,
+                              const Eigen::Isometry3d& cam_from_part,
+                              const TablePlane& table_in_cam);
+bool WithinTableLimits(const MatcherOptions& options, double lowest_height_mm);
+
 struct HypothesisMatch {
   double support_mm = 0.0;  // Σ matched lengths (eq. 71 and 78)
   // Support given by each observed feature (edges first, then circles), mm.

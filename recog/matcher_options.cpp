@@ -78,6 +78,10 @@ void MatcherOptions::Check() const {
           refinement_rounds);
   Require(
       vertex_pair_distance_mm >= 0.0, "vertex_pair_distance_mm", ">= 0", vertex_pair_distance_mm);
+  Require(max_start_features_outside_table >= 0 && max_start_features_outside_table <= 1000,
+          "max_start_features_outside_table",
+          "in [0, 1000]",
+          max_start_features_outside_table);
   Require(max_passes >= 1 && max_passes <= 100, "max_passes", "in [1, 100]", max_passes);
   Require(symmetry_max_translation_mm >= 0.0,
           "symmetry_max_translation_mm",
@@ -108,10 +112,13 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << ", " << options.upper_end_point_limit << "], zeta=" << options.max_radius_ratio
             << ", d1=" << options.min_support_fraction << ", d2=" << options.max_overlap_fraction
             << ", d3=" << options.close_support_fraction << ", table ["
-            << -options.table_below_factor << ", " << options.table_above_factor
-            << "] r, alpha=" << options.table_weight_below
-            << ", beta=" << options.table_weight_above << ", rounds=" << options.refinement_rounds
-            << ", symmetries=" << options.use_symmetries
+            << -options.table_below_factor << ", " << options.table_above_factor << "] r"
+            << (options.table_limits_in_generation ? " (in generation, passing over " : "")
+            << (options.table_limits_in_generation
+                    ? std::to_string(options.max_start_features_outside_table) + " start features)"
+                    : "")
+            << ", alpha=" << options.table_weight_below << ", beta=" << options.table_weight_above
+            << ", rounds=" << options.refinement_rounds << ", symmetries=" << options.use_symmetries
             << ", second_best=" << options.second_best_check
             << ", coverage=" << options.min_visible_coverage << ", threads=" << options.num_threads
             << "}";

@@ -79,6 +79,21 @@ struct MatcherOptions {
   // Defaults 0.1 and 0.01.
   double table_weight_below = 0.1;
   double table_weight_above = 0.01;
+  // Not in the thesis: with a table, apply the table limits (eq. 85–86) already to each feature
+  // pair (and silhouette hypothesis) at generation. A pair outside them is dropped (testing would
+  // reject it anyway: the removal right after the first test applies the same limits), and a
+  // start feature counts towards used_start_features — and s1 as having found pairs, which
+  // decides the fall-back to s2 (§5.9.3) — only with a pair inside them. Otherwise a start
+  // feature from a stereo mismatch (a closed corner 150 mm above the pallet) uses up the quota
+  // and the part's own features are never tried. Hypotheses from one circle are exempt (the
+  // rotation about the circle's axis, still to be resolved, moves the lowest point). false is
+  // the thesis's order (limits in testing only). Default true.
+  bool table_limits_in_generation = true;
+  // With that, a start feature all of whose feature pairs lie outside the table limits does not
+  // count towards max_start_features either: up to this many such start features are passed
+  // over and the next ones in preference order tried instead. 0 keeps the max_start_features
+  // cut as it is. Default 10 (as many as max_start_features).
+  int max_start_features_outside_table = 10;
 
   // Not in the thesis: decide conflicts only after the first refinement round (bad matches are
   // still removed before it). A pose from one start feature is a few millimetres off at the far

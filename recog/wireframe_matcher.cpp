@@ -331,11 +331,13 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
                                const Eigen::Vector3d& viewpoint_in_cam,
                                MatcherStats& stats) {
   Clock::time_point stage = Clock::now();
-  const GenerationResult generation = GenerateHypotheses(options, observed, models);
+  const GenerationResult generation = GenerateHypotheses(options, observed, models, table_in_cam);
   stats.generation.start_features += generation.stats.start_features;
   stats.generation.used_start_features += generation.stats.used_start_features;
   stats.generation.used_s2 = stats.generation.used_s2 || generation.stats.used_s2;
   stats.generation.feature_pairs += generation.stats.feature_pairs;
+  stats.generation.outside_table += generation.stats.outside_table;
+  stats.generation.passed_over_start_features += generation.stats.passed_over_start_features;
   stats.generation.symmetric_duplicates += generation.stats.symmetric_duplicates;
   stats.hypotheses += static_cast<int>(generation.hypotheses.size());
   const PreparedObservation observation = PrepareObservation(options, observed, viewpoint_in_cam);

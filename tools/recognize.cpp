@@ -168,6 +168,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   matcher_options.symmetry_max_translation_mm = options.scale_mm;
   matcher_options.vertex_pair_distance_mm = 0.5 * options.scale_mm;
   matcher_options.min_support_fraction = options.reject_threshold;
+  matcher_options.min_visible_coverage = options.min_visible_coverage;
   matcher_options.use_symmetries = !options.no_symmetries;
   matcher_options.use_s5 = options.s5;
   matcher_options.second_best_check = options.second_best;
@@ -181,6 +182,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.vertex_pair_distance_mm = 0.0;
     matcher_options.min_visible_coverage = 0.0;
     matcher_options.use_silhouettes = false;
+    matcher_options.table_limits_in_generation = false;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -349,6 +351,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                                   {"thesis_only", options.thesis_only},
                                   {"scale_mm", options.scale_mm},
                                   {"reject_threshold", options.reject_threshold},
+                                  {"min_visible_coverage", options.min_visible_coverage},
                                   {"symmetries", !options.no_symmetries},
                                   {"correct", correct},
                                   {"incorrect", incorrect},
@@ -460,6 +463,11 @@ Command AddRecognizeCommand(CLI::App& parent) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app->add_option("--reject", options->reject_threshold, "Reject threshold δ1 (Table 5-1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app->add_option("--min-coverage",
+                  options->min_visible_coverage,
+                  "Least visible-feature coverage of an accepted part; 0 = off")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app->add_flag("--no-symmetries",

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "recog/matcher_options.h"
 #include "recog/observed_wireframe.h"
 
 namespace palletlab::tools {
@@ -32,8 +33,10 @@ struct RecognizeCommandOptions {
   // threshold is r and the vertex pair distance r / 2 (0 with thesis_only).
   double scale_mm = 4.0;
   double reject_threshold = 0.01;  // δ1 (MatcherOptions::min_support_fraction)
-  bool no_symmetries = false;      // MatcherOptions::use_symmetries = false (§6.4)
-  bool quiet = false;              // no progress bar and no summary on stdout
+  // MatcherOptions::min_visible_coverage (0 switches the check off; 0 with thesis_only).
+  double min_visible_coverage = recog::MatcherOptions{}.min_visible_coverage;
+  bool no_symmetries = false;  // MatcherOptions::use_symmetries = false (§6.4)
+  bool quiet = false;          // no progress bar and no summary on stdout
 };
 
 // The observation of one frame, made once so that several matcher settings can share it.

@@ -267,7 +267,15 @@ TEST(WireframeMatcher, UsesTheTableToRejectPosesBelowIt) {
   raised.translation() = Eigen::Vector3d(0, 0, -200);  // world z = 200 is the new table
   const MatcherResult below = matcher.Match(observed, TableInCamera(cam_from_world * raised));
   EXPECT_TRUE(below.parts.empty()) << below.parts.front();
-  EXPECT_GT(below.stats.rejected_table, 0);
+  // Dropped at generation (MatcherOptions::table_limits_in_generation) or in testing.
+  EXPECT_GT(below.stats.generation.outside_table, 0);
+  MatcherOptions in_testing;
+  in_testing.table_limits_in_generation = false;
+  const MatcherResult tested = WireframeMatcher(in_testing, Models())
+                                   .Match(observed, TableInCamera(cam_from_world * raised));
+  EXPECT_TRUE(tested.parts.empty()) << tested.parts.front();
+  EXPECT_GT(tested.stats.rejected_table, 0);
+  EXPECT_EQ(tested.stats.generation.outside_table, 0);
 }
 
 TEST(MatcherOptions, CheckNamesTheBadField) {

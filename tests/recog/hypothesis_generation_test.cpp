@@ -1,0 +1,143 @@
+#include "recog/hypothesis_generation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "cad/part_catalogue.h"
+#include "recog/symmetric_pose.h"
+#include "recog/wireframe_matcher.h"
+
+namespace palletlab::recog {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::vector<MatcherModel>& Models() {
+  static const std::vector<MatcherModel> models = PrepareModels(cad::BuildCatalogue({}));
+  return models;
+}
+
+int ModelIndex(const std::string& name) {
+  const auto& models = Models();
+  const auto it = std::find_if(
+      models.begin(), models.end(), [&](const MatcherModel& m) { return m.name == name; });
+  return static_cast<int>(it - models.begin());
+}
+
+// A camera 650 mm above the table looking straight down (world z up, table at z = 0).
+Eigen::Isometry3d CamFromWorld() {
+  Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
+  cam_from_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cam_from_world.translation() = Eigen::Vector3d(0, 0, 650);
+  return cam_from_world;
+}
+
+// The stepped block (60 × 40 × 30, centred) resting on the table.
+Eigen::Isometry3d CamFromBlock() {
+  Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
+  world_from_part.translation() = Eigen::Vector3d(0, 0, 15);
+  return CamFromWorld() * world_from_part;
+}
+
+// A stereo mismatch first: one corner of a 62 mm and a 42 mm edge 170 mm above the table (its
+// preference, 2604 mm², beats the block's best corner, 60 × 40), then every edge of the block.
+ObservedWireframe SpuriousCornerAndBlock() {
+  ObservedWireframe observed;
+  const Eigen::Isometry3d cam_from_world = CamFromWorld();
+  observed.vertices_mm = {cam_from_world * Eigen::Vector3d(100, 100, 170),
+                          cam_from_world * Eigen::Vector3d(162, 100, 170),
+                          cam_from_world * Eigen::Vector3d(100, 142, 170)};
+  observed.edges = {{0, 1}, {0, 2}};
+  const MatcherModel& block = Models()[ModelIndex("stepped_block")];
+  const int first = static_cast<int>(observed.vertices_mm.size());
+  for (const Eigen::Vector3d& v : block.wireframe.vertices_mm)
+    observed.vertices_mm.push_back(CamFromBlock() * v);
+  for (const cad::WireframeEdge& edge : block.wireframe.edges)
+    observed.edges.push_back({first + edge.start, first + edge.end});
+  return observed;
+}
+
+// One start feature only, so that the spurious corner takes the whole quota.
+MatcherOptions OneStartFeature() {
+  MatcherOptions options;
+  options.max_start_features = 1;
+  options.used_start_features = 1;
+  return options;
+}
+
+bool HasHypothesisNearTruth(const GenerationResult& result) {
+  const int block = ModelIndex("stepped_block");
+  return std::any_of(result.hypotheses.begin(), result.hypotheses.end(), [&](const Hypothesis& h) {
+    if (h.model != block) return false;
+    const PoseDifference difference = MinimalPoseDifference(
+        Models()[block].wireframe.symmetries, h.cam_from_part, CamFromBlock());
+    return difference.translation_mm < 0.5 && difference.rotation_rad < 0.01;
+  });
+}
+
+TEST(HypothesisGeneration, PassesOverAStartFeatureWhosePairsAllLieOutsideTheTableLimits) {
+  const TablePlane table = TableInCamera(CamFromWorld());
+  const GenerationResult result =
+      GenerateHypotheses(OneStartFeature(), SpuriousCornerAndBlock(), Models(), table);
+  EXPECT_EQ(result.stats.passed_over_start_features, 1);
+  EXPECT_GT(result.stats.outside_table, 0);
+  EXPECT_FALSE(result.stats.used_s2);
+  ASSERT_GE(result.start_features.size(), 2u);
+  EXPECT_EQ(result.start_features[0].first, 0);  // the spurious corner, tried first
+  EXPECT_TRUE(HasHypothesisNearTruth(result));
+}
+
+TEST(HypothesisGeneration, KeepsOnlyFeaturePairsWithinTheTableLimits) {
+  const MatcherOptions options = OneStartFeature();
+  const TablePlane table = TableInCamera(CamFromWorld());
+  const GenerationResult result =
+      GenerateHypotheses(options, SpuriousCornerAndBlock(), Models(), table);
+  ASSERT_FALSE(result.hypotheses.empty());
+  for (const Hypothesis& h : result.hypotheses) {
+    if (h.rotation_unresolved) continue;  // exempt: still to be rotated about the circle
+    const double lowest = LowestHeightAboveTable(Models()[h.model], h.cam_from_part, table);
+    EXPECT_TRUE(WithinTableLimits(options, lowest)) << h << ": lowest " << lowest << " mm";
+  }
+}
+
+TEST(HypothesisGeneration, WithoutTheTableTheSpuriousCornerTakesTheQuota) {
+  const GenerationResult without_table =
+      GenerateHypotheses(OneStartFeature(), SpuriousCornerAndBlock(), Models());
+  EXPECT_EQ(without_table.stats.passed_over_start_features, 0);
+  EXPECT_EQ(without_table.stats.outside_table, 0);
+  EXPECT_FALSE(HasHypothesisNearTruth(without_table));
+
+  // The thesis's order: the table limits in testing only.
+  MatcherOptions thesis = OneStartFeature();
+  thesis.table_limits_in_generation = false;
+  const GenerationResult thesis_result =
+      GenerateHypotheses(thesis, SpuriousCornerAndBlock(), Models(), TableInCamera(CamFromWorld()));
+  EXPECT_EQ(thesis_result.stats.outside_table, 0);
+  EXPECT_FALSE(HasHypothesisNearTruth(thesis_result));
+}
+
+TEST(HypothesisGeneration, NoStartFeaturePassedOverWithAZeroAllowance) {
+  MatcherOptions options = OneStartFeature();
+  options.max_start_features_outside_table = 0;
+  const GenerationResult result = GenerateHypotheses(
+      options, SpuriousCornerAndBlock(), Models(), TableInCamera(CamFromWorld()));
+  EXPECT_EQ(result.stats.passed_over_start_features, 0);
+  EXPECT_GT(result.stats.outside_table, 0);
+  // s1's only start feature gave no pair inside the limits, so s2 (§5.9.3) was tried.
+  EXPECT_TRUE(result.stats.used_s2);
+}
+
+TEST(HypothesisGeneration, CheckNamesTheStartFeatureAllowance) {
+  try {
+    MatcherOptions{.max_start_features_outside_table = -1}.Check();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_THAT(error.what(), HasSubstr("MatcherOptions.max_start_features_outside_table"));
+  }
+}
+
+}  // namespace
+}  // namespace palletlab::recog

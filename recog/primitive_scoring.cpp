@@ -158,6 +158,13 @@ LineContrast MeasureLineContrast(const PrimitiveScoringOptions& options,
   return result;
 }
 
+ContrastClass ClassifyContrast(const PrimitiveScoringOptions& options,
+                               const LineContrast& contrast) {
+  const double ratio = contrast.Ratio();
+  if (!(ratio >= options.min_contrast_sigma)) return ContrastClass::kNone;
+  return ratio >= options.strong_contrast_sigma ? ContrastClass::kStrong : ContrastClass::kWeak;
+}
+
 void PrimitiveScoringOptions::Check() const {
   const auto positive = [](double value, const char* field) {
     if (!(value > 0.0)) {
@@ -194,6 +201,10 @@ void PrimitiveScoringOptions::Check() const {
   positive(contrast_offset_px, "contrast_offset_px");
   non_negative(min_contrast_sigma, "min_contrast_sigma");
   positive(min_noise_grey, "min_noise_grey");
+  if (!(strong_contrast_sigma >= min_contrast_sigma)) {
+    throw std::invalid_argument(
+        "PrimitiveScoringOptions.strong_contrast_sigma must be >= min_contrast_sigma");
+  }
 }
 
 void PrimitiveCounts::Add(const PrimitiveCounts& other) {
@@ -204,6 +215,11 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   truth_lines_found_one_to_one += other.truth_lines_found_one_to_one;
   truth_lines_in_image += other.truth_lines_in_image;
   truth_lines_in_image_found += other.truth_lines_in_image_found;
+  truth_lines_found_joint += other.truth_lines_found_joint;
+  for (int k = 0; k < kContrastClasses; ++k) {
+    truth_lines_by_contrast[k] += other.truth_lines_by_contrast[k];
+    truth_lines_found_by_contrast[k] += other.truth_lines_found_by_contrast[k];
+  }
   truth_line_length_px += other.truth_line_length_px;
   covered_line_length_px += other.covered_line_length_px;
   detected_lines += other.detected_lines;
@@ -231,6 +247,13 @@ double PrimitiveCounts::LineRecallOneToOne() const {
 }
 double PrimitiveCounts::LineRecallInImage() const {
   return Ratio(truth_lines_in_image_found, truth_lines_in_image);
+}
+double PrimitiveCounts::LineRecallJoint() const {
+  return Ratio(truth_lines_found_joint, truth_lines);
+}
+double PrimitiveCounts::LineRecallByContrast(ContrastClass contrast) const {
+  const int k = static_cast<int>(contrast);
+  return Ratio(truth_lines_found_by_contrast[k], truth_lines_by_contrast[k]);
 }
 double PrimitiveCounts::LineCoverage() const {
   return Ratio(covered_line_length_px, truth_line_length_px);
@@ -340,6 +363,7 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
       line_score.contrast = MeasureLineContrast(options, grey, piece.start, piece.end);
     }
     line_score.coverage = covered / piece.length;
+    line_score.found_joint = covered >= options.min_line_overlap * piece.length;
     line_score.compatible_detections = static_cast<int>(covered_piece[p].size());
     for (const auto& [t0, t1] : covered_piece[p]) {
       line_score.best_overlap = std::max(line_score.best_overlap, (t1 - t0) / piece.length);
@@ -351,7 +375,12 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
         line_score.contrast && line_score.contrast->Ratio() >= options.min_contrast_sigma;
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[piece.instance]]}) {
       counts->truth_lines += 1;
+      counts->truth_lines_found_joint += line_score.found_joint ? 1 : 0;
       counts->truth_lines_in_image += in_image ? 1 : 0;
+      if (line_score.contrast) {
+        counts->truth_lines_by_contrast[static_cast<int>(
+            ClassifyContrast(options, *line_score.contrast))] += 1;
+      }
       counts->truth_line_length_px += piece.length;
       counts->covered_line_length_px += covered;
     }
@@ -395,6 +424,10 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[match.instance]]}) {
       counts->truth_lines_found += 1;
       counts->truth_lines_in_image_found += in_image ? 1 : 0;
+      if (line_score.contrast) {
+        counts->truth_lines_found_by_contrast[static_cast<int>(
+            ClassifyContrast(options, *line_score.contrast))] += 1;
+      }
       counts->end_point_errors_px.push_back(match.end_errors_px[0]);
       counts->end_point_errors_px.push_back(match.end_errors_px[1]);
     }
@@ -520,12 +553,24 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
   return score;
 }
 
+std::ostream& operator<<(std::ostream& os, ContrastClass contrast) {
+  switch (contrast) {
+    case ContrastClass::kNone:
+      return os << "none";
+    case ContrastClass::kWeak:
+      return os << "weak";
+    case ContrastClass::kStrong:
+      return os << "strong";
+  }
+  return os << "ContrastClass(" << static_cast<int>(contrast) << ")";
+}
+
 std::ostream& operator<<(std::ostream& os, const PrimitiveCounts& counts) {
   return os << "PrimitiveCounts{" << counts.images << " images, lines " << counts.truth_lines_found
-            << "/" << counts.truth_lines << " found, " << counts.true_detected_lines << "/"
-            << counts.detected_lines << " detections true, median end error "
-            << Median(counts.end_point_errors_px) << " px; ellipses " << counts.truth_ellipses_found
-            << "/" << counts.truth_ellipses
+            << "/" << counts.truth_lines << " found (" << counts.truth_lines_found_joint
+            << " jointly), " << counts.true_detected_lines << "/" << counts.detected_lines
+            << " detections true, median end error " << Median(counts.end_point_errors_px)
+            << " px; ellipses " << counts.truth_ellipses_found << "/" << counts.truth_ellipses
             << " found (excluded: " << counts.truth_ellipses_excluded_hidden << " hidden, "
             << counts.truth_ellipses_excluded_small << " small, "
             << counts.truth_ellipses_excluded_thin << " thin), " << counts.true_detected_ellipses
@@ -550,9 +595,9 @@ std::ostream& operator<<(std::ostream& os, const TruthLineScore& score) {
   os << "TruthLineScore{instance " << score.instance << ", edge " << score.edge << ", piece "
      << score.piece << ", " << score.length_px << " px, ";
   if (score.contrast) os << *score.contrast << ", ";
-  return os << (score.found ? "found" : "missed") << ", best overlap " << score.best_overlap
-            << ", coverage " << score.coverage << ", " << score.compatible_detections
-            << " compatible}";
+  return os << (score.found ? "found" : "missed") << (score.found_joint ? ", covered" : "")
+            << ", best overlap " << score.best_overlap << ", coverage " << score.coverage << ", "
+            << score.compatible_detections << " compatible}";
 }
 
 std::ostream& operator<<(std::ostream& os, const EllipseMatch& match) {

@@ -15,6 +15,14 @@
 //    With share_line_detections (default) one detection may match several pieces: the ground
 //    truth holds near-coincident pieces (a face seen almost edge-on puts two model edges within
 //    0.5 px of each other) that no image can tell apart. The strict one-to-one count is kept too.
+//    The wording is "a detected segment matches a visible ground-truth segment": one
+//    segment, so a piece that several collinear detections cover only together (a line broken
+//    by noise into pieces each under min_line_overlap of it) is not found. That count is kept
+//    beside it (truth_lines_found_joint: the union of the compatible detections covers at least
+//    min_line_overlap of the piece), to show how much of the miss is fragmentation.
+//  - Eligibility. The pieces are the visible ones (unoccluded and inside the image, as the
+//    renderer's ray casts decide, sim/feature_visibility.h): "longer than 20 px" is applied to
+//    each visible piece, not to the whole model edge.
 //  - Coverage: the length of eligible G covered by the union of the overlaps of all compatible
 //    detections, over their total length (a length-weighted recall that does not need one
 //    detection per piece).
@@ -30,6 +38,11 @@
 // min_contrast_sigma · σ is "not in the image": no detector can see it. The profile across the
 // piece also tells where the image's strongest step lies (LineContrast::edge_offset_px). Recall
 // over the other pieces is reported beside the overall recall, which counts every eligible piece.
+// The "visible" is geometric (unoccluded): the overall recall counts every eligible piece,
+// including those with no contrast at all (a part edge over a background of the same grey level,
+// a crease between two faces lit alike), which are not physically detectable. Recall is also
+// split by contrast class (ContrastClass): none (< min_contrast_sigma σ), weak (below
+// strong_contrast_sigma σ) and strong, so a reader sees what is detectable.
 // Ellipse matching. A ground-truth circle is eligible for recall when at least
 // min_circle_visible_fraction of its parameter range is visible, its full major axis is at
 // least min_major_axis_px and its full minor axis at least min_minor_axis_px. The last is a
@@ -47,6 +60,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -74,12 +88,17 @@ struct PrimitiveScoringOptions {
   double max_centre_error_px = 3.0;
   double max_axis_error_px = 2.0;
   double max_axis_error_fraction = 0.1;
-  double contrast_offset_px = 2.0;  // sampling distance either side of a piece
-  double min_contrast_sigma = 2.0;  // contrast below this many σ: not in the image
-  double min_noise_grey = 0.5;      // floor of σ (8-bit quantisation alone gives 0.29)
+  double contrast_offset_px = 2.0;     // sampling distance either side of a piece
+  double min_contrast_sigma = 2.0;     // contrast below this many σ: not in the image
+  double min_noise_grey = 0.5;         // floor of σ (8-bit quantisation alone gives 0.29)
+  double strong_contrast_sigma = 5.0;  // contrast at least this many σ: a strong edge
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
+
+// Contrast class of a ground-truth piece (see the file comment); indexes the by-contrast counts.
+enum class ContrastClass { kNone = 0, kWeak = 1, kStrong = 2 };
+inline constexpr int kContrastClasses = 3;
 
 // What a detector found in one image.
 struct DetectedPrimitives {
@@ -95,10 +114,15 @@ struct PrimitiveCounts {
   int truth_lines = 0;        // eligible ground-truth pieces
   int truth_lines_found = 0;  // matched (detections shared per share_line_detections)
   int truth_lines_found_one_to_one = 0;
+  int truth_lines_found_joint = 0;  // covered together by compatible detections (file comment)
   // Eligible pieces with contrast ≥ min_contrast_sigma · σ ("in the image") and those found; 0
   // when no image was given to ScorePrimitives.
   int truth_lines_in_image = 0;
   int truth_lines_in_image_found = 0;
+  // Eligible pieces and those found (per share_line_detections) by ContrastClass; all 0 when no
+  // image was given. Weak + strong = in the image.
+  std::array<int, kContrastClasses> truth_lines_by_contrast{};
+  std::array<int, kContrastClasses> truth_lines_found_by_contrast{};
   double truth_line_length_px = 0.0;
   double covered_line_length_px = 0.0;
   int detected_lines = 0;       // detections counted for precision (no part: overall only)
@@ -126,6 +150,8 @@ struct PrimitiveCounts {
   double LineRecall() const;
   double LineRecallOneToOne() const;
   double LineRecallInImage() const;  // recall over the pieces in the image (see the file comment)
+  double LineRecallJoint() const;    // counting truth_lines_found_joint
+  double LineRecallByContrast(ContrastClass contrast) const;
   double LineCoverage() const;
   double LinePrecision() const;
   double EllipseRecall() const;
@@ -159,6 +185,9 @@ struct LineContrast {
   double Ratio() const { return contrast_grey / noise_grey; }
 };
 
+ContrastClass ClassifyContrast(const PrimitiveScoringOptions& options,
+                               const LineContrast& contrast);
+
 // Samples `grey` (CV_8UC1) across the segment start → end (see the file comment). With no
 // sample inside the image, contrast 0 and noise min_noise_grey.
 LineContrast MeasureLineContrast(const PrimitiveScoringOptions& options,
@@ -174,6 +203,7 @@ struct TruthLineScore {
   double length_px = 0.0;
   std::optional<LineContrast> contrast;  // when the image was given
   bool found = false;                    // per share_line_detections
+  bool found_joint = false;              // coverage ≥ min_line_overlap
   double best_overlap = 0.0;  // largest fraction of the piece one compatible detection covers
   double coverage = 0.0;      // fraction covered by the union of compatible detections
   int compatible_detections = 0;
@@ -210,6 +240,7 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
 // Fraction of the circle's parameter range that is visible, in [0, 1].
 double VisibleFraction(const scenes::ProjectedCircle& circle);
 
+std::ostream& operator<<(std::ostream& os, ContrastClass contrast);
 std::ostream& operator<<(std::ostream& os, const PrimitiveCounts& counts);
 std::ostream& operator<<(std::ostream& os, const LineMatch& match);
 std::ostream& operator<<(std::ostream& os, const EllipseMatch& match);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <opencv2/core.hpp>
@@ -112,7 +113,12 @@ TEST(ScorePrimitives, CoincidentPiecesShareADetectionAndBrokenLinesNeedHalfTheLe
   truth[0].lines.pop_back();
   detected.lines = {Line(0, 0, 45, 0), Line(55, 0, 100, 0)};
   score = ScorePrimitives(PrimitiveScoringOptions{}, truth, {1}, detected);
-  EXPECT_EQ(score.overall.truth_lines_found, 0);  // neither covers half of the piece
+  EXPECT_EQ(score.overall.truth_lines_found, 0);        // neither covers half of the piece
+  EXPECT_EQ(score.overall.truth_lines_found_joint, 1);  // together they cover 90 %
+  EXPECT_DOUBLE_EQ(score.overall.LineRecallJoint(), 1.0);
+  ASSERT_EQ(score.truth_line_scores.size(), 1u);
+  EXPECT_FALSE(score.truth_line_scores[0].found);
+  EXPECT_TRUE(score.truth_line_scores[0].found_joint);
   EXPECT_NEAR(score.overall.LineCoverage(), 0.9, 1e-12);
   EXPECT_EQ(score.overall.true_detected_lines, 2);
   PrimitiveScoringOptions lenient;
@@ -203,16 +209,21 @@ TEST(ScorePrimitives, ThinEllipsesAreLinesAndCountedApart) {
   EXPECT_EQ(all.truth_ellipses_excluded_thin, 0);
 }
 
-TEST(ScorePrimitives, ContrastSplitsTheTruthIntoPiecesInAndNotInTheImage) {
-  // Left of x = 49.5 grey 100, right of it 140 (a step of 40), Gaussian noise σ = 4 (fixed seed).
+// Left of x = 49.5 grey 100, right of it 100 + step, Gaussian noise σ = 4 (fixed seed).
+cv::Mat NoisyStep(int step) {
   cv::Mat grey(100, 100, CV_8UC1, cv::Scalar(100));
-  grey.colRange(50, 100).setTo(140);
+  grey.colRange(50, 100).setTo(100 + step);
   cv::Mat noise(grey.size(), CV_16S);
   cv::RNG rng(7);
   rng.fill(noise, cv::RNG::NORMAL, 0, 4);
   grey.convertTo(grey, CV_16S);
   grey += noise;
   grey.convertTo(grey, CV_8U);
+  return grey;
+}
+
+TEST(ScorePrimitives, ContrastSplitsTheTruthIntoPiecesInAndNotInTheImage) {
+  const cv::Mat grey = NoisyStep(40);
   scenes::ViewFeatures truth(1);
   // The step, and a piece over the flat right half: no contrast, not in the image.
   truth[0].lines = {Edge(0, {{49.5, 10, 49.5, 90}}), Edge(1, {{75, 10, 75, 90}})};
@@ -238,6 +249,14 @@ TEST(ScorePrimitives, ContrastSplitsTheTruthIntoPiecesInAndNotInTheImage) {
   EXPECT_EQ(score.overall.truth_lines_in_image_found, 1);
   EXPECT_DOUBLE_EQ(score.overall.LineRecall(), 0.5);
   EXPECT_DOUBLE_EQ(score.overall.LineRecallInImage(), 1.0);
+  // By contrast class: the 40-grey step (10 σ) is strong, the flat piece has none.
+  EXPECT_EQ(ClassifyContrast(options, step), ContrastClass::kStrong);
+  EXPECT_EQ(ClassifyContrast(options, flat), ContrastClass::kNone);
+  EXPECT_EQ(score.overall.truth_lines_by_contrast, (std::array<int, 3>{1, 0, 1}));
+  EXPECT_EQ(score.overall.truth_lines_found_by_contrast, (std::array<int, 3>{0, 0, 1}));
+  EXPECT_DOUBLE_EQ(score.overall.LineRecallByContrast(ContrastClass::kStrong), 1.0);
+  EXPECT_DOUBLE_EQ(score.overall.LineRecallByContrast(ContrastClass::kNone), 0.0);
+  EXPECT_TRUE(std::isnan(score.overall.LineRecallByContrast(ContrastClass::kWeak)));
   ASSERT_EQ(score.truth_line_scores.size(), 2u);
   EXPECT_TRUE(score.truth_line_scores[0].found);
   ASSERT_TRUE(score.truth_line_scores[0].contrast.has_value());
@@ -250,6 +269,24 @@ TEST(ScorePrimitives, ContrastSplitsTheTruthIntoPiecesInAndNotInTheImage) {
   EXPECT_FALSE(blind.truth_line_scores[0].contrast.has_value());
   EXPECT_THROW(ScorePrimitives(options, truth, {3}, detected, cv::Mat(10, 10, CV_32F)),
                std::invalid_argument);
+}
+
+TEST(ScorePrimitives, AStepOfAFewSigmaIsWeakContrast) {
+  // A step of 12 grey under noise σ = 4: a few σ, between min_contrast_sigma (2) and
+  // strong_contrast_sigma (5).
+  const cv::Mat grey = NoisyStep(12);
+  const PrimitiveScoringOptions options;
+  const LineContrast contrast = MeasureLineContrast(options, grey, {49.5, 10}, {49.5, 90});
+  EXPECT_NEAR(contrast.Ratio(), 3.5, 1.5);
+  EXPECT_EQ(ClassifyContrast(options, contrast), ContrastClass::kWeak);
+  scenes::ViewFeatures truth(1);
+  truth[0].lines = {Edge(0, {{49.5, 10, 49.5, 90}})};
+  const PrimitiveScore score = ScorePrimitives(options, truth, {3}, DetectedPrimitives{}, grey);
+  EXPECT_EQ(score.overall.truth_lines_by_contrast, (std::array<int, 3>{0, 1, 0}));
+  EXPECT_EQ(score.overall.truth_lines_in_image, 1);
+  PrimitiveScoringOptions bad;
+  bad.strong_contrast_sigma = 1.0;  // below min_contrast_sigma
+  EXPECT_THROW(bad.Check(), std::invalid_argument);
 }
 
 TEST(ScorePrimitives, MedianAndBadInput) {

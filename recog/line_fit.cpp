@@ -205,6 +205,9 @@ void LineFitOptions::Check() const {
   }
   if (!(merge_offset_px >= 0.0)) throw std::invalid_argument("LineFitOptions.merge_offset_px < 0");
   if (!(merge_gap_px >= 0.0)) throw std::invalid_argument("LineFitOptions.merge_gap_px < 0");
+  if (!(weak_max_rms_px > 0.0)) {
+    throw std::invalid_argument("LineFitOptions.weak_max_rms_px <= 0");
+  }
 }
 
 void LineGraphOptions::Check() const {
@@ -348,12 +351,15 @@ std::vector<LineSegment2d> FitLines(const LineFitOptions& options,
     }
   }
   if (options.merge_collinear) MergeCollinear(options, segments, fitted_points, weak);
-  // Hysteresis (ChainOptions::weak_t1): a line of weak chains alone is dropped; merged with a
-  // strong one it has become part of it.
+  // Hysteresis (ChainOptions::weak_t1): a line of weak chains alone is dropped unless long and
+  // straight (weak_min_length_px); merged with a strong one it has become part of it.
   std::vector<LineSegment2d> kept;
   kept.reserve(segments.size());
   for (size_t i = 0; i < segments.size(); ++i) {
-    if (!weak[i]) kept.push_back(segments[i]);
+    const bool long_and_straight = options.weak_min_length_px >= 0.0 &&
+                                   segments[i].LengthPx() >= options.weak_min_length_px &&
+                                   segments[i].rms_px <= options.weak_max_rms_px;
+    if (!weak[i] || long_and_straight) kept.push_back(segments[i]);
   }
   return kept;
 }

@@ -38,6 +38,11 @@ struct LineFitOptions {
   double merge_angle_rad = 0.05;  // 2.9°
   double merge_offset_px = 1.0;
   double merge_gap_px = 5.0;
+  // A line of weak chains alone is kept all the same when it is at least weak_min_length_px long
+  // and its RMS is at most weak_max_rms_px: noise seldom traces a long straight chain, while a
+  // low-contrast edge (a part over a background of nearly its grey level) does. < 0: off.
+  double weak_min_length_px = -1.0;
+  double weak_max_rms_px = 0.5;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

@@ -165,6 +165,52 @@ ContrastClass ClassifyContrast(const PrimitiveScoringOptions& options,
   return ratio >= options.strong_contrast_sigma ? ContrastClass::kStrong : ContrastClass::kWeak;
 }
 
+LineContrast MeasureEllipseContrast(const PrimitiveScoringOptions& options,
+                                    const cv::Mat& grey,
+                                    const Ellipse2d& ellipse) {
+  if (grey.type() != CV_8UC1) {
+    throw std::invalid_argument("MeasureEllipseContrast: the image must be CV_8UC1");
+  }
+  LineContrast result;
+  result.noise_grey = options.min_noise_grey;
+  const double a = ellipse.semi_axes_px.x(), b = ellipse.semi_axes_px.y();
+  if (!(a > 0) || !(b > 0)) return result;
+  const Eigen::Vector2d u(std::cos(ellipse.angle_rad), std::sin(ellipse.angle_rad));
+  const Eigen::Vector2d v(-u.y(), u.x());
+  // About one sample per pixel of perimeter (Ramanujan's approximation).
+  const double perimeter = std::numbers::pi * (3 * (a + b) - std::sqrt((3 * a + b) * (a + 3 * b)));
+  const int count = std::max(16, static_cast<int>(std::ceil(perimeter)));
+  std::vector<double> magnitudes;
+  std::array<std::vector<double>, 2> rings;  // inside and outside grey levels, in order
+  for (int k = 0; k < count; ++k) {
+    const double t = 2 * std::numbers::pi * k / count;
+    const Eigen::Vector2d p = ellipse.centre_px + a * std::cos(t) * u + b * std::sin(t) * v;
+    const Eigen::Vector2d normal = (std::cos(t) / a * u + std::sin(t) / b * v).normalized();
+    const auto inside = Bilinear(grey, p - options.contrast_offset_px * normal);
+    const auto outside = Bilinear(grey, p + options.contrast_offset_px * normal);
+    if (!inside || !outside) continue;
+    magnitudes.push_back(std::abs(*outside - *inside));
+    rings[0].push_back(*inside);
+    rings[1].push_back(*outside);
+  }
+  result.samples = static_cast<int>(magnitudes.size());
+  if (magnitudes.size() < 4) return result;
+  std::sort(magnitudes.begin(), magnitudes.end());
+  result.contrast_grey = magnitudes[(3 * magnitudes.size()) / 4];
+  // Differences of samples two apart (about 2 px: bilinear samples 1 px apart share pixels and
+  // would understate the noise) along each ring: mostly noise.
+  std::vector<double> steps;
+  for (const std::vector<double>& ring : rings) {
+    for (size_t k = 2; k < ring.size(); ++k) steps.push_back(ring[k] - ring[k - 2]);
+  }
+  const double median = Median(steps);
+  std::vector<double> deviations;
+  for (const double d : steps) deviations.push_back(std::abs(d - median));
+  result.noise_grey =
+      std::max(options.min_noise_grey, 1.4826 * Median(deviations) / std::numbers::sqrt2);
+  return result;
+}
+
 void PrimitiveScoringOptions::Check() const {
   const auto positive = [](double value, const char* field) {
     if (!(value > 0.0)) {
@@ -226,6 +272,10 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   true_detected_lines += other.true_detected_lines;
   truth_ellipses += other.truth_ellipses;
   truth_ellipses_found += other.truth_ellipses_found;
+  for (int k = 0; k < kContrastClasses; ++k) {
+    truth_ellipses_by_contrast[k] += other.truth_ellipses_by_contrast[k];
+    truth_ellipses_found_by_contrast[k] += other.truth_ellipses_found_by_contrast[k];
+  }
   truth_ellipses_excluded_hidden += other.truth_ellipses_excluded_hidden;
   truth_ellipses_excluded_small += other.truth_ellipses_excluded_small;
   truth_ellipses_excluded_thin += other.truth_ellipses_excluded_thin;
@@ -261,6 +311,10 @@ double PrimitiveCounts::LineCoverage() const {
 double PrimitiveCounts::LinePrecision() const { return Ratio(true_detected_lines, detected_lines); }
 double PrimitiveCounts::EllipseRecall() const {
   return Ratio(truth_ellipses_found, truth_ellipses);
+}
+double PrimitiveCounts::EllipseRecallByContrast(ContrastClass contrast) const {
+  const int k = static_cast<int>(contrast);
+  return Ratio(truth_ellipses_found_by_contrast[k], truth_ellipses_by_contrast[k]);
 }
 double PrimitiveCounts::EllipseRecallWithThin() const {
   return Ratio(truth_ellipses_with_thin_found, truth_ellipses + truth_ellipses_excluded_thin);
@@ -448,6 +502,7 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     int instance, circle;
     Ellipse2d ellipse;
     bool visible, eligible, thin;
+    int contrast_class = -1;  // ContrastClass of an eligible circle when the image is given
   };
   std::vector<TruthEllipse> circles;
   for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
@@ -467,6 +522,13 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
       const bool eligible = shown && large && wide;
       const bool thin = shown && large && !wide;
       circles.push_back({i, c, *ellipse, visible > 0.0, eligible, thin});
+      if (eligible && !grey.empty()) {
+        circles.back().contrast_class = static_cast<int>(
+            ClassifyContrast(options, MeasureEllipseContrast(options, grey, *ellipse)));
+        for (PrimitiveCounts* count : counts) {
+          count->truth_ellipses_by_contrast[circles.back().contrast_class] += 1;
+        }
+      }
       for (PrimitiveCounts* count : counts) {
         count->truth_ellipses += eligible ? 1 : 0;
         count->truth_ellipses_excluded_hidden += shown ? 0 : 1;
@@ -543,8 +605,14 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
   }
   score.ellipse_matches = match_circles(false);
   for (const EllipseMatch& match : score.ellipse_matches) {
+    const auto circle = std::find_if(circles.begin(), circles.end(), [&](const TruthEllipse& t) {
+      return t.instance == match.instance && t.circle == match.circle;
+    });
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[match.instance]]}) {
       counts->truth_ellipses_found += 1;
+      if (circle->contrast_class >= 0) {
+        counts->truth_ellipses_found_by_contrast[circle->contrast_class] += 1;
+      }
       counts->centre_errors_px.push_back(match.centre_error_px);
       counts->axis_errors_px.push_back(match.axis_errors_px[0]);
       counts->axis_errors_px.push_back(match.axis_errors_px[1]);

@@ -42,7 +42,8 @@
 // including those with no contrast at all (a part edge over a background of the same grey level,
 // a crease between two faces lit alike), which are not physically detectable. Recall is also
 // split by contrast class (ContrastClass): none (< min_contrast_sigma σ), weak (below
-// strong_contrast_sigma σ) and strong, so a reader sees what is detectable.
+// strong_contrast_sigma σ) and strong, so a reader sees what is detectable. Ellipse recall is
+// split likewise (MeasureEllipseContrast).
 // Ellipse matching. A ground-truth circle is eligible for recall when at least
 // min_circle_visible_fraction of its parameter range is visible, its full major axis is at
 // least min_major_axis_px and its full minor axis at least min_minor_axis_px. The last is a
@@ -129,6 +130,9 @@ struct PrimitiveCounts {
   int true_detected_lines = 0;  // of those, over visible ground truth
   int truth_ellipses = 0;       // eligible circles
   int truth_ellipses_found = 0;
+  // Eligible circles and those found by ContrastClass (MeasureEllipseContrast); 0 without image.
+  std::array<int, kContrastClasses> truth_ellipses_by_contrast{};
+  std::array<int, kContrastClasses> truth_ellipses_found_by_contrast{};
   // Circles not eligible, by the first failing test (see the file comment): visible fraction
   // below min_circle_visible_fraction (degenerate conics, seen exactly edge-on, included), major
   // axis too short, minor axis too short.
@@ -155,6 +159,7 @@ struct PrimitiveCounts {
   double LineCoverage() const;
   double LinePrecision() const;
   double EllipseRecall() const;
+  double EllipseRecallByContrast(ContrastClass contrast) const;
   double EllipseRecallWithThin() const;  // counting the thin circles as eligible ellipses
   double EllipsePrecision() const;
   double MillisecondsPerImage() const;
@@ -184,6 +189,17 @@ struct LineContrast {
   double edge_offset_px = 0.0;
   double Ratio() const { return contrast_grey / noise_grey; }
 };
+
+// Contrast across an ellipse: sampled about every pixel of its perimeter at ±contrast_offset_px
+// along the normal, contrast_grey is the 75th percentile of |outside − inside| (a circle counted
+// for recall is at least half visible, and its hidden part gives no contrast; the absolute value
+// because the polarity may change around a rim), and noise_grey the robust s.d. of one pixel from
+// the differences of samples about 2 px apart along the two rings (1.4826 · MAD / √2, at least
+// min_noise_grey). Pure noise gives about 1.6 σ, below the default min_contrast_sigma.
+// edge_offset_px is not measured (0).
+LineContrast MeasureEllipseContrast(const PrimitiveScoringOptions& options,
+                                    const cv::Mat& grey,
+                                    const Ellipse2d& ellipse);
 
 ContrastClass ClassifyContrast(const PrimitiveScoringOptions& options,
                                const LineContrast& contrast);

@@ -46,6 +46,8 @@ PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
     options.chains.t2 = 300.0;
     options.chains.weak_t1 = 5.0;  // weak chains extend strong lines only
     options.chains.weak_t2 = 100.0;
+    // LineFitOptions::weak_min_length_px stays off: 20 px raises the line recall on run_final
+    // (see the header) but costs recognition one instance (44/3/9 → 43/3/10).
   } else {
     options.edges.canny_low_threshold = 4.0;
     options.edges.canny_high_threshold = 8.0;

@@ -49,6 +49,10 @@ struct ImagePrimitives {
 // 57.8 → 60.2 %, precision 28.4 → 28.4 %, median end error 0.40 → 0.31 px.
 // Guided ellipse completion (EllipseOptions::grow, issue 6 ellipse6), on by default: on run56b
 // ellipse recall 28.8 → 30.6 % (counted circles, thin ones excluded), precision 70.8 → 70.4 %.
+// Long straight weak lines kept alone (LineFitOptions::weak_min_length_px 20, issue 6 prim7): on
+// run_final line recall 61.1 → 62.8 % (weak-contrast pieces 35 → 44 %), precision 28.3 → 28.0 %,
+// but recognition 44/3/9 → 43/3/10 correct/incorrect/none, so it is off here (primitives
+// --weak-min-length-px turns it on).
 PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method);
 
 // Runs the 2-D stage on an 8-bit single-channel image. Throws std::invalid_argument on an empty

@@ -5,6 +5,7 @@
 // — and prints the side-by-side table; --out adds a JSON summary and one overlay PNG per image.
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -47,6 +49,7 @@ struct PrimitivesCommandOptions {
   double max_line_angle_deg =
       recog::PrimitiveScoringOptions{}.max_line_angle_rad * 180.0 / std::numbers::pi;
   double min_minor_axis_px = recog::PrimitiveScoringOptions{}.min_minor_axis_px;
+  std::optional<double> weak_min_length_px;  // overrides the preset's LineFitOptions field
 };
 
 // One detector run on one grey image.
@@ -232,6 +235,16 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"truth_lines_in_image", c.truth_lines_in_image},
           {"truth_lines_in_image_found", c.truth_lines_in_image_found},
           {"line_recall_in_image", number(c.LineRecallInImage())},
+          {"truth_lines_found_joint", c.truth_lines_found_joint},
+          {"line_recall_joint", number(c.LineRecallJoint())},
+          {"truth_lines_by_contrast",
+           {{"none", c.truth_lines_by_contrast[0]},
+            {"weak", c.truth_lines_by_contrast[1]},
+            {"strong", c.truth_lines_by_contrast[2]}}},
+          {"truth_lines_found_by_contrast",
+           {{"none", c.truth_lines_found_by_contrast[0]},
+            {"weak", c.truth_lines_found_by_contrast[1]},
+            {"strong", c.truth_lines_found_by_contrast[2]}}},
           {"line_coverage", number(c.LineCoverage())},
           {"detected_lines", c.detected_lines},
           {"true_detected_lines", c.true_detected_lines},
@@ -240,6 +253,14 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"truth_ellipses", c.truth_ellipses},
           {"truth_ellipses_found", c.truth_ellipses_found},
           {"ellipse_recall", number(c.EllipseRecall())},
+          {"truth_ellipses_by_contrast",
+           {{"none", c.truth_ellipses_by_contrast[0]},
+            {"weak", c.truth_ellipses_by_contrast[1]},
+            {"strong", c.truth_ellipses_by_contrast[2]}}},
+          {"truth_ellipses_found_by_contrast",
+           {{"none", c.truth_ellipses_found_by_contrast[0]},
+            {"weak", c.truth_ellipses_found_by_contrast[1]},
+            {"strong", c.truth_ellipses_found_by_contrast[2]}}},
           {"truth_ellipses_excluded_hidden", c.truth_ellipses_excluded_hidden},
           {"truth_ellipses_excluded_small", c.truth_ellipses_excluded_small},
           {"truth_ellipses_excluded_thin", c.truth_ellipses_excluded_thin},
@@ -265,6 +286,7 @@ nlohmann::json TruthLinesJson(const std::vector<recog::TruthLineScore>& scores) 
                      {"noise_grey", t.contrast ? t.contrast->noise_grey : 0.0},
                      {"edge_offset_px", t.contrast ? t.contrast->edge_offset_px : 0.0},
                      {"found", t.found},
+                     {"found_joint", t.found_joint},
                      {"best_overlap", t.best_overlap},
                      {"coverage", t.coverage},
                      {"compatible_detections", t.compatible_detections}});
@@ -296,6 +318,8 @@ void Run(const PrimitivesCommandOptions& options) {
   } else if (options.preset != "thesis") {
     throw std::invalid_argument("--preset '" + options.preset + "': expected render or thesis");
   }
+  if (options.weak_min_length_px) ours.lines.weak_min_length_px = *options.weak_min_length_px;
+  ours.Check();
   recog::PrimitiveScoringOptions scoring;
   scoring.max_line_distance_px = options.max_line_distance_px;
   scoring.max_line_angle_rad = options.max_line_angle_deg * std::numbers::pi / 180.0;
@@ -433,6 +457,29 @@ void Run(const PrimitivesCommandOptions& options) {
       c.truth_lines,
       scoring.min_contrast_sigma,
       c.truth_lines_in_image_found);
+  std::cout << fmt::format(
+      "line recall by contrast class: none (< {:.0f} sigma, not in the image), weak (< {:.0f} "
+      "sigma), strong; 'joint' counts a piece covered >= {:.0f} % by several collinear "
+      "detections together\n",
+      scoring.min_contrast_sigma,
+      scoring.strong_contrast_sigma,
+      100.0 * scoring.min_line_overlap);
+  for (size_t d = 0; d < detectors.size(); ++d) {
+    const recog::PrimitiveCounts& k = overall[d];
+    std::string classes;
+    for (const recog::ContrastClass contrast : {recog::ContrastClass::kNone,
+                                                recog::ContrastClass::kWeak,
+                                                recog::ContrastClass::kStrong}) {
+      const int index = static_cast<int>(contrast);
+      classes += fmt::format("  {:<6} {:>4}/{:<4} ({:>7})",
+                             std::array<const char*, 3>{"none", "weak", "strong"}[index],
+                             k.truth_lines_found_by_contrast[index],
+                             k.truth_lines_by_contrast[index],
+                             Percent(k.LineRecallByContrast(contrast)));
+    }
+    std::cout << fmt::format(
+        "  {:<20}{}  joint {:>7}\n", detectors[d].label, classes, Percent(k.LineRecallJoint()));
+  }
   for (size_t d = 0; d < detectors.size(); ++d) {
     if (d != 0 && detectors[d].name == "lsd") continue;
     const recog::PrimitiveCounts& e = overall[d];
@@ -454,6 +501,20 @@ void Run(const PrimitivesCommandOptions& options) {
         e.truth_ellipses_with_thin_found,
         e.truth_ellipses + e.truth_ellipses_excluded_thin,
         Percent(e.EllipseRecallWithThin()));
+    std::string classes;
+    for (const recog::ContrastClass contrast : {recog::ContrastClass::kNone,
+                                                recog::ContrastClass::kWeak,
+                                                recog::ContrastClass::kStrong}) {
+      const int index = static_cast<int>(contrast);
+      classes += fmt::format("  {:<6} {:>3}/{:<3} ({:>7})",
+                             std::array<const char*, 3>{"none", "weak", "strong"}[index],
+                             e.truth_ellipses_found_by_contrast[index],
+                             e.truth_ellipses_by_contrast[index],
+                             Percent(e.EllipseRecallByContrast(contrast)));
+    }
+    std::cout << "  ellipse recall by contrast class (75th percentile of |outside - inside| over "
+                 "the ellipse against the noise sigma):"
+              << classes << "\n";
   }
   if (options.out_dir.empty()) return;
 
@@ -475,7 +536,8 @@ void Run(const PrimitivesCommandOptions& options) {
         {"max_axis_error_fraction", scoring.max_axis_error_fraction},
         {"contrast_offset_px", scoring.contrast_offset_px},
         {"min_contrast_sigma", scoring.min_contrast_sigma},
-        {"min_noise_grey", scoring.min_noise_grey}}},
+        {"min_noise_grey", scoring.min_noise_grey},
+        {"strong_contrast_sigma", scoring.strong_contrast_sigma}}},
       {"images", images}};
   for (size_t d = 0; d < detectors.size(); ++d) {
     nlohmann::json parts = nlohmann::json::object();
@@ -531,6 +593,11 @@ Command AddPrimitivesCommand(CLI::App& parent) {
                   "(0: count them)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app->add_option("--weak-min-length-px",
+                  options->weak_min_length_px,
+                  "Ours: keep a line of weak (hysteresis) chains alone when at least this long and "
+                  "straight (recog::LineFitOptions::weak_min_length_px; < 0 off); default: the "
+                  "preset's");
   return {app, [options] { Run(*options); }};
 }
 

@@ -83,6 +83,43 @@ TEST(FitLines, BridgesTheGapToAShortCollinearPieceWithAPoorDirection) {
   EXPECT_EQ(FitLines(options, chains, edges).size(), 2u);
 }
 
+// Weak (hysteresis) chains alone: a straight one of 40 px, a zig-zag one of 40 px (±1 px every
+// 2 px: RMS 0.5 px about its line), and a straight one of 12 px. Dropped by default; with
+// weak_min_length_px 20 only the long straight one is kept.
+TEST(FitLines, KeepsALongStraightWeakLineAloneWhenAsked) {
+  EdgeMap edges;
+  const cv::Size size(80, 60);
+  edges.strength = cv::Mat(size, CV_32F, cv::Scalar(0));
+  edges.skeleton = cv::Mat(size, CV_8U, cv::Scalar(0));
+  edges.subpixel_offset = cv::Mat(size, CV_32FC2, cv::Scalar(0, 0));
+  edges.gradient = cv::Mat(size, CV_32FC2, cv::Scalar(0, 10));
+  const auto weak_chain = [](int y, int x0, int x1, bool zigzag) {
+    Chain chain;
+    for (int x = x0; x <= x1; ++x)
+      chain.pixels.emplace_back(x, y + (zigzag && (x / 2) % 2 ? 1 : 0));
+    chain.weak = true;
+    chain.polarity = 1;
+    return chain;
+  };
+  // The zig-zag is 8-connected: y alternates between 30 and 31 every two pixels.
+  const std::vector<Chain> chains = {
+      weak_chain(10, 10, 50, false), weak_chain(30, 10, 50, true), weak_chain(50, 10, 22, false)};
+  LineFitOptions options;
+  options.max_distance_px = 2.0;   // so that the zig-zag is fitted as one line,
+  options.trim_distance_px = 1.0;  // and its ends, 0.5 px off, are not trimmed
+  EXPECT_TRUE(FitLines(options, chains, edges).empty());
+  options.weak_min_length_px = 20.0;
+  options.weak_max_rms_px = 0.4;
+  const std::vector<LineSegment2d> kept = FitLines(options, chains, edges);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].chain_index, 0);
+  EXPECT_NEAR(kept[0].LengthPx(), 40.0, 1e-6);
+  options.weak_max_rms_px = 1.0;  // the zig-zag passes too
+  EXPECT_EQ(FitLines(options, chains, edges).size(), 2u);
+  options.weak_max_rms_px = 0.0;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+}
+
 TEST(BuildLineGraph, RecoversPolygonSidesAndRoundedCornersToHalfAPixel) {
   const std::vector<std::vector<Eigen::Vector2d>> polygons = {
       {{20.3, 15.2}, {80.7, 22.9}, {70.1, 75.4}, {25.6, 60.2}},

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace palletlab::recog {
 namespace {
@@ -287,6 +288,36 @@ TEST(ScorePrimitives, AStepOfAFewSigmaIsWeakContrast) {
   PrimitiveScoringOptions bad;
   bad.strong_contrast_sigma = 1.0;  // below min_contrast_sigma
   EXPECT_THROW(bad.Check(), std::invalid_argument);
+}
+
+TEST(ScorePrimitives, EllipseRecallIsSplitByContrast) {
+  // A bright disc (grey 160 on 100, noise σ = 4) of radius 20 at (50, 50), and a circle of the
+  // same size at (50, 50) drawn over nothing at (150, 50): strong and no contrast.
+  cv::Mat grey(100, 200, CV_8UC1, cv::Scalar(100));
+  cv::circle(grey, {50, 50}, 20, cv::Scalar(160), cv::FILLED);
+  cv::Mat noise(grey.size(), CV_16S);
+  cv::RNG rng(11);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 4);
+  grey.convertTo(grey, CV_16S);
+  grey += noise;
+  grey.convertTo(grey, CV_8U);
+  const PrimitiveScoringOptions options;
+  const LineContrast disc = MeasureEllipseContrast(options, grey, EllipseAt(50, 50, 20, 20, 0));
+  EXPECT_NEAR(disc.contrast_grey, 60.0, 8.0);
+  EXPECT_NEAR(disc.noise_grey, 4.0, 1.5);
+  const LineContrast flat = MeasureEllipseContrast(options, grey, EllipseAt(150, 50, 20, 20, 0));
+  EXPECT_LT(flat.Ratio(), options.min_contrast_sigma);
+  scenes::ViewFeatures truth(1);
+  truth[0].circles = {{0, ConicOf(50, 50, 20, 20, 0), {{0, 2 * std::numbers::pi}}},
+                      {1, ConicOf(150, 50, 20, 20, 0), {{0, 2 * std::numbers::pi}}}};
+  DetectedPrimitives detected;
+  detected.ellipses = {EllipseAt(50.2, 50, 20, 19.8, 0)};
+  const PrimitiveScore score = ScorePrimitives(options, truth, {5}, detected, grey);
+  EXPECT_EQ(score.overall.truth_ellipses, 2);
+  EXPECT_EQ(score.overall.truth_ellipses_by_contrast, (std::array<int, 3>{1, 0, 1}));
+  EXPECT_EQ(score.overall.truth_ellipses_found_by_contrast, (std::array<int, 3>{0, 0, 1}));
+  EXPECT_DOUBLE_EQ(score.overall.EllipseRecallByContrast(ContrastClass::kStrong), 1.0);
+  EXPECT_DOUBLE_EQ(score.overall.EllipseRecall(), 0.5);
 }
 
 TEST(ScorePrimitives, MedianAndBadInput) {

@@ -158,6 +158,59 @@ LineContrast MeasureLineContrast(const PrimitiveScoringOptions& options,
   return result;
 }
 
+ContrastClass ClassifyContrast(const PrimitiveScoringOptions& options,
+                               const LineContrast& contrast) {
+  const double ratio = contrast.Ratio();
+  if (!(ratio >= options.min_contrast_sigma)) return ContrastClass::kNone;
+  return ratio >= options.strong_contrast_sigma ? ContrastClass::kStrong : ContrastClass::kWeak;
+}
+
+LineContrast MeasureEllipseContrast(const PrimitiveScoringOptions& options,
+                                    const cv::Mat& grey,
+                                    const Ellipse2d& ellipse) {
+  if (grey.type() != CV_8UC1) {
+    throw std::invalid_argument("MeasureEllipseContrast: the image must be CV_8UC1");
+  }
+  LineContrast result;
+  result.noise_grey = options.min_noise_grey;
+  const double a = ellipse.semi_axes_px.x(), b = ellipse.semi_axes_px.y();
+  if (!(a > 0) || !(b > 0)) return result;
+  const Eigen::Vector2d u(std::cos(ellipse.angle_rad), std::sin(ellipse.angle_rad));
+  const Eigen::Vector2d v(-u.y(), u.x());
+  // About one sample per pixel of perimeter (Ramanujan's approximation).
+  const double perimeter = std::numbers::pi * (3 * (a + b) - std::sqrt((3 * a + b) * (a + 3 * b)));
+  const int count = std::max(16, static_cast<int>(std::ceil(perimeter)));
+  std::vector<double> magnitudes;
+  std::array<std::vector<double>, 2> rings;  // inside and outside grey levels, in order
+  for (int k = 0; k < count; ++k) {
+    const double t = 2 * std::numbers::pi * k / count;
+    const Eigen::Vector2d p = ellipse.centre_px + a * std::cos(t) * u + b * std::sin(t) * v;
+    const Eigen::Vector2d normal = (std::cos(t) / a * u + std::sin(t) / b * v).normalized();
+    const auto inside = Bilinear(grey, p - options.contrast_offset_px * normal);
+    const auto outside = Bilinear(grey, p + options.contrast_offset_px * normal);
+    if (!inside || !outside) continue;
+    magnitudes.push_back(std::abs(*outside - *inside));
+    rings[0].push_back(*inside);
+    rings[1].push_back(*outside);
+  }
+  result.samples = static_cast<int>(magnitudes.size());
+  if (magnitudes.size() < 4) return result;
+  std::sort(magnitudes.begin(), magnitudes.end());
+  result.contrast_grey = magnitudes[(3 * magnitudes.size()) / 4];
+  // Differences of samples two apart (about 2 px: bilinear samples 1 px apart share pixels and
+  // would understate the noise) along each ring: mostly noise.
+  std::vector<double> steps;
+  for (const std::vector<double>& ring : rings) {
+    for (size_t k = 2; k < ring.size(); ++k) steps.push_back(ring[k] - ring[k - 2]);
+  }
+  const double median = Median(steps);
+  std::vector<double> deviations;
+  for (const double d : steps) deviations.push_back(std::abs(d - median));
+  result.noise_grey =
+      std::max(options.min_noise_grey, 1.4826 * Median(deviations) / std::numbers::sqrt2);
+  return result;
+}
+
 void PrimitiveScoringOptions::Check() const {
   const auto positive = [](double value, const char* field) {
     if (!(value > 0.0)) {
@@ -194,6 +247,10 @@ void PrimitiveScoringOptions::Check() const {
   positive(contrast_offset_px, "contrast_offset_px");
   non_negative(min_contrast_sigma, "min_contrast_sigma");
   positive(min_noise_grey, "min_noise_grey");
+  if (!(strong_contrast_sigma >= min_contrast_sigma)) {
+    throw std::invalid_argument(
+        "PrimitiveScoringOptions.strong_contrast_sigma must be >= min_contrast_sigma");
+  }
 }
 
 void PrimitiveCounts::Add(const PrimitiveCounts& other) {
@@ -204,12 +261,21 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   truth_lines_found_one_to_one += other.truth_lines_found_one_to_one;
   truth_lines_in_image += other.truth_lines_in_image;
   truth_lines_in_image_found += other.truth_lines_in_image_found;
+  truth_lines_found_joint += other.truth_lines_found_joint;
+  for (int k = 0; k < kContrastClasses; ++k) {
+    truth_lines_by_contrast[k] += other.truth_lines_by_contrast[k];
+    truth_lines_found_by_contrast[k] += other.truth_lines_found_by_contrast[k];
+  }
   truth_line_length_px += other.truth_line_length_px;
   covered_line_length_px += other.covered_line_length_px;
   detected_lines += other.detected_lines;
   true_detected_lines += other.true_detected_lines;
   truth_ellipses += other.truth_ellipses;
   truth_ellipses_found += other.truth_ellipses_found;
+  for (int k = 0; k < kContrastClasses; ++k) {
+    truth_ellipses_by_contrast[k] += other.truth_ellipses_by_contrast[k];
+    truth_ellipses_found_by_contrast[k] += other.truth_ellipses_found_by_contrast[k];
+  }
   truth_ellipses_excluded_hidden += other.truth_ellipses_excluded_hidden;
   truth_ellipses_excluded_small += other.truth_ellipses_excluded_small;
   truth_ellipses_excluded_thin += other.truth_ellipses_excluded_thin;
@@ -232,12 +298,23 @@ double PrimitiveCounts::LineRecallOneToOne() const {
 double PrimitiveCounts::LineRecallInImage() const {
   return Ratio(truth_lines_in_image_found, truth_lines_in_image);
 }
+double PrimitiveCounts::LineRecallJoint() const {
+  return Ratio(truth_lines_found_joint, truth_lines);
+}
+double PrimitiveCounts::LineRecallByContrast(ContrastClass contrast) const {
+  const int k = static_cast<int>(contrast);
+  return Ratio(truth_lines_found_by_contrast[k], truth_lines_by_contrast[k]);
+}
 double PrimitiveCounts::LineCoverage() const {
   return Ratio(covered_line_length_px, truth_line_length_px);
 }
 double PrimitiveCounts::LinePrecision() const { return Ratio(true_detected_lines, detected_lines); }
 double PrimitiveCounts::EllipseRecall() const {
   return Ratio(truth_ellipses_found, truth_ellipses);
+}
+double PrimitiveCounts::EllipseRecallByContrast(ContrastClass contrast) const {
+  const int k = static_cast<int>(contrast);
+  return Ratio(truth_ellipses_found_by_contrast[k], truth_ellipses_by_contrast[k]);
 }
 double PrimitiveCounts::EllipseRecallWithThin() const {
   return Ratio(truth_ellipses_with_thin_found, truth_ellipses + truth_ellipses_excluded_thin);
@@ -340,6 +417,7 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
       line_score.contrast = MeasureLineContrast(options, grey, piece.start, piece.end);
     }
     line_score.coverage = covered / piece.length;
+    line_score.found_joint = covered >= options.min_line_overlap * piece.length;
     line_score.compatible_detections = static_cast<int>(covered_piece[p].size());
     for (const auto& [t0, t1] : covered_piece[p]) {
       line_score.best_overlap = std::max(line_score.best_overlap, (t1 - t0) / piece.length);
@@ -351,7 +429,12 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
         line_score.contrast && line_score.contrast->Ratio() >= options.min_contrast_sigma;
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[piece.instance]]}) {
       counts->truth_lines += 1;
+      counts->truth_lines_found_joint += line_score.found_joint ? 1 : 0;
       counts->truth_lines_in_image += in_image ? 1 : 0;
+      if (line_score.contrast) {
+        counts->truth_lines_by_contrast[static_cast<int>(
+            ClassifyContrast(options, *line_score.contrast))] += 1;
+      }
       counts->truth_line_length_px += piece.length;
       counts->covered_line_length_px += covered;
     }
@@ -395,6 +478,10 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[match.instance]]}) {
       counts->truth_lines_found += 1;
       counts->truth_lines_in_image_found += in_image ? 1 : 0;
+      if (line_score.contrast) {
+        counts->truth_lines_found_by_contrast[static_cast<int>(
+            ClassifyContrast(options, *line_score.contrast))] += 1;
+      }
       counts->end_point_errors_px.push_back(match.end_errors_px[0]);
       counts->end_point_errors_px.push_back(match.end_errors_px[1]);
     }
@@ -415,6 +502,7 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     int instance, circle;
     Ellipse2d ellipse;
     bool visible, eligible, thin;
+    int contrast_class = -1;  // ContrastClass of an eligible circle when the image is given
   };
   std::vector<TruthEllipse> circles;
   for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
@@ -434,6 +522,13 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
       const bool eligible = shown && large && wide;
       const bool thin = shown && large && !wide;
       circles.push_back({i, c, *ellipse, visible > 0.0, eligible, thin});
+      if (eligible && !grey.empty()) {
+        circles.back().contrast_class = static_cast<int>(
+            ClassifyContrast(options, MeasureEllipseContrast(options, grey, *ellipse)));
+        for (PrimitiveCounts* count : counts) {
+          count->truth_ellipses_by_contrast[circles.back().contrast_class] += 1;
+        }
+      }
       for (PrimitiveCounts* count : counts) {
         count->truth_ellipses += eligible ? 1 : 0;
         count->truth_ellipses_excluded_hidden += shown ? 0 : 1;
@@ -510,8 +605,14 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
   }
   score.ellipse_matches = match_circles(false);
   for (const EllipseMatch& match : score.ellipse_matches) {
+    const auto circle = std::find_if(circles.begin(), circles.end(), [&](const TruthEllipse& t) {
+      return t.instance == match.instance && t.circle == match.circle;
+    });
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[match.instance]]}) {
       counts->truth_ellipses_found += 1;
+      if (circle->contrast_class >= 0) {
+        counts->truth_ellipses_found_by_contrast[circle->contrast_class] += 1;
+      }
       counts->centre_errors_px.push_back(match.centre_error_px);
       counts->axis_errors_px.push_back(match.axis_errors_px[0]);
       counts->axis_errors_px.push_back(match.axis_errors_px[1]);
@@ -520,12 +621,24 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
   return score;
 }
 
+std::ostream& operator<<(std::ostream& os, ContrastClass contrast) {
+  switch (contrast) {
+    case ContrastClass::kNone:
+      return os << "none";
+    case ContrastClass::kWeak:
+      return os << "weak";
+    case ContrastClass::kStrong:
+      return os << "strong";
+  }
+  return os << "ContrastClass(" << static_cast<int>(contrast) << ")";
+}
+
 std::ostream& operator<<(std::ostream& os, const PrimitiveCounts& counts) {
   return os << "PrimitiveCounts{" << counts.images << " images, lines " << counts.truth_lines_found
-            << "/" << counts.truth_lines << " found, " << counts.true_detected_lines << "/"
-            << counts.detected_lines << " detections true, median end error "
-            << Median(counts.end_point_errors_px) << " px; ellipses " << counts.truth_ellipses_found
-            << "/" << counts.truth_ellipses
+            << "/" << counts.truth_lines << " found (" << counts.truth_lines_found_joint
+            << " jointly), " << counts.true_detected_lines << "/" << counts.detected_lines
+            << " detections true, median end error " << Median(counts.end_point_errors_px)
+            << " px; ellipses " << counts.truth_ellipses_found << "/" << counts.truth_ellipses
             << " found (excluded: " << counts.truth_ellipses_excluded_hidden << " hidden, "
             << counts.truth_ellipses_excluded_small << " small, "
             << counts.truth_ellipses_excluded_thin << " thin), " << counts.true_detected_ellipses
@@ -550,9 +663,9 @@ std::ostream& operator<<(std::ostream& os, const TruthLineScore& score) {
   os << "TruthLineScore{instance " << score.instance << ", edge " << score.edge << ", piece "
      << score.piece << ", " << score.length_px << " px, ";
   if (score.contrast) os << *score.contrast << ", ";
-  return os << (score.found ? "found" : "missed") << ", best overlap " << score.best_overlap
-            << ", coverage " << score.coverage << ", " << score.compatible_detections
-            << " compatible}";
+  return os << (score.found ? "found" : "missed") << (score.found_joint ? ", covered" : "")
+            << ", best overlap " << score.best_overlap << ", coverage " << score.coverage << ", "
+            << score.compatible_detections << " compatible}";
 }
 
 std::ostream& operator<<(std::ostream& os, const EllipseMatch& match) {

@@ -92,7 +92,7 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     if (l.type == scenes::LightType::kTube) {
       tube.centre_mm = l.position_mm;
       tube.radius2_mm2 = l.radius_mm * l.radius_mm;
-      tube.inv_two_radius_length = 1.0 / (2.0 * l.radius_mm * l.length_mm);
+      tube.inv_two_radius = 1.0 / (2.0 * l.radius_mm);
     }
     tubes_.push_back(tube);
     Eigen::Vector3d low = Eigen::Vector3d::Constant(kInf);
@@ -198,19 +198,26 @@ std::optional<LightSample> LightSet::Sample(int light,
       return sample;
     }
     case scenes::LightType::kTube: {
-      // Area sampling of the arc of the cylinder that faces the point, with density ∝ cos φ over
-      // the arc (φ the angle from the direction towards the point): seen from afar, the arc's
-      // projected width, so every sample carries about the same radiance (a uniform φ makes
-      // samples near the silhouette nearly worthless, a per-sample spread of about 50 %).
+      // Area sampling of the surface facing the point, a product of two densities. Around the
+      // axis: the arc of the cylinder that faces the point, with density ∝ cos φ over the arc (φ
+      // the angle from the direction towards the point): seen from afar, the arc's projected
+      // width, so every sample carries about the same radiance (a uniform φ makes samples near
+      // the silhouette nearly worthless, a per-sample spread of about 50 %). Along the axis: the
+      // axial coordinate s (relative to the point's foot on the axis) by the angle θ it subtends,
+      // s = h tan θ with θ uniform between the angles of the two tube ends, h = d⊥ sin β =
+      // √(d⊥² − r²) (the distance to the tube's tangent lines; any h > 0 gives an exact density,
+      // this one is already at hand), density p(s) = h / (Δθ (h² + s²)): it cancels the 1 / d²
+      // falloff along the tube, where uniform s leaves it (samples far along a 1200 mm tube
+      // weigh several times those above the point).
       // Divisions and square roots are most of this function's time, and they sit on the path
-      // vertex's dependency chain: the formulas are arranged so that they run in two rounds of
-      // independent operations (d⊥ sin β, d⊥ cos φ and 1 / d⊥² first; then the distance, 1 / d²
-      // and the pdf's division), with the per-light constants of tubes_. The geometry stays in
+      // vertex's dependency chain: the formulas are arranged so that they run in few rounds of
+      // independent operations, with the per-light constants of tubes_. The geometry stays in
       // double: in float, samples at the silhouette would miss the exact ray–cylinder test.
       const TubeConstants& tube = tubes_[light];
       const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - tube.centre_mm;
-      const Eigen::Vector3d perp = v - v.dot(a) * a;
+      const double z_point = v.dot(a);
+      const Eigen::Vector3d perp = v - z_point * a;
       const double d_perp2 = perp.squaredNorm();
       if (!(d_perp2 > tube.radius2_mm2)) return std::nullopt;
       // sin φ = w sin β with w uniform in [−1, 1); sin β = √(1 − r² / d⊥²).
@@ -220,10 +227,22 @@ std::optional<LightSample> LightSet::Sample(int light,
       // d⊥ cos φ = √(d⊥² − (w d⊥ sin β)²), computed from d⊥² directly (not from h).
       const double c = std::sqrt(std::max(0.0, d_perp2 - w * w * h2));
       const double inv_d_perp2 = 1.0 / d_perp2;
+      // The tube's ends at s0 and s1 = s0 + L; Δθ = θ1 − θ0 ∈ (0, π) in one atan2 (tan of the
+      // difference), and s = h tan(θ0 + α) by the addition theorem, α = u.x Δθ. The
+      // denominator is √(h² + s0²) cos(θ0 + α) > 0.
+      const double s0 = -0.5 * l.length_mm - z_point;
+      const double span = std::atan2(l.length_mm * h, h2 + s0 * (s0 + l.length_mm));
+      const double alpha = u.x() * span;
+      const double sin_alpha = std::sin(alpha);
+      const double cos_alpha = std::cos(alpha);
+      const double s =
+          std::clamp(h * (s0 * cos_alpha + h * sin_alpha) / (h * cos_alpha - s0 * sin_alpha),
+                     s0,
+                     s0 + l.length_mm);
       // nq = cos φ e1 + sin φ e2 with e1 = perp / d⊥, e2 = a × e1.
       const Eigen::Vector3d nq = (c * perp + (w * h) * a.cross(perp)) * inv_d_perp2;
-      // q − point, with q = centre + (u.x − ½) L a + r nq.
-      const Eigen::Vector3d to_light = (u.x() - 0.5) * l.length_mm * a + l.radius_mm * nq - v;
+      // q − point, with q = centre + (z_point + s) a + r nq.
+      const Eigen::Vector3d to_light = s * a + l.radius_mm * nq - perp;
       const double d2 = to_light.squaredNorm();
       // cos_l · distance: the pdf needs no 1 / distance.
       const double cos_l_distance = -nq.dot(to_light);
@@ -232,10 +251,10 @@ std::optional<LightSample> LightSet::Sample(int light,
       const double inv_d2 = 1.0 / d2;
       sample.distance_mm = distance;
       sample.wi = to_light * (distance * inv_d2);
-      // d² cos φ / (2 sin β r L cos_l) with cos φ / sin β = c / h, cos_l = cos_l_distance /
-      // distance.
-      sample.pdf =
-          static_cast<float>(d2 * distance * c * tube.inv_two_radius_length / (h * cos_l_distance));
+      // Solid angle density d² p(s) p(φ) / (r cos_l) with p(φ) = cos φ / (2 sin β) = c / (2 h)
+      // and cos_l = cos_l_distance / distance: h cancels.
+      sample.pdf = static_cast<float>(d2 * distance * c * tube.inv_two_radius /
+                                      (span * (h2 + s * s) * cos_l_distance));
       return sample;
     }
     case scenes::LightType::kPoint: {
@@ -289,7 +308,8 @@ float LightSet::Pdf(int light,
       const TubeConstants& tube = tubes_[light];
       const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - tube.centre_mm;
-      const Eigen::Vector3d perp = v - v.dot(a) * a;
+      const double z_point = v.dot(a);
+      const Eigen::Vector3d perp = v - z_point * a;
       const double d_perp2 = perp.squaredNorm();
       if (!(d_perp2 > tube.radius2_mm2)) return 0.0f;
       const Eigen::Vector3d q = v + t_mm * wi;
@@ -298,11 +318,16 @@ float LightSet::Pdf(int light,
       const double cos_l_q = -q_perp.dot(wi);
       const double cos_phi_q_d = q_perp.dot(perp);
       if (!(cos_l_q > 0.0) || !(cos_phi_q_d > 0.0)) return 0.0f;
-      // d⊥ sin β = √(d⊥² − r²)
-      const double d_perp_sin_beta = std::sqrt(std::max(0.0, d_perp2 - tube.radius2_mm2));
-      // t² cos φ / (2 sin β r L cos_l) = t² (q⊥ · perp) / (d⊥ sin β 2 r L (−q⊥ · wi)).
-      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * tube.inv_two_radius_length /
-                                (d_perp_sin_beta * cos_l_q));
+      // h = d⊥ sin β = √(d⊥² − r²); the hit's axial coordinate from the point's foot.
+      const double h2 = std::max(0.0, d_perp2 - tube.radius2_mm2);
+      const double h = std::sqrt(h2);
+      const double s = t_mm * wi.dot(a);
+      const double s0 = -0.5 * l.length_mm - z_point;
+      const double span = std::atan2(l.length_mm * h, h2 + s0 * (s0 + l.length_mm));
+      // t² p(s) p(φ) / (r cos_l) with p(s) = h / (Δθ (h² + s²)), p(φ) = cos φ / (2 sin β):
+      // t² (q⊥ · perp) / (2 r Δθ (h² + s²) (−q⊥ · wi)).
+      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * tube.inv_two_radius /
+                                (span * (h2 + s * s) * cos_l_q));
     }
     case scenes::LightType::kPoint: {
       const double dc2 = (l.position_mm - point_mm).squaredNorm();

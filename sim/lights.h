@@ -53,7 +53,8 @@ class LightSet {
 
   // Samples light `light` as seen from `point_mm`; `normal` (unit, world) is the hemisphere that
   // the environment is sampled in (cosine-weighted). Nothing when the point cannot see the light.
-  // u.x runs along a tube's axis and a rectangle's `axis`.
+  // u.x runs along a tube's axis (by the angle the axial position subtends at the point) and a
+  // rectangle's `axis`.
   std::optional<LightSample> Sample(int light,
                                     const Eigen::Vector3d& point_mm,
                                     const Eigen::Vector3d& normal,
@@ -82,7 +83,7 @@ class LightSet {
   struct TubeConstants {
     Eigen::Vector3d centre_mm = Eigen::Vector3d::Zero();
     double radius2_mm2 = 0.0;
-    double inv_two_radius_length = 0.0;  // 1 / (2 r L), mm⁻²
+    double inv_two_radius = 0.0;  // 1 / (2 r), mm⁻¹
   };
 
   std::vector<scenes::Light> lights_;

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "sim/sampling.h"
 
@@ -110,6 +114,180 @@ TEST(LightSet, TubeSamplesCoverItsSolidAngle) {
   }
   const double expected = 2 * kPi * hits / kSamples;
   EXPECT_NEAR(SolidAngleBySampling(lights, point, 100000), expected, 0.02 * expected);
+}
+
+// Integrates Pdf (solid angle) over the part of the tube's surface the point sees, by the
+// midpoint rule in (φ, z) on the cylinder, converted to area density by cos_l / d².
+double TubePdfIntegral(const LightSet& lights, const Eigen::Vector3d& point, int grid) {
+  const scenes::Light l = Tube();
+  const Eigen::Vector3d a = l.axis.normalized();
+  const Eigen::Vector3d v = point - l.position_mm;
+  const Eigen::Vector3d perp = v - v.dot(a) * a;
+  const double d_perp = perp.norm();
+  const Eigen::Vector3d e1 = perp / d_perp;
+  const Eigen::Vector3d e2 = a.cross(e1);
+  const double phi_max = std::acos(l.radius_mm / d_perp);
+  const double dphi = 2 * phi_max / grid;
+  const double dz = l.length_mm / grid;
+  double sum = 0.0;
+  for (int i = 0; i < grid; ++i) {
+    const double phi = -phi_max + (i + 0.5) * dphi;
+    const Eigen::Vector3d n = std::cos(phi) * e1 + std::sin(phi) * e2;
+    for (int j = 0; j < grid; ++j) {
+      const double z = -0.5 * l.length_mm + (j + 0.5) * dz;
+      const Eigen::Vector3d q = l.position_mm + z * a + l.radius_mm * n;
+      const Eigen::Vector3d to_q = q - point;
+      const double t = to_q.norm();
+      const Eigen::Vector3d wi = to_q / t;
+      const double cos_l = -n.dot(wi);
+      if (!(cos_l > 0.0)) continue;
+      const double pdf = lights.Pdf(0, point, Eigen::Vector3d::UnitZ(), wi, t);
+      sum += pdf * cos_l / (t * t) * l.radius_mm * dphi * dz;
+    }
+  }
+  return sum;
+}
+
+TEST(LightSet, TubePdfIntegratesToOneOverTheVisibleSurface) {
+  const LightSet lights({Tube()});
+  // Under the tube, off to the side, beyond one end (axially outside the tube), and close.
+  for (const Eigen::Vector3d& point : {Eigen::Vector3d(30, -40, 0),
+                                       Eigen::Vector3d(-450, 600, 100),
+                                       Eigen::Vector3d(1100, 200, -50),
+                                       Eigen::Vector3d(0, 300, 850)}) {
+    EXPECT_NEAR(TubePdfIntegral(lights, point, 600), 1.0, 2e-3) << point.transpose();
+  }
+}
+
+// The axial coordinates of samples (where the sampled direction hits the tube) against the
+// density θ-uniform sampling promises: the fraction of samples between two axial positions is
+// the fraction of the angle Δθ between them, θ = atan(s / h).
+TEST(LightSet, TubeSamplesFollowTheAngleAlongTheAxis) {
+  const LightSet lights({Tube()});
+  const scenes::Light l = Tube();
+  for (const Eigen::Vector3d& point :
+       {Eigen::Vector3d(30, -40, 0), Eigen::Vector3d(1100, 200, -50)}) {
+    const Eigen::Vector3d v = point - l.position_mm;
+    const double z_point = v.x();  // the axis is x
+    const double h = std::sqrt((v - z_point * Eigen::Vector3d::UnitX()).squaredNorm() -
+                               l.radius_mm * l.radius_mm);
+    const auto theta = [&](double z) { return std::atan((z - z_point) / h); };
+    const double span = theta(0.5 * l.length_mm) - theta(-0.5 * l.length_mm);
+    constexpr int kBins = 24;
+    constexpr int kSamples = 48000;
+    std::vector<int> counts(kBins, 0);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
+    for (int i = 0; i < kSamples; ++i) {
+      const auto s =
+          lights.Sample(0, point, Eigen::Vector3d::UnitZ(), {uniform(rng), uniform(rng)});
+      ASSERT_TRUE(s.has_value());
+      const double z = (point + s->distance_mm * s->wi - l.position_mm).x();
+      const int bin = std::clamp(static_cast<int>((z / l.length_mm + 0.5) * kBins), 0, kBins - 1);
+      ++counts[bin];
+    }
+    for (int b = 0; b < kBins; ++b) {
+      const double z0 = (static_cast<double>(b) / kBins - 0.5) * l.length_mm;
+      const double z1 = (static_cast<double>(b + 1) / kBins - 0.5) * l.length_mm;
+      const double p = (theta(z1) - theta(z0)) / span;
+      const double expected = p * kSamples;
+      // 4.5 binomial standard deviations.
+      EXPECT_NEAR(counts[b], expected, 4.5 * std::sqrt(expected * (1 - p)))
+          << "bin " << b << " at " << point.transpose();
+    }
+  }
+}
+
+// The previous strategy, as a reference for the variance comparison: the axial coordinate
+// uniform over the length, the arc by cos φ as LightSet does. Returns radiance-free irradiance
+// weight cos_r / pdf (0 when the sample is below the receiver's horizon).
+double UniformLengthWeight(const Eigen::Vector3d& point,
+                           const Eigen::Vector3d& normal,
+                           const Eigen::Vector2d& u) {
+  const scenes::Light l = Tube();
+  const Eigen::Vector3d a = l.axis.normalized();
+  const Eigen::Vector3d v = point - l.position_mm;
+  const Eigen::Vector3d perp = v - v.dot(a) * a;
+  const double d_perp = perp.norm();
+  const double sin_beta = std::sqrt(1 - l.radius_mm * l.radius_mm / (d_perp * d_perp));
+  const double sin_phi = (2 * u.y() - 1) * sin_beta;
+  const double cos_phi = std::sqrt(1 - sin_phi * sin_phi);
+  const Eigen::Vector3d e1 = perp / d_perp;
+  const Eigen::Vector3d n = cos_phi * e1 + sin_phi * a.cross(e1);
+  const Eigen::Vector3d q = l.position_mm + (u.x() - 0.5) * l.length_mm * a + l.radius_mm * n;
+  const Eigen::Vector3d to_q = q - point;
+  const double d2 = to_q.squaredNorm();
+  const Eigen::Vector3d wi = to_q / std::sqrt(d2);
+  const double cos_l = -n.dot(wi);
+  const double pdf = d2 * cos_phi / (2 * sin_beta * l.radius_mm * l.length_mm * cos_l);
+  return std::max(0.0, normal.dot(wi)) / pdf;
+}
+
+// Irradiance E = ∫ L cos_r dω from a tube of unit radiance: LightSet's estimator Σ cos_r / pdf
+// against a midpoint-rule reference over the visible surface (within 5 standard errors), and its
+// variance against uniform-length sampling with the same random numbers at the same points
+// (measured: variance ratio 0.21–0.27).
+TEST(LightSet, TubeIrradianceEstimatorIsUnbiasedWithLowerVariance) {
+  scenes::Light tube = Tube();
+  tube.radiance = Eigen::Vector3d::Ones();
+  const LightSet lights({tube});
+  const Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d a = tube.axis.normalized();
+  for (const Eigen::Vector3d& point : {Eigen::Vector3d(30, -40, 0),
+                                       Eigen::Vector3d(-450, 600, 100),
+                                       Eigen::Vector3d(500, 250, 300)}) {
+    // Reference by the midpoint rule in (φ, z).
+    const Eigen::Vector3d v = point - tube.position_mm;
+    const Eigen::Vector3d perp = v - v.dot(a) * a;
+    const double d_perp = perp.norm();
+    const Eigen::Vector3d e1 = perp / d_perp;
+    const Eigen::Vector3d e2 = a.cross(e1);
+    const double phi_max = std::acos(tube.radius_mm / d_perp);
+    constexpr int kGrid = 800;
+    const double dphi = 2 * phi_max / kGrid;
+    const double dz = tube.length_mm / kGrid;
+    double reference = 0.0;
+    for (int i = 0; i < kGrid; ++i) {
+      const double phi = -phi_max + (i + 0.5) * dphi;
+      const Eigen::Vector3d n = std::cos(phi) * e1 + std::sin(phi) * e2;
+      for (int j = 0; j < kGrid; ++j) {
+        const Eigen::Vector3d q =
+            tube.position_mm + (-0.5 * tube.length_mm + (j + 0.5) * dz) * a + tube.radius_mm * n;
+        const Eigen::Vector3d to_q = q - point;
+        const double d2 = to_q.squaredNorm();
+        const Eigen::Vector3d wi = to_q / std::sqrt(d2);
+        reference += std::max(0.0, -n.dot(wi)) * std::max(0.0, normal.dot(wi)) / d2 *
+                     tube.radius_mm * dphi * dz;
+      }
+    }
+    constexpr int kSamples = 40000;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    double sum = 0.0, sum2 = 0.0, sum_uniform = 0.0, sum2_uniform = 0.0;
+    for (int i = 0; i < kSamples; ++i) {
+      const Eigen::Vector2d u(uniform(rng), uniform(rng));
+      const auto s = lights.Sample(0, point, normal, u.cast<float>());
+      const double x = s ? s->radiance[0] * std::max(0.0, normal.dot(s->wi)) / s->pdf : 0.0;
+      sum += x;
+      sum2 += x * x;
+      const double y = UniformLengthWeight(point, normal, u);
+      sum_uniform += y;
+      sum2_uniform += y * y;
+    }
+    const double mean = sum / kSamples;
+    const double variance = sum2 / kSamples - mean * mean;
+    const double mean_uniform = sum_uniform / kSamples;
+    const double variance_uniform = sum2_uniform / kSamples - mean_uniform * mean_uniform;
+    // Within 5 standard errors of the mean (0.2 % to 0.9 % of the reference here).
+    EXPECT_NEAR(mean, reference, 5 * std::sqrt(variance / kSamples)) << point.transpose();
+    EXPECT_NEAR(mean_uniform, reference, 5 * std::sqrt(variance_uniform / kSamples))
+        << point.transpose();
+    EXPECT_LT(variance, 0.5 * variance_uniform) << point.transpose();
+    std::cerr << "tube irradiance at " << point.transpose() << ": reference " << reference
+              << ", relative standard deviation per sample " << std::sqrt(variance) / reference
+              << " (angle) vs " << std::sqrt(variance_uniform) / reference
+              << " (uniform length), variance ratio " << variance / variance_uniform << "\n";
+  }
 }
 
 TEST(LightSet, RectangleEmitsOnlyOnItsFront) {

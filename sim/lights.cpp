@@ -204,11 +204,14 @@ std::optional<LightSample> LightSet::Sample(int light,
       // width, so every sample carries about the same radiance (a uniform φ makes samples near
       // the silhouette nearly worthless, a per-sample spread of about 50 %). Along the axis: the
       // axial coordinate s (relative to the point's foot on the axis) by the angle θ it subtends,
-      // s = h tan θ with θ uniform between the angles of the two tube ends, h = d⊥ sin β =
-      // √(d⊥² − r²) (the distance to the tube's tangent lines; any h > 0 gives an exact density,
-      // this one is already at hand), density p(s) = h / (Δθ (h² + s²)): it cancels the 1 / d²
-      // falloff along the tube, where uniform s leaves it (samples far along a 1200 mm tube
-      // weigh several times those above the point).
+      // s = h tan θ, h = d⊥ sin β = √(d⊥² − r²) (the distance to the tube's tangent lines; any
+      // h > 0 gives an exact density, this one is already at hand), with x = sin θ uniform
+      // between the two tube ends: p(s) = h² / (Δx (h² + s²)^{3/2}). A strip ds of the tube
+      // subtends 2 r cos θ ds / d² = 2 r h ds / (h² + s²)^{3/2} (the foreshortened strip over the
+      // squared distance), so the samples are nearly uniform in solid angle; uniform s leaves the
+      // 1 / d² falloff along the tube (samples far along a 1200 mm tube weigh several times
+      // those above the point), uniform θ leaves a factor cos θ. Unlike θ itself, sin θ needs no
+      // atan2 and sin/cos: x = s / √(h² + s²), s = h x / √(1 − x²).
       // Divisions and square roots are most of this function's time, and they sit on the path
       // vertex's dependency chain: the formulas are arranged so that they run in few rounds of
       // independent operations, with the per-light constants of tubes_. The geometry stays in
@@ -227,18 +230,16 @@ std::optional<LightSample> LightSet::Sample(int light,
       // d⊥ cos φ = √(d⊥² − (w d⊥ sin β)²), computed from d⊥² directly (not from h).
       const double c = std::sqrt(std::max(0.0, d_perp2 - w * w * h2));
       const double inv_d_perp2 = 1.0 / d_perp2;
-      // The tube's ends at s0 and s1 = s0 + L; Δθ = θ1 − θ0 ∈ (0, π) in one atan2 (tan of the
-      // difference), and s = h tan(θ0 + α) by the addition theorem, α = u.x Δθ. The
-      // denominator is √(h² + s0²) cos(θ0 + α) > 0.
+      // The tube's ends at s0 and s1 = s0 + L, at sines x0 and x1; √(h² + s_i²) does not wait for
+      // h.
       const double s0 = -0.5 * l.length_mm - z_point;
-      const double span = std::atan2(l.length_mm * h, h2 + s0 * (s0 + l.length_mm));
-      const double alpha = u.x() * span;
-      const double sin_alpha = std::sin(alpha);
-      const double cos_alpha = std::cos(alpha);
-      const double s =
-          std::clamp(h * (s0 * cos_alpha + h * sin_alpha) / (h * cos_alpha - s0 * sin_alpha),
-                     s0,
-                     s0 + l.length_mm);
+      const double s1 = s0 + l.length_mm;
+      const double x0 = s0 / std::sqrt(h2 + s0 * s0);
+      const double x1 = s1 / std::sqrt(h2 + s1 * s1);
+      const double x = x0 + u.x() * (x1 - x0);
+      const double k2 = 1.0 - x * x;  // cos² θ, > 0
+      const double k = std::sqrt(k2);
+      const double s = std::clamp(h * x / k, s0, s1);
       // nq = cos φ e1 + sin φ e2 with e1 = perp / d⊥, e2 = a × e1.
       const Eigen::Vector3d nq = (c * perp + (w * h) * a.cross(perp)) * inv_d_perp2;
       // q − point, with q = centre + (z_point + s) a + r nq.
@@ -251,10 +252,10 @@ std::optional<LightSample> LightSet::Sample(int light,
       const double inv_d2 = 1.0 / d2;
       sample.distance_mm = distance;
       sample.wi = to_light * (distance * inv_d2);
-      // Solid angle density d² p(s) p(φ) / (r cos_l) with p(φ) = cos φ / (2 sin β) = c / (2 h)
-      // and cos_l = cos_l_distance / distance: h cancels.
-      sample.pdf = static_cast<float>(d2 * distance * c * tube.inv_two_radius /
-                                      (span * (h2 + s * s) * cos_l_distance));
+      // Solid angle density d² p(s) p(φ) / (r cos_l) with p(φ) = cos φ / (2 sin β) = c / (2 h),
+      // cos_l = cos_l_distance / distance and p(s) = k³ / (h Δx) (h² + s² = h² / k²).
+      sample.pdf = static_cast<float>(d2 * distance * c * k2 * k * tube.inv_two_radius /
+                                      ((x1 - x0) * h2 * cos_l_distance));
       return sample;
     }
     case scenes::LightType::kPoint: {
@@ -323,11 +324,13 @@ float LightSet::Pdf(int light,
       const double h = std::sqrt(h2);
       const double s = t_mm * wi.dot(a);
       const double s0 = -0.5 * l.length_mm - z_point;
-      const double span = std::atan2(l.length_mm * h, h2 + s0 * (s0 + l.length_mm));
-      // t² p(s) p(φ) / (r cos_l) with p(s) = h / (Δθ (h² + s²)), p(φ) = cos φ / (2 sin β):
-      // t² (q⊥ · perp) / (2 r Δθ (h² + s²) (−q⊥ · wi)).
-      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * tube.inv_two_radius /
-                                (span * (h2 + s * s) * cos_l_q));
+      const double s1 = s0 + l.length_mm;
+      const double span = s1 / std::sqrt(h2 + s1 * s1) - s0 / std::sqrt(h2 + s0 * s0);  // Δx
+      const double m = h2 + s * s;
+      // t² p(s) p(φ) / (r cos_l) with p(s) = h² / (Δx m^{3/2}), m = h² + s², p(φ) = cos φ /
+      // (2 sin β): t² (q⊥ · perp) h / (2 r Δx m^{3/2} (−q⊥ · wi)).
+      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * h * tube.inv_two_radius /
+                                (span * m * std::sqrt(m) * cos_l_q));
     }
     case scenes::LightType::kPoint: {
       const double dc2 = (l.position_mm - point_mm).squaredNorm();

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <numbers>
@@ -160,19 +161,21 @@ TEST(LightSet, TubePdfIntegratesToOneOverTheVisibleSurface) {
 }
 
 // The axial coordinates of samples (where the sampled direction hits the tube) against the
-// density θ-uniform sampling promises: the fraction of samples between two axial positions is
-// the fraction of the angle Δθ between them, θ = atan(s / h).
-TEST(LightSet, TubeSamplesFollowTheAngleAlongTheAxis) {
+// density LightSet promises: the fraction of samples between two axial positions is the fraction
+// of Δx, x = sin θ = s / √(h² + s²) between them (s from the point's foot on the axis).
+TEST(LightSet, TubeSamplesFollowTheSineOfTheAngleAlongTheAxis) {
   const LightSet lights({Tube()});
   const scenes::Light l = Tube();
   for (const Eigen::Vector3d& point :
        {Eigen::Vector3d(30, -40, 0), Eigen::Vector3d(1100, 200, -50)}) {
     const Eigen::Vector3d v = point - l.position_mm;
     const double z_point = v.x();  // the axis is x
-    const double h = std::sqrt((v - z_point * Eigen::Vector3d::UnitX()).squaredNorm() -
-                               l.radius_mm * l.radius_mm);
-    const auto theta = [&](double z) { return std::atan((z - z_point) / h); };
-    const double span = theta(0.5 * l.length_mm) - theta(-0.5 * l.length_mm);
+    const double h2 =
+        (v - z_point * Eigen::Vector3d::UnitX()).squaredNorm() - l.radius_mm * l.radius_mm;
+    const auto sine = [&](double z) {
+      return (z - z_point) / std::sqrt(h2 + (z - z_point) * (z - z_point));
+    };
+    const double span = sine(0.5 * l.length_mm) - sine(-0.5 * l.length_mm);
     constexpr int kBins = 24;
     constexpr int kSamples = 48000;
     std::vector<int> counts(kBins, 0);
@@ -189,7 +192,7 @@ TEST(LightSet, TubeSamplesFollowTheAngleAlongTheAxis) {
     for (int b = 0; b < kBins; ++b) {
       const double z0 = (static_cast<double>(b) / kBins - 0.5) * l.length_mm;
       const double z1 = (static_cast<double>(b + 1) / kBins - 0.5) * l.length_mm;
-      const double p = (theta(z1) - theta(z0)) / span;
+      const double p = (sine(z1) - sine(z0)) / span;
       const double expected = p * kSamples;
       // 4.5 binomial standard deviations.
       EXPECT_NEAR(counts[b], expected, 4.5 * std::sqrt(expected * (1 - p)))
@@ -198,35 +201,52 @@ TEST(LightSet, TubeSamplesFollowTheAngleAlongTheAxis) {
   }
 }
 
-// The previous strategy, as a reference for the variance comparison: the axial coordinate
-// uniform over the length, the arc by cos φ as LightSet does. Returns radiance-free irradiance
-// weight cos_r / pdf (0 when the sample is below the receiver's horizon).
-double UniformLengthWeight(const Eigen::Vector3d& point,
-                           const Eigen::Vector3d& normal,
-                           const Eigen::Vector2d& u) {
+// Other strategies for the axial coordinate, as references for the variance comparison, with the
+// arc by cos φ as LightSet samples it.
+enum class Axial { kUniformLength, kUniformAngle };
+
+// The irradiance weight cos_r / pdf of one sample of `axial` (0 below the receiver's horizon).
+double ReferenceWeight(Axial axial,
+                       const Eigen::Vector3d& point,
+                       const Eigen::Vector3d& normal,
+                       const Eigen::Vector2d& u) {
   const scenes::Light l = Tube();
   const Eigen::Vector3d a = l.axis.normalized();
   const Eigen::Vector3d v = point - l.position_mm;
-  const Eigen::Vector3d perp = v - v.dot(a) * a;
+  const double z_point = v.dot(a);
+  const Eigen::Vector3d perp = v - z_point * a;
   const double d_perp = perp.norm();
   const double sin_beta = std::sqrt(1 - l.radius_mm * l.radius_mm / (d_perp * d_perp));
   const double sin_phi = (2 * u.y() - 1) * sin_beta;
   const double cos_phi = std::sqrt(1 - sin_phi * sin_phi);
   const Eigen::Vector3d e1 = perp / d_perp;
   const Eigen::Vector3d n = cos_phi * e1 + sin_phi * a.cross(e1);
-  const Eigen::Vector3d q = l.position_mm + (u.x() - 0.5) * l.length_mm * a + l.radius_mm * n;
+  double z = 0.0, pdf_z = 0.0;
+  if (axial == Axial::kUniformLength) {
+    z = (u.x() - 0.5) * l.length_mm;
+    pdf_z = 1.0 / l.length_mm;
+  } else {
+    // s = h tan θ, θ uniform between the ends.
+    const double h = d_perp * sin_beta;
+    const double theta0 = std::atan((-0.5 * l.length_mm - z_point) / h);
+    const double theta1 = std::atan((0.5 * l.length_mm - z_point) / h);
+    const double s = h * std::tan(theta0 + u.x() * (theta1 - theta0));
+    z = z_point + s;
+    pdf_z = h / ((theta1 - theta0) * (h * h + s * s));
+  }
+  const Eigen::Vector3d q = l.position_mm + z * a + l.radius_mm * n;
   const Eigen::Vector3d to_q = q - point;
   const double d2 = to_q.squaredNorm();
   const Eigen::Vector3d wi = to_q / std::sqrt(d2);
   const double cos_l = -n.dot(wi);
-  const double pdf = d2 * cos_phi / (2 * sin_beta * l.radius_mm * l.length_mm * cos_l);
+  const double pdf = d2 * pdf_z * cos_phi / (2 * sin_beta * l.radius_mm * cos_l);
   return std::max(0.0, normal.dot(wi)) / pdf;
 }
 
 // Irradiance E = ∫ L cos_r dω from a tube of unit radiance: LightSet's estimator Σ cos_r / pdf
-// against a midpoint-rule reference over the visible surface (within 5 standard errors), and its
-// variance against uniform-length sampling with the same random numbers at the same points
-// (measured: variance ratio 0.21–0.27).
+// and those of uniform-length and uniform-angle sampling (same random numbers) against a
+// midpoint-rule reference over the visible surface (within 5 standard errors), and their
+// variances (measured: LightSet 0.06–0.09 × uniform length, uniform angle 0.21–0.27 ×).
 TEST(LightSet, TubeIrradianceEstimatorIsUnbiasedWithLowerVariance) {
   scenes::Light tube = Tube();
   tube.radiance = Eigen::Vector3d::Ones();
@@ -263,30 +283,35 @@ TEST(LightSet, TubeIrradianceEstimatorIsUnbiasedWithLowerVariance) {
     constexpr int kSamples = 40000;
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
-    double sum = 0.0, sum2 = 0.0, sum_uniform = 0.0, sum2_uniform = 0.0;
+    // Sums of weights and squared weights: LightSet, uniform length, uniform angle.
+    std::array<double, 3> sum{}, sum2{};
     for (int i = 0; i < kSamples; ++i) {
       const Eigen::Vector2d u(uniform(rng), uniform(rng));
       const auto s = lights.Sample(0, point, normal, u.cast<float>());
-      const double x = s ? s->radiance[0] * std::max(0.0, normal.dot(s->wi)) / s->pdf : 0.0;
-      sum += x;
-      sum2 += x * x;
-      const double y = UniformLengthWeight(point, normal, u);
-      sum_uniform += y;
-      sum2_uniform += y * y;
+      const std::array<double, 3> x = {
+          s ? s->radiance[0] * std::max(0.0, normal.dot(s->wi)) / s->pdf : 0.0,
+          ReferenceWeight(Axial::kUniformLength, point, normal, u),
+          ReferenceWeight(Axial::kUniformAngle, point, normal, u)};
+      for (int k = 0; k < 3; ++k) {
+        sum[k] += x[k];
+        sum2[k] += x[k] * x[k];
+      }
     }
-    const double mean = sum / kSamples;
-    const double variance = sum2 / kSamples - mean * mean;
-    const double mean_uniform = sum_uniform / kSamples;
-    const double variance_uniform = sum2_uniform / kSamples - mean_uniform * mean_uniform;
-    // Within 5 standard errors of the mean (0.2 % to 0.9 % of the reference here).
-    EXPECT_NEAR(mean, reference, 5 * std::sqrt(variance / kSamples)) << point.transpose();
-    EXPECT_NEAR(mean_uniform, reference, 5 * std::sqrt(variance_uniform / kSamples))
-        << point.transpose();
-    EXPECT_LT(variance, 0.5 * variance_uniform) << point.transpose();
+    std::array<double, 3> variance{};
+    for (int k = 0; k < 3; ++k) {
+      const double mean = sum[k] / kSamples;
+      variance[k] = sum2[k] / kSamples - mean * mean;
+      EXPECT_NEAR(mean, reference, 5 * std::sqrt(variance[k] / kSamples))
+          << "estimator " << k << " at " << point.transpose();
+    }
+    EXPECT_LT(variance[0], 0.2 * variance[1]) << point.transpose();
+    EXPECT_LT(variance[0], 0.5 * variance[2]) << point.transpose();
     std::cerr << "tube irradiance at " << point.transpose() << ": reference " << reference
-              << ", relative standard deviation per sample " << std::sqrt(variance) / reference
-              << " (angle) vs " << std::sqrt(variance_uniform) / reference
-              << " (uniform length), variance ratio " << variance / variance_uniform << "\n";
+              << "; relative standard deviation per sample " << std::sqrt(variance[0]) / reference
+              << " (sin θ uniform), " << std::sqrt(variance[1]) / reference << " (uniform length), "
+              << std::sqrt(variance[2]) / reference
+              << " (θ uniform); variance ratios to uniform length " << variance[0] / variance[1]
+              << ", " << variance[2] / variance[1] << "\n";
   }
 }
 

@@ -230,16 +230,20 @@ std::optional<LightSample> LightSet::Sample(int light,
       // d⊥ cos φ = √(d⊥² − (w d⊥ sin β)²), computed from d⊥² directly (not from h).
       const double c = std::sqrt(std::max(0.0, d_perp2 - w * w * h2));
       const double inv_d_perp2 = 1.0 / d_perp2;
-      // The tube's ends at s0 and s1 = s0 + L, at sines x0 and x1; √(h² + s_i²) does not wait for
-      // h.
+      // The tube's ends at s0 and s1 = s0 + L, at sines x_i = s_i / R_i, R_i = √(h² + s_i²).
+      // Without divisions on the way to s: with X = x R0 R1 = (1 − u) s0 R1 + u s1 R0 and
+      // D = Δx R0 R1 = s1 R0 − s0 R1, cos² θ = 1 − x² = Q / P for P = (R0 R1)² and
+      // Q = (R0 R1 − X)(R0 R1 + X), so s = h x / cos θ = h X / √Q.
       const double s0 = -0.5 * l.length_mm - z_point;
       const double s1 = s0 + l.length_mm;
-      const double x0 = s0 / std::sqrt(h2 + s0 * s0);
-      const double x1 = s1 / std::sqrt(h2 + s1 * s1);
-      const double x = x0 + u.x() * (x1 - x0);
-      const double k2 = 1.0 - x * x;  // cos² θ, > 0
-      const double k = std::sqrt(k2);
-      const double s = std::clamp(h * x / k, s0, s1);
+      const double r0 = std::sqrt(h2 + s0 * s0);
+      const double r1 = std::sqrt(h2 + s1 * s1);
+      const double r01 = r0 * r1;
+      const double big_x = (1.0 - u.x()) * (s0 * r1) + u.x() * (s1 * r0);
+      const double big_d = s1 * r0 - s0 * r1;
+      const double big_q = (r01 - big_x) * (r01 + big_x);  // > 0
+      const double sqrt_q = std::sqrt(big_q);
+      const double s = std::clamp(h * big_x / sqrt_q, s0, s1);
       // nq = cos φ e1 + sin φ e2 with e1 = perp / d⊥, e2 = a × e1.
       const Eigen::Vector3d nq = (c * perp + (w * h) * a.cross(perp)) * inv_d_perp2;
       // q − point, with q = centre + (z_point + s) a + r nq.
@@ -249,13 +253,17 @@ std::optional<LightSample> LightSet::Sample(int light,
       const double cos_l_distance = -nq.dot(to_light);
       if (!(cos_l_distance > 0.0) || !(c > 0.0)) return std::nullopt;
       const double distance = std::sqrt(d2);
-      const double inv_d2 = 1.0 / d2;
+      // Solid angle density d² p(s) p(φ) / (r cos_l) with p(φ) = cos φ / (2 sin β) = c / (2 h),
+      // cos_l = cos_l_distance / distance and p(s) = cos³ θ / (h Δx) = Q √Q / (P D h). Its
+      // denominator and d² share one reciprocal (∝ length¹¹: about 1e33 at metre scale, far
+      // from double's range).
+      const double pdf_denominator = r01 * r01 * big_d * h2 * cos_l_distance;
+      const double inv_both = 1.0 / (pdf_denominator * d2);
+      const double inv_d2 = pdf_denominator * inv_both;
       sample.distance_mm = distance;
       sample.wi = to_light * (distance * inv_d2);
-      // Solid angle density d² p(s) p(φ) / (r cos_l) with p(φ) = cos φ / (2 sin β) = c / (2 h),
-      // cos_l = cos_l_distance / distance and p(s) = k³ / (h Δx) (h² + s² = h² / k²).
-      sample.pdf = static_cast<float>(d2 * distance * c * k2 * k * tube.inv_two_radius /
-                                      ((x1 - x0) * h2 * cos_l_distance));
+      sample.pdf = static_cast<float>(d2 * d2 * distance * c * big_q * sqrt_q *
+                                      tube.inv_two_radius * inv_both);
       return sample;
     }
     case scenes::LightType::kPoint: {
@@ -325,12 +333,13 @@ float LightSet::Pdf(int light,
       const double s = t_mm * wi.dot(a);
       const double s0 = -0.5 * l.length_mm - z_point;
       const double s1 = s0 + l.length_mm;
-      const double span = s1 / std::sqrt(h2 + s1 * s1) - s0 / std::sqrt(h2 + s0 * s0);  // Δx
+      const double r0 = std::sqrt(h2 + s0 * s0);
+      const double r1 = std::sqrt(h2 + s1 * s1);
       const double m = h2 + s * s;
-      // t² p(s) p(φ) / (r cos_l) with p(s) = h² / (Δx m^{3/2}), m = h² + s², p(φ) = cos φ /
-      // (2 sin β): t² (q⊥ · perp) h / (2 r Δx m^{3/2} (−q⊥ · wi)).
-      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * h * tube.inv_two_radius /
-                                (span * m * std::sqrt(m) * cos_l_q));
+      // t² p(s) p(φ) / (r cos_l) with p(s) = h² / (Δx m^{3/2}), m = h² + s², Δx = D / (R0 R1),
+      // p(φ) = cos φ / (2 sin β): t² (q⊥ · perp) h R0 R1 / (2 r D m^{3/2} (−q⊥ · wi)).
+      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * h * r0 * r1 * tube.inv_two_radius /
+                                ((s1 * r0 - s0 * r1) * m * std::sqrt(m) * cos_l_q));
     }
     case scenes::LightType::kPoint: {
       const double dc2 = (l.position_mm - point_mm).squaredNorm();

@@ -238,32 +238,41 @@ std::optional<LightSample> LightSet::Sample(int light,
       const double s1 = s0 + l.length_mm;
       const double r0 = std::sqrt(h2 + s0 * s0);
       const double r1 = std::sqrt(h2 + s1 * s1);
+      // nq = cos φ e1 + sin φ e2 with e1 = perp / d⊥, e2 = a × e1; it is ⟂ a.
+      const Eigen::Vector3d nq = (c * perp + (w * h) * a.cross(perp)) * inv_d_perp2;
+      // q − point = s a + b, with q = centre + (z_point + s) a + r nq and b = r nq − perp ⟂ a:
+      // the part of the sample that does not depend on s.
+      const Eigen::Vector3d b = l.radius_mm * nq - perp;
+      // cos_l · distance = −nq · (s a + b) = −nq · b: known before s, the pdf needs no
+      // 1 / distance.
+      const double cos_l_distance = -nq.dot(b);
+      if (!(cos_l_distance > 0.0) || !(c > 0.0)) return std::nullopt;
+      const double m = b.squaredNorm();
       const double r01 = r0 * r1;
       const double big_x = (1.0 - u.x()) * (s0 * r1) + u.x() * (s1 * r0);
       const double big_d = s1 * r0 - s0 * r1;
       const double big_q = (r01 - big_x) * (r01 + big_x);  // > 0
       const double sqrt_q = std::sqrt(big_q);
-      const double s = std::clamp(h * big_x / sqrt_q, s0, s1);
-      // nq = cos φ e1 + sin φ e2 with e1 = perp / d⊥, e2 = a × e1.
-      const Eigen::Vector3d nq = (c * perp + (w * h) * a.cross(perp)) * inv_d_perp2;
-      // q − point, with q = centre + (z_point + s) a + r nq.
-      const Eigen::Vector3d to_light = s * a + l.radius_mm * nq - perp;
-      const double d2 = to_light.squaredNorm();
-      // cos_l · distance: the pdf needs no 1 / distance.
-      const double cos_l_distance = -nq.dot(to_light);
-      if (!(cos_l_distance > 0.0) || !(c > 0.0)) return std::nullopt;
-      const double distance = std::sqrt(d2);
+      // s = h X / √Q is never formed: with d² = s² + m = N / Q for N = h² X² + m Q, the distance
+      // is √N / √Q and wi = (s a + b) / distance = (h X a + √Q b) / √N, so √Q and √N run side by
+      // side and s needs no division of its own. (X lies between s0 R1 and s1 R0, so s lies
+      // between the tube's ends up to rounding, which only moves the shadow ray's end.)
+      const double hx = h * big_x;
+      const double big_n = hx * hx + m * big_q;
+      const double sqrt_n = std::sqrt(big_n);
       // Solid angle density d² p(s) p(φ) / (r cos_l) with p(φ) = cos φ / (2 sin β) = c / (2 h),
-      // cos_l = cos_l_distance / distance and p(s) = cos³ θ / (h Δx) = Q √Q / (P D h). Its
-      // denominator and d² share one reciprocal (∝ length¹¹: about 1e33 at metre scale, far
-      // from double's range).
+      // cos_l = cos_l_distance / distance and p(s) = cos³ θ / (h Δx) = Q √Q / (P D h), P =
+      // (R0 R1)²: with d² = N / Q and distance = √N / √Q it is N √N c / (2 r P D h²
+      // cos_l_distance). The three reciprocals (1 / √N for wi, 1 / √Q for the distance, and the
+      // pdf's denominator's) share one division (the product ∝ length¹⁵: about 1e45 at metre scale,
+      // far from double's range).
       const double pdf_denominator = r01 * r01 * big_d * h2 * cos_l_distance;
-      const double inv_both = 1.0 / (pdf_denominator * d2);
-      const double inv_d2 = pdf_denominator * inv_both;
-      sample.distance_mm = distance;
-      sample.wi = to_light * (distance * inv_d2);
-      sample.pdf = static_cast<float>(d2 * d2 * distance * c * big_q * sqrt_q *
-                                      tube.inv_two_radius * inv_both);
+      const double sqrt_nq = sqrt_n * sqrt_q;
+      const double inv_all = 1.0 / (sqrt_nq * pdf_denominator);
+      const double inv_sqrt_n = sqrt_q * pdf_denominator * inv_all;
+      sample.distance_mm = sqrt_n * sqrt_n * pdf_denominator * inv_all;
+      sample.wi = (hx * a + sqrt_q * b) * inv_sqrt_n;
+      sample.pdf = static_cast<float>(big_n * c * tube.inv_two_radius * sqrt_nq * sqrt_n * inv_all);
       return sample;
     }
     case scenes::LightType::kPoint: {

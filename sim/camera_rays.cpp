@@ -67,21 +67,6 @@ std::optional<Eigen::Vector2d> CameraRays::UndistortedNormalised(
          fy * ((1 - fx) * table_[k01] + fx * table_[k11]);
 }
 
-std::optional<Eigen::Vector3d> CameraRays::DirectionInCam(const Eigen::Vector2d& pixel) const {
-  const auto normalised = UndistortedNormalised(pixel);
-  if (!normalised) return std::nullopt;
-  return Eigen::Vector3d(normalised->x(), normalised->y(), 1.0).normalized();
-}
-
-std::optional<Ray> CameraRays::RayThrough(const Eigen::Vector2d& pixel) const {
-  const auto direction_in_cam = DirectionInCam(pixel);
-  if (!direction_in_cam) return std::nullopt;
-  Ray ray;
-  ray.origin_mm = centre_in_world_;
-  ray.direction = world_from_cam_rotation_ * *direction_in_cam;
-  return ray;
-}
-
 double MaxUndistortionTableError(const CameraRays& rays, int samples_per_axis) {
   const scenes::PinholeCamera& camera = rays.Camera();
   double max_error_px = 0.0;

@@ -37,10 +37,24 @@ class CameraRays {
 
   // The world-frame ray (origin at the camera centre, mm; unit direction) through the distorted
   // pixel position `pixel`.
-  std::optional<Ray> RayThrough(const Eigen::Vector2d& pixel) const;
+  // Inline: the renderer calls it for every sample, and a ray returned from another translation
+  // unit reaches the caller through memory written field by field, whose reload as wider words
+  // cannot be store-forwarded (a stall of some 15 cycles per camera ray).
+  std::optional<Ray> RayThrough(const Eigen::Vector2d& pixel) const {
+    const auto direction_in_cam = DirectionInCam(pixel);
+    if (!direction_in_cam) return std::nullopt;
+    Ray ray;
+    ray.origin_mm = centre_in_world_;
+    ray.direction = world_from_cam_rotation_ * *direction_in_cam;
+    return ray;
+  }
 
   // Unit direction in the camera frame through the distorted pixel position `pixel`.
-  std::optional<Eigen::Vector3d> DirectionInCam(const Eigen::Vector2d& pixel) const;
+  std::optional<Eigen::Vector3d> DirectionInCam(const Eigen::Vector2d& pixel) const {
+    const auto normalised = UndistortedNormalised(pixel);
+    if (!normalised) return std::nullopt;
+    return Eigen::Vector3d(normalised->x(), normalised->y(), 1.0).normalized();
+  }
 
   const scenes::PinholeCamera& Camera() const { return camera_; }
 

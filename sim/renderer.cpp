@@ -246,6 +246,11 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
       PathStats stats;
       std::int64_t camera_rays = 0;
       std::int64_t truth_rays = 0;
+      // The camera rays of a batch. Only their origins and directions are written per sample:
+      // t_near and t_far stay as Ray initialises them, as for every camera ray (GCC builds that
+      // pair on the stack with two 8-byte stores and copies it as one 16-byte word, which
+      // cannot be store-forwarded: a stall per camera ray).
+      std::array<Ray, kCameraBatch> batch_rays;
       const int x0 = (t % tiles_x) * tile;
       const int y0 = (t / tiles_x) * tile;
       for (int y = y0; y < std::min(y0 + tile, height); ++y) {
@@ -279,7 +284,6 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           Rgb sum = Rgb::Zero();
           for (int first = 0; first < spp; first += kCameraBatch) {
             const int end = std::min(spp, first + kCameraBatch);
-            std::array<Ray, kCameraBatch> batch_rays;
             std::array<int, kCameraBatch> batch_sample;
             std::array<std::optional<RayHit>, kCameraBatch> batch_hits;
             int n = 0;
@@ -295,7 +299,8 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               const auto ray =
                   rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
               if (!ray) continue;
-              batch_rays[n] = *ray;
+              batch_rays[n].origin_mm = ray->origin_mm;
+              batch_rays[n].direction = ray->direction;
               batch_sample[n] = s;
               ++n;
             }

@@ -5,9 +5,14 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace palletlab::sim {
 namespace {
@@ -38,8 +43,30 @@ inline void CheckRay(const Ray& ray) {
   }
 }
 
-RTCRay ToEmbree(const Ray& ray) {
-  RTCRay r{};
+// Embree's float ray of `ray`, written straight into `r` (Embree's own layout).
+// Embree loads the ray as 16-byte words (origin and t_near, direction and time, t_far to flags),
+// so each word is stored whole, here in one SSE store: a word written as several smaller stores
+// (a struct built field by field, then copied) cannot be store-forwarded to Embree's load, a
+// stall of some 15 cycles per ray. Hand-written with SSE2 intrinsics (the x86-64 baseline)
+// because the compiler does not merge the stores itself.
+void StoreEmbreeRay(const Ray& ray, RTCRay& r) {
+  // Embree needs a finite-or-infinite float; clamp doubles beyond float range to infinity.
+  const float t_far =
+      ray.t_far > 3.0e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(ray.t_far);
+#if defined(__SSE2__)
+  static_assert(offsetof(RTCRay, tnear) == offsetof(RTCRay, org_x) + 12 &&
+                offsetof(RTCRay, time) == offsetof(RTCRay, dir_x) + 12 &&
+                offsetof(RTCRay, flags) == offsetof(RTCRay, tfar) + 12 && alignof(RTCRay) >= 16);
+  const __m128 org_xy = _mm_cvtpd_ps(_mm_loadu_pd(ray.origin_mm.data()));
+  const __m128 org_zt = _mm_cvtpd_ps(_mm_set_pd(ray.t_near, ray.origin_mm.z()));
+  _mm_store_ps(&r.org_x, _mm_movelh_ps(org_xy, org_zt));
+  const __m128 dir_xy = _mm_cvtpd_ps(_mm_loadu_pd(ray.direction.data()));
+  const __m128 dir_z0 = _mm_cvtpd_ps(_mm_set_pd(0.0, ray.direction.z()));  // time 0
+  _mm_store_ps(&r.dir_x, _mm_movelh_ps(dir_xy, dir_z0));
+  // t_far, mask (all), id 0, flags 0.
+  _mm_store_ps(&r.tfar, _mm_castsi128_ps(_mm_setr_epi32(std::bit_cast<int>(t_far), -1, 0, 0)));
+#else
+  r = RTCRay{};
   r.org_x = static_cast<float>(ray.origin_mm.x());
   r.org_y = static_cast<float>(ray.origin_mm.y());
   r.org_z = static_cast<float>(ray.origin_mm.z());
@@ -47,12 +74,31 @@ RTCRay ToEmbree(const Ray& ray) {
   r.dir_y = static_cast<float>(ray.direction.y());
   r.dir_z = static_cast<float>(ray.direction.z());
   r.tnear = static_cast<float>(ray.t_near);
-  // Embree needs a finite-or-infinite float; clamp doubles beyond float range to infinity.
-  r.tfar =
-      ray.t_far > 3.0e38 ? std::numeric_limits<float>::infinity() : static_cast<float>(ray.t_far);
+  r.tfar = t_far;
   r.mask = 0xFFFFFFFFu;
   r.flags = 0;
-  return r;
+#endif
+}
+
+// StoreEmbreeRay plus a hit record with no geometry (as RTCRayHit{} with invalid geomID and
+// instID[0]), in whole 16-byte words too.
+void StoreEmbreeRayHit(const Ray& ray, RTCRayHit& rayhit) {
+  StoreEmbreeRay(ray, rayhit.ray);
+#if defined(__SSE2__)
+  static_assert(sizeof(RTCHit) == 32 && offsetof(RTCHit, v) == 16 &&
+                offsetof(RTCHit, instID) == 28 && offsetof(RTCRayHit, hit) % 16 == 0);
+  _mm_store_ps(&rayhit.hit.Ng_x, _mm_setzero_ps());  // Ng, u
+  // v 0, primID 0, geomID and instID[0] invalid.
+  _mm_store_ps(&rayhit.hit.v,
+               _mm_castsi128_ps(_mm_setr_epi32(0,
+                                               0,
+                                               static_cast<int>(RTC_INVALID_GEOMETRY_ID),
+                                               static_cast<int>(RTC_INVALID_GEOMETRY_ID))));
+#else
+  rayhit.hit = RTCHit{};
+  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+#endif
 }
 
 }  // namespace
@@ -79,10 +125,8 @@ struct EmbreeScene::Impl {
     CheckRay(ray);
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    RTCRayHit rayhit{};
-    rayhit.ray = ToEmbree(ray);
-    rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rayhit;
+    StoreEmbreeRayHit(ray, rayhit);
     rtcIntersect1(top, &context, &rayhit);
     return rayhit;
   }
@@ -210,10 +254,7 @@ void EmbreeScene::IntersectCoherent(std::span<const Ray> rays,
   for (size_t first = 0; first < rays.size(); first += kBatch) {
     const size_t n = std::min(kBatch, rays.size() - first);
     for (size_t i = 0; i < n; ++i) {
-      batch[i] = RTCRayHit{};
-      batch[i].ray = ToEmbree(rays[first + i]);
-      batch[i].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      batch[i].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      StoreEmbreeRayHit(rays[first + i], batch[i]);
     }
     rtcIntersect1M(impl_->top, &context, batch.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
     for (size_t i = 0; i < n; ++i)
@@ -255,7 +296,8 @@ bool EmbreeScene::Occluded(const Ray& ray) const {
   CheckRay(ray);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRay r = ToEmbree(ray);
+  RTCRay r;
+  StoreEmbreeRay(ray, r);
   rtcOccluded1(impl_->top, &context, &r);
   return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
 }
@@ -267,14 +309,13 @@ std::int64_t EmbreeScene::CountHits(std::span<const Ray> rays, bool occlusion) c
   std::int64_t hits = 0;
   for (const Ray& ray : rays) {
     if (occlusion) {
-      RTCRay r = ToEmbree(ray);
+      RTCRay r;
+      StoreEmbreeRay(ray, r);
       rtcOccluded1(impl_->top, &context, &r);
       hits += r.tfar < 0.0f ? 1 : 0;
     } else {
-      RTCRayHit rayhit{};
-      rayhit.ray = ToEmbree(ray);
-      rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      RTCRayHit rayhit;
+      StoreEmbreeRayHit(ray, rayhit);
       rtcIntersect1(impl_->top, &context, &rayhit);
       hits += rayhit.hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
     }

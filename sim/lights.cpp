@@ -92,7 +92,7 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     if (l.type == scenes::LightType::kTube) {
       tube.centre_mm = l.position_mm;
       tube.radius2_mm2 = l.radius_mm * l.radius_mm;
-      tube.inv_two_radius_length = 1.0 / (2.0 * l.radius_mm * l.length_mm);
+      tube.inv_two_radius = 1.0 / (2.0 * l.radius_mm);
     }
     tubes_.push_back(tube);
     Eigen::Vector3d low = Eigen::Vector3d::Constant(kInf);
@@ -198,19 +198,29 @@ std::optional<LightSample> LightSet::Sample(int light,
       return sample;
     }
     case scenes::LightType::kTube: {
-      // Area sampling of the arc of the cylinder that faces the point, with density ∝ cos φ over
-      // the arc (φ the angle from the direction towards the point): seen from afar, the arc's
-      // projected width, so every sample carries about the same radiance (a uniform φ makes
-      // samples near the silhouette nearly worthless, a per-sample spread of about 50 %).
+      // Area sampling of the surface facing the point, a product of two densities. Around the
+      // axis: the arc of the cylinder that faces the point, with density ∝ cos φ over the arc (φ
+      // the angle from the direction towards the point): seen from afar, the arc's projected
+      // width, so every sample carries about the same radiance (a uniform φ makes samples near
+      // the silhouette nearly worthless, a per-sample spread of about 50 %). Along the axis: the
+      // axial coordinate s (relative to the point's foot on the axis) by the angle θ it subtends,
+      // s = h tan θ, h = d⊥ sin β = √(d⊥² − r²) (the distance to the tube's tangent lines; any
+      // h > 0 gives an exact density, this one is already at hand), with x = sin θ uniform
+      // between the two tube ends: p(s) = h² / (Δx (h² + s²)^{3/2}). A strip ds of the tube
+      // subtends 2 r cos θ ds / d² = 2 r h ds / (h² + s²)^{3/2} (the foreshortened strip over the
+      // squared distance), so the samples are nearly uniform in solid angle; uniform s leaves the
+      // 1 / d² falloff along the tube (samples far along a 1200 mm tube weigh several times
+      // those above the point), uniform θ leaves a factor cos θ. Unlike θ itself, sin θ needs no
+      // atan2 and sin/cos: x = s / √(h² + s²), s = h x / √(1 − x²).
       // Divisions and square roots are most of this function's time, and they sit on the path
-      // vertex's dependency chain: the formulas are arranged so that they run in two rounds of
-      // independent operations (d⊥ sin β, d⊥ cos φ and 1 / d⊥² first; then the distance, 1 / d²
-      // and the pdf's division), with the per-light constants of tubes_. The geometry stays in
+      // vertex's dependency chain: the formulas are arranged so that they run in few rounds of
+      // independent operations, with the per-light constants of tubes_. The geometry stays in
       // double: in float, samples at the silhouette would miss the exact ray–cylinder test.
       const TubeConstants& tube = tubes_[light];
       const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - tube.centre_mm;
-      const Eigen::Vector3d perp = v - v.dot(a) * a;
+      const double z_point = v.dot(a);
+      const Eigen::Vector3d perp = v - z_point * a;
       const double d_perp2 = perp.squaredNorm();
       if (!(d_perp2 > tube.radius2_mm2)) return std::nullopt;
       // sin φ = w sin β with w uniform in [−1, 1); sin β = √(1 − r² / d⊥²).
@@ -220,22 +230,49 @@ std::optional<LightSample> LightSet::Sample(int light,
       // d⊥ cos φ = √(d⊥² − (w d⊥ sin β)²), computed from d⊥² directly (not from h).
       const double c = std::sqrt(std::max(0.0, d_perp2 - w * w * h2));
       const double inv_d_perp2 = 1.0 / d_perp2;
-      // nq = cos φ e1 + sin φ e2 with e1 = perp / d⊥, e2 = a × e1.
+      // The tube's ends at s0 and s1 = s0 + L, at sines x_i = s_i / R_i, R_i = √(h² + s_i²).
+      // Without divisions on the way to s: with X = x R0 R1 = (1 − u) s0 R1 + u s1 R0 and
+      // D = Δx R0 R1 = s1 R0 − s0 R1, cos² θ = 1 − x² = Q / P for P = (R0 R1)² and
+      // Q = (R0 R1 − X)(R0 R1 + X), so s = h x / cos θ = h X / √Q.
+      const double s0 = -0.5 * l.length_mm - z_point;
+      const double s1 = s0 + l.length_mm;
+      const double r0 = std::sqrt(h2 + s0 * s0);
+      const double r1 = std::sqrt(h2 + s1 * s1);
+      // nq = cos φ e1 + sin φ e2 with e1 = perp / d⊥, e2 = a × e1; it is ⟂ a.
       const Eigen::Vector3d nq = (c * perp + (w * h) * a.cross(perp)) * inv_d_perp2;
-      // q − point, with q = centre + (u.x − ½) L a + r nq.
-      const Eigen::Vector3d to_light = (u.x() - 0.5) * l.length_mm * a + l.radius_mm * nq - v;
-      const double d2 = to_light.squaredNorm();
-      // cos_l · distance: the pdf needs no 1 / distance.
-      const double cos_l_distance = -nq.dot(to_light);
+      // q − point = s a + b, with q = centre + (z_point + s) a + r nq and b = r nq − perp ⟂ a:
+      // the part of the sample that does not depend on s.
+      const Eigen::Vector3d b = l.radius_mm * nq - perp;
+      // cos_l · distance = −nq · (s a + b) = −nq · b: known before s, the pdf needs no
+      // 1 / distance.
+      const double cos_l_distance = -nq.dot(b);
       if (!(cos_l_distance > 0.0) || !(c > 0.0)) return std::nullopt;
-      const double distance = std::sqrt(d2);
-      const double inv_d2 = 1.0 / d2;
-      sample.distance_mm = distance;
-      sample.wi = to_light * (distance * inv_d2);
-      // d² cos φ / (2 sin β r L cos_l) with cos φ / sin β = c / h, cos_l = cos_l_distance /
-      // distance.
-      sample.pdf =
-          static_cast<float>(d2 * distance * c * tube.inv_two_radius_length / (h * cos_l_distance));
+      const double m = b.squaredNorm();
+      const double r01 = r0 * r1;
+      const double big_x = (1.0 - u.x()) * (s0 * r1) + u.x() * (s1 * r0);
+      const double big_d = s1 * r0 - s0 * r1;
+      const double big_q = (r01 - big_x) * (r01 + big_x);  // > 0
+      const double sqrt_q = std::sqrt(big_q);
+      // s = h X / √Q is never formed: with d² = s² + m = N / Q for N = h² X² + m Q, the distance
+      // is √N / √Q and wi = (s a + b) / distance = (h X a + √Q b) / √N, so √Q and √N run side by
+      // side and s needs no division of its own. (X lies between s0 R1 and s1 R0, so s lies
+      // between the tube's ends up to rounding, which only moves the shadow ray's end.)
+      const double hx = h * big_x;
+      const double big_n = hx * hx + m * big_q;
+      const double sqrt_n = std::sqrt(big_n);
+      // Solid angle density d² p(s) p(φ) / (r cos_l) with p(φ) = cos φ / (2 sin β) = c / (2 h),
+      // cos_l = cos_l_distance / distance and p(s) = cos³ θ / (h Δx) = Q √Q / (P D h), P =
+      // (R0 R1)²: with d² = N / Q and distance = √N / √Q it is N √N c / (2 r P D h²
+      // cos_l_distance). The three reciprocals (1 / √N for wi, 1 / √Q for the distance, and the
+      // pdf's denominator's) share one division (the product ∝ length¹⁵: about 1e45 at metre scale,
+      // far from double's range).
+      const double pdf_denominator = r01 * r01 * big_d * h2 * cos_l_distance;
+      const double sqrt_nq = sqrt_n * sqrt_q;
+      const double inv_all = 1.0 / (sqrt_nq * pdf_denominator);
+      const double inv_sqrt_n = sqrt_q * pdf_denominator * inv_all;
+      sample.distance_mm = sqrt_n * sqrt_n * pdf_denominator * inv_all;
+      sample.wi = (hx * a + sqrt_q * b) * inv_sqrt_n;
+      sample.pdf = static_cast<float>(big_n * c * tube.inv_two_radius * sqrt_nq * sqrt_n * inv_all);
       return sample;
     }
     case scenes::LightType::kPoint: {
@@ -289,7 +326,8 @@ float LightSet::Pdf(int light,
       const TubeConstants& tube = tubes_[light];
       const Eigen::Vector3d& a = l.axis;
       const Eigen::Vector3d v = point_mm - tube.centre_mm;
-      const Eigen::Vector3d perp = v - v.dot(a) * a;
+      const double z_point = v.dot(a);
+      const Eigen::Vector3d perp = v - z_point * a;
       const double d_perp2 = perp.squaredNorm();
       if (!(d_perp2 > tube.radius2_mm2)) return 0.0f;
       const Eigen::Vector3d q = v + t_mm * wi;
@@ -298,11 +336,19 @@ float LightSet::Pdf(int light,
       const double cos_l_q = -q_perp.dot(wi);
       const double cos_phi_q_d = q_perp.dot(perp);
       if (!(cos_l_q > 0.0) || !(cos_phi_q_d > 0.0)) return 0.0f;
-      // d⊥ sin β = √(d⊥² − r²)
-      const double d_perp_sin_beta = std::sqrt(std::max(0.0, d_perp2 - tube.radius2_mm2));
-      // t² cos φ / (2 sin β r L cos_l) = t² (q⊥ · perp) / (d⊥ sin β 2 r L (−q⊥ · wi)).
-      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * tube.inv_two_radius_length /
-                                (d_perp_sin_beta * cos_l_q));
+      // h = d⊥ sin β = √(d⊥² − r²); the hit's axial coordinate from the point's foot.
+      const double h2 = std::max(0.0, d_perp2 - tube.radius2_mm2);
+      const double h = std::sqrt(h2);
+      const double s = t_mm * wi.dot(a);
+      const double s0 = -0.5 * l.length_mm - z_point;
+      const double s1 = s0 + l.length_mm;
+      const double r0 = std::sqrt(h2 + s0 * s0);
+      const double r1 = std::sqrt(h2 + s1 * s1);
+      const double m = h2 + s * s;
+      // t² p(s) p(φ) / (r cos_l) with p(s) = h² / (Δx m^{3/2}), m = h² + s², Δx = D / (R0 R1),
+      // p(φ) = cos φ / (2 sin β): t² (q⊥ · perp) h R0 R1 / (2 r D m^{3/2} (−q⊥ · wi)).
+      return static_cast<float>(t_mm * t_mm * cos_phi_q_d * h * r0 * r1 * tube.inv_two_radius /
+                                ((s1 * r0 - s0 * r1) * m * std::sqrt(m) * cos_l_q));
     }
     case scenes::LightType::kPoint: {
       const double dc2 = (l.position_mm - point_mm).squaredNorm();

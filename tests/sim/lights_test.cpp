@@ -2,8 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <iostream>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "sim/sampling.h"
 
@@ -110,6 +115,204 @@ TEST(LightSet, TubeSamplesCoverItsSolidAngle) {
   }
   const double expected = 2 * kPi * hits / kSamples;
   EXPECT_NEAR(SolidAngleBySampling(lights, point, 100000), expected, 0.02 * expected);
+}
+
+// Integrates Pdf (solid angle) over the part of the tube's surface the point sees, by the
+// midpoint rule in (φ, z) on the cylinder, converted to area density by cos_l / d².
+double TubePdfIntegral(const LightSet& lights, const Eigen::Vector3d& point, int grid) {
+  const scenes::Light l = Tube();
+  const Eigen::Vector3d a = l.axis.normalized();
+  const Eigen::Vector3d v = point - l.position_mm;
+  const Eigen::Vector3d perp = v - v.dot(a) * a;
+  const double d_perp = perp.norm();
+  const Eigen::Vector3d e1 = perp / d_perp;
+  const Eigen::Vector3d e2 = a.cross(e1);
+  const double phi_max = std::acos(l.radius_mm / d_perp);
+  const double dphi = 2 * phi_max / grid;
+  const double dz = l.length_mm / grid;
+  double sum = 0.0;
+  for (int i = 0; i < grid; ++i) {
+    const double phi = -phi_max + (i + 0.5) * dphi;
+    const Eigen::Vector3d n = std::cos(phi) * e1 + std::sin(phi) * e2;
+    for (int j = 0; j < grid; ++j) {
+      const double z = -0.5 * l.length_mm + (j + 0.5) * dz;
+      const Eigen::Vector3d q = l.position_mm + z * a + l.radius_mm * n;
+      const Eigen::Vector3d to_q = q - point;
+      const double t = to_q.norm();
+      const Eigen::Vector3d wi = to_q / t;
+      const double cos_l = -n.dot(wi);
+      if (!(cos_l > 0.0)) continue;
+      const double pdf = lights.Pdf(0, point, Eigen::Vector3d::UnitZ(), wi, t);
+      sum += pdf * cos_l / (t * t) * l.radius_mm * dphi * dz;
+    }
+  }
+  return sum;
+}
+
+TEST(LightSet, TubePdfIntegratesToOneOverTheVisibleSurface) {
+  const LightSet lights({Tube()});
+  // Under the tube, off to the side, beyond one end (axially outside the tube), and close.
+  for (const Eigen::Vector3d& point : {Eigen::Vector3d(30, -40, 0),
+                                       Eigen::Vector3d(-450, 600, 100),
+                                       Eigen::Vector3d(1100, 200, -50),
+                                       Eigen::Vector3d(0, 300, 850)}) {
+    EXPECT_NEAR(TubePdfIntegral(lights, point, 600), 1.0, 2e-3) << point.transpose();
+  }
+}
+
+// The axial coordinates of samples (where the sampled direction hits the tube) against the
+// density LightSet promises: the fraction of samples between two axial positions is the fraction
+// of Δx, x = sin θ = s / √(h² + s²) between them (s from the point's foot on the axis).
+TEST(LightSet, TubeSamplesFollowTheSineOfTheAngleAlongTheAxis) {
+  const LightSet lights({Tube()});
+  const scenes::Light l = Tube();
+  for (const Eigen::Vector3d& point :
+       {Eigen::Vector3d(30, -40, 0), Eigen::Vector3d(1100, 200, -50)}) {
+    const Eigen::Vector3d v = point - l.position_mm;
+    const double z_point = v.x();  // the axis is x
+    const double h2 =
+        (v - z_point * Eigen::Vector3d::UnitX()).squaredNorm() - l.radius_mm * l.radius_mm;
+    const auto sine = [&](double z) {
+      return (z - z_point) / std::sqrt(h2 + (z - z_point) * (z - z_point));
+    };
+    const double span = sine(0.5 * l.length_mm) - sine(-0.5 * l.length_mm);
+    constexpr int kBins = 24;
+    constexpr int kSamples = 48000;
+    std::vector<int> counts(kBins, 0);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
+    for (int i = 0; i < kSamples; ++i) {
+      const auto s =
+          lights.Sample(0, point, Eigen::Vector3d::UnitZ(), {uniform(rng), uniform(rng)});
+      ASSERT_TRUE(s.has_value());
+      const double z = (point + s->distance_mm * s->wi - l.position_mm).x();
+      const int bin = std::clamp(static_cast<int>((z / l.length_mm + 0.5) * kBins), 0, kBins - 1);
+      ++counts[bin];
+    }
+    for (int b = 0; b < kBins; ++b) {
+      const double z0 = (static_cast<double>(b) / kBins - 0.5) * l.length_mm;
+      const double z1 = (static_cast<double>(b + 1) / kBins - 0.5) * l.length_mm;
+      const double p = (sine(z1) - sine(z0)) / span;
+      const double expected = p * kSamples;
+      // 4.5 binomial standard deviations.
+      EXPECT_NEAR(counts[b], expected, 4.5 * std::sqrt(expected * (1 - p)))
+          << "bin " << b << " at " << point.transpose();
+    }
+  }
+}
+
+// Other strategies for the axial coordinate, as references for the variance comparison, with the
+// arc by cos φ as LightSet samples it.
+enum class Axial { kUniformLength, kUniformAngle };
+
+// The irradiance weight cos_r / pdf of one sample of `axial` (0 below the receiver's horizon).
+double ReferenceWeight(Axial axial,
+                       const Eigen::Vector3d& point,
+                       const Eigen::Vector3d& normal,
+                       const Eigen::Vector2d& u) {
+  const scenes::Light l = Tube();
+  const Eigen::Vector3d a = l.axis.normalized();
+  const Eigen::Vector3d v = point - l.position_mm;
+  const double z_point = v.dot(a);
+  const Eigen::Vector3d perp = v - z_point * a;
+  const double d_perp = perp.norm();
+  const double sin_beta = std::sqrt(1 - l.radius_mm * l.radius_mm / (d_perp * d_perp));
+  const double sin_phi = (2 * u.y() - 1) * sin_beta;
+  const double cos_phi = std::sqrt(1 - sin_phi * sin_phi);
+  const Eigen::Vector3d e1 = perp / d_perp;
+  const Eigen::Vector3d n = cos_phi * e1 + sin_phi * a.cross(e1);
+  double z = 0.0, pdf_z = 0.0;
+  if (axial == Axial::kUniformLength) {
+    z = (u.x() - 0.5) * l.length_mm;
+    pdf_z = 1.0 / l.length_mm;
+  } else {
+    // s = h tan θ, θ uniform between the ends.
+    const double h = d_perp * sin_beta;
+    const double theta0 = std::atan((-0.5 * l.length_mm - z_point) / h);
+    const double theta1 = std::atan((0.5 * l.length_mm - z_point) / h);
+    const double s = h * std::tan(theta0 + u.x() * (theta1 - theta0));
+    z = z_point + s;
+    pdf_z = h / ((theta1 - theta0) * (h * h + s * s));
+  }
+  const Eigen::Vector3d q = l.position_mm + z * a + l.radius_mm * n;
+  const Eigen::Vector3d to_q = q - point;
+  const double d2 = to_q.squaredNorm();
+  const Eigen::Vector3d wi = to_q / std::sqrt(d2);
+  const double cos_l = -n.dot(wi);
+  const double pdf = d2 * pdf_z * cos_phi / (2 * sin_beta * l.radius_mm * cos_l);
+  return std::max(0.0, normal.dot(wi)) / pdf;
+}
+
+// Irradiance E = ∫ L cos_r dω from a tube of unit radiance: LightSet's estimator Σ cos_r / pdf
+// and those of uniform-length and uniform-angle sampling (same random numbers) against a
+// midpoint-rule reference over the visible surface (within 5 standard errors), and their
+// variances (measured: LightSet 0.06–0.09 × uniform length, uniform angle 0.21–0.27 ×).
+TEST(LightSet, TubeIrradianceEstimatorIsUnbiasedWithLowerVariance) {
+  scenes::Light tube = Tube();
+  tube.radiance = Eigen::Vector3d::Ones();
+  const LightSet lights({tube});
+  const Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d a = tube.axis.normalized();
+  for (const Eigen::Vector3d& point : {Eigen::Vector3d(30, -40, 0),
+                                       Eigen::Vector3d(-450, 600, 100),
+                                       Eigen::Vector3d(500, 250, 300)}) {
+    // Reference by the midpoint rule in (φ, z).
+    const Eigen::Vector3d v = point - tube.position_mm;
+    const Eigen::Vector3d perp = v - v.dot(a) * a;
+    const double d_perp = perp.norm();
+    const Eigen::Vector3d e1 = perp / d_perp;
+    const Eigen::Vector3d e2 = a.cross(e1);
+    const double phi_max = std::acos(tube.radius_mm / d_perp);
+    constexpr int kGrid = 800;
+    const double dphi = 2 * phi_max / kGrid;
+    const double dz = tube.length_mm / kGrid;
+    double reference = 0.0;
+    for (int i = 0; i < kGrid; ++i) {
+      const double phi = -phi_max + (i + 0.5) * dphi;
+      const Eigen::Vector3d n = std::cos(phi) * e1 + std::sin(phi) * e2;
+      for (int j = 0; j < kGrid; ++j) {
+        const Eigen::Vector3d q =
+            tube.position_mm + (-0.5 * tube.length_mm + (j + 0.5) * dz) * a + tube.radius_mm * n;
+        const Eigen::Vector3d to_q = q - point;
+        const double d2 = to_q.squaredNorm();
+        const Eigen::Vector3d wi = to_q / std::sqrt(d2);
+        reference += std::max(0.0, -n.dot(wi)) * std::max(0.0, normal.dot(wi)) / d2 *
+                     tube.radius_mm * dphi * dz;
+      }
+    }
+    constexpr int kSamples = 40000;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    // Sums of weights and squared weights: LightSet, uniform length, uniform angle.
+    std::array<double, 3> sum{}, sum2{};
+    for (int i = 0; i < kSamples; ++i) {
+      const Eigen::Vector2d u(uniform(rng), uniform(rng));
+      const auto s = lights.Sample(0, point, normal, u.cast<float>());
+      const std::array<double, 3> x = {
+          s ? s->radiance[0] * std::max(0.0, normal.dot(s->wi)) / s->pdf : 0.0,
+          ReferenceWeight(Axial::kUniformLength, point, normal, u),
+          ReferenceWeight(Axial::kUniformAngle, point, normal, u)};
+      for (int k = 0; k < 3; ++k) {
+        sum[k] += x[k];
+        sum2[k] += x[k] * x[k];
+      }
+    }
+    std::array<double, 3> variance{};
+    for (int k = 0; k < 3; ++k) {
+      const double mean = sum[k] / kSamples;
+      variance[k] = sum2[k] / kSamples - mean * mean;
+      EXPECT_NEAR(mean, reference, 5 * std::sqrt(variance[k] / kSamples))
+          << "estimator " << k << " at " << point.transpose();
+    }
+    EXPECT_LT(variance[0], 0.2 * variance[1]) << point.transpose();
+    EXPECT_LT(variance[0], 0.5 * variance[2]) << point.transpose();
+    std::cerr << "tube irradiance at " << point.transpose() << ": reference " << reference
+              << "; relative standard deviation per sample " << std::sqrt(variance[0]) / reference
+              << " (sin θ uniform), " << std::sqrt(variance[1]) / reference << " (uniform length), "
+              << std::sqrt(variance[2]) / reference
+              << " (θ uniform); variance ratios to uniform length " << variance[0] / variance[1]
+              << ", " << variance[2] / variance[1] << "\n";
+  }
 }
 
 TEST(LightSet, RectangleEmitsOnlyOnItsFront) {

@@ -299,6 +299,116 @@ Eigen::Vector3d GroupVertex(const std::vector<int>& members,
   return (corner - mean).norm() <= max_shift_mm ? corner : mean;
 }
 
+// The maximum-weight one-to-one pairing of rows and columns of `weight` (rows × columns, every
+// entry ≥ 0; a pair of weight 0 is the same as no pair): the column of each row, −1 for none.
+// Hand-written because neither Eigen nor OpenCV has a public linear assignment solver: the
+// Hungarian method with potentials (Kuhn–Munkres, O(n³)) on the square cost matrix −weight.
+std::vector<int> MaxWeightAssignment(const Eigen::MatrixXd& weight) {
+  const int n = static_cast<int>(std::max(weight.rows(), weight.cols()));
+  const auto cost = [&](int r, int c) {
+    return r < weight.rows() && c < weight.cols() ? -weight(r, c) : 0.0;
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // 1-based: row_of_column[0] is the row being inserted.
+  std::vector<double> u(n + 1, 0.0), v(n + 1, 0.0);
+  std::vector<int> row_of_column(n + 1, 0), way(n + 1, 0);
+  for (int r = 1; r <= n; ++r) {
+    row_of_column[0] = r;
+    int c0 = 0;
+    std::vector<double> min_v(n + 1, kInf);
+    std::vector<bool> used(n + 1, false);
+    do {
+      used[c0] = true;
+      const int r0 = row_of_column[c0];
+      double delta = kInf;
+      int c1 = 0;
+      for (int c = 1; c <= n; ++c) {
+        if (used[c]) continue;
+        const double reduced = cost(r0 - 1, c - 1) - u[r0] - v[c];
+        if (reduced < min_v[c]) {
+          min_v[c] = reduced;
+          way[c] = c0;
+        }
+        if (min_v[c] < delta) {
+          delta = min_v[c];
+          c1 = c;
+        }
+      }
+      for (int c = 0; c <= n; ++c) {
+        if (used[c]) {
+          u[row_of_column[c]] += delta;
+          v[c] -= delta;
+        } else {
+          min_v[c] -= delta;
+        }
+      }
+      c0 = c1;
+    } while (row_of_column[c0] != 0);
+    do {
+      const int c1 = way[c0];
+      row_of_column[c0] = row_of_column[c1];
+      c0 = c1;
+    } while (c0 != 0);
+  }
+  std::vector<int> column_of_row(weight.rows(), -1);
+  for (int c = 1; c <= n; ++c) {
+    const int r = row_of_column[c] - 1;
+    if (r < weight.rows() && c - 1 < weight.cols() && weight(r, c - 1) > 0.0) {
+      column_of_row[r] = c - 1;
+    }
+  }
+  return column_of_row;
+}
+
+// Uniqueness by assignment (LineStereoOptions::Uniqueness::kAssignment): the candidates of the
+// maximum-weight one-to-one pairing, and those whose swap into it costs at most `tie`.
+std::vector<int> AssignedPairs(const std::vector<StereoLine>& candidates, double tie) {
+  // Dense indices of the segments that have candidates.
+  std::map<int, int> row_of_left, column_of_right;
+  for (const StereoLine& c : candidates) {
+    row_of_left.emplace(c.left_segment, static_cast<int>(row_of_left.size()));
+    column_of_right.emplace(c.right_segment, static_cast<int>(column_of_right.size()));
+  }
+  // A confidence of 0 would read as "no pair": a floor keeps every candidate assignable.
+  constexpr double kFloor = 1e-6;
+  Eigen::MatrixXd weight = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(row_of_left.size()),
+                                                 static_cast<Eigen::Index>(column_of_right.size()));
+  Eigen::MatrixXi index = Eigen::MatrixXi::Constant(weight.rows(), weight.cols(), -1);
+  for (size_t k = 0; k < candidates.size(); ++k) {
+    const int r = row_of_left.at(candidates[k].left_segment);
+    const int c = column_of_right.at(candidates[k].right_segment);
+    const double w = std::max(kFloor, candidates[k].confidence);
+    if (w > weight(r, c)) {
+      weight(r, c) = w;
+      index(r, c) = static_cast<int>(k);
+    }
+  }
+  const std::vector<int> column_of_row = MaxWeightAssignment(weight);
+  std::vector<int> row_of_column(weight.cols(), -1);
+  for (int r = 0; r < weight.rows(); ++r) {
+    if (column_of_row[r] >= 0) row_of_column[column_of_row[r]] = r;
+  }
+  std::vector<int> kept;
+  for (int r = 0; r < weight.rows(); ++r) {
+    for (int c = 0; c < weight.cols(); ++c) {
+      if (index(r, c) < 0) continue;
+      const int assigned_c = column_of_row[r], assigned_r = row_of_column[c];
+      bool keep = assigned_c == c;
+      if (!keep) {
+        // Swap (r, c) in: lose both segments' assigned pairs, pair their partners instead.
+        double loss = -weight(r, c);
+        if (assigned_c >= 0) loss += weight(r, assigned_c);
+        if (assigned_r >= 0) loss += weight(assigned_r, c);
+        if (assigned_c >= 0 && assigned_r >= 0) loss -= weight(assigned_r, assigned_c);
+        keep = loss <= tie;
+      }
+      if (keep) kept.push_back(index(r, c));
+    }
+  }
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
 }  // namespace
 
 void LineStereoOptions::Check() const {
@@ -448,6 +558,11 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
   // segment's partners on disjoint parts of it.
   if (!options.unique) {
     result.lines = candidates;
+  } else if (options.end_points == LineStereoOptions::EndPoints::kAverage &&
+             options.uniqueness == LineStereoOptions::Uniqueness::kAssignment) {
+    for (const int k : AssignedPairs(candidates, options.unique_tie_confidence)) {
+      result.lines.push_back(candidates[k]);
+    }
   } else if (options.end_points == LineStereoOptions::EndPoints::kAverage) {
     std::vector<int> best_of_left(left.segments.size(), -1);
     std::vector<int> best_of_right(right.segments.size(), -1);
@@ -598,7 +713,9 @@ std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options) {
             << ", max_plane_e=" << options.max_plane_e
             << ", max_endpoint_e=" << options.max_endpoint_e
             << ", use_polarity=" << options.use_polarity << ", unique=" << options.unique
-            << ", unique_tie_confidence=" << options.unique_tie_confidence
+            << ", unique_tie_confidence=" << options.unique_tie_confidence << ", uniqueness="
+            << (options.uniqueness == LineStereoOptions::Uniqueness::kAssignment ? "assignment"
+                                                                                 : "mutual-best")
             << ", near_epipolar_needs_corners=" << options.near_epipolar_needs_corners
             << ", restore_continuity=" << options.restore_continuity
             << ", max_gap_mm=" << options.max_gap_mm

@@ -63,6 +63,19 @@ struct LineStereoOptions {
   // left segment and of the same polarity (both E ≈ 0) — and picking one by chance drops the
   // right pair as often as not; the matcher verifies every line. 0 (thesis): only the best pair.
   double unique_tie_confidence = 0.0;
+  // With EndPoints::kAverage, how uniqueness pairs the segments. kMutualBest (thesis): each
+  // segment's best partner, kept when the choice is mutual. kAssignment: the one-to-one pairing
+  // of largest total confidence (a maximum-weight bipartite matching). Mutual best fails on
+  // repeated structure along the epipolar lines — two rectangles side by side, e.g. a slot
+  // opening next to a face of the same width: one left rectangle pairs with the wrong right one
+  // a hair better (confidence 1.000 vs 0.99), taking its partners from the other rectangle,
+  // whose left lines are then left without a partner (run_final frame 20: the slot 160 mm above
+  // the pallet). The assignment pairs both rectangles, because every segment counts. With
+  // kAssignment, unique_tie_confidence keeps a pair outside the assignment when swapping it in
+  // (dropping both its segments' assigned pairs, pairing those two partners with each other if
+  // they are a candidate) lowers the total by at most unique_tie_confidence.
+  enum class Uniqueness { kMutualBest, kAssignment };
+  Uniqueness uniqueness = Uniqueness::kMutualBest;
   // Near-epipolar lines only at corners seen alike (thesis §4.4.4: the end-point method "will
   // only work well if both endpoints can be found accurately in both images, for instance at
   // corners"): in ReconstructLines a near-epipolar pair is kept only when each of its ends lies

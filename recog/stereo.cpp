@@ -33,6 +33,8 @@ StereoOptions RecognitionStereoOptions(const scenes::StereoRig& rig) {
   // Partners within 0.02 in confidence (ΔE = 0.01: 1 % of the segment length at the ends) are
   // rated alike: keep them all (LineStereoOptions::unique_tie_confidence).
   options.lines.unique_tie_confidence = 0.02;
+  // Pair repeated structure along the epipolar lines as a whole (LineStereoOptions::uniqueness).
+  options.lines.uniqueness = LineStereoOptions::Uniqueness::kAssignment;
   return options;
 }
 

@@ -47,6 +47,8 @@ struct StereoCommandOptions {
   bool near_epipolar_anywhere = false;
   double min_line_px = recog::LineStereoOptions{}.min_length_px;
   std::string line_end_points = "average";
+  std::string line_uniqueness = "mutual-best";
+  double unique_tie_confidence = recog::LineStereoOptions{}.unique_tie_confidence;
   std::string input = "detected";  // or "truth": the ground-truth visible features as primitives
   double match_mm = 3.0;
   double min_visible_px = 20.0;
@@ -441,6 +443,10 @@ void Run(const StereoCommandOptions& options) {
   stereo.lines.end_points = options.line_end_points == "overlap"
                                 ? recog::LineStereoOptions::EndPoints::kOverlap
                                 : recog::LineStereoOptions::EndPoints::kAverage;
+  stereo.lines.uniqueness = options.line_uniqueness == "assignment"
+                                ? recog::LineStereoOptions::Uniqueness::kAssignment
+                                : recog::LineStereoOptions::Uniqueness::kMutualBest;
+  stereo.lines.unique_tie_confidence = options.unique_tie_confidence;
   stereo.Check();
 
   std::vector<int> frame_ids = SelectFrames(reader.FrameIds(), options.frames, options.dataset);
@@ -803,6 +809,19 @@ Command AddStereoCommand(CLI::App& parent) {
                   "overlap (overlap threshold, end points where both views see the edge, several "
                   "partners along disjoint parts)")
       ->check(CLI::IsMember({"average", "overlap"}))
+      ->capture_default_str();
+  app->add_option("--line-uniqueness",
+                  options->line_uniqueness,
+                  "Plane-crossing lines with average end points: mutual-best (thesis: each "
+                  "segment's best partner, kept when mutual) or assignment (the one-to-one pairing "
+                  "of largest total confidence; the recogniser's setting)")
+      ->check(CLI::IsMember({"mutual-best", "assignment"}))
+      ->capture_default_str();
+  app->add_option("--unique-tie-confidence",
+                  options->unique_tie_confidence,
+                  "Also keep partners rated within this confidence of the chosen one (the "
+                  "recogniser uses 0.02)")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app->add_option("--min-line-px",
                   options->min_line_px,

@@ -363,6 +363,81 @@ TEST(LineStereo, UniquenessTieKeepsPartnersRatedAlike) {
   EXPECT_EQ(ties.lines.size(), 4u);
 }
 
+// Repeated structure along the epipolar lines: two parallel 3-D lines A and B, 20 mm apart at
+// 640 mm depth, of one length and polarity (the sides of a slot opening next to a face of the
+// same width). Besides the true pairs, B's left segment pairs with A's right one, 92 mm nearer
+// (A's left with B's right lies beyond the region). Both true pairs end 0.5 px short in one view,
+// so the crossed pair rates a hair better than either, and each of its segments is the other's
+// best partner: mutual best keeps only the crossed pair. The assignment (largest total
+// confidence) keeps both true pairs; the crossed one, which would cost both, not even as a tie.
+TEST(LineStereo, AssignmentPairsRepeatedStructure) {
+  const StereoCameras cameras = DefaultCameras();
+  const Eigen::Vector3d a0(0, -40, 640), a1(0, 40, 640);
+  const Eigen::Vector3d offset(20, 0, 0);
+  const Eigen::Vector3d bright(-5, 0, 640);  // the same side of both lines
+  LineGraph2d left, right;
+  for (const Eigen::Vector3d& shift : {Eigen::Vector3d::Zero().eval(), offset}) {
+    left.segments.push_back(
+        ProjectSegment(cameras, StereoSide::kLeft, a0 + shift, a1 + shift, bright + shift));
+    right.segments.push_back(
+        ProjectSegment(cameras, StereoSide::kRight, a0 + shift, a1 + shift, bright + shift));
+  }
+  for (LineSegment2d* short_one : {&left.segments[0], &right.segments[1]}) {
+    short_one->end_px -= 0.5 * (short_one->end_px - short_one->start_px).normalized();
+  }
+  const RegionOfInterest region{.max_depth_mm = 700};
+  const auto found =
+      [](const LineStereoResult& result, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return std::any_of(result.lines.begin(), result.lines.end(), [&](const StereoLine& line) {
+          return DistanceToSegment(line.start_mm, a, b) < 0.5 &&
+                 DistanceToSegment(line.end_mm, a, b) < 0.5;
+        });
+      };
+  const LineStereoResult mutual = ReconstructLines({}, region, cameras, left, right);
+  EXPECT_EQ(mutual.reconstructed_pairs, 3);
+  ASSERT_EQ(mutual.lines.size(), 1u);
+  EXPECT_EQ(mutual.lines[0].left_segment, 1);
+  EXPECT_EQ(mutual.lines[0].right_segment, 0);
+  EXPECT_FALSE(found(mutual, a0, a1));
+  for (const double tie : {0.0, 0.02}) {
+    const LineStereoResult assigned = ReconstructLines(
+        {.unique_tie_confidence = tie, .uniqueness = LineStereoOptions::Uniqueness::kAssignment},
+        region,
+        cameras,
+        left,
+        right);
+    EXPECT_EQ(assigned.lines.size(), 2u) << "tie " << tie;
+    EXPECT_TRUE(found(assigned, a0, a1)) << "tie " << tie;
+    EXPECT_TRUE(found(assigned, a0 + offset, a1 + offset)) << "tie " << tie;
+  }
+}
+
+// The assignment keeps UniquenessTieKeepsPartnersRatedAlike's first line as the mutual best
+// does not, and with unique_tie_confidence the pairs it rates alike.
+TEST(LineStereo, AssignmentWithTieKeepsPartnersRatedAlike) {
+  const StereoCameras cameras = DefaultCameras();
+  const Eigen::Vector3d a0(0, -40, 640), a1(0, 40, 640);
+  const Eigen::Vector3d offset(8, 0, 0);
+  const Eigen::Vector3d bright(20, 0, 640);
+  LineGraph2d left, right;
+  for (const Eigen::Vector3d& shift : {Eigen::Vector3d::Zero().eval(), offset}) {
+    left.segments.push_back(
+        ProjectSegment(cameras, StereoSide::kLeft, a0 + shift, a1 + shift, bright + shift));
+    right.segments.push_back(
+        ProjectSegment(cameras, StereoSide::kRight, a0 + shift, a1 + shift, bright + shift));
+  }
+  LineSegment2d& short_partner = right.segments[0];
+  short_partner.end_px -= 0.5 * (short_partner.end_px - short_partner.start_px).normalized();
+  const LineStereoOptions assignment{.uniqueness = LineStereoOptions::Uniqueness::kAssignment};
+  const LineStereoResult strict = ReconstructLines(assignment, {}, cameras, left, right);
+  ASSERT_EQ(strict.lines.size(), 2u);
+  EXPECT_EQ(strict.lines[0].right_segment, 0);
+  EXPECT_EQ(strict.lines[1].right_segment, 1);
+  LineStereoOptions with_ties = assignment;
+  with_ties.unique_tie_confidence = 0.02;
+  EXPECT_EQ(ReconstructLines(with_ties, {}, cameras, left, right).lines.size(), 4u);
+}
+
 TEST(LineStereo, NoisyBoxWithinStatedBound) {
   // 0.2 px Gaussian noise on every end point (fixed seed). With 650 mm range, 120 mm baseline and
   // f = 1141 px, a pixel of disparity is 3.1 mm of depth, so 0.2 px gives about 0.6 mm, and

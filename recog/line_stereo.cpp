@@ -706,6 +706,11 @@ LineStereoResult ReconstructLines(const LineStereoOptions& options,
   return result;
 }
 
+std::ostream& operator<<(std::ostream& os, LineStereoOptions::Uniqueness uniqueness) {
+  return os << (uniqueness == LineStereoOptions::Uniqueness::kAssignment ? "assignment"
+                                                                         : "mutual-best");
+}
+
 std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options) {
   return os << "LineStereoOptions{epipolar_margin_px=" << options.epipolar_margin_px
             << ", min_length_px=" << options.min_length_px
@@ -713,9 +718,8 @@ std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options) {
             << ", max_plane_e=" << options.max_plane_e
             << ", max_endpoint_e=" << options.max_endpoint_e
             << ", use_polarity=" << options.use_polarity << ", unique=" << options.unique
-            << ", unique_tie_confidence=" << options.unique_tie_confidence << ", uniqueness="
-            << (options.uniqueness == LineStereoOptions::Uniqueness::kAssignment ? "assignment"
-                                                                                 : "mutual-best")
+            << ", unique_tie_confidence=" << options.unique_tie_confidence
+            << ", uniqueness=" << options.uniqueness
             << ", near_epipolar_needs_corners=" << options.near_epipolar_needs_corners
             << ", restore_continuity=" << options.restore_continuity
             << ", max_gap_mm=" << options.max_gap_mm

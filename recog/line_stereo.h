@@ -137,6 +137,7 @@ std::optional<StereoLine> ReconstructLinePair(const LineStereoOptions& options,
                                               const LineSegment2d& left,
                                               const LineSegment2d& right);
 
+std::ostream& operator<<(std::ostream& os, LineStereoOptions::Uniqueness uniqueness);
 std::ostream& operator<<(std::ostream& os, const LineStereoOptions& options);
 std::ostream& operator<<(std::ostream& os, const StereoLine& line);
 

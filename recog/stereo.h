@@ -49,7 +49,10 @@ StereoOptions PalletStereoOptions(const scenes::StereoRig& rig);
 // cylinder's silhouette lines end at no corner, and short lines hold many parts' end faces. On
 // run56b the matcher finds 44 of 56 parts with these settings and 36 with the accuracy defaults
 // (whose matched end points have p95 1.38 mm against 2.13 mm here). Every line is verified
-// against the model within the matcher's scale r, so a less accurate one costs little.
+// against the model within the matcher's scale r, so a less accurate one costs little. Partners
+// rated alike are all kept (unique_tie_confidence 0.02), and uniqueness is by assignment
+// (LineStereoOptions::Uniqueness::kAssignment): on run_final it pairs a slot opening beside a
+// face of the same width correctly (46 → 47 of 56 parts; thesis56 29 → 31, one more wrong).
 StereoOptions RecognitionStereoOptions(const scenes::StereoRig& rig);
 
 // Reconstructs the wireframe of a pair from the primitives DetectPrimitives found in the left

@@ -97,6 +97,8 @@ TEST(RecognitionStereoOptions, KeepsTheShortLinesTheAccuracyDefaultsDrop) {
   ASSERT_EQ(kept.edges.size(), 1u) << kept;
   EXPECT_FALSE(recognition.lines.near_epipolar_needs_corners);
   EXPECT_TRUE(recognition.region.use_box);
+  EXPECT_EQ(recognition.lines.uniqueness, LineStereoOptions::Uniqueness::kAssignment);
+  EXPECT_EQ(accuracy.lines.uniqueness, LineStereoOptions::Uniqueness::kMutualBest);
 }
 
 }  // namespace

@@ -34,6 +34,8 @@ StereoOptions RecognitionStereoOptions(const scenes::StereoRig& rig) {
   // rated alike: keep them all (LineStereoOptions::unique_tie_confidence). On run_final the
   // matcher's counts are the same from 0.005 to 0.05 (46 / 3 / 7 against 44 / 3 / 9 with 0).
   options.lines.unique_tie_confidence = 0.02;
+  // Pair repeated structure along the epipolar lines as a whole (LineStereoOptions::uniqueness).
+  options.lines.uniqueness = LineStereoOptions::Uniqueness::kAssignment;
   return options;
 }
 

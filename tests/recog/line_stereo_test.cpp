@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <random>
+#include <utility>
 
 #include "tests/recog/stereo_test_scene.h"
 #include "tests/testing/eigen_matchers.h"
@@ -325,6 +326,33 @@ TEST(LineStereo, UniquenessPrefersTheBetterPartner) {
   EXPECT_THAT(result.lines[0].start_mm, IsNear(box.corners[i], 1e-6));
 }
 
+// Two parallel 3-D segments, a0–a1 and the same shifted by `offset`, each with the same
+// bright side, projected into both cameras: segment 0 is the first line, 1 the second.
+std::pair<LineGraph2d, LineGraph2d> ParallelLinePair(const StereoCameras& cameras,
+                                                     const Eigen::Vector3d& a0,
+                                                     const Eigen::Vector3d& a1,
+                                                     const Eigen::Vector3d& offset,
+                                                     const Eigen::Vector3d& bright) {
+  LineGraph2d left, right;
+  for (const Eigen::Vector3d& shift : {Eigen::Vector3d::Zero().eval(), offset}) {
+    left.segments.push_back(
+        ProjectSegment(cameras, StereoSide::kLeft, a0 + shift, a1 + shift, bright + shift));
+    right.segments.push_back(
+        ProjectSegment(cameras, StereoSide::kRight, a0 + shift, a1 + shift, bright + shift));
+  }
+  return {left, right};
+}
+
+// Whether some reconstructed line has both end points within 0.5 mm of the segment a–b.
+bool Reconstructs(const LineStereoResult& result,
+                  const Eigen::Vector3d& a,
+                  const Eigen::Vector3d& b) {
+  return std::any_of(result.lines.begin(), result.lines.end(), [&](const StereoLine& line) {
+    return DistanceToSegment(line.start_mm, a, b) < 0.5 &&
+           DistanceToSegment(line.end_mm, a, b) < 0.5;
+  });
+}
+
 // Two parallel 3-D lines of one length and polarity, 8 mm apart at the same depth — a lying
 // shaft's silhouette line and the edge of its highlight strip. The true partner of the first
 // left segment ends 0.5 px short in the right image; the other right segment, which belongs to
@@ -335,30 +363,17 @@ TEST(LineStereo, UniquenessTieKeepsPartnersRatedAlike) {
   const Eigen::Vector3d a0(0, -40, 640), a1(0, 40, 640);
   const Eigen::Vector3d offset(8, 0, 0);
   const Eigen::Vector3d bright(20, 0, 640);  // the same side of both lines
-  LineGraph2d left, right;
-  for (const Eigen::Vector3d& shift : {Eigen::Vector3d::Zero().eval(), offset}) {
-    left.segments.push_back(
-        ProjectSegment(cameras, StereoSide::kLeft, a0 + shift, a1 + shift, bright + shift));
-    right.segments.push_back(
-        ProjectSegment(cameras, StereoSide::kRight, a0 + shift, a1 + shift, bright + shift));
-  }
+  auto [left, right] = ParallelLinePair(cameras, a0, a1, offset, bright);
   LineSegment2d& short_partner = right.segments[0];
   short_partner.end_px -= 0.5 * (short_partner.end_px - short_partner.start_px).normalized();
-  const auto found =
-      [](const LineStereoResult& result, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-        return std::any_of(result.lines.begin(), result.lines.end(), [&](const StereoLine& line) {
-          return DistanceToSegment(line.start_mm, a, b) < 0.5 &&
-                 DistanceToSegment(line.end_mm, a, b) < 0.5;
-        });
-      };
   const LineStereoResult strict = ReconstructLines({}, {}, cameras, left, right);
   EXPECT_EQ(strict.candidate_pairs, 4);
-  EXPECT_FALSE(found(strict, a0, a1));
-  EXPECT_TRUE(found(strict, a0 + offset, a1 + offset));
+  EXPECT_FALSE(Reconstructs(strict, a0, a1));
+  EXPECT_TRUE(Reconstructs(strict, a0 + offset, a1 + offset));
   const LineStereoResult ties =
       ReconstructLines({.unique_tie_confidence = 0.02}, {}, cameras, left, right);
-  EXPECT_TRUE(found(ties, a0, a1));
-  EXPECT_TRUE(found(ties, a0 + offset, a1 + offset));
+  EXPECT_TRUE(Reconstructs(ties, a0, a1));
+  EXPECT_TRUE(Reconstructs(ties, a0 + offset, a1 + offset));
   // The price: both crossed pairs too, 45 and 40 mm off in depth, for the matcher to reject.
   EXPECT_EQ(ties.lines.size(), 4u);
 }
@@ -375,30 +390,17 @@ TEST(LineStereo, AssignmentPairsRepeatedStructure) {
   const Eigen::Vector3d a0(0, -40, 640), a1(0, 40, 640);
   const Eigen::Vector3d offset(20, 0, 0);
   const Eigen::Vector3d bright(-5, 0, 640);  // the same side of both lines
-  LineGraph2d left, right;
-  for (const Eigen::Vector3d& shift : {Eigen::Vector3d::Zero().eval(), offset}) {
-    left.segments.push_back(
-        ProjectSegment(cameras, StereoSide::kLeft, a0 + shift, a1 + shift, bright + shift));
-    right.segments.push_back(
-        ProjectSegment(cameras, StereoSide::kRight, a0 + shift, a1 + shift, bright + shift));
-  }
+  auto [left, right] = ParallelLinePair(cameras, a0, a1, offset, bright);
   for (LineSegment2d* short_one : {&left.segments[0], &right.segments[1]}) {
     short_one->end_px -= 0.5 * (short_one->end_px - short_one->start_px).normalized();
   }
   const RegionOfInterest region{.max_depth_mm = 700};
-  const auto found =
-      [](const LineStereoResult& result, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-        return std::any_of(result.lines.begin(), result.lines.end(), [&](const StereoLine& line) {
-          return DistanceToSegment(line.start_mm, a, b) < 0.5 &&
-                 DistanceToSegment(line.end_mm, a, b) < 0.5;
-        });
-      };
   const LineStereoResult mutual = ReconstructLines({}, region, cameras, left, right);
   EXPECT_EQ(mutual.reconstructed_pairs, 3);
   ASSERT_EQ(mutual.lines.size(), 1u);
   EXPECT_EQ(mutual.lines[0].left_segment, 1);
   EXPECT_EQ(mutual.lines[0].right_segment, 0);
-  EXPECT_FALSE(found(mutual, a0, a1));
+  EXPECT_FALSE(Reconstructs(mutual, a0, a1));
   for (const double tie : {0.0, 0.02}) {
     const LineStereoResult assigned = ReconstructLines(
         {.unique_tie_confidence = tie, .uniqueness = LineStereoOptions::Uniqueness::kAssignment},
@@ -407,8 +409,8 @@ TEST(LineStereo, AssignmentPairsRepeatedStructure) {
         left,
         right);
     EXPECT_EQ(assigned.lines.size(), 2u) << "tie " << tie;
-    EXPECT_TRUE(found(assigned, a0, a1)) << "tie " << tie;
-    EXPECT_TRUE(found(assigned, a0 + offset, a1 + offset)) << "tie " << tie;
+    EXPECT_TRUE(Reconstructs(assigned, a0, a1)) << "tie " << tie;
+    EXPECT_TRUE(Reconstructs(assigned, a0 + offset, a1 + offset)) << "tie " << tie;
   }
 }
 
@@ -419,13 +421,7 @@ TEST(LineStereo, AssignmentWithTieKeepsPartnersRatedAlike) {
   const Eigen::Vector3d a0(0, -40, 640), a1(0, 40, 640);
   const Eigen::Vector3d offset(8, 0, 0);
   const Eigen::Vector3d bright(20, 0, 640);
-  LineGraph2d left, right;
-  for (const Eigen::Vector3d& shift : {Eigen::Vector3d::Zero().eval(), offset}) {
-    left.segments.push_back(
-        ProjectSegment(cameras, StereoSide::kLeft, a0 + shift, a1 + shift, bright + shift));
-    right.segments.push_back(
-        ProjectSegment(cameras, StereoSide::kRight, a0 + shift, a1 + shift, bright + shift));
-  }
+  auto [left, right] = ParallelLinePair(cameras, a0, a1, offset, bright);
   LineSegment2d& short_partner = right.segments[0];
   short_partner.end_px -= 0.5 * (short_partner.end_px - short_partner.start_px).normalized();
   const LineStereoOptions assignment{.uniqueness = LineStereoOptions::Uniqueness::kAssignment};

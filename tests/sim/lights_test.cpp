@@ -117,36 +117,47 @@ TEST(LightSet, TubeSamplesCoverItsSolidAngle) {
   EXPECT_NEAR(SolidAngleBySampling(lights, point, 100000), expected, 0.02 * expected);
 }
 
-// Integrates Pdf (solid angle) over the part of the tube's surface the point sees, by the
-// midpoint rule in (φ, z) on the cylinder, converted to area density by cos_l / d².
-double TubePdfIntegral(const LightSet& lights, const Eigen::Vector3d& point, int grid) {
-  const scenes::Light l = Tube();
-  const Eigen::Vector3d a = l.axis.normalized();
-  const Eigen::Vector3d v = point - l.position_mm;
+// ∫ f(q, n) dA over the half of `tube`'s surface that faces `point` (φ within ±acos(r / d⊥) of
+// the direction to the point), by the midpoint rule on a grid × grid raster of (φ, z); q is the
+// surface point, n its outward normal.
+template <typename Integrand>
+double IntegrateOverFacingTube(const scenes::Light& tube,
+                               const Eigen::Vector3d& point,
+                               int grid,
+                               const Integrand& f) {
+  const Eigen::Vector3d a = tube.axis.normalized();
+  const Eigen::Vector3d v = point - tube.position_mm;
   const Eigen::Vector3d perp = v - v.dot(a) * a;
   const double d_perp = perp.norm();
   const Eigen::Vector3d e1 = perp / d_perp;
   const Eigen::Vector3d e2 = a.cross(e1);
-  const double phi_max = std::acos(l.radius_mm / d_perp);
+  const double phi_max = std::acos(tube.radius_mm / d_perp);
   const double dphi = 2 * phi_max / grid;
-  const double dz = l.length_mm / grid;
+  const double dz = tube.length_mm / grid;
   double sum = 0.0;
   for (int i = 0; i < grid; ++i) {
     const double phi = -phi_max + (i + 0.5) * dphi;
     const Eigen::Vector3d n = std::cos(phi) * e1 + std::sin(phi) * e2;
     for (int j = 0; j < grid; ++j) {
-      const double z = -0.5 * l.length_mm + (j + 0.5) * dz;
-      const Eigen::Vector3d q = l.position_mm + z * a + l.radius_mm * n;
-      const Eigen::Vector3d to_q = q - point;
-      const double t = to_q.norm();
-      const Eigen::Vector3d wi = to_q / t;
-      const double cos_l = -n.dot(wi);
-      if (!(cos_l > 0.0)) continue;
-      const double pdf = lights.Pdf(0, point, Eigen::Vector3d::UnitZ(), wi, t);
-      sum += pdf * cos_l / (t * t) * l.radius_mm * dphi * dz;
+      const double z = -0.5 * tube.length_mm + (j + 0.5) * dz;
+      sum += f(Eigen::Vector3d(tube.position_mm + z * a + tube.radius_mm * n), n);
     }
   }
-  return sum;
+  return sum * tube.radius_mm * dphi * dz;
+}
+
+// Integrates Pdf (solid angle) over the part of the tube's surface the point sees, converted to
+// area density by cos_l / d².
+double TubePdfIntegral(const LightSet& lights, const Eigen::Vector3d& point, int grid) {
+  return IntegrateOverFacingTube(
+      Tube(), point, grid, [&](const Eigen::Vector3d& q, const Eigen::Vector3d& n) {
+        const Eigen::Vector3d to_q = q - point;
+        const double t = to_q.norm();
+        const Eigen::Vector3d wi = to_q / t;
+        const double cos_l = -n.dot(wi);
+        if (!(cos_l > 0.0)) return 0.0;
+        return lights.Pdf(0, point, Eigen::Vector3d::UnitZ(), wi, t) * cos_l / (t * t);
+      });
 }
 
 TEST(LightSet, TubePdfIntegratesToOneOverTheVisibleSurface) {
@@ -252,34 +263,17 @@ TEST(LightSet, TubeIrradianceEstimatorIsUnbiasedWithLowerVariance) {
   tube.radiance = Eigen::Vector3d::Ones();
   const LightSet lights({tube});
   const Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d a = tube.axis.normalized();
   for (const Eigen::Vector3d& point : {Eigen::Vector3d(30, -40, 0),
                                        Eigen::Vector3d(-450, 600, 100),
                                        Eigen::Vector3d(500, 250, 300)}) {
     // Reference by the midpoint rule in (φ, z).
-    const Eigen::Vector3d v = point - tube.position_mm;
-    const Eigen::Vector3d perp = v - v.dot(a) * a;
-    const double d_perp = perp.norm();
-    const Eigen::Vector3d e1 = perp / d_perp;
-    const Eigen::Vector3d e2 = a.cross(e1);
-    const double phi_max = std::acos(tube.radius_mm / d_perp);
-    constexpr int kGrid = 800;
-    const double dphi = 2 * phi_max / kGrid;
-    const double dz = tube.length_mm / kGrid;
-    double reference = 0.0;
-    for (int i = 0; i < kGrid; ++i) {
-      const double phi = -phi_max + (i + 0.5) * dphi;
-      const Eigen::Vector3d n = std::cos(phi) * e1 + std::sin(phi) * e2;
-      for (int j = 0; j < kGrid; ++j) {
-        const Eigen::Vector3d q =
-            tube.position_mm + (-0.5 * tube.length_mm + (j + 0.5) * dz) * a + tube.radius_mm * n;
-        const Eigen::Vector3d to_q = q - point;
-        const double d2 = to_q.squaredNorm();
-        const Eigen::Vector3d wi = to_q / std::sqrt(d2);
-        reference += std::max(0.0, -n.dot(wi)) * std::max(0.0, normal.dot(wi)) / d2 *
-                     tube.radius_mm * dphi * dz;
-      }
-    }
+    const double reference = IntegrateOverFacingTube(
+        tube, point, 800, [&](const Eigen::Vector3d& q, const Eigen::Vector3d& n) {
+          const Eigen::Vector3d to_q = q - point;
+          const double d2 = to_q.squaredNorm();
+          const Eigen::Vector3d wi = to_q / std::sqrt(d2);
+          return std::max(0.0, -n.dot(wi)) * std::max(0.0, normal.dot(wi)) / d2;
+        });
     constexpr int kSamples = 40000;
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> uniform(0.0, 1.0);

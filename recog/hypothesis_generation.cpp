@@ -320,14 +320,62 @@ void GenerateFrom(const MatcherOptions& options,
   }
 }
 
+// The hypotheses of a solid of revolution whose cylinder `cylinder` has its axis along the unit
+// `k` through `axis_origin` (camera frame), from observed line(s) spanning [low, high] along k
+// from there: the cylinder centred on them, or its one end or the other put at theirs, each
+// with the axis either way round. The rotation about the axis is free (the model is a solid of
+// revolution). Appended to `result` within the table limits, counted in `pairs_per_model`.
+void AddCylinderHypotheses(const MatcherOptions& options,
+                           const std::vector<MatcherModel>& models,
+                           int model_index,
+                           const ModelCylinder& cylinder,
+                           const Eigen::Vector3d& axis_origin,
+                           const Eigen::Vector3d& k,
+                           double low,
+                           double high,
+                           const std::optional<TablePlane>& table_in_cam,
+                           std::vector<int>& pairs_per_model,
+                           GenerationResult& result) {
+  const MatcherModel& model = models[model_index];
+  std::vector<double> starts = {0.5 * (low + high) - 0.5 * cylinder.length_mm};
+  if (high - low < cylinder.length_mm - options.scale_mm) {
+    starts.push_back(low);
+    starts.push_back(high - cylinder.length_mm);
+  }
+  for (const double direction : {1.0, -1.0}) {
+    const Eigen::Vector3d axis_in_cam = direction * k;
+    const Eigen::Matrix3d rotation =
+        Eigen::Quaterniond::FromTwoVectors(cylinder.axis, axis_in_cam).toRotationMatrix();
+    for (const double start : starts) {
+      // The cylinder's first circle at `start` (k = 1) or its mirror (k = −1).
+      const double first = direction > 0.0 ? start : start + cylinder.length_mm;
+      Hypothesis hypothesis;
+      hypothesis.model = model_index;
+      hypothesis.start_feature = -1;
+      hypothesis.cam_from_part.linear() = rotation;
+      hypothesis.cam_from_part.translation() =
+          axis_origin + first * k - rotation * cylinder.start_mm;
+      // MatcherOptions::table_limits_in_generation (the lowest point of a solid of
+      // revolution does not depend on the free rotation about its axis).
+      if (options.table_limits_in_generation && table_in_cam &&
+          !WithinTableLimits(
+              options, LowestHeightAboveTable(model, hypothesis.cam_from_part, *table_in_cam))) {
+        ++result.stats.outside_table;
+        continue;
+      }
+      ++pairs_per_model[model_index];
+      ++result.stats.feature_pairs;
+      AddUnlessSymmetricDuplicate(options, model, hypothesis, result);
+    }
+  }
+}
+
 // Not in the thesis: hypotheses of a solid of revolution from two observed lines that may be the
 // silhouette (limb) lines of one of its cylinders — parallel within
 // options.silhouette_max_angle_rad, as far apart as the diameter (within Δl), overlapping along
 // their direction and no longer than the cylinder (the upper end-point limit). The axis runs
-// midway between them; along it the cylinder is centred on the lines, or its one end or the
-// other put at theirs, each with the axis either way round. The rotation about the axis is free
-// (the model is a solid of revolution). A lying pin or shaft shows no circle, only these lines,
-// and s1–s3 then give no hypothesis of it.
+// midway between them (AddCylinderHypotheses). A lying pin or shaft shows no circle, only these
+// lines, and s1–s3 then give no hypothesis of it.
 void GenerateFromSilhouettes(const MatcherOptions& options,
                              const ObservedWireframe& observed,
                              const std::vector<MatcherModel>& models,
@@ -368,39 +416,92 @@ void GenerateFromSilhouettes(const MatcherOptions& options,
           const double low = std::min(i0, j0);
           const double high = std::max(i1, j1);
           if (high - low >= options.upper_end_point_limit * cylinder.length_mm) continue;
-          const Eigen::Vector3d axis_origin = mi + 0.5 * gap;  // on the axis, at t = 0
-          std::vector<double> starts = {0.5 * (low + high) - 0.5 * cylinder.length_mm};
-          if (high - low < cylinder.length_mm - options.scale_mm) {
-            starts.push_back(low);
-            starts.push_back(high - cylinder.length_mm);
-          }
-          for (const double direction : {1.0, -1.0}) {
-            const Eigen::Vector3d axis_in_cam = direction * k;
-            const Eigen::Matrix3d rotation =
-                Eigen::Quaterniond::FromTwoVectors(cylinder.axis, axis_in_cam).toRotationMatrix();
-            for (const double start : starts) {
-              // The cylinder's first circle at `start` (k = 1) or its mirror (k = −1).
-              const double first = direction > 0.0 ? start : start + cylinder.length_mm;
-              Hypothesis hypothesis;
-              hypothesis.model = static_cast<int>(m);
-              hypothesis.start_feature = -1;
-              hypothesis.cam_from_part.linear() = rotation;
-              hypothesis.cam_from_part.translation() =
-                  axis_origin + first * k - rotation * cylinder.start_mm;
-              // MatcherOptions::table_limits_in_generation (the lowest point of a solid of
-              // revolution does not depend on the free rotation about its axis).
-              if (options.table_limits_in_generation && table_in_cam &&
-                  !WithinTableLimits(
-                      options,
-                      LowestHeightAboveTable(model, hypothesis.cam_from_part, *table_in_cam))) {
-                ++result.stats.outside_table;
-                continue;
-              }
-              ++pairs_per_model[m];
-              ++result.stats.feature_pairs;
-              AddUnlessSymmetricDuplicate(options, model, hypothesis, result);
-            }
-          }
+          AddCylinderHypotheses(options,
+                                models,
+                                static_cast<int>(m),
+                                cylinder,
+                                mi + 0.5 * gap,
+                                k,
+                                low,
+                                high,
+                                table_in_cam,
+                                pairs_per_model,
+                                result);
+        }
+      }
+    }
+  }
+}
+
+// The largest distance of the model's vertices and circles from the axis of `cylinder`, mm: the
+// height of that axis above the table when the solid of revolution lies on its widest circles.
+double LargestRadiusAbout(const MatcherModel& model, const ModelCylinder& cylinder) {
+  const auto from_axis = [&](const Eigen::Vector3d& point) {
+    const Eigen::Vector3d offset = point - cylinder.start_mm;
+    return (offset - offset.dot(cylinder.axis) * cylinder.axis).norm();
+  };
+  double largest = cylinder.radius_mm;
+  for (const Eigen::Vector3d& vertex : model.wireframe.vertices_mm)
+    largest = std::max(largest, from_axis(vertex));
+  for (const cad::Circle3d& circle : model.wireframe.circles)
+    largest = std::max(largest, from_axis(circle.centre_mm) + circle.radius_mm);
+  return largest;
+}
+
+// MatcherOptions::single_limb_hypotheses (see there): hypotheses of a lying solid of revolution
+// from one observed line that may be a silhouette line of one of its cylinders.
+void GenerateFromSingleLimbs(const MatcherOptions& options,
+                             const ObservedWireframe& observed,
+                             const std::vector<MatcherModel>& models,
+                             const TablePlane& table_in_cam,
+                             const Eigen::Vector3d& viewpoint_in_cam,
+                             std::vector<int>& pairs_per_model,
+                             GenerationResult& result) {
+  const Eigen::Vector3d up = table_in_cam.normal().normalized();
+  const double max_tilt_sine = std::sin(options.single_limb_max_tilt_rad);
+  for (size_t m = 0; m < models.size(); ++m) {
+    const MatcherModel& model = models[m];
+    for (const ModelCylinder& cylinder : model.cylinders) {
+      const double axis_height = LargestRadiusAbout(model, cylinder);
+      for (const ObservedEdge& edge : observed.edges) {
+        if (pairs_per_model[m] >= options.max_feature_pairs_per_model) break;
+        const Eigen::Vector3d a = observed.vertices_mm.at(edge.start);
+        const Eigen::Vector3d b = observed.vertices_mm.at(edge.end);
+        const double length = (b - a).norm();
+        if (length <= 0.0 || length >= options.upper_end_point_limit * cylinder.length_mm) continue;
+        const Eigen::Vector3d d = (b - a) / length;
+        if (std::abs(d.dot(up)) > max_tilt_sine) continue;
+        // The axis is parallel to the table: the line direction projected onto it.
+        const Eigen::Vector3d k = (d - d.dot(up) * up).normalized();
+        const Eigen::Vector3d mid = 0.5 * (a + b);
+        // Unit normal of the plane through the viewpoint and the line (the tangent plane), and
+        // the direction in it across the line.
+        const Eigen::Vector3d tangent_normal = k.cross(mid - viewpoint_in_cam).normalized();
+        const Eigen::Vector3d across = k.cross(tangent_normal);
+        const double across_up = across.dot(up);
+        if (!tangent_normal.allFinite() || std::abs(across_up) < 0.1) continue;  // grazing view
+        const double mid_height = table_in_cam.signedDistance(mid);
+        for (const double side : {1.0, -1.0}) {
+          // axis point = mid + side·r·tangent_normal + β·across at height axis_height.
+          const double alpha = side * cylinder.radius_mm;
+          const double beta =
+              (axis_height - mid_height - alpha * tangent_normal.dot(up)) / across_up;
+          // β is how far the observed line is off the predicted silhouette line (in its plane).
+          if (std::abs(beta) > options.single_limb_max_depth_offset_mm) continue;
+          const Eigen::Vector3d axis_point = mid + alpha * tangent_normal + beta * across;
+          const double low = (a - mid).dot(k);
+          const double high = (b - mid).dot(k);
+          AddCylinderHypotheses(options,
+                                models,
+                                static_cast<int>(m),
+                                cylinder,
+                                axis_point,
+                                k,
+                                std::min(low, high),
+                                std::max(low, high),
+                                table_in_cam,
+                                pairs_per_model,
+                                result);
         }
       }
     }
@@ -412,7 +513,8 @@ void GenerateFromSilhouettes(const MatcherOptions& options,
 GenerationResult GenerateHypotheses(const MatcherOptions& options,
                                     const ObservedWireframe& observed,
                                     const std::vector<MatcherModel>& models,
-                                    const std::optional<TablePlane>& table_in_cam) {
+                                    const std::optional<TablePlane>& table_in_cam,
+                                    const Eigen::Vector3d& viewpoint_in_cam) {
   options.Check();
   GenerationResult result;
   std::vector<int> pairs_per_model(models.size(), 0);
@@ -466,6 +568,10 @@ GenerationResult GenerateHypotheses(const MatcherOptions& options,
   }
   if (options.use_silhouettes) {
     GenerateFromSilhouettes(options, observed, models, table_in_cam, pairs_per_model, result);
+    if (options.single_limb_hypotheses && table_in_cam) {
+      GenerateFromSingleLimbs(
+          options, observed, models, *table_in_cam, viewpoint_in_cam, pairs_per_model, result);
+    }
   }
   return result;
 }

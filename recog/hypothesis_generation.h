@@ -45,11 +45,15 @@ struct GenerationResult {
 
 // Observed features in the left camera frame (mm), models in their part frames. `table_in_cam`,
 // when given and options.table_limits_in_generation, drops feature pairs outside the table
-// limits (eq. 85–86) before they count. Throws std::invalid_argument for bad options or indices.
-GenerationResult GenerateHypotheses(const MatcherOptions& options,
-                                    const ObservedWireframe& observed,
-                                    const std::vector<MatcherModel>& models,
-                                    const std::optional<TablePlane>& table_in_cam = std::nullopt);
+// limits (eq. 85–86) before they count. `viewpoint_in_cam` (PreparedObservation::viewpoint_mm)
+// is where silhouette lines are seen from, for MatcherOptions::single_limb_hypotheses (which
+// needs the table). Throws std::invalid_argument for bad options or indices.
+GenerationResult GenerateHypotheses(
+    const MatcherOptions& options,
+    const ObservedWireframe& observed,
+    const std::vector<MatcherModel>& models,
+    const std::optional<TablePlane>& table_in_cam = std::nullopt,
+    const Eigen::Vector3d& viewpoint_in_cam = Eigen::Vector3d::Zero());
 
 std::ostream& operator<<(std::ostream& os, const Hypothesis& hypothesis);
 std::ostream& operator<<(std::ostream& os, const GenerationStats& stats);

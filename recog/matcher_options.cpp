@@ -33,6 +33,14 @@ void MatcherOptions::Check() const {
           "silhouette_max_angle_rad",
           "in [0, pi / 2)",
           silhouette_max_angle_rad);
+  Require(single_limb_max_tilt_rad >= 0.0 && single_limb_max_tilt_rad < 1.5708,
+          "single_limb_max_tilt_rad",
+          "in [0, pi / 2)",
+          single_limb_max_tilt_rad);
+  Require(single_limb_max_depth_offset_mm >= 0.0,
+          "single_limb_max_depth_offset_mm",
+          ">= 0",
+          single_limb_max_depth_offset_mm);
   Require(max_start_features >= 1, "max_start_features", ">= 1", max_start_features);
   Require(used_start_features >= 1, "used_start_features", ">= 1", used_start_features);
   Require(max_feature_pairs_per_model >= 1,

@@ -28,6 +28,19 @@ struct MatcherOptions {
   // lines whose end points are each 1.5 mm off in depth, the stereo depth error at 650 mm).
   bool use_silhouettes = true;
   double silhouette_max_angle_rad = 0.15;
+  // Not in the thesis (needs use_silhouettes and a table): a hypothesis of a lying solid of
+  // revolution from ONE observed line that may be a silhouette line of one of its cylinders. Its
+  // axis is parallel to the line, as high above the table as the model's largest radius about
+  // that axis (the part rests on its widest circles), and as far from the plane through the
+  // viewpoint and the line as the cylinder's radius, on either side; rule for which lines and
+  // cylinders: every observed line within single_limb_max_tilt_rad of the table plane, every
+  // model cylinder (the table limits and the coverage of testing reject the rest). The line's
+  // own depth, the least certain stereo measurement, is only checked: it must lie within
+  // single_limb_max_depth_offset_mm of the predicted silhouette line. Default true; 0.15 rad;
+  // 10 mm (the depth error of a 40 mm line at 650 mm is a few mm).
+  bool single_limb_hypotheses = true;
+  double single_limb_max_tilt_rad = 0.15;
+  double single_limb_max_depth_offset_mm = 10.0;
 
   // Δl: largest relative difference of the lengths (radii) of similar features. Default 0.3.
   double max_relative_length_difference = 0.3;

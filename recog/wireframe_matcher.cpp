@@ -331,7 +331,8 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
                                const Eigen::Vector3d& viewpoint_in_cam,
                                MatcherStats& stats) {
   Clock::time_point stage = Clock::now();
-  const GenerationResult generation = GenerateHypotheses(options, observed, models, table_in_cam);
+  const GenerationResult generation =
+      GenerateHypotheses(options, observed, models, table_in_cam, viewpoint_in_cam);
   stats.generation.start_features += generation.stats.start_features;
   stats.generation.used_start_features += generation.stats.used_start_features;
   stats.generation.used_s2 = stats.generation.used_s2 || generation.stats.used_s2;
@@ -378,7 +379,37 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
       const std::optional<RigidFitResult> fit =
           FitRigidTransform(c.match.model_points_mm, c.match.observed_points_mm, c.match.weights);
       if (!fit) {
-        failed[i] = 1;
+        // Not in the thesis: a solid of revolution matched on one silhouette line alone (pairs
+        // on one line: the rotation about it is free) keeps the pose it was generated with,
+        // which the table fixes (MatcherOptions::single_limb_hypotheses), but for the position
+        // along its axis, which the line's fuzzy ends fix badly: in the first round that is
+        // moved, over ± half the cylinder in 4 mm steps (the scale r) and then ± 3 mm in 1 mm
+        // steps, to where the visible-feature coverage is highest.
+        const MatcherModel& model = models[c.hypothesis.model];
+        if (!(options.single_limb_hypotheses && c.hypothesis.start_feature < 0 && table_in_cam &&
+              c.match.matched_edges >= 1 && !model.cylinders.empty())) {
+          failed[i] = 1;
+        } else if (round == 0 && options.min_visible_coverage > 0.0) {
+          const ModelCylinder& cylinder = model.cylinders.front();
+          const Eigen::Vector3d axis = c.hypothesis.cam_from_part.linear() * cylinder.axis;
+          double best = -1.0;
+          double best_shift_mm = 0.0;
+          const auto try_shift = [&](double shift_mm) {
+            Eigen::Isometry3d shifted = c.hypothesis.cam_from_part;
+            shifted.translation() += shift_mm * axis;
+            const double fraction =
+                ComputeVisibleCoverage(options, observation, model, shifted).Fraction();
+            if (fraction > best) {
+              best = fraction;
+              best_shift_mm = shift_mm;
+            }
+          };
+          const int coarse = static_cast<int>(0.5 * cylinder.length_mm / 4.0);
+          for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step);
+          const double centre_mm = best_shift_mm;
+          for (const double fine : {-3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) try_shift(centre_mm + fine);
+          c.hypothesis.cam_from_part.translation() += best_shift_mm * axis;
+        }
         return;
       }
       c.hypothesis.cam_from_part = fit->target_from_source;

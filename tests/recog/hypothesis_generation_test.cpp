@@ -130,6 +130,111 @@ TEST(HypothesisGeneration, NoStartFeaturePassedOverWithAZeroAllowance) {
   EXPECT_TRUE(result.stats.used_s2);
 }
 
+// `name` lying on the table, its (only) cylinder's axis along world x turned by `yaw` about
+// world z and 120 mm off the camera's axis, so that the camera sees it obliquely.
+Eigen::Isometry3d CamFromLyingCylinder(const std::string& name, double yaw) {
+  const MatcherModel& model = Models()[ModelIndex(name)];
+  const ModelCylinder& cylinder = model.cylinders.at(0);
+  Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
+  world_from_part.linear() =
+      (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+       Eigen::Quaterniond::FromTwoVectors(cylinder.axis, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  world_from_part.translation() =
+      Eigen::Vector3d(120, 40, cylinder.radius_mm) -
+      world_from_part.linear() * (cylinder.start_mm + 0.5 * cylinder.length_mm * cylinder.axis);
+  return CamFromWorld() * world_from_part;
+}
+
+// One silhouette line of the lying cylinder as seen from the camera (`side` 0 or 1), its end
+// points moved `depth_error_mm` along their viewing rays (the stereo depth error).
+ObservedWireframe OneLimbLine(const std::string& name,
+                              double yaw,
+                              int side,
+                              double depth_error_mm) {
+  const MatcherModel& model = Models()[ModelIndex(name)];
+  const Eigen::Isometry3d cam_from_part = CamFromLyingCylinder(name, yaw);
+  const std::vector<ModelLine> limbs =
+      LimbLines(model, cam_from_part.inverse() * Eigen::Vector3d::Zero());
+  ObservedWireframe observed;
+  for (const Eigen::Vector3d& end : {limbs.at(side).start_mm, limbs.at(side).end_mm}) {
+    const Eigen::Vector3d in_cam = cam_from_part * end;
+    observed.vertices_mm.push_back(in_cam + depth_error_mm * in_cam.normalized());
+  }
+  observed.edges = {{0, 1}};
+  return observed;
+}
+
+// The smallest pose difference of `name`'s hypotheses from the truth, up to its symmetries.
+PoseDifference ClosestHypothesis(const GenerationResult& result,
+                                 const std::string& name,
+                                 const Eigen::Isometry3d& truth) {
+  const int model = ModelIndex(name);
+  PoseDifference best{1e9, 1e9};
+  for (const Hypothesis& h : result.hypotheses) {
+    if (h.model != model) continue;
+    const PoseDifference difference =
+        MinimalPoseDifference(Models()[model].wireframe.symmetries, h.cam_from_part, truth);
+    if (difference.rotation_rad + 0.01 * difference.translation_mm <
+        best.rotation_rad + 0.01 * best.translation_mm) {
+      best = difference;
+    }
+  }
+  return best;
+}
+
+TEST(HypothesisGeneration, OneSilhouetteLineOfALyingCylinderGivesAHypothesisWithTheTable) {
+  const TablePlane table = TableInCamera(CamFromWorld());
+  for (const std::string name : {"long_shaft", "sleeve"}) {
+    for (const double yaw : {0.0, 0.7}) {
+      for (const int side : {0, 1}) {
+        for (const double depth_error_mm : {0.0, 3.0}) {
+          const GenerationResult result = GenerateHypotheses(
+              MatcherOptions{}, OneLimbLine(name, yaw, side, depth_error_mm), Models(), table);
+          const PoseDifference closest =
+              ClosestHypothesis(result, name, CamFromLyingCylinder(name, yaw));
+          EXPECT_LT(closest.translation_mm, 1.0)
+              << name << " yaw " << yaw << " side " << side << " depth " << depth_error_mm;
+          EXPECT_LT(closest.rotation_rad, 1.0 * M_PI / 180.0)
+              << name << " yaw " << yaw << " side " << side << " depth " << depth_error_mm;
+        }
+      }
+    }
+  }
+}
+
+TEST(HypothesisGeneration, OneSilhouetteLineGivesNothingWithoutTheTableOrTheOption) {
+  const ObservedWireframe observed = OneLimbLine("long_shaft", 0.7, 0, 0.0);
+  const Eigen::Isometry3d truth = CamFromLyingCylinder("long_shaft", 0.7);
+  EXPECT_GT(ClosestHypothesis(
+                GenerateHypotheses(MatcherOptions{}, observed, Models()), "long_shaft", truth)
+                .translation_mm,
+            1.0);
+  EXPECT_GT(ClosestHypothesis(GenerateHypotheses(MatcherOptions{.single_limb_hypotheses = false},
+                                                 observed,
+                                                 Models(),
+                                                 TableInCamera(CamFromWorld())),
+                              "long_shaft",
+                              truth)
+                .translation_mm,
+            1.0);
+}
+
+TEST(HypothesisGeneration, CheckNamesTheSingleLimbOptions) {
+  try {
+    MatcherOptions{.single_limb_max_tilt_rad = 2.0}.Check();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_THAT(error.what(), HasSubstr("MatcherOptions.single_limb_max_tilt_rad"));
+  }
+  try {
+    MatcherOptions{.single_limb_max_depth_offset_mm = -1.0}.Check();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_THAT(error.what(), HasSubstr("MatcherOptions.single_limb_max_depth_offset_mm"));
+  }
+}
+
 TEST(HypothesisGeneration, CheckNamesTheStartFeatureAllowance) {
   try {
     MatcherOptions{.max_start_features_outside_table = -1}.Check();

@@ -468,7 +468,10 @@ void GenerateFromSingleLimbs(const MatcherOptions& options,
         const Eigen::Vector3d a = observed.vertices_mm.at(edge.start);
         const Eigen::Vector3d b = observed.vertices_mm.at(edge.end);
         const double length = (b - a).norm();
-        if (length <= 0.0 || length >= options.upper_end_point_limit * cylinder.length_mm) continue;
+        if (length <= 0.0 || length >= options.upper_end_point_limit * cylinder.length_mm ||
+            length < options.single_limb_min_length_fraction * cylinder.length_mm) {
+          continue;
+        }
         const Eigen::Vector3d d = (b - a) / length;
         if (std::abs(d.dot(up)) > max_tilt_sine) continue;
         // The axis is parallel to the table: the line direction projected onto it.

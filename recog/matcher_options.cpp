@@ -41,6 +41,10 @@ void MatcherOptions::Check() const {
           "single_limb_max_depth_offset_mm",
           ">= 0",
           single_limb_max_depth_offset_mm);
+  Require(single_limb_min_length_fraction >= 0.0 && single_limb_min_length_fraction <= 1.0,
+          "single_limb_min_length_fraction",
+          "in [0, 1]",
+          single_limb_min_length_fraction);
   Require(max_start_features >= 1, "max_start_features", ">= 1", max_start_features);
   Require(used_start_features >= 1, "used_start_features", ">= 1", used_start_features);
   Require(max_feature_pairs_per_model >= 1,

@@ -36,11 +36,17 @@ struct MatcherOptions {
   // cylinders: every observed line within single_limb_max_tilt_rad of the table plane, every
   // model cylinder (the table limits and the coverage of testing reject the rest). The line's
   // own depth, the least certain stereo measurement, is only checked: it must lie within
-  // single_limb_max_depth_offset_mm of the predicted silhouette line. Default true; 0.15 rad;
-  // 10 mm (the depth error of a 40 mm line at 650 mm is a few mm).
-  bool single_limb_hypotheses = true;
+  // single_limb_max_depth_offset_mm of the predicted silhouette line, and be at least
+  // single_limb_min_length_fraction of the cylinder long (shorter fragments of horizontal edges
+  // gave many hypotheses, each swept along its axis in refinement, for nothing). Default false:
+  // on the default 56-pair dataset it gained one right part (47 → 48 correct, no more wrong), on
+  // thesis56 four right parts but two wrong ones (31/6/19 → 35/8/14 correct/incorrect/none),
+  // and it costs 2-3× the matching time. Then 0.15 rad; 10 mm (the depth error of a 40 mm line
+  // at 650 mm is a few mm); 0.5.
+  bool single_limb_hypotheses = false;
   double single_limb_max_tilt_rad = 0.15;
   double single_limb_max_depth_offset_mm = 10.0;
+  double single_limb_min_length_fraction = 0.5;
 
   // Δl: largest relative difference of the lengths (radii) of similar features. Default 0.3.
   double max_relative_length_difference = 0.3;

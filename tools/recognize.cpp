@@ -171,6 +171,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   matcher_options.min_visible_coverage = options.min_visible_coverage;
   matcher_options.use_symmetries = !options.no_symmetries;
   matcher_options.use_s5 = options.s5;
+  matcher_options.single_limb_hypotheses = options.single_limb;
   matcher_options.second_best_check = options.second_best;
   matcher_options.num_threads = options.threads;
   matcher_options.debug = options.debug;
@@ -346,6 +347,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                                   {"observations", options.observations},
                                   {"noise_mm", options.noise_mm},
                                   {"s5", options.s5},
+                                  {"single_limb", options.single_limb},
                                   {"second_best", options.second_best},
                                   {"table", !options.no_table},
                                   {"thesis_only", options.thesis_only},
@@ -445,6 +447,9 @@ Command AddRecognizeCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   app->add_flag("--s5", options->s5, "Use start preference function s5 (line + circle)");
+  app->add_flag("--single-limb",
+                options->single_limb,
+                "Hypotheses of lying solids of revolution from one silhouette line and the table");
   app->add_flag("--second-best",
                 options->second_best,
                 "Reject a best hypothesis that is not clearly "

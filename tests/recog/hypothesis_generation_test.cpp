@@ -189,8 +189,11 @@ TEST(HypothesisGeneration, OneSilhouetteLineOfALyingCylinderGivesAHypothesisWith
     for (const double yaw : {0.0, 0.7}) {
       for (const int side : {0, 1}) {
         for (const double depth_error_mm : {0.0, 3.0}) {
-          const GenerationResult result = GenerateHypotheses(
-              MatcherOptions{}, OneLimbLine(name, yaw, side, depth_error_mm), Models(), table);
+          const GenerationResult result =
+              GenerateHypotheses(MatcherOptions{.single_limb_hypotheses = true},
+                                 OneLimbLine(name, yaw, side, depth_error_mm),
+                                 Models(),
+                                 table);
           const PoseDifference closest =
               ClosestHypothesis(result, name, CamFromLyingCylinder(name, yaw));
           EXPECT_LT(closest.translation_mm, 1.0)
@@ -206,10 +209,13 @@ TEST(HypothesisGeneration, OneSilhouetteLineOfALyingCylinderGivesAHypothesisWith
 TEST(HypothesisGeneration, OneSilhouetteLineGivesNothingWithoutTheTableOrTheOption) {
   const ObservedWireframe observed = OneLimbLine("long_shaft", 0.7, 0, 0.0);
   const Eigen::Isometry3d truth = CamFromLyingCylinder("long_shaft", 0.7);
-  EXPECT_GT(ClosestHypothesis(
-                GenerateHypotheses(MatcherOptions{}, observed, Models()), "long_shaft", truth)
-                .translation_mm,
-            1.0);
+  EXPECT_GT(
+      ClosestHypothesis(
+          GenerateHypotheses(MatcherOptions{.single_limb_hypotheses = true}, observed, Models()),
+          "long_shaft",
+          truth)
+          .translation_mm,
+      1.0);
   EXPECT_GT(ClosestHypothesis(GenerateHypotheses(MatcherOptions{.single_limb_hypotheses = false},
                                                  observed,
                                                  Models(),
@@ -232,6 +238,12 @@ TEST(HypothesisGeneration, CheckNamesTheSingleLimbOptions) {
     FAIL() << "no exception";
   } catch (const std::invalid_argument& error) {
     EXPECT_THAT(error.what(), HasSubstr("MatcherOptions.single_limb_max_depth_offset_mm"));
+  }
+  try {
+    MatcherOptions{.single_limb_min_length_fraction = 1.5}.Check();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_THAT(error.what(), HasSubstr("MatcherOptions.single_limb_min_length_fraction"));
   }
 }
 

@@ -324,6 +324,37 @@ namespace {
 
 // One pass of Fig. 5-3 on `observed`: generation, testing, removal, refinement with removal.
 // Returns the surviving hypotheses (evidence indexed by `observed`'s features).
+// `cam_from_part` moved along the axis of the model's first cylinder to where the visible-feature
+// coverage is highest: over ± half the cylinder in 4 mm steps (the scale r), then ± 3 mm in 1 mm
+// steps about the best. For a hypothesis from one silhouette line, whose fuzzy ends fix the
+// position along the axis badly. The cylinders of a solid of revolution share its axis, so the
+// first gives the direction; its length only sets the range of the search.
+Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
+                                      const PreparedObservation& observation,
+                                      const MatcherModel& model,
+                                      const Eigen::Isometry3d& cam_from_part) {
+  const ModelCylinder& cylinder = model.cylinders.front();
+  const Eigen::Vector3d axis = cam_from_part.linear() * cylinder.axis;
+  double best = -1.0;
+  double best_shift_mm = 0.0;
+  const auto try_shift = [&](double shift_mm) {
+    Eigen::Isometry3d shifted = cam_from_part;
+    shifted.translation() += shift_mm * axis;
+    const double fraction = ComputeVisibleCoverage(options, observation, model, shifted).Fraction();
+    if (fraction > best) {
+      best = fraction;
+      best_shift_mm = shift_mm;
+    }
+  };
+  const int coarse = static_cast<int>(0.5 * cylinder.length_mm / 4.0);
+  for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step);
+  const double centre_mm = best_shift_mm;
+  for (const double fine : {-3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) try_shift(centre_mm + fine);
+  Eigen::Isometry3d slid = cam_from_part;
+  slid.translation() += best_shift_mm * axis;
+  return slid;
+}
+
 std::vector<Candidate> RunPass(const MatcherOptions& options,
                                const std::vector<MatcherModel>& models,
                                const ObservedWireframe& observed,
@@ -390,25 +421,8 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
               c.match.matched_edges >= 1 && !model.cylinders.empty())) {
           failed[i] = 1;
         } else if (round == 0 && options.min_visible_coverage > 0.0) {
-          const ModelCylinder& cylinder = model.cylinders.front();
-          const Eigen::Vector3d axis = c.hypothesis.cam_from_part.linear() * cylinder.axis;
-          double best = -1.0;
-          double best_shift_mm = 0.0;
-          const auto try_shift = [&](double shift_mm) {
-            Eigen::Isometry3d shifted = c.hypothesis.cam_from_part;
-            shifted.translation() += shift_mm * axis;
-            const double fraction =
-                ComputeVisibleCoverage(options, observation, model, shifted).Fraction();
-            if (fraction > best) {
-              best = fraction;
-              best_shift_mm = shift_mm;
-            }
-          };
-          const int coarse = static_cast<int>(0.5 * cylinder.length_mm / 4.0);
-          for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step);
-          const double centre_mm = best_shift_mm;
-          for (const double fine : {-3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) try_shift(centre_mm + fine);
-          c.hypothesis.cam_from_part.translation() += best_shift_mm * axis;
+          c.hypothesis.cam_from_part =
+              SlideToBestCoverage(options, observation, model, c.hypothesis.cam_from_part);
         }
         return;
       }

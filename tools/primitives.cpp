@@ -19,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -221,9 +222,24 @@ cv::Mat DetectionPanel(const cv::Mat& grey,
   return panel;
 }
 
+// "none", "weak" or "strong", as recog spells the class.
+std::string ContrastName(recog::ContrastClass contrast) {
+  std::ostringstream os;
+  os << contrast;
+  return os.str();
+}
+
 nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
   const auto number = [](double value) {
     return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  };
+  // {"none": …, "weak": …, "strong": …}.
+  const auto by_contrast = [](const std::array<int, recog::kContrastClasses>& counts) {
+    nlohmann::json classes = nlohmann::json::object();
+    for (int k = 0; k < recog::kContrastClasses; ++k) {
+      classes[ContrastName(static_cast<recog::ContrastClass>(k))] = counts[k];
+    }
+    return classes;
   };
   return {{"images", c.images},
           {"ms_per_image", number(c.MillisecondsPerImage())},
@@ -237,14 +253,8 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"line_recall_in_image", number(c.LineRecallInImage())},
           {"truth_lines_found_joint", c.truth_lines_found_joint},
           {"line_recall_joint", number(c.LineRecallJoint())},
-          {"truth_lines_by_contrast",
-           {{"none", c.truth_lines_by_contrast[0]},
-            {"weak", c.truth_lines_by_contrast[1]},
-            {"strong", c.truth_lines_by_contrast[2]}}},
-          {"truth_lines_found_by_contrast",
-           {{"none", c.truth_lines_found_by_contrast[0]},
-            {"weak", c.truth_lines_found_by_contrast[1]},
-            {"strong", c.truth_lines_found_by_contrast[2]}}},
+          {"truth_lines_by_contrast", by_contrast(c.truth_lines_by_contrast)},
+          {"truth_lines_found_by_contrast", by_contrast(c.truth_lines_found_by_contrast)},
           {"line_coverage", number(c.LineCoverage())},
           {"detected_lines", c.detected_lines},
           {"true_detected_lines", c.true_detected_lines},
@@ -253,14 +263,8 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"truth_ellipses", c.truth_ellipses},
           {"truth_ellipses_found", c.truth_ellipses_found},
           {"ellipse_recall", number(c.EllipseRecall())},
-          {"truth_ellipses_by_contrast",
-           {{"none", c.truth_ellipses_by_contrast[0]},
-            {"weak", c.truth_ellipses_by_contrast[1]},
-            {"strong", c.truth_ellipses_by_contrast[2]}}},
-          {"truth_ellipses_found_by_contrast",
-           {{"none", c.truth_ellipses_found_by_contrast[0]},
-            {"weak", c.truth_ellipses_found_by_contrast[1]},
-            {"strong", c.truth_ellipses_found_by_contrast[2]}}},
+          {"truth_ellipses_by_contrast", by_contrast(c.truth_ellipses_by_contrast)},
+          {"truth_ellipses_found_by_contrast", by_contrast(c.truth_ellipses_found_by_contrast)},
           {"truth_ellipses_excluded_hidden", c.truth_ellipses_excluded_hidden},
           {"truth_ellipses_excluded_small", c.truth_ellipses_excluded_small},
           {"truth_ellipses_excluded_thin", c.truth_ellipses_excluded_thin},
@@ -472,7 +476,7 @@ void Run(const PrimitivesCommandOptions& options) {
                                                 recog::ContrastClass::kStrong}) {
       const int index = static_cast<int>(contrast);
       classes += fmt::format("  {:<6} {:>4}/{:<4} ({:>7})",
-                             std::array<const char*, 3>{"none", "weak", "strong"}[index],
+                             ContrastName(contrast),
                              k.truth_lines_found_by_contrast[index],
                              k.truth_lines_by_contrast[index],
                              Percent(k.LineRecallByContrast(contrast)));
@@ -507,7 +511,7 @@ void Run(const PrimitivesCommandOptions& options) {
                                                 recog::ContrastClass::kStrong}) {
       const int index = static_cast<int>(contrast);
       classes += fmt::format("  {:<6} {:>3}/{:<3} ({:>7})",
-                             std::array<const char*, 3>{"none", "weak", "strong"}[index],
+                             ContrastName(contrast),
                              e.truth_ellipses_found_by_contrast[index],
                              e.truth_ellipses_by_contrast[index],
                              Percent(e.EllipseRecallByContrast(contrast)));

@@ -46,17 +46,23 @@ TEST(FitLines, SplitsAnLShapedChainAtItsCorner) {
   }
 }
 
+// An edge map of `size` with no edges, every gradient pointing down (bright below: one
+// polarity); tests fill in the chains and sub-pixel offsets.
+EdgeMap BrightBelowEdgeMap(const cv::Size& size) {
+  EdgeMap edges;
+  edges.strength = cv::Mat(size, CV_32F, cv::Scalar(0));
+  edges.skeleton = cv::Mat(size, CV_8U, cv::Scalar(0));
+  edges.subpixel_offset = cv::Mat(size, CV_32FC2, cv::Scalar(0, 0));
+  edges.gradient = cv::Mat(size, CV_32FC2, cv::Scalar(0, 10));
+  return edges;
+}
+
 // Two chains of one edge, 100 px and 14 px with a 4 px gap between them; the short one's points
 // (sub-pixel offsets in the edge map) lie within 0.5 px of the long one's line, but its own
 // direction is off by 2.5°, so its line misses the long chain's far end by 4.8 px. The merge tests
 // the short piece against the long one's line and bridges the gap into one line.
 TEST(FitLines, BridgesTheGapToAShortCollinearPieceWithAPoorDirection) {
-  EdgeMap edges;
-  const cv::Size size(160, 40);
-  edges.strength = cv::Mat(size, CV_32F, cv::Scalar(0));
-  edges.skeleton = cv::Mat(size, CV_8U, cv::Scalar(0));
-  edges.subpixel_offset = cv::Mat(size, CV_32FC2, cv::Scalar(0, 0));
-  edges.gradient = cv::Mat(size, CV_32FC2, cv::Scalar(0, 10));  // bright below: one polarity
+  EdgeMap edges = BrightBelowEdgeMap(cv::Size(160, 40));  // bright below: one polarity
   const double tilt = std::tan(2.5 * M_PI / 180.0);
   std::vector<Chain> chains(2);
   for (int x = 10; x <= 110; ++x) chains[0].pixels.emplace_back(x, 20);
@@ -87,12 +93,7 @@ TEST(FitLines, BridgesTheGapToAShortCollinearPieceWithAPoorDirection) {
 // 2 px: RMS 0.5 px about its line), and a straight one of 12 px. Dropped by default; with
 // weak_min_length_px 20 only the long straight one is kept.
 TEST(FitLines, KeepsALongStraightWeakLineAloneWhenAsked) {
-  EdgeMap edges;
-  const cv::Size size(80, 60);
-  edges.strength = cv::Mat(size, CV_32F, cv::Scalar(0));
-  edges.skeleton = cv::Mat(size, CV_8U, cv::Scalar(0));
-  edges.subpixel_offset = cv::Mat(size, CV_32FC2, cv::Scalar(0, 0));
-  edges.gradient = cv::Mat(size, CV_32FC2, cv::Scalar(0, 10));
+  EdgeMap edges = BrightBelowEdgeMap(cv::Size(80, 60));
   const auto weak_chain = [](int y, int x0, int x1, bool zigzag) {
     Chain chain;
     for (int x = x0; x <= x1; ++x)

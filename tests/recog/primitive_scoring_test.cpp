@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -210,17 +211,23 @@ TEST(ScorePrimitives, ThinEllipsesAreLinesAndCountedApart) {
   EXPECT_EQ(all.truth_ellipses_excluded_thin, 0);
 }
 
+// `grey` (8-bit) plus Gaussian noise of σ `sigma_grey` from seed `seed`, saturated to 0–255.
+cv::Mat WithNoise(const cv::Mat& grey, double sigma_grey, uint64_t seed) {
+  cv::Mat noise(grey.size(), CV_16S);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0, sigma_grey);
+  cv::Mat noisy;
+  grey.convertTo(noisy, CV_16S);
+  noisy += noise;
+  noisy.convertTo(noisy, CV_8U);
+  return noisy;
+}
+
 // Left of x = 49.5 grey 100, right of it 100 + step, Gaussian noise σ = 4 (fixed seed).
 cv::Mat NoisyStep(int step) {
   cv::Mat grey(100, 100, CV_8UC1, cv::Scalar(100));
   grey.colRange(50, 100).setTo(100 + step);
-  cv::Mat noise(grey.size(), CV_16S);
-  cv::RNG rng(7);
-  rng.fill(noise, cv::RNG::NORMAL, 0, 4);
-  grey.convertTo(grey, CV_16S);
-  grey += noise;
-  grey.convertTo(grey, CV_8U);
-  return grey;
+  return WithNoise(grey, 4.0, 7);
 }
 
 TEST(ScorePrimitives, ContrastSplitsTheTruthIntoPiecesInAndNotInTheImage) {
@@ -295,12 +302,7 @@ TEST(ScorePrimitives, EllipseRecallIsSplitByContrast) {
   // same size at (50, 50) drawn over nothing at (150, 50): strong and no contrast.
   cv::Mat grey(100, 200, CV_8UC1, cv::Scalar(100));
   cv::circle(grey, {50, 50}, 20, cv::Scalar(160), cv::FILLED);
-  cv::Mat noise(grey.size(), CV_16S);
-  cv::RNG rng(11);
-  rng.fill(noise, cv::RNG::NORMAL, 0, 4);
-  grey.convertTo(grey, CV_16S);
-  grey += noise;
-  grey.convertTo(grey, CV_8U);
+  grey = WithNoise(grey, 4.0, 11);
   const PrimitiveScoringOptions options;
   const LineContrast disc = MeasureEllipseContrast(options, grey, EllipseAt(50, 50, 20, 20, 0));
   EXPECT_NEAR(disc.contrast_grey, 60.0, 8.0);

@@ -302,11 +302,28 @@ bool EmbreeScene::Occluded(const Ray& ray) const {
   return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
 }
 
-std::int64_t EmbreeScene::CountHits(std::span<const Ray> rays, bool occlusion) const {
+std::int64_t EmbreeScene::CountHits(std::span<const Ray> rays,
+                                    bool occlusion,
+                                    int coherent_batch) const {
   if (!impl_->committed) throw std::logic_error("EmbreeScene::CountHits before Commit");
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   std::int64_t hits = 0;
+  if (!occlusion && coherent_batch > 0) {
+    // As IntersectCoherent traces a pixel's camera rays: rtcIntersect1M flagged coherent.
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    constexpr size_t kBatch = 64;
+    std::array<RTCRayHit, kBatch> batch;
+    const size_t step = std::min(kBatch, static_cast<size_t>(coherent_batch));
+    for (size_t first = 0; first < rays.size(); first += step) {
+      const size_t n = std::min(step, rays.size() - first);
+      for (size_t i = 0; i < n; ++i) StoreEmbreeRayHit(rays[first + i], batch[i]);
+      rtcIntersect1M(
+          impl_->top, &context, batch.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+      for (size_t i = 0; i < n; ++i) hits += batch[i].hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
+    }
+    return hits;
+  }
   for (const Ray& ray : rays) {
     if (occlusion) {
       RTCRay r;

@@ -79,7 +79,9 @@ class EmbreeScene {
   // Bare traversal, for the render benchmark's ceiling: rtcIntersect1 (or rtcOccluded1 when
   // `occlusion`) on every ray with nothing else (no checks, no double-precision hit refinement).
   // Returns how many rays hit. The rays must be valid (see Intersect).
-  std::int64_t CountHits(std::span<const Ray> rays, bool occlusion) const;
+  // `coherent_batch` > 0 (closest hits only): consecutive groups of that many rays (at most 64)
+  // go through rtcIntersect1M flagged coherent, as IntersectCoherent traces them.
+  std::int64_t CountHits(std::span<const Ray> rays, bool occlusion, int coherent_batch = 0) const;
 
   EmbreeSceneStats Stats() const;
 

@@ -40,9 +40,6 @@ cad::SectionLoop Rectangle(const Eigen::Vector2d& size_mm) {
   return loop;
 }
 
-// Camera rays traced together per pixel (EmbreeScene::IntersectCoherent).
-constexpr int kCameraBatch = 16;
-
 // A permutation s ↦ (a s + b) mod n of a pixel's samples over n strata, a coprime to n, drawn
 // from `sampler`.
 class StratumPermutation {
@@ -250,7 +247,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
       // t_near and t_far stay as Ray initialises them, as for every camera ray (GCC builds that
       // pair on the stack with two 8-byte stores and copies it as one 16-byte word, which
       // cannot be store-forwarded: a stall per camera ray).
-      std::array<Ray, kCameraBatch> batch_rays;
+      std::array<Ray, kCameraRayBatch> batch_rays;
       const int x0 = (t % tiles_x) * tile;
       const int y0 = (t / tiles_x) * tile;
       for (int y = y0; y < std::min(y0 + tile, height); ++y) {
@@ -282,10 +279,10 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           const std::uint64_t pixel_key =
               PixelStreamKey(input.render.seed, camera_index, pixel, RandomPurpose::kPathTracing);
           Rgb sum = Rgb::Zero();
-          for (int first = 0; first < spp; first += kCameraBatch) {
-            const int end = std::min(spp, first + kCameraBatch);
-            std::array<int, kCameraBatch> batch_sample;
-            std::array<std::optional<RayHit>, kCameraBatch> batch_hits;
+          for (int first = 0; first < spp; first += kCameraRayBatch) {
+            const int end = std::min(spp, first + kCameraRayBatch);
+            std::array<int, kCameraRayBatch> batch_sample;
+            std::array<std::optional<RayHit>, kCameraRayBatch> batch_hits;
             int n = 0;
             for (int s = first; s < end; ++s) {
               PixelSampler sampler(pixel_key, s);

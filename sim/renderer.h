@@ -88,6 +88,10 @@ struct RenderedImage {
   RenderStats stats;
 };
 
+// At most this many camera rays of a pixel are traced together (EmbreeScene::IntersectCoherent):
+// a pixel's samples in consecutive groups of this size.
+inline constexpr int kCameraRayBatch = 16;
+
 struct RendererOptions {
   CameraRayOptions camera_rays;  // undistortion table
   int tile_size_px = 16;         // side of the square tiles rendered in parallel

@@ -33,6 +33,7 @@ struct SurfacePoint {
 double TraceChunks(const EmbreeScene& scene,
                    std::int64_t count,
                    bool occlusion,
+                   int coherent_batch,
                    const std::function<void(std::int64_t, Ray&)>& make,
                    std::int64_t& hits,
                    double& cpu_seconds) {
@@ -52,7 +53,8 @@ double TraceChunks(const EmbreeScene& scene,
         [&](const auto& range, std::int64_t sum) {
           return sum + scene.CountHits(std::span<const Ray>(chunk.data() + range.begin(),
                                                             range.end() - range.begin()),
-                                       occlusion);
+                                       occlusion,
+                                       coherent_batch);
         },
         std::plus<>());
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -127,6 +129,9 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
       scene,
       workload.camera_rays,
       false,
+      // As the renderer: a pixel's samples in coherent batches (chunks and TBB's ranges split
+      // at multiples of the batch when spp divides 1024).
+      std::min(spp, kCameraRayBatch),
       [&](std::int64_t i, Ray& ray) {
         const std::int64_t pixel = (i / spp) % pixels;
         PixelSampler sampler(workload.seed, 0, pixel, i % spp);
@@ -142,6 +147,7 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
       scene,
       workload.bounce_rays,
       false,
+      0,
       [&](std::int64_t i, Ray& ray) {
         PixelSampler sampler(workload.seed, 1, i, 0);
         const SurfacePoint& p = point_of(i);
@@ -153,6 +159,7 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
       scene,
       workload.shadow_rays,
       true,
+      0,
       [&](std::int64_t i, Ray& ray) {
         PixelSampler sampler(workload.seed, 2, i, 0);
         const SurfacePoint& p = point_of(i);

@@ -1,10 +1,11 @@
 // The ceiling of the render benchmark (issue 5 "Speed"): how fast bare Embree traversal handles as
 // many rays as the renderer traced, on the same scene, in the same process. The rays are
 // synthetic but shaped like the renderer's: jittered camera rays (spp per pixel, coherent, in
-// pixel order), bounce rays in cosine-weighted directions from surface points that camera rays
-// hit (incoherent), and shadow rays from those points to points sampled on the lights (occlusion
-// queries with a finite t_far; towards the environment, unbounded). Only the traversal calls are
-// timed, never the ray generation.
+// pixel order, traced as the renderer traces them: a pixel's samples in batches of
+// kCameraRayBatch through rtcIntersect1M flagged coherent), bounce rays in cosine-weighted
+// directions from surface points that camera rays hit (incoherent), and shadow rays from those
+// points to points sampled on the lights (occlusion queries with a finite t_far; towards the
+// environment, unbounded). Only the traversal calls are timed, never the ray generation.
 #pragma once
 
 #include <cstdint>

@@ -182,8 +182,9 @@ void Run(const BenchRenderOptions& options) {
           static_cast<double>(std::max<std::int64_t>(1, stats.camera_rays)),
       stats.ground_truth_rays);
   std::cout << fmt::format(
-      "bare Embree: {:.3g} rays per CPU-s ({:.3g} per wall-s) for the same counts (rtcIntersect1 "
-      "camera {:.2f} s, bounce {:.2f} s; rtcOccluded1 shadow {:.2f} s, wall; synthetic rays: "
+      "bare Embree: {:.3g} rays per CPU-s ({:.3g} per wall-s) for the same counts (rtcIntersect1M "
+      "coherent camera {:.2f} s, rtcIntersect1 bounce {:.2f} s; rtcOccluded1 shadow {:.2f} s, "
+      "wall; synthetic rays: "
       "jittered camera rays, cosine bounces and light samples from the camera rays' hits)\n",
       bare_rate,
       bare.RaysPerSecond(),

@@ -45,7 +45,8 @@ TEST(TimeBareTraversal, RejectsNegativeCounts) {
 }
 
 // IntersectCoherent (used for a pixel's camera rays) must give exactly what Intersect gives, ray
-// by ray, across its internal batches of 64, and CountHits must count the same hits.
+// by ray, across its internal batches of 64, and CountHits must count the same hits, coherent or
+// not.
 TEST(EmbreeScene, CoherentIntersectionEqualsSingleRays) {
   EmbreeScene scene;
   const cad::TriangleMesh square{{{-50, -50, 0}, {50, -50, 0}, {50, 50, 0}, {-50, 50, 0}},
@@ -77,6 +78,9 @@ TEST(EmbreeScene, CoherentIntersectionEqualsSingleRays) {
   EXPECT_LT(expected_hits, 150);  // some rays miss the square
   EXPECT_EQ(scene.CountHits(rays, false), expected_hits);
   EXPECT_EQ(scene.CountHits(rays, true), expected_hits);
+  // Coherent batches (150 = 9 × 16 + 6 and 2 × 64 + 22: a short last batch).
+  EXPECT_EQ(scene.CountHits(rays, false, 16), expected_hits);
+  EXPECT_EQ(scene.CountHits(rays, false, 64), expected_hits);
   std::vector<std::optional<RayHit>> too_few(3);
   EXPECT_THROW(scene.IntersectCoherent(rays, too_few), std::invalid_argument);
 }

@@ -148,23 +148,6 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
   for (float& p : pick_probability_) p /= sum;
 }
 
-int LightSet::Pick(float u, float& pick_pdf) const {
-  int i = 0;
-  while (i + 1 < Size() && u >= pick_cdf_[i]) ++i;
-  pick_pdf = pick_probability_[i];
-  return i;
-}
-
-float LightSet::RemapPick(int light, float u) const {
-  const float low = light > 0 ? pick_cdf_[light - 1] : 0.0f;
-  const float high = pick_cdf_[light];
-  return high > low ? std::clamp((u - low) / (high - low), 0.0f, 0x1.fffffep-1f) : 0.0f;
-}
-
-Rgb LightSet::EnvironmentRadiance() const {
-  return environment_ >= 0 ? radiance_[environment_] : Rgb::Zero();
-}
-
 std::optional<LightSample> LightSet::Sample(int light,
                                             const Eigen::Vector3d& point_mm,
                                             const Eigen::Vector3d& normal,
@@ -375,10 +358,17 @@ std::optional<EmitterHit> LightSet::IntersectEmitters(const Ray& ray, double t_m
   // (slab test); cheaper than most exact tests and false for most rays. Undecided (NaN) cases
   // count as crossing.
   // In float (the boxes are padded by 1 mm, far more than float's rounding at scene scale).
-  const float t_near = static_cast<float>(ray.t_near);
-  const float t_end = static_cast<float>(std::min(t_max, ray.t_far));
   const Eigen::Vector3f o_f = o.cast<float>();
   const Eigen::Vector3f d_f = d.cast<float>();
+  // Most rays miss all emitters: first, without divisions, the rays that start outside the box
+  // around all of them and move away from it (or parallel to it) along an axis. The slab test
+  // below rejects exactly these too (t_near >= 0); NaN components fall through to it.
+  for (int k = 0; k < 3; ++k) {
+    if ((o_f[k] < all_low_[k] && d_f[k] <= 0.0f) || (o_f[k] > all_high_[k] && d_f[k] >= 0.0f))
+      return best;
+  }
+  const float t_near = static_cast<float>(ray.t_near);
+  const float t_end = static_cast<float>(std::min(t_max, ray.t_far));
   // 1 / d once per ray, not per light and axis (divisions dominate the slab test).
   const Eigen::Vector3f inv_d(d_f.x() != 0.0f ? 1.0f / d_f.x() : 0.0f,
                               d_f.y() != 0.0f ? 1.0f / d_f.y() : 0.0f,

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -44,11 +45,21 @@ class LightSet {
   bool Empty() const { return lights_.empty(); }
 
   // Chooses a light from a uniform number; `pick_pdf` receives its probability.
-  int Pick(float u, float& pick_pdf) const;
+  // Inline, as the other per-vertex accessors: they run at every path vertex.
+  int Pick(float u, float& pick_pdf) const {
+    int i = 0;
+    while (i + 1 < Size() && u >= pick_cdf_[i]) ++i;
+    pick_pdf = pick_probability_[i];
+    return i;
+  }
   float PickProbability(int light) const { return pick_probability_[light]; }
   // Where `u` lies within the interval of Pick's numbers that choose `light`, rescaled to
   // [0, 1): stratified pick numbers thus give stratified numbers for sampling the chosen light.
-  float RemapPick(int light, float u) const;
+  float RemapPick(int light, float u) const {
+    const float low = light > 0 ? pick_cdf_[light - 1] : 0.0f;
+    const float high = pick_cdf_[light];
+    return high > low ? std::clamp((u - low) / (high - low), 0.0f, 0x1.fffffep-1f) : 0.0f;
+  }
   bool IsEnvironment(int light) const { return lights_[light].type == scenes::LightType::kAmbient; }
 
   // Samples light `light` as seen from `point_mm`; `normal` (unit, world) is the hemisphere that
@@ -75,7 +86,9 @@ class LightSet {
   // Index of the environment light, or −1 when there is no ambient light.
   int Environment() const { return environment_; }
   // Radiance of the environment (zero without ambient light).
-  Rgb EnvironmentRadiance() const;
+  Rgb EnvironmentRadiance() const {
+    return environment_ >= 0 ? radiance_[environment_] : Rgb::Zero();
+  }
 
  private:
   // Per-light constants of a tube, computed once per scene so that sampling (at every path

@@ -42,19 +42,31 @@ cad::SectionLoop Rectangle(const Eigen::Vector2d& size_mm) {
 
 // A permutation s ↦ (a s + b) mod n of a pixel's samples over n strata, a coprime to n, drawn
 // from `sampler`.
+// With a reduced mod n, a s + b < n² + n: in 32-bit unsigned arithmetic up to n = 2¹⁶ − 1 (any spp
+// a render can afford), whose division is several times faster than a 64-bit one (it runs twice
+// per sample); 64-bit beyond.
 class StratumPermutation {
  public:
-  StratumPermutation(PixelSampler& sampler, int n) : n_(n) {
-    a_ = 2 * static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n)) + 1;
-    while (std::gcd(a_, n_) != 1) a_ += 2;
-    b_ = static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n));
+  StratumPermutation(PixelSampler& sampler, int n) : n_(static_cast<std::uint64_t>(n)) {
+    std::int64_t a =
+        2 * static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n)) + 1;
+    while (std::gcd(a, static_cast<std::int64_t>(n)) != 1) a += 2;
+    a_ = static_cast<std::uint64_t>(a % n);  // the same permutation: a s ≡ (a mod n) s
+    b_ = sampler.NextBits() % static_cast<std::uint64_t>(n);
   }
-  int operator()(int s) const { return static_cast<int>((a_ * s + b_) % n_); }
+  int operator()(int s) const {
+    if (n_ < (1u << 16)) {
+      return static_cast<int>((static_cast<std::uint32_t>(a_) * static_cast<std::uint32_t>(s) +
+                               static_cast<std::uint32_t>(b_)) %
+                              static_cast<std::uint32_t>(n_));
+    }
+    return static_cast<int>((a_ * static_cast<std::uint64_t>(s) + b_) % n_);
+  }
 
  private:
-  std::int64_t n_;
-  std::int64_t a_ = 1;
-  std::int64_t b_ = 0;
+  std::uint64_t n_;
+  std::uint64_t a_ = 1;
+  std::uint64_t b_ = 0;
 };
 
 // x clamped below 1 (float rounding of (k + u) / n can reach 1).
@@ -220,6 +232,10 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   // Stratify the pixel area on a k × k grid when spp is a square, else plain random positions.
   const int strata = static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
   const bool stratified = strata * strata == spp;
+  // Column and row of each stratum index s in the strata × strata grid, so that the loops below
+  // look them up instead of dividing twice per use.
+  std::vector<std::array<int, 2>> cell_of(static_cast<size_t>(spp));
+  for (int s = 0; s < spp; ++s) cell_of[s] = {s % strata, s / strata};
   const Eigen::Isometry3d cam_from_world = scenes::CamFromWorld(camera);
 
   RenderedImage image;
@@ -289,7 +305,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               const float u = sampler.Next1D();
               const float v = sampler.Next1D();
               // Sample s jitters within stratum (column, row) of the strata x strata grid.
-              const int column = s % strata, row = s / strata;
+              const auto [column, row] = cell_of[s];
               const Eigen::Vector2d offset =
                   stratified ? Eigen::Vector2d((column + u) / strata, (row + v) / strata)
                              : Eigen::Vector2d(u, v);
@@ -315,8 +331,8 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               const int cell = bsdf_strata(s);
               const float bu = sampler.Next1D(), bv = sampler.Next1D();
               if (stratified) {
-                // Row and column of the cell in the strata × strata grid (integer division).
-                const int row = cell / strata, column = cell % strata;
+                // Column and row of the cell in the strata × strata grid.
+                const auto [column, row] = cell_of[cell];
                 numbers.bsdf = Eigen::Vector2f(Below1((static_cast<float>(column) + bu) / strata),
                                                Below1((static_cast<float>(row) + bv) / strata));
               }

@@ -69,6 +69,23 @@ class StratumPermutation {
   std::uint64_t b_ = 0;
 };
 
+// Division by a positive integer n that is a multiplication when n is a power of two: its
+// reciprocal is then exact, and so x · (1 / n) rounds exactly as x / n (the default 16 spp and
+// 4 × 4 strata divide a few times per sample).
+class DivideBy {
+ public:
+  explicit DivideBy(int n)
+      : n_(static_cast<float>(n)),
+        inverse_(1.0f / static_cast<float>(n)),
+        power_of_two_(n > 0 && (n & (n - 1)) == 0) {}
+  float operator()(float x) const { return power_of_two_ ? x * inverse_ : x / n_; }
+
+ private:
+  float n_;
+  float inverse_;
+  bool power_of_two_;
+};
+
 // x clamped below 1 (float rounding of (k + u) / n can reach 1).
 float Below1(float x) { return std::min(x, 0x1.fffffep-1f); }
 
@@ -236,6 +253,8 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   // look them up instead of dividing twice per use.
   std::vector<std::array<int, 2>> cell_of(static_cast<size_t>(spp));
   for (int s = 0; s < spp; ++s) cell_of[s] = {s % strata, s / strata};
+  const DivideBy by_strata(strata);
+  const DivideBy by_spp(spp);
   const Eigen::Isometry3d cam_from_world = scenes::CamFromWorld(camera);
 
   RenderedImage image;
@@ -307,7 +326,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               // Sample s jitters within stratum (column, row) of the strata x strata grid.
               const auto [column, row] = cell_of[s];
               const Eigen::Vector2d offset =
-                  stratified ? Eigen::Vector2d((column + u) / strata, (row + v) / strata)
+                  stratified ? Eigen::Vector2d(by_strata(column + u), by_strata(row + v))
                              : Eigen::Vector2d(u, v);
               const auto ray =
                   rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
@@ -327,20 +346,20 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               sampler.Next1D();
               sampler.Next1D();
               FirstVertexNumbers numbers;
-              numbers.light = Below1((light_strata(s) + sampler.Next1D()) / spp);
+              numbers.light = Below1(by_spp(light_strata(s) + sampler.Next1D()));
               const int cell = bsdf_strata(s);
               const float bu = sampler.Next1D(), bv = sampler.Next1D();
               if (stratified) {
                 // Column and row of the cell in the strata × strata grid.
                 const auto [column, row] = cell_of[cell];
-                numbers.bsdf = Eigen::Vector2f(Below1((static_cast<float>(column) + bu) / strata),
-                                               Below1((static_cast<float>(row) + bv) / strata));
+                numbers.bsdf = Eigen::Vector2f(Below1(by_strata(static_cast<float>(column) + bu)),
+                                               Below1(by_strata(static_cast<float>(row) + bv)));
               }
               ++camera_rays;
               sum += impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, numbers);
             }
           }
-          for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = sum[c] / spp;
+          for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = by_spp(sum[c]);
         }
       }
       tile_stats[t] = stats;

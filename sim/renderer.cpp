@@ -40,24 +40,50 @@ cad::SectionLoop Rectangle(const Eigen::Vector2d& size_mm) {
   return loop;
 }
 
-// Camera rays traced together per pixel (EmbreeScene::IntersectCoherent).
-constexpr int kCameraBatch = 16;
-
 // A permutation s ↦ (a s + b) mod n of a pixel's samples over n strata, a coprime to n, drawn
 // from `sampler`.
+// With a reduced mod n, a s + b < n² + n: in 32-bit unsigned arithmetic up to n = 2¹⁶ − 1 (any spp
+// a render can afford), whose division is several times faster than a 64-bit one (it runs twice
+// per sample); 64-bit beyond.
 class StratumPermutation {
  public:
-  StratumPermutation(PixelSampler& sampler, int n) : n_(n) {
-    a_ = 2 * static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n)) + 1;
-    while (std::gcd(a_, n_) != 1) a_ += 2;
-    b_ = static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n));
+  StratumPermutation(PixelSampler& sampler, int n) : n_(static_cast<std::uint64_t>(n)) {
+    std::int64_t a =
+        2 * static_cast<std::int64_t>(sampler.NextBits() % static_cast<std::uint64_t>(n)) + 1;
+    while (std::gcd(a, static_cast<std::int64_t>(n)) != 1) a += 2;
+    a_ = static_cast<std::uint64_t>(a % n);  // the same permutation: a s ≡ (a mod n) s
+    b_ = sampler.NextBits() % static_cast<std::uint64_t>(n);
   }
-  int operator()(int s) const { return static_cast<int>((a_ * s + b_) % n_); }
+  int operator()(int s) const {
+    if (n_ < (1u << 16)) {
+      return static_cast<int>((static_cast<std::uint32_t>(a_) * static_cast<std::uint32_t>(s) +
+                               static_cast<std::uint32_t>(b_)) %
+                              static_cast<std::uint32_t>(n_));
+    }
+    return static_cast<int>((a_ * static_cast<std::uint64_t>(s) + b_) % n_);
+  }
 
  private:
-  std::int64_t n_;
-  std::int64_t a_ = 1;
-  std::int64_t b_ = 0;
+  std::uint64_t n_;
+  std::uint64_t a_ = 1;
+  std::uint64_t b_ = 0;
+};
+
+// Division by a positive integer n that is a multiplication when n is a power of two: its
+// reciprocal is then exact, and so x · (1 / n) rounds exactly as x / n (the default 16 spp and
+// 4 × 4 strata divide a few times per sample).
+class DivideBy {
+ public:
+  explicit DivideBy(int n)
+      : n_(static_cast<float>(n)),
+        inverse_(1.0f / static_cast<float>(n)),
+        power_of_two_(n > 0 && (n & (n - 1)) == 0) {}
+  float operator()(float x) const { return power_of_two_ ? x * inverse_ : x / n_; }
+
+ private:
+  float n_;
+  float inverse_;
+  bool power_of_two_;
 };
 
 // x clamped below 1 (float rounding of (k + u) / n can reach 1).
@@ -223,6 +249,12 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   // Stratify the pixel area on a k × k grid when spp is a square, else plain random positions.
   const int strata = static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
   const bool stratified = strata * strata == spp;
+  // Column and row of each stratum index s in the strata × strata grid, so that the loops below
+  // look them up instead of dividing twice per use.
+  std::vector<std::array<int, 2>> cell_of(static_cast<size_t>(spp));
+  for (int s = 0; s < spp; ++s) cell_of[s] = {s % strata, s / strata};
+  const DivideBy by_strata(strata);
+  const DivideBy by_spp(spp);
   const Eigen::Isometry3d cam_from_world = scenes::CamFromWorld(camera);
 
   RenderedImage image;
@@ -250,7 +282,7 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
       // t_near and t_far stay as Ray initialises them, as for every camera ray (GCC builds that
       // pair on the stack with two 8-byte stores and copies it as one 16-byte word, which
       // cannot be store-forwarded: a stall per camera ray).
-      std::array<Ray, kCameraBatch> batch_rays;
+      std::array<Ray, kCameraRayBatch> batch_rays;
       const int x0 = (t % tiles_x) * tile;
       const int y0 = (t / tiles_x) * tile;
       for (int y = y0; y < std::min(y0 + tile, height); ++y) {
@@ -282,19 +314,19 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
           const std::uint64_t pixel_key =
               PixelStreamKey(input.render.seed, camera_index, pixel, RandomPurpose::kPathTracing);
           Rgb sum = Rgb::Zero();
-          for (int first = 0; first < spp; first += kCameraBatch) {
-            const int end = std::min(spp, first + kCameraBatch);
-            std::array<int, kCameraBatch> batch_sample;
-            std::array<std::optional<RayHit>, kCameraBatch> batch_hits;
+          for (int first = 0; first < spp; first += kCameraRayBatch) {
+            const int end = std::min(spp, first + kCameraRayBatch);
+            std::array<int, kCameraRayBatch> batch_sample;
+            std::array<std::optional<RayHit>, kCameraRayBatch> batch_hits;
             int n = 0;
             for (int s = first; s < end; ++s) {
               PixelSampler sampler(pixel_key, s);
               const float u = sampler.Next1D();
               const float v = sampler.Next1D();
               // Sample s jitters within stratum (column, row) of the strata x strata grid.
-              const int column = s % strata, row = s / strata;
+              const auto [column, row] = cell_of[s];
               const Eigen::Vector2d offset =
-                  stratified ? Eigen::Vector2d((column + u) / strata, (row + v) / strata)
+                  stratified ? Eigen::Vector2d(by_strata(column + u), by_strata(row + v))
                              : Eigen::Vector2d(u, v);
               const auto ray =
                   rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
@@ -314,20 +346,20 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
               sampler.Next1D();
               sampler.Next1D();
               FirstVertexNumbers numbers;
-              numbers.light = Below1((light_strata(s) + sampler.Next1D()) / spp);
+              numbers.light = Below1(by_spp(light_strata(s) + sampler.Next1D()));
               const int cell = bsdf_strata(s);
               const float bu = sampler.Next1D(), bv = sampler.Next1D();
               if (stratified) {
-                // Row and column of the cell in the strata × strata grid (integer division).
-                const int row = cell / strata, column = cell % strata;
-                numbers.bsdf = Eigen::Vector2f(Below1((static_cast<float>(column) + bu) / strata),
-                                               Below1((static_cast<float>(row) + bv) / strata));
+                // Column and row of the cell in the strata × strata grid.
+                const auto [column, row] = cell_of[cell];
+                numbers.bsdf = Eigen::Vector2f(Below1(by_strata(static_cast<float>(column) + bu)),
+                                               Below1(by_strata(static_cast<float>(row) + bv)));
               }
               ++camera_rays;
               sum += impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, numbers);
             }
           }
-          for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = sum[c] / spp;
+          for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = by_spp(sum[c]);
         }
       }
       tile_stats[t] = stats;

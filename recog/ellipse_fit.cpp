@@ -301,6 +301,77 @@ void EllipseOptions::Check() const {
   }
 }
 
+std::optional<std::pair<int, int>> FindEllipticRun(const EllipseOptions& options,
+                                                   const std::vector<Eigen::Vector2d>& points_px) {
+  const int n = static_cast<int>(points_px.size());
+  if (n < options.min_points) return std::nullopt;
+  const auto fit = [&](const std::vector<Eigen::Vector2d>& points) {
+    return options.method == EllipseFitMethod::kAlgebraic ? FitEllipseAlgebraic(points)
+                                                          : FitEllipseDirect(points);
+  };
+  // The longest run of points within run_inlier_px of `ellipse`, bridging gaps of two points.
+  const auto longest_run = [&](const Ellipse2d& ellipse) {
+    std::pair<int, int> best{0, -1};
+    int start = -1, last_inlier = -1;
+    for (int i = 0; i <= n; ++i) {
+      const bool inlier =
+          i < n && SampsonDistance(ellipse.conic, points_px[i]) <= options.run_inlier_px;
+      if (inlier) {
+        if (start < 0 || i - last_inlier > 3) start = i;
+        last_inlier = i;
+      }
+      if (start >= 0 && (i == n || (!inlier && i - last_inlier >= 3))) {
+        if (last_inlier - start > best.second - best.first) best = {start, last_inlier};
+        start = -1;
+      }
+    }
+    return best;
+  };
+  std::optional<std::pair<int, int>> best;
+  const auto consider = [&](int first, int last) {
+    const std::vector<Eigen::Vector2d> window(points_px.begin() + first,
+                                              points_px.begin() + last + 1);
+    const std::optional<Ellipse2d> guess = fit(window);
+    if (!guess) return;
+    std::pair<int, int> run = longest_run(*guess);
+    // Refits to the run until it stops growing, so that a window fitted to part of the arc
+    // extends to the rest.
+    for (int pass = 0;; ++pass) {
+      const int length = run.second - run.first + 1;
+      if (length < options.min_points) return;
+      const std::vector<Eigen::Vector2d> points(points_px.begin() + run.first,
+                                                points_px.begin() + run.second + 1);
+      const std::optional<Ellipse2d> refit = fit(points);
+      if (!refit || refit->semi_axes_px.y() < options.min_semi_minor_px ||
+          refit->semi_axes_px.x() > options.max_semi_major_px) {
+        return;
+      }
+      const std::pair<int, int> next = longest_run(*refit);
+      if (pass < 3 && next.second - next.first > run.second - run.first) {
+        run = next;
+        continue;
+      }
+      if (refit->rms_residual_px <= options.max_rms_px &&
+          LineDeviation(points) >= options.min_line_deviation_px &&
+          (!best || length > best->second - best->first + 1)) {
+        best = run;
+      }
+      return;
+    }
+  };
+  consider(0, n - 1);
+  for (const double fraction : {0.75, 0.5, 1.0 / 3.0}) {
+    const int width = std::max(options.min_points, static_cast<int>(fraction * n));
+    if (width >= n) continue;
+    constexpr int kPositions = 5;
+    for (int k = 0; k < kPositions; ++k) {
+      const int first = (n - width) * k / (kPositions - 1);
+      consider(first, first + width - 1);
+    }
+  }
+  return best;
+}
+
 std::optional<Ellipse2d> GrowEllipse(const EllipseOptions& options,
                                      const EdgeMap& edges,
                                      const Ellipse2d& seed,
@@ -482,6 +553,25 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   };
   std::vector<Arc> segments;
   for (EllipseSegment& segment : SegmentChainsForEllipses(options, chains, edges)) {
+    const int n = static_cast<int>(segment.points_px.size());
+    if (options.split_elliptic_runs && !segment.straight && n >= options.min_points) {
+      const std::optional<Ellipse2d> whole = fit(segment.points_px);
+      if (!whole || !plausible(*whole)) {
+        if (const auto run = FindEllipticRun(options, segment.points_px)) {
+          // The run and what lies either side of it, each a piece of its own.
+          for (const auto& [first, last] : {std::pair<int, int>{0, run->first - 1},
+                                            *run,
+                                            std::pair<int, int>{run->second + 1, n - 1}}) {
+            if (last - first + 1 < options.min_segment_points) continue;
+            std::vector<Eigen::Vector2d> part(segment.points_px.begin() + first,
+                                              segment.points_px.begin() + last + 1);
+            const bool straight = LineDeviation(part) < options.min_line_deviation_px;
+            segments.push_back({std::move(part), {segment.chain}, {}, false, straight});
+          }
+          continue;
+        }
+      }
+    }
     segments.push_back(
         {std::move(segment.points_px), {segment.chain}, {}, false, segment.straight});
   }

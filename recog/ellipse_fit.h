@@ -123,6 +123,14 @@ struct EllipseOptions {
   // min_arc_coverage and min_support_fraction).
   double grow_min_arc_coverage = 0.7;
   int grow_max_seeds = 100;  // loose search groups grown at most (bounds the time)
+  // Elliptic runs (ours, issue 6 ellipse9; FindEllipticRun): a piece whose own fit fails
+  // max_rms_px is cut to its longest run of consecutive points within run_inlier_px of an
+  // ellipse fitted to a window of it, when that run fits; the rest become pieces of their own. A
+  // chain that follows a rim and then wanders onto another contour without a corner (a flange's
+  // rim running into the shadow below it, an end face's outline into a tangent silhouette line)
+  // obeys the grammar, so the piece holds both and no ellipse fits it.
+  bool split_elliptic_runs = true;
+  double run_inlier_px = 1.0;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
@@ -139,6 +147,14 @@ struct EllipseSegment {
 std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& options,
                                                      const std::vector<Chain>& chains,
                                                      const EdgeMap& edges);
+
+// The longest run [first, last] of consecutive points (gaps of up to two outliers bridged) within
+// run_inlier_px of an ellipse fitted to a window of the points (the whole, then windows of 3/4,
+// 1/2 and 1/3 of them at five positions), refitted to the run: it must hold min_points, fit
+// within max_rms_px with semi-axes in range, and lie at least min_line_deviation_px off a line.
+// Nothing when no window gives such a run.
+std::optional<std::pair<int, int>> FindEllipticRun(const EllipseOptions& options,
+                                                   const std::vector<Eigen::Vector2d>& points_px);
 
 // Guided completion of `seed` (see EllipseOptions::grow): the refitted ellipse with its support
 // points, or nothing when a refit fails (too few points, no ellipse, RMS above max_rms_px or

@@ -181,7 +181,10 @@ LineContrast MeasureEllipseContrast(const PrimitiveScoringOptions& options,
   const double perimeter = std::numbers::pi * (3 * (a + b) - std::sqrt((3 * a + b) * (a + 3 * b)));
   const int count = std::max(16, static_cast<int>(std::ceil(perimeter)));
   std::vector<double> magnitudes;
+  std::vector<double> offsets;               // of the strongest step of each sample's profile
   std::array<std::vector<double>, 2> rings;  // inside and outside grey levels, in order
+  constexpr int kSteps = 8;
+  constexpr double kProfileStep = 0.5;
   for (int k = 0; k < count; ++k) {
     const double t = 2 * std::numbers::pi * k / count;
     const Eigen::Vector2d p = ellipse.centre_px + a * std::cos(t) * u + b * std::sin(t) * v;
@@ -192,6 +195,17 @@ LineContrast MeasureEllipseContrast(const PrimitiveScoringOptions& options,
     magnitudes.push_back(std::abs(*outside - *inside));
     rings[0].push_back(*inside);
     rings[1].push_back(*outside);
+    double strongest = -1.0, offset = 0.0;
+    std::optional<double> previous = Bilinear(grey, p - kSteps * kProfileStep * normal);
+    for (int j = -kSteps + 1; j <= kSteps; ++j) {
+      const std::optional<double> value = Bilinear(grey, p + j * kProfileStep * normal);
+      if (value && previous && std::abs(*value - *previous) > strongest) {
+        strongest = std::abs(*value - *previous);
+        offset = (j - 0.5) * kProfileStep;
+      }
+      previous = value;
+    }
+    offsets.push_back(offset);
   }
   result.samples = static_cast<int>(magnitudes.size());
   if (magnitudes.size() < 4) return result;
@@ -208,6 +222,18 @@ LineContrast MeasureEllipseContrast(const PrimitiveScoringOptions& options,
   for (const double d : steps) deviations.push_back(std::abs(d - median));
   result.noise_grey =
       std::max(options.min_noise_grey, 1.4826 * Median(deviations) / std::numbers::sqrt2);
+  // `magnitudes` is sorted now; the contrast of sample k is |rings[1][k] − rings[0][k]|.
+  std::vector<double> contrasted_offsets;
+  int on_edge = 0;
+  for (size_t k = 0; k < offsets.size(); ++k) {
+    if (!(std::abs(rings[1][k] - rings[0][k]) >= options.min_contrast_sigma * result.noise_grey)) {
+      continue;
+    }
+    contrasted_offsets.push_back(offsets[k]);
+    on_edge += std::abs(offsets[k]) <= options.max_edge_offset_px ? 1 : 0;
+  }
+  if (!contrasted_offsets.empty()) result.edge_offset_px = Median(contrasted_offsets);
+  result.edge_fraction = static_cast<double>(on_edge) / static_cast<double>(offsets.size());
   return result;
 }
 
@@ -247,6 +273,8 @@ void PrimitiveScoringOptions::Check() const {
   positive(contrast_offset_px, "contrast_offset_px");
   non_negative(min_contrast_sigma, "min_contrast_sigma");
   positive(min_noise_grey, "min_noise_grey");
+  non_negative(max_edge_offset_px, "max_edge_offset_px");
+  non_negative(min_ellipse_edge_fraction, "min_ellipse_edge_fraction");
   if (!(strong_contrast_sigma >= min_contrast_sigma)) {
     throw std::invalid_argument(
         "PrimitiveScoringOptions.strong_contrast_sigma must be >= min_contrast_sigma");
@@ -276,6 +304,8 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
     truth_ellipses_by_contrast[k] += other.truth_ellipses_by_contrast[k];
     truth_ellipses_found_by_contrast[k] += other.truth_ellipses_found_by_contrast[k];
   }
+  truth_ellipses_edge_supported += other.truth_ellipses_edge_supported;
+  truth_ellipses_edge_supported_found += other.truth_ellipses_edge_supported_found;
   truth_ellipses_excluded_hidden += other.truth_ellipses_excluded_hidden;
   truth_ellipses_excluded_small += other.truth_ellipses_excluded_small;
   truth_ellipses_excluded_thin += other.truth_ellipses_excluded_thin;
@@ -312,6 +342,10 @@ double PrimitiveCounts::LinePrecision() const { return Ratio(true_detected_lines
 double PrimitiveCounts::EllipseRecall() const {
   return Ratio(truth_ellipses_found, truth_ellipses);
 }
+double PrimitiveCounts::EllipseRecallEdgeSupported() const {
+  return Ratio(truth_ellipses_edge_supported_found, truth_ellipses_edge_supported);
+}
+
 double PrimitiveCounts::EllipseRecallByContrast(ContrastClass contrast) const {
   const int k = static_cast<int>(contrast);
   return Ratio(truth_ellipses_found_by_contrast[k], truth_ellipses_by_contrast[k]);
@@ -503,6 +537,8 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     Ellipse2d ellipse;
     bool visible, eligible, thin;
     int contrast_class = -1;  // ContrastClass of an eligible circle when the image is given
+    bool edge_supported = false;
+    int score = -1;  // index into score.truth_ellipse_scores of an eligible circle
   };
   std::vector<TruthEllipse> circles;
   for (int i = 0; i < static_cast<int>(truth.size()); ++i) {
@@ -522,12 +558,21 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
       const bool eligible = shown && large && wide;
       const bool thin = shown && large && !wide;
       circles.push_back({i, c, *ellipse, visible > 0.0, eligible, thin});
-      if (eligible && !grey.empty()) {
-        circles.back().contrast_class = static_cast<int>(
-            ClassifyContrast(options, MeasureEllipseContrast(options, grey, *ellipse)));
-        for (PrimitiveCounts* count : counts) {
-          count->truth_ellipses_by_contrast[circles.back().contrast_class] += 1;
+      if (eligible) {
+        TruthEllipseScore ellipse_score{i, c, *ellipse, visible, std::nullopt, false};
+        if (!grey.empty()) {
+          ellipse_score.contrast = MeasureEllipseContrast(options, grey, *ellipse);
+          circles.back().contrast_class =
+              static_cast<int>(ClassifyContrast(options, *ellipse_score.contrast));
+          circles.back().edge_supported =
+              ellipse_score.contrast->edge_fraction >= options.min_ellipse_edge_fraction;
+          for (PrimitiveCounts* count : counts) {
+            count->truth_ellipses_by_contrast[circles.back().contrast_class] += 1;
+            count->truth_ellipses_edge_supported += circles.back().edge_supported ? 1 : 0;
+          }
         }
+        circles.back().score = static_cast<int>(score.truth_ellipse_scores.size());
+        score.truth_ellipse_scores.push_back(ellipse_score);
       }
       for (PrimitiveCounts* count : counts) {
         count->truth_ellipses += eligible ? 1 : 0;
@@ -608,11 +653,13 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     const auto circle = std::find_if(circles.begin(), circles.end(), [&](const TruthEllipse& t) {
       return t.instance == match.instance && t.circle == match.circle;
     });
+    score.truth_ellipse_scores[circle->score].found = true;
     for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[match.instance]]}) {
       counts->truth_ellipses_found += 1;
       if (circle->contrast_class >= 0) {
         counts->truth_ellipses_found_by_contrast[circle->contrast_class] += 1;
       }
+      counts->truth_ellipses_edge_supported_found += circle->edge_supported ? 1 : 0;
       counts->centre_errors_px.push_back(match.centre_error_px);
       counts->axis_errors_px.push_back(match.axis_errors_px[0]);
       counts->axis_errors_px.push_back(match.axis_errors_px[1]);
@@ -655,8 +702,8 @@ std::ostream& operator<<(std::ostream& os, const LineMatch& match) {
 
 std::ostream& operator<<(std::ostream& os, const LineContrast& contrast) {
   return os << "LineContrast{" << contrast.contrast_grey << " grey, noise " << contrast.noise_grey
-            << " grey, strongest step at " << contrast.edge_offset_px << " px, " << contrast.samples
-            << " samples}";
+            << " grey, strongest step at " << contrast.edge_offset_px << " px, edge fraction "
+            << contrast.edge_fraction << ", " << contrast.samples << " samples}";
 }
 
 std::ostream& operator<<(std::ostream& os, const TruthLineScore& score) {
@@ -672,6 +719,13 @@ std::ostream& operator<<(std::ostream& os, const EllipseMatch& match) {
   return os << "EllipseMatch{instance " << match.instance << ", circle " << match.circle
             << ", detection " << match.detection << ", centre error " << match.centre_error_px
             << " px, axis errors " << match.axis_errors_px.transpose() << " px}";
+}
+
+std::ostream& operator<<(std::ostream& os, const TruthEllipseScore& score) {
+  os << "TruthEllipseScore{instance " << score.instance << ", circle " << score.circle << ", "
+     << score.ellipse << ", visible " << score.visible_fraction << ", ";
+  if (score.contrast) os << *score.contrast << ", ";
+  return os << (score.found ? "found" : "missed") << "}";
 }
 
 }  // namespace palletlab::recog

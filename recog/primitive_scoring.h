@@ -93,6 +93,12 @@ struct PrimitiveScoringOptions {
   double min_contrast_sigma = 2.0;     // contrast below this many σ: not in the image
   double min_noise_grey = 0.5;         // floor of σ (8-bit quantisation alone gives 0.29)
   double strong_contrast_sigma = 5.0;  // contrast at least this many σ: a strong edge
+  // Ellipses (MeasureEllipseContrast): a perimeter sample is an image edge ON the ellipse when
+  // |outside − inside| ≥ min_contrast_sigma σ and the strongest step of its profile lies within
+  // max_edge_offset_px of the ellipse; a circle is "edge-supported" when at least
+  // min_ellipse_edge_fraction of its perimeter is (0.4: EllipseOptions::min_support_fraction).
+  double max_edge_offset_px = 1.0;
+  double min_ellipse_edge_fraction = 0.4;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
@@ -133,6 +139,10 @@ struct PrimitiveCounts {
   // Eligible circles and those found by ContrastClass (MeasureEllipseContrast); 0 without image.
   std::array<int, kContrastClasses> truth_ellipses_by_contrast{};
   std::array<int, kContrastClasses> truth_ellipses_found_by_contrast{};
+  // Eligible circles that are edge-supported (PrimitiveScoringOptions::min_ellipse_edge_fraction)
+  // and those found; 0 without image.
+  int truth_ellipses_edge_supported = 0;
+  int truth_ellipses_edge_supported_found = 0;
   // Circles not eligible, by the first failing test (see the file comment): visible fraction
   // below min_circle_visible_fraction (degenerate conics, seen exactly edge-on, included), major
   // axis too short, minor axis too short.
@@ -160,6 +170,7 @@ struct PrimitiveCounts {
   double LinePrecision() const;
   double EllipseRecall() const;
   double EllipseRecallByContrast(ContrastClass contrast) const;
+  double EllipseRecallEdgeSupported() const;
   double EllipseRecallWithThin() const;  // counting the thin circles as eligible ellipses
   double EllipsePrecision() const;
   double MillisecondsPerImage() const;
@@ -187,6 +198,9 @@ struct LineContrast {
   // on the piece; ±2 or more when e.g. a shadow beside a silhouette puts the image's edge off the
   // model edge.
   double edge_offset_px = 0.0;
+  // Ellipses only (MeasureEllipseContrast): fraction of the perimeter samples that are an image
+  // edge on the ellipse (see PrimitiveScoringOptions::max_edge_offset_px).
+  double edge_fraction = 0.0;
   double Ratio() const { return contrast_grey / noise_grey; }
 };
 
@@ -196,7 +210,12 @@ struct LineContrast {
 // because the polarity may change around a rim), and noise_grey the robust s.d. of one pixel from
 // the differences of samples about 2 px apart along the two rings (1.4826 · MAD / √2, at least
 // min_noise_grey). Pure noise gives about 1.6 σ, below the default min_contrast_sigma.
-// edge_offset_px is not measured (0).
+// The profile across each sample (offsets −4…4 px, step 0.5 px, + outwards) also gives the offset
+// of its strongest step: edge_offset_px is the median of those offsets over the samples with
+// |outside − inside| ≥ min_contrast_sigma σ (0 when none), and edge_fraction the fraction of all
+// samples that have such a contrast with the step within max_edge_offset_px of the ellipse. A
+// high contrast with a low edge fraction is an edge NEAR the ellipse: the 75th percentile counts
+// a shadow band beside a lying cylinder's end face, whose rim itself is no image edge.
 LineContrast MeasureEllipseContrast(const PrimitiveScoringOptions& options,
                                     const cv::Mat& grey,
                                     const Ellipse2d& ellipse);
@@ -225,6 +244,16 @@ struct TruthLineScore {
   int compatible_detections = 0;
 };
 
+// The score of one eligible ground-truth circle, for diagnosis.
+struct TruthEllipseScore {
+  int instance = 0;
+  int circle = 0;
+  Ellipse2d ellipse;  // of the ground-truth conic
+  double visible_fraction = 0.0;
+  std::optional<LineContrast> contrast;  // when the image was given
+  bool found = false;
+};
+
 struct EllipseMatch {
   int instance = 0;
   int circle = 0;  // index into InstanceFeatures::circles
@@ -239,6 +268,7 @@ struct PrimitiveScore {
   std::vector<LineMatch> line_matches;
   std::vector<TruthLineScore> truth_line_scores;  // every eligible piece
   std::vector<EllipseMatch> ellipse_matches;
+  std::vector<TruthEllipseScore> truth_ellipse_scores;  // every eligible circle
   std::vector<bool> line_is_true;     // per detected line (false also when too short to count)
   std::vector<bool> ellipse_is_true;  // per detected ellipse
 };
@@ -262,5 +292,6 @@ std::ostream& operator<<(std::ostream& os, const LineMatch& match);
 std::ostream& operator<<(std::ostream& os, const EllipseMatch& match);
 std::ostream& operator<<(std::ostream& os, const LineContrast& contrast);
 std::ostream& operator<<(std::ostream& os, const TruthLineScore& score);
+std::ostream& operator<<(std::ostream& os, const TruthEllipseScore& score);
 
 }  // namespace palletlab::recog

@@ -265,6 +265,9 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"ellipse_recall", number(c.EllipseRecall())},
           {"truth_ellipses_by_contrast", by_contrast(c.truth_ellipses_by_contrast)},
           {"truth_ellipses_found_by_contrast", by_contrast(c.truth_ellipses_found_by_contrast)},
+          {"truth_ellipses_edge_supported", c.truth_ellipses_edge_supported},
+          {"truth_ellipses_edge_supported_found", c.truth_ellipses_edge_supported_found},
+          {"ellipse_recall_edge_supported", number(c.EllipseRecallEdgeSupported())},
           {"truth_ellipses_excluded_hidden", c.truth_ellipses_excluded_hidden},
           {"truth_ellipses_excluded_small", c.truth_ellipses_excluded_small},
           {"truth_ellipses_excluded_thin", c.truth_ellipses_excluded_thin},
@@ -276,6 +279,24 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"ellipse_precision", number(c.EllipsePrecision())},
           {"median_centre_error_px", number(recog::Median(c.centre_errors_px))},
           {"median_axis_error_px", number(recog::Median(c.axis_errors_px))}};
+}
+
+// Every eligible ground-truth circle with its contrast and whether it was found (for diagnosis).
+nlohmann::json TruthEllipsesJson(const std::vector<recog::TruthEllipseScore>& scores) {
+  nlohmann::json circles = nlohmann::json::array();
+  for (const recog::TruthEllipseScore& t : scores) {
+    circles.push_back({{"instance", t.instance},
+                       {"circle", t.circle},
+                       {"centre_px", {t.ellipse.centre_px.x(), t.ellipse.centre_px.y()}},
+                       {"semi_axes_px", {t.ellipse.semi_axes_px.x(), t.ellipse.semi_axes_px.y()}},
+                       {"visible_fraction", t.visible_fraction},
+                       {"contrast_grey", t.contrast ? t.contrast->contrast_grey : 0.0},
+                       {"noise_grey", t.contrast ? t.contrast->noise_grey : 0.0},
+                       {"edge_offset_px", t.contrast ? t.contrast->edge_offset_px : 0.0},
+                       {"edge_fraction", t.contrast ? t.contrast->edge_fraction : 0.0},
+                       {"found", t.found}});
+  }
+  return circles;
 }
 
 // Every eligible ground-truth piece with its contrast and how it was found (for diagnosis).
@@ -366,6 +387,7 @@ void Run(const PrimitivesCommandOptions& options) {
         for (const auto& [obj_id, counts] : score.by_obj_id) by_part[d][obj_id].Add(counts);
         image[detectors[d].name] = CountsJson(score.overall);
         image[detectors[d].name]["truth_line_pieces"] = TruthLinesJson(score.truth_line_scores);
+        image[detectors[d].name]["truth_circles"] = TruthEllipsesJson(score.truth_ellipse_scores);
         if (options.out_dir.empty()) continue;
         if (d == 0) panels.push_back(TruthPanel(grey, scoring, view.features, score));
         panels.push_back(DetectionPanel(grey, scoring, detected, score, detectors[d].label));
@@ -519,6 +541,15 @@ void Run(const PrimitivesCommandOptions& options) {
     std::cout << "  ellipse recall by contrast class (75th percentile of |outside - inside| over "
                  "the ellipse against the noise sigma):"
               << classes << "\n";
+    std::cout << fmt::format(
+        "  edge-supported circles (an image edge within {:.1f} px of the ellipse over >= {:.0f} % "
+        "of its perimeter): {} of {} counted, {} found ({})\n",
+        scoring.max_edge_offset_px,
+        100 * scoring.min_ellipse_edge_fraction,
+        e.truth_ellipses_edge_supported,
+        e.truth_ellipses,
+        e.truth_ellipses_edge_supported_found,
+        Percent(e.EllipseRecallEdgeSupported()));
   }
   if (options.out_dir.empty()) return;
 
@@ -541,7 +572,9 @@ void Run(const PrimitivesCommandOptions& options) {
         {"contrast_offset_px", scoring.contrast_offset_px},
         {"min_contrast_sigma", scoring.min_contrast_sigma},
         {"min_noise_grey", scoring.min_noise_grey},
-        {"strong_contrast_sigma", scoring.strong_contrast_sigma}}},
+        {"strong_contrast_sigma", scoring.strong_contrast_sigma},
+        {"max_edge_offset_px", scoring.max_edge_offset_px},
+        {"min_ellipse_edge_fraction", scoring.min_ellipse_edge_fraction}}},
       {"images", images}};
   for (size_t d = 0; d < detectors.size(); ++d) {
     nlohmann::json parts = nlohmann::json::object();

@@ -53,6 +53,13 @@ struct ImagePrimitives {
 // run_final line recall 61.1 → 62.8 % (weak-contrast pieces 35 → 44 %), precision 28.3 → 28.0 %,
 // but recognition 44/3/9 → 43/3/10 correct/incorrect/none, so it is off here (primitives
 // --weak-min-length-px turns it on).
+// Elliptic runs (EllipseOptions::split_elliptic_runs, issue 6 ellipse9), on by default: a piece
+// whose fit fails is cut to its longest run that fits (a spool's flange rim running into the
+// shadow below it). run_final ellipse recall 30.6 → 33.3 %, precision 70.4 → 69.8 %; thesis56
+// 28.8 → 31.5 %, 65.3 → 65.8 %; recognition unchanged on run_final (47/3/6), thesis56 31/6/19 →
+// 32/5/19. Most remaining misses are thin ellipses (semi-minor axis < 12 px: 2 of 32 strong-
+// contrast ones found) at the ends of lying cylinders, where half the rim has no contrast and a
+// shadow edge lies beside the rest (PrimitiveScoringOptions::min_ellipse_edge_fraction).
 PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method);
 
 // Runs the 2-D stage on an 8-bit single-channel image. Throws std::invalid_argument on an empty

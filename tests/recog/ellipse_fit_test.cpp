@@ -145,6 +145,50 @@ TEST(DetectEllipses, FindsNoEllipseOnAPolygon) {
   EXPECT_TRUE(EllipsesOf(drawn.Finish(1.0, 2.0, 5)).empty());
 }
 
+TEST(FindEllipticRun, CutsAnArcOffTheContourItRunsInto) {
+  // 0.8 of an ellipse (noise σ 0.1 px), then, without a corner, the tangent continuation on a
+  // circle of twice its radius of curvature there (a rim running into a shadow's edge): no ellipse
+  // fits the whole; the run is the elliptic part.
+  const Eigen::Vector2d centre(60.2, 55.1), axes(30.0, 22.0);
+  std::vector<Eigen::Vector2d> points = ArcPoints(centre, axes, 0.0, 0.0, 0.8 * 2 * M_PI, 0.1, 21);
+  const int elliptic = static_cast<int>(points.size());
+  // At t = 1.6π the tangent of the ellipse; continue on a circle of radius 60 tangent there.
+  const double t = 0.8 * 2 * M_PI;
+  const Eigen::Vector2d p(centre.x() + axes.x() * std::cos(t), centre.y() + axes.y() * std::sin(t));
+  const Eigen::Vector2d tangent =
+      Eigen::Vector2d(-axes.x() * std::sin(t), axes.y() * std::cos(t)).normalized();
+  const Eigen::Vector2d inward(-tangent.y(), tangent.x());  // towards the ellipse's inside
+  const Eigen::Vector2d far_centre = p + 60.0 * inward;
+  for (double s = 0.4; s <= 40.0; s += 0.6) {
+    const double phi = s / 60.0;
+    points.push_back(far_centre - 60.0 * std::cos(phi) * inward + 60.0 * std::sin(phi) * tangent);
+  }
+  EllipseOptions options;
+  ASSERT_TRUE(FitEllipseAlgebraic(points).has_value());
+  EXPECT_GT(FitEllipseAlgebraic(points)->rms_residual_px, options.max_rms_px);
+  const auto run = FindEllipticRun(options, points);
+  ASSERT_TRUE(run.has_value());
+  EXPECT_LE(run->first, 3);
+  // The continuation leaves the ellipse slowly (tangent, and curved alike): the run takes in the
+  // part of it within run_inlier_px (about 17 px here) and stops there.
+  EXPECT_GE(run->second, elliptic - 6);
+  EXPECT_LE(run->second, elliptic + 35);
+  const std::vector<Eigen::Vector2d> part(points.begin() + run->first,
+                                          points.begin() + run->second + 1);
+  const auto fit = FitEllipseAlgebraic(part);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_LE((fit->centre_px - centre).norm(), 0.3) << *fit;
+  EXPECT_NEAR(fit->semi_axes_px.x(), axes.x(), 0.3) << *fit;
+  EXPECT_NEAR(fit->semi_axes_px.y(), axes.y(), 0.3) << *fit;
+  // A straight run and too few points give nothing.
+  std::vector<Eigen::Vector2d> line;
+  for (int i = 0; i < 40; ++i) line.emplace_back(i, 0.5 * i);
+  EXPECT_FALSE(FindEllipticRun(options, line).has_value());
+  EXPECT_FALSE(
+      FindEllipticRun(options, std::vector<Eigen::Vector2d>(points.begin(), points.begin() + 8))
+          .has_value());
+}
+
 TEST(SplitStraightEnds, CutsATangentLineOffAnArc) {
   // A line of 30 points running into a tangent half circle (r = 15), as a cylinder's silhouette
   // meets its end ellipse: the grammar keeps them in one piece, the split separates them.

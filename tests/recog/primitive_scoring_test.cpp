@@ -322,6 +322,41 @@ TEST(ScorePrimitives, EllipseRecallIsSplitByContrast) {
   EXPECT_DOUBLE_EQ(score.overall.EllipseRecall(), 0.5);
 }
 
+TEST(ScorePrimitives, EllipseEdgeFractionTellsAnEdgeOnTheEllipseFromOneBesideIt) {
+  // A disc of radius 20 and one of radius 22 (a bright band 2 px wide beside the rim, like a
+  // shadow): both have a 75th-percentile contrast at ±2 px around the radius-20 circle,
+  // but only the first has its step on the circle.
+  cv::Mat grey(100, 200, CV_8UC1, cv::Scalar(100));
+  cv::circle(grey, {50, 50}, 20, cv::Scalar(160), cv::FILLED);
+  cv::circle(grey, {150, 50}, 22, cv::Scalar(160), cv::FILLED);
+  grey = WithNoise(grey, 4.0, 12);
+  const PrimitiveScoringOptions options;
+  const LineContrast on = MeasureEllipseContrast(options, grey, EllipseAt(50, 50, 20, 20, 0));
+  const LineContrast beside = MeasureEllipseContrast(options, grey, EllipseAt(150, 50, 20, 20, 0));
+  EXPECT_GT(on.edge_fraction, 0.9);
+  EXPECT_NEAR(on.edge_offset_px, 0.0, 0.5);
+  EXPECT_GE(beside.Ratio(), options.min_contrast_sigma);
+  EXPECT_LT(beside.edge_fraction, 0.1);
+  EXPECT_NEAR(beside.edge_offset_px, 2.0, 0.75);
+  scenes::ViewFeatures truth(1);
+  truth[0].circles = {{0, ConicOf(50, 50, 20, 20, 0), {{0, 2 * std::numbers::pi}}},
+                      {1, ConicOf(150, 50, 20, 20, 0), {{0, std::numbers::pi}}}};
+  DetectedPrimitives detected;
+  detected.ellipses = {EllipseAt(50.2, 50, 20, 19.8, 0)};
+  const PrimitiveScore score = ScorePrimitives(options, truth, {5}, detected, grey);
+  EXPECT_EQ(score.overall.truth_ellipses, 2);
+  EXPECT_EQ(score.overall.truth_ellipses_edge_supported, 1);
+  EXPECT_EQ(score.overall.truth_ellipses_edge_supported_found, 1);
+  EXPECT_DOUBLE_EQ(score.overall.EllipseRecallEdgeSupported(), 1.0);
+  ASSERT_EQ(score.truth_ellipse_scores.size(), 2u);
+  EXPECT_TRUE(score.truth_ellipse_scores[0].found);
+  EXPECT_FALSE(score.truth_ellipse_scores[1].found);
+  EXPECT_EQ(score.truth_ellipse_scores[1].circle, 1);
+  EXPECT_NEAR(score.truth_ellipse_scores[1].visible_fraction, 0.5, 1e-9);
+  ASSERT_TRUE(score.truth_ellipse_scores[1].contrast.has_value());
+  EXPECT_LT(score.truth_ellipse_scores[1].contrast->edge_fraction, 0.1);
+}
+
 TEST(ScorePrimitives, MedianAndBadInput) {
   EXPECT_DOUBLE_EQ(Median({3, 1, 2}), 2.0);
   EXPECT_DOUBLE_EQ(Median({4, 1, 3, 2}), 2.5);
@@ -332,6 +367,9 @@ TEST(ScorePrimitives, MedianAndBadInput) {
   PrimitiveScoringOptions bad;
   bad.min_line_overlap = 1.5;
   EXPECT_THROW(ScorePrimitives(bad, {}, {}, {}), std::invalid_argument);
+  PrimitiveScoringOptions bad_edge;
+  bad_edge.max_edge_offset_px = -1.0;
+  EXPECT_THROW(bad_edge.Check(), std::invalid_argument);
 }
 
 }  // namespace

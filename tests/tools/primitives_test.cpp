@@ -68,6 +68,10 @@ TEST(PrimitivesCommand, ScoresOursAndThePeersAndWritesSummaryAndOverlays) {
   EXPECT_GT(ours["truth_lines_found"].get<int>(), 0);
   EXPECT_TRUE(ours.contains("truth_ellipses_excluded_thin"));
   EXPECT_TRUE(ours.contains("ellipse_recall_with_thin"));
+  EXPECT_TRUE(ours.contains("truth_ellipses_edge_supported"));
+  EXPECT_TRUE(summary["images"][0]["ours"]["truth_circles"].is_array());
+  EXPECT_EQ(summary["scoring"]["min_ellipse_edge_fraction"], 0.4);
+  EXPECT_THAT(result.out, HasSubstr("edge-supported circles"));
   EXPECT_EQ(summary["scoring"]["min_minor_axis_px"], 3.0);
   EXPECT_TRUE(summary["methods"].contains("lsd"));
   const bool edge_drawing = summary["methods"].contains("edge_drawing");

@@ -19,6 +19,51 @@ double TorusDistance(const cad::Circle3d& circle,
   return std::sqrt(d1 * d1 + d3 * d3) - r;               // d4 − r
 }
 
+// The point of `circle` nearest `point`.
+Eigen::Vector3d NearestOnCircle(const cad::Circle3d& circle,
+                                const Eigen::Vector3d& unit_normal,
+                                const Eigen::Vector3d& point) {
+  const Eigen::Vector3d offset = point - circle.centre_mm;
+  const Eigen::Vector3d radial = offset - unit_normal.dot(offset) * unit_normal;
+  const Eigen::Vector3d u = radial.isZero() ? unit_normal.unitOrthogonal() : radial.normalized();
+  return circle.centre_mm + circle.radius_mm * u;
+}
+
+// MatcherOptions::edges_on_circles: an observed straight edge (part frame, a → b) as a chord of
+// a model circle, when its end points and middle lie inside the torus of thickness r (eq.
+// 72–76; a chord of length L is L²/8R off the circle at its middle). Replaces the best match so
+// far (overlap, summed end-point distance, model points paired with a and b) when it explains
+// more of the edge, or as much at a smaller distance; returns whether it did.
+bool MatchEdgeToCircles(const MatcherModel& model,
+                        const Eigen::Vector3d& a_obs,
+                        const Eigen::Vector3d& b_obs,
+                        double r,
+                        double& best_overlap,
+                        double& best_distance,
+                        Eigen::Vector3d& best_a,
+                        Eigen::Vector3d& best_b) {
+  const double length = (b_obs - a_obs).norm();
+  bool replaced = false;
+  for (const cad::Circle3d& circle : model.wireframe.circles) {
+    const Eigen::Vector3d n = circle.normal.normalized();
+    const double da = TorusDistance(circle, n, a_obs, r);
+    const double db = TorusDistance(circle, n, b_obs, r);
+    if (da >= 0.0 || db >= 0.0 || TorusDistance(circle, n, 0.5 * (a_obs + b_obs), r) >= 0.0) {
+      continue;
+    }
+    const double distance = (da + r) + (db + r);
+    if (length > best_overlap + 1e-9 ||
+        (length > best_overlap - 1e-9 && length > 0.0 && distance < best_distance)) {
+      best_overlap = length;
+      best_distance = distance;
+      best_a = NearestOnCircle(circle, n, a_obs);
+      best_b = NearestOnCircle(circle, n, b_obs);
+      replaced = true;
+    }
+  }
+  return replaced;
+}
+
 }  // namespace
 
 PreparedObservation PrepareObservation(const MatcherOptions& options,
@@ -101,6 +146,7 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
     double best_distance = 0.0;
     Eigen::Vector3d best_a = Eigen::Vector3d::Zero();
     Eigen::Vector3d best_b = Eigen::Vector3d::Zero();
+    bool best_is_limb = false;
     for_each_line([&](const ModelLine& line) {
       const Eigen::Vector3d v = (line.end_mm - line.start_mm) / line.length_mm;  // eq. 64
       const double lambda_a = (a_obs - line.start_mm).dot(v);                    // eq. 65
@@ -122,6 +168,7 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
           (overlap > best_overlap - 1e-9 && overlap > 0.0 && distance < best_distance)) {
         best_overlap = overlap;
         best_distance = distance;
+        best_is_limb = line.edge < 0;
         // An end point near a model vertex is paired with the vertex itself (a corner fixes
         // the position along the edge too); otherwise with its projection (eq. 66). A
         // silhouette line ends at no corner.
@@ -134,9 +181,14 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
                                                        : b_proj;
       }
     });
+    if (options.edges_on_circles &&
+        MatchEdgeToCircles(model, a_obs, b_obs, r, best_overlap, best_distance, best_a, best_b)) {
+      best_is_limb = false;
+    }
     if (best_overlap <= 0.0) continue;
     ++match.matched_edges;
     match.support_mm += best_overlap;
+    if (best_is_limb) match.limb_support_mm += best_overlap;
     match.evidence_mm[e] = best_overlap;
     distance_sum += 0.5 * best_distance * best_overlap;
     match.model_points_mm.push_back(best_a);
@@ -227,7 +279,8 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
 std::ostream& operator<<(std::ostream& os, const HypothesisMatch& match) {
   os << "HypothesisMatch{support " << match.support_mm << " mm, mean distance "
      << match.mean_distance_mm << " mm, " << match.matched_edges << " edges, "
-     << match.matched_circles << " circles, " << match.weights.size() << " pairs";
+     << match.matched_circles << " circles (" << match.limb_support_mm
+     << " mm on silhouette lines), " << match.weights.size() << " pairs";
   if (match.lowest_height_mm) {
     os << ", lowest " << *match.lowest_height_mm << " mm"
        << (match.within_table_limits ? "" : " (outside table limits)") << ", table score "

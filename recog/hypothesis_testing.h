@@ -54,6 +54,8 @@ bool WithinTableLimits(const MatcherOptions& options, double lowest_height_mm);
 
 struct HypothesisMatch {
   double support_mm = 0.0;  // Σ matched lengths (eq. 71 and 78)
+  // Of that, matched by silhouette lines of the model's cylinders (LimbLines), mm.
+  double limb_support_mm = 0.0;
   // Support given by each observed feature (edges first, then circles), mm.
   std::vector<double> evidence_mm;
   // Mean distance of the matched observed features from their model features (end points from

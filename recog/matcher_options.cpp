@@ -111,6 +111,14 @@ void MatcherOptions::Check() const {
           "min_visible_coverage",
           "in [0, 1]",
           min_visible_coverage);
+  Require(silhouette_only_fraction > 0.0 && silhouette_only_fraction <= 1.0,
+          "silhouette_only_fraction",
+          "in (0, 1]",
+          silhouette_only_fraction);
+  Require(min_silhouette_coverage >= 0.0 && min_silhouette_coverage <= 1.0,
+          "min_silhouette_coverage",
+          "in [0, 1]",
+          min_silhouette_coverage);
   Require(num_threads >= 0, "num_threads", ">= 0", num_threads);
 }
 
@@ -132,8 +140,10 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << ", alpha=" << options.table_weight_below << ", beta=" << options.table_weight_above
             << ", rounds=" << options.refinement_rounds << ", symmetries=" << options.use_symmetries
             << ", second_best=" << options.second_best_check
-            << ", coverage=" << options.min_visible_coverage << ", threads=" << options.num_threads
-            << "}";
+            << ", coverage=" << options.min_visible_coverage
+            << ", edges_on_circles=" << options.edges_on_circles << ", silhouette-only "
+            << options.silhouette_only_fraction << " needs coverage "
+            << options.min_silhouette_coverage << ", threads=" << options.num_threads << "}";
 }
 
 }  // namespace palletlab::recog

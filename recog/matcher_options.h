@@ -48,6 +48,17 @@ struct MatcherOptions {
   double single_limb_max_depth_offset_mm = 10.0;
   double single_limb_min_length_fraction = 0.5;
 
+  // Not in the thesis: an observed straight edge supports a model circle as one of its chords
+  // when its end points and middle lie inside the circle's torus (§5.5.3), as it does a model
+  // edge (§5.5.2); each observed edge goes to the model line or circle it explains best. A
+  // circle seen obliquely at a disc's rim, or edge-on, often comes out of the 2-D stage as a
+  // few straight lines rather than an ellipse, and the right solid of revolution (a spool with
+  // its two Ø40 discs) then got no support from them and lost to one that fits the silhouette
+  // lines alone (a stepped pin on the spool's axle). false is the thesis's matching. Default
+  // true: with min_silhouette_coverage it turned three spools (taken for stepped pins or a pin)
+  // and one stepped pin (taken for a pin) into right parts over the two 56-pair datasets.
+  bool edges_on_circles = true;
+
   // Δl: largest relative difference of the lengths (radii) of similar features. Default 0.3.
   double max_relative_length_difference = 0.3;
   // Δa: largest difference of the cosines of the angle between two edges. Default 0.2.
@@ -159,10 +170,27 @@ struct MatcherOptions {
   // pose predicts visible (not hidden by the part's own mesh from the left camera). The thesis
   // counts only positive support (§5.5, §5.7.1), so a block laid on a cylinder's two silhouette
   // lines is accepted although most of the edges it predicts are not there. 0 switches it off.
-  // Default 0.4: on the default 56-pair stereo dataset the right parts' coverage was 0.42–0.92
+  // Default 0.35: on the default 56-pair stereo dataset the right parts' coverage was 0.42–0.92
   // (one at 0.24 with a pose 94° off), that of wrong parts mostly below 0.39, with a few blocks
-  // taken for similar blocks at up to 0.62. Occlusion by other parts is not predicted.
-  double min_visible_coverage = 0.4;
+  // taken for similar blocks at up to 0.62. Occlusion by other parts is not predicted. 0.4
+  // before edges_on_circles and min_silhouette_coverage; with those, the right spools (many
+  // circles, the concave ones at the axle rarely observed) come out at 0.37–0.47 and 0.35
+  // gains 3 right parts on each of the default dataset and thesis56 (one wrong l_bracket at
+  // 0.36 comes in on the first, two wrong parts go out on the second).
+  double min_visible_coverage = 0.35;
+  // Not in the thesis: negative evidence for a solid of revolution seen by its silhouette lines
+  // alone (at least silhouette_only_fraction of its support from them, no circle matched). Two
+  // limbs of radius r fit any solid of revolution of that radius along them, so such a
+  // hypothesis is rejected unless observed lines run along (within silhouette_max_angle_rad,
+  // within r) at least min_silhouette_coverage of the silhouette lines its pose predicts
+  // visible (ComputeLimbCoverage): a pin laid on a stepped pin's thin end or a spool's axle
+  // predicts its outline on where the observed lines have ended. 0 switches it off. Defaults
+  // 0.9 and 0.75: over both 56-pair datasets the right lying pins and long shafts seen so had
+  // 1.0 but for one long shaft at 0.73 (lost), the pins and stepped pins taken for other round
+  // parts 0.0–0.74 (right stepped pins, 0.67–0.68, have 30 % of their support from end faces
+  // seen edge-on and are not tested).
+  double silhouette_only_fraction = 0.9;
+  double min_silhouette_coverage = 0.75;
 
   // Threads for hypothesis testing (tbb::parallel_for); 1 runs serially, 0 uses all cores. The
   // result does not depend on it.

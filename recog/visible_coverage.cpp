@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -13,6 +14,9 @@ namespace {
 // A sample this close to the surface along its viewing ray (mm) is not hidden by the faces that
 // meet at it.
 constexpr double kSurfaceMarginMm = 0.25;
+// How far a silhouette-line sample is moved off the surface for the visibility test, mm: more
+// than the sagitta of the catalogue's faceted cylinders.
+constexpr double kLimbLiftMm = 0.5;
 
 bool Hidden(const cad::TriangleMesh& mesh,
             const Eigen::Vector3d& camera_in_part,
@@ -33,26 +37,54 @@ bool Hidden(const cad::TriangleMesh& mesh,
   return false;
 }
 
+// Whether an observed edge or circle passes within r of the point and, with max_angle_rad > 0,
+// runs along `tangent_in_cam` there (within that angle): an observed line crossing a predicted
+// silhouette line (a spool's disc face seen edge-on across a pin's outline) supports only the
+// few millimetres at the crossing, not the outline. 0 tests the distance alone.
 bool Supported(const MatcherOptions& options,
                const PreparedObservation& observation,
-               const Eigen::Vector3d& point_in_cam) {
+               const Eigen::Vector3d& point_in_cam,
+               const Eigen::Vector3d& tangent_in_cam,
+               double max_angle_rad) {
   const double r = options.scale_mm;
+  const bool check_direction = max_angle_rad > 0.0;
+  const double min_cosine = std::cos(max_angle_rad);
+  const auto along = [&](const Eigen::Vector3d& direction) {
+    return !check_direction || std::abs(direction.normalized().dot(tangent_in_cam)) >= min_cosine;
+  };
   for (size_t e = 0; e < observation.edge_starts_mm.size(); ++e) {
     const Eigen::Vector3d& a = observation.edge_starts_mm[e];
     const Eigen::Vector3d ab = observation.edge_ends_mm[e] - a;
     const double length_sq = ab.squaredNorm();
     const double t =
         length_sq > 0.0 ? std::clamp((point_in_cam - a).dot(ab) / length_sq, 0.0, 1.0) : 0.0;
-    if ((point_in_cam - (a + t * ab)).norm() < r) return true;
+    if ((point_in_cam - (a + t * ab)).norm() < r && (length_sq == 0.0 || along(ab))) return true;
   }
   for (size_t c = 0; c < observation.circle_centres_mm.size(); ++c) {
+    const Eigen::Vector3d& n = observation.circle_normals[c];
     const Eigen::Vector3d offset = point_in_cam - observation.circle_centres_mm[c];
-    const double d1 = observation.circle_normals[c].dot(offset);
-    const double d3 =
-        (offset - d1 * observation.circle_normals[c]).norm() - observation.circle_radii_mm[c];
-    if (d1 * d1 + d3 * d3 < r * r) return true;
+    const double d1 = n.dot(offset);
+    const Eigen::Vector3d radial = offset - d1 * n;
+    const double d3 = radial.norm() - observation.circle_radii_mm[c];
+    if (d1 * d1 + d3 * d3 < r * r && (radial.isZero() || along(n.cross(radial)))) return true;
   }
   return false;
+}
+
+// Unit direction from the axis of the model cylinder nearest `point_in_part` to it.
+Eigen::Vector3d RadialDirection(const MatcherModel& model, const Eigen::Vector3d& point_in_part) {
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  double best_error = std::numeric_limits<double>::infinity();
+  for (const ModelCylinder& cylinder : model.cylinders) {
+    const Eigen::Vector3d offset = point_in_part - cylinder.start_mm;
+    const Eigen::Vector3d radial = offset - offset.dot(cylinder.axis) * cylinder.axis;
+    const double error = std::abs(radial.norm() - cylinder.radius_mm);
+    if (error < best_error && radial.norm() > 0.0) {
+      best_error = error;
+      best = radial.normalized();
+    }
+  }
+  return best;
 }
 
 }  // namespace
@@ -75,8 +107,46 @@ VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
       continue;
     }
     coverage.predicted_visible_mm += sample.length_mm;
-    if (Supported(options, observation, cam_from_part * sample.point_mm)) {
+    if (Supported(options,
+                  observation,
+                  cam_from_part * sample.point_mm,
+                  Eigen::Vector3d::Zero(),
+                  /*max_angle_rad=*/0.0)) {
       coverage.observed_mm += sample.length_mm;
+    }
+  }
+  return coverage;
+}
+
+VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
+                                    const PreparedObservation& observation,
+                                    const MatcherModel& model,
+                                    const Eigen::Isometry3d& cam_from_part) {
+  VisibleCoverage coverage;
+  if (model.cylinders.empty()) return coverage;
+  const Eigen::Isometry3d part_from_cam = cam_from_part.inverse();
+  const Eigen::Vector3d viewpoint_in_part = part_from_cam * observation.viewpoint_mm;
+  for (const ModelLine& limb : LimbLines(model, viewpoint_in_part)) {
+    const int count =
+        std::max(1, static_cast<int>(std::ceil(limb.length_mm / kFeatureSampleSpacingMm)));
+    const Eigen::Vector3d along = limb.end_mm - limb.start_mm;
+    for (int k = 0; k < count; ++k) {
+      const Eigen::Vector3d point = limb.start_mm + (k + 0.5) / count * along;
+      // Tested for other parts of the solid in front of it (a spool's disc before its axle)
+      // from a point kLimbLiftMm off the surface: on the faceted mesh the generator itself
+      // lies a little inside, and a tangent ray grazes the facets next to it.
+      const Eigen::Vector3d lifted = point + kLimbLiftMm * RadialDirection(model, point);
+      if (!model.mesh.triangles.empty() && Hidden(model.mesh, viewpoint_in_part, lifted)) {
+        continue;
+      }
+      coverage.predicted_visible_mm += limb.length_mm / count;
+      if (Supported(options,
+                    observation,
+                    cam_from_part * point,
+                    cam_from_part.linear() * along.normalized(),
+                    options.silhouette_max_angle_rad)) {
+        coverage.observed_mm += limb.length_mm / count;
+      }
     }
   }
   return coverage;

@@ -29,6 +29,15 @@ VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
                                        const MatcherModel& model,
                                        const Eigen::Isometry3d& cam_from_part);
 
+// The same for the silhouette (limb) lines of the model's cylinders seen from
+// observation.viewpoint_mm (LimbLines), those hidden by the part's own mesh left out: how much
+// of the outline a solid of revolution predicts is observed. Zero predicted for a model without
+// cylinders.
+VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
+                                    const PreparedObservation& observation,
+                                    const MatcherModel& model,
+                                    const Eigen::Isometry3d& cam_from_part);
+
 std::ostream& operator<<(std::ostream& os, const VisibleCoverage& coverage);
 
 }  // namespace palletlab::recog

@@ -49,6 +49,23 @@ double SharedEvidence(const HypothesisMatch& a, const HypothesisMatch& b) {
   return shared;
 }
 
+// MatcherOptions::min_silhouette_coverage: whether the hypothesis is seen by the silhouette lines
+// of its cylinders alone and observed lines run along too little of the outline its pose
+// predicts (two limbs fit any solid of revolution of their radius; where its outline goes on
+// past the observed lines, it is another one).
+bool PoorSilhouetteOnly(const MatcherOptions& options,
+                        const PreparedObservation& observation,
+                        const MatcherModel& model,
+                        const Eigen::Isometry3d& cam_from_part,
+                        const HypothesisMatch& match) {
+  if (options.min_silhouette_coverage <= 0.0 || match.matched_circles > 0 ||
+      match.limb_support_mm < options.silhouette_only_fraction * match.support_mm) {
+    return false;
+  }
+  return ComputeLimbCoverage(options, observation, model, cam_from_part).Fraction() <
+         options.min_silhouette_coverage;
+}
+
 // The state of one hypothesis through the testing stages.
 struct Candidate {
   Hypothesis hypothesis;
@@ -87,9 +104,23 @@ class Removal {
       }
     }
     if (bad_only) return;
-    // Not in the thesis: negative evidence (MatcherOptions::min_visible_coverage) as one more
-    // bad-match criterion, so that a hypothesis predicting many unobserved edges is gone
-    // before it can win a conflict against the right one on its support (eq. 84).
+    // Not in the thesis: negative evidence (MatcherOptions::min_visible_coverage and, for a
+    // solid of revolution seen by its silhouette lines alone, min_silhouette_coverage) as more
+    // bad-match criteria, so that a hypothesis predicting many unobserved edges is gone before
+    // it can win a conflict against the right one on its support (eq. 84).
+    std::vector<char> poor_outline(candidates.size(), 0);
+    ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
+      const Candidate& c = candidates[i];
+      if (!c.alive) return;
+      poor_outline[i] = PoorSilhouetteOnly(
+          options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part, c.match);
+    });
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (poor_outline[i]) {
+        candidates[i].alive = false;
+        ++stats_.rejected_silhouette;
+      }
+    }
     if (options_.min_visible_coverage > 0.0) {
       std::vector<char> low(candidates.size(), 0);
       ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
@@ -550,7 +581,10 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
         options_, observation, models_[c.hypothesis.model], c.hypothesis.cam_from_part);
     if (options_.debug) {
       std::ostringstream text;
-      text << coverage;
+      text << coverage << " outline "
+           << ComputeLimbCoverage(
+                  options_, observation, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
+           << "; " << c.match;
       spdlog::info("matcher: accepted '{}' support {} mm: {}",
                    models_[c.hypothesis.model].name,
                    c.match.support_mm,
@@ -559,6 +593,13 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     if (coverage.Fraction() < options_.min_visible_coverage) {
       c.alive = false;
       ++stats.rejected_coverage;
+    } else if (PoorSilhouetteOnly(options_,
+                                  observation,
+                                  models_[c.hypothesis.model],
+                                  c.hypothesis.cam_from_part,
+                                  c.match)) {
+      c.alive = false;
+      ++stats.rejected_silhouette;
     }
   }
   removal.Rigidity(accepted);
@@ -614,9 +655,10 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << stats.rejected_conflict << ", refinement " << stats.rejected_refinement
             << ", rigidity " << stats.rejected_rigidity << ", second best "
             << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
-            << "; accepted " << stats.accepted << "; times generation " << stats.generation_s
-            << " s, testing " << stats.testing_s << " s, refinement " << stats.refinement_s
-            << " s, removal " << stats.removal_s << " s, total " << stats.total_s << " s}";
+            << ", silhouette only " << stats.rejected_silhouette << "; accepted " << stats.accepted
+            << "; times generation " << stats.generation_s << " s, testing " << stats.testing_s
+            << " s, refinement " << stats.refinement_s << " s, removal " << stats.removal_s
+            << " s, total " << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

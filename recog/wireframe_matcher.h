@@ -45,6 +45,7 @@ struct MatcherStats {
   int rejected_rigidity = 0;     // two parts in one space (§5.7.2)
   int rejected_second_best = 0;  // §7.6.4
   int rejected_coverage = 0;     // too little of the predicted visible model observed
+  int rejected_silhouette = 0;   // seen by silhouette lines alone, too little of them observed
   int accepted = 0;
   double generation_s = 0.0;
   double testing_s = 0.0;     // first test of every hypothesis

@@ -19,6 +19,10 @@ double TorusDistance(const cad::Circle3d& circle,
   return std::sqrt(d1 * d1 + d3 * d3) - r;               // d4 − r
 }
 
+// How far the middle of an observed straight edge may lie from a model circle it is to be a
+// chord of, as a fraction of r (MatchEdgeToCircles).
+constexpr double kChordMiddleFraction = 0.6;
+
 // The point of `circle` nearest `point`.
 Eigen::Vector3d NearestOnCircle(const cad::Circle3d& circle,
                                 const Eigen::Vector3d& unit_normal,
@@ -30,10 +34,14 @@ Eigen::Vector3d NearestOnCircle(const cad::Circle3d& circle,
 }
 
 // MatcherOptions::edges_on_circles: an observed straight edge (part frame, a → b) as a chord of
-// a model circle, when its end points and middle lie inside the torus of thickness r (eq.
-// 72–76; a chord of length L is L²/8R off the circle at its middle). Replaces the best match so
-// far (overlap, summed end-point distance, model points paired with a and b) when it explains
-// more of the edge, or as much at a smaller distance; returns whether it did.
+// a model circle, when its end points lie inside the torus of thickness r (eq. 72–76) and its
+// middle within kChordMiddleFraction · r of the circle (a chord of length L is L²/8R off it
+// there): the 20 mm sides of a hexagon inscribed in a Ø40 circle, 2.7 mm off it, are no rim of
+// a Ø40 sleeve. Its distance (as the sum of two end-point distances of a straight match) counts
+// the middle twice, so that where a model edge fits as well the closer fit decides (eq. 84's
+// tie-break). Replaces the best match so far (overlap, distance, model points paired with a
+// and b) when it explains more of the edge, or as much at a smaller distance; returns whether
+// it did.
 bool MatchEdgeToCircles(const MatcherModel& model,
                         const Eigen::Vector3d& a_obs,
                         const Eigen::Vector3d& b_obs,
@@ -48,10 +56,9 @@ bool MatchEdgeToCircles(const MatcherModel& model,
     const Eigen::Vector3d n = circle.normal.normalized();
     const double da = TorusDistance(circle, n, a_obs, r);
     const double db = TorusDistance(circle, n, b_obs, r);
-    if (da >= 0.0 || db >= 0.0 || TorusDistance(circle, n, 0.5 * (a_obs + b_obs), r) >= 0.0) {
-      continue;
-    }
-    const double distance = (da + r) + (db + r);
+    const double dm = TorusDistance(circle, n, 0.5 * (a_obs + b_obs), kChordMiddleFraction * r);
+    if (da >= 0.0 || db >= 0.0 || dm >= 0.0) continue;
+    const double distance = (da + r) + (db + r) + 2.0 * (dm + kChordMiddleFraction * r);
     if (length > best_overlap + 1e-9 ||
         (length > best_overlap - 1e-9 && length > 0.0 && distance < best_distance)) {
       best_overlap = length;

@@ -54,9 +54,11 @@ struct MatcherOptions {
   // circle seen obliquely at a disc's rim, or edge-on, often comes out of the 2-D stage as a
   // few straight lines rather than an ellipse, and the right solid of revolution (a spool with
   // its two Ø40 discs) then got no support from them and lost to one that fits the silhouette
-  // lines alone (a stepped pin on the spool's axle). false is the thesis's matching. Default
-  // true: with min_silhouette_coverage it turned three spools (taken for stepped pins or a pin)
-  // and one stepped pin (taken for a pin) into right parts over the two 56-pair datasets.
+  // lines alone (a stepped pin on the spool's axle). The middle of the edge must lie within
+  // 0.6 r of the circle (the sides of a hexagon inscribed in a Ø40 circle, 2.7 mm off it, are
+  // no sleeve's rim). false is the thesis's matching. Default true (with
+  // min_silhouette_coverage: default dataset 47/3/6 → 48/2/6 correct/incorrect/none, thesis56
+  // 31/6/19 → 31/4/21).
   bool edges_on_circles = true;
 
   // Δl: largest relative difference of the lengths (radii) of similar features. Default 0.3.
@@ -170,14 +172,12 @@ struct MatcherOptions {
   // pose predicts visible (not hidden by the part's own mesh from the left camera). The thesis
   // counts only positive support (§5.5, §5.7.1), so a block laid on a cylinder's two silhouette
   // lines is accepted although most of the edges it predicts are not there. 0 switches it off.
-  // Default 0.35: on the default 56-pair stereo dataset the right parts' coverage was 0.42–0.92
+  // Default 0.4: on the default 56-pair stereo dataset the right parts' coverage was 0.42–0.92
   // (one at 0.24 with a pose 94° off), that of wrong parts mostly below 0.39, with a few blocks
-  // taken for similar blocks at up to 0.62. Occlusion by other parts is not predicted. 0.4
-  // before edges_on_circles and min_silhouette_coverage; with those, the right spools (many
-  // circles, the concave ones at the axle rarely observed) come out at 0.37–0.47 and 0.35
-  // gains 3 right parts on each of the default dataset and thesis56 (one wrong l_bracket at
-  // 0.36 comes in on the first, two wrong parts go out on the second).
-  double min_visible_coverage = 0.35;
+  // taken for similar blocks at up to 0.62. Occlusion by other parts is not predicted. (With
+  // edges_on_circles and min_silhouette_coverage, 0.35 gains three right spools and stepped
+  // pins on each 56-pair dataset, at one or two more wrong parts on the default one.)
+  double min_visible_coverage = 0.4;
   // Not in the thesis: negative evidence for a solid of revolution seen by its silhouette lines
   // alone (at least silhouette_only_fraction of its support from them, no circle matched). Two
   // limbs of radius r fit any solid of revolution of that radius along them, so such a

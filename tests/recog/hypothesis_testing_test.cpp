@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cad/part_catalogue.h"
@@ -36,6 +37,76 @@ TEST(HypothesisTesting, WithinTableLimitsAreEq85And86) {
   MatcherOptions wider;
   wider.table_above_factor = 20.0;
   EXPECT_TRUE(WithinTableLimits(wider, 79.9));
+}
+
+}  // namespace
+}  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// The sleeve (Ø40 × 50) 650 mm down the camera axis, seen along its own axis (no silhouette
+// lines then), and one observed straight edge: a 40° chord of a Ø40 rim circle, 1.2 mm off the
+// circle at its middle, as the 2-D stage gives a rim seen at a slant.
+TEST(HypothesisTesting, AnObservedChordSupportsAModelCircleWithEdgesOnCircles) {
+  const cad::Part sleeve = *cad::FindCataloguePart({}, "sleeve");
+  const MatcherModel model =
+      PrepareModel(sleeve.name, sleeve.obj_id, sleeve.wireframe, sleeve.mesh);
+  const auto rim = std::find_if(
+      model.wireframe.circles.begin(), model.wireframe.circles.end(), [](const cad::Circle3d& c) {
+        return std::abs(c.radius_mm - 20.0) < 1e-6;
+      });
+  ASSERT_NE(rim, model.wireframe.circles.end());
+  Eigen::Isometry3d cam_from_part = Eigen::Isometry3d::Identity();
+  cam_from_part.translation() = Eigen::Vector3d(0.0, 0.0, 650.0);
+  const Eigen::Vector3d n = rim->normal.normalized();
+  const Eigen::Vector3d u = n.unitOrthogonal();
+  const Eigen::Vector3d w = n.cross(u);
+  const double angle = 40.0 * M_PI / 180.0;
+  ObservedWireframe observed;
+  observed.vertices_mm = {
+      cam_from_part * (rim->centre_mm + 20.0 * u),
+      cam_from_part * (rim->centre_mm + 20.0 * (std::cos(angle) * u + std::sin(angle) * w))};
+  observed.edges = {{0, 1}};
+
+  MatcherOptions thesis;
+  thesis.edges_on_circles = false;
+  const PreparedObservation prepared = PrepareObservation(thesis, observed);
+  EXPECT_EQ(TestHypothesis(thesis, prepared, model, cam_from_part, std::nullopt).support_mm, 0.0);
+
+  const MatcherOptions options;  // edges_on_circles by default
+  ASSERT_TRUE(options.edges_on_circles);
+  const HypothesisMatch match =
+      TestHypothesis(options, prepared, model, cam_from_part, std::nullopt);
+  EXPECT_NEAR(match.support_mm, 40.0 * std::sin(0.5 * angle), 1e-9) << match;  // its length
+  EXPECT_EQ(match.matched_edges, 1) << match;
+  EXPECT_EQ(match.limb_support_mm, 0.0) << match;
+  // Mean distance: the end points on the circle, the middle 20 (1 − cos 20°) mm off it, twice.
+  EXPECT_NEAR(match.mean_distance_mm, 20.0 * (1.0 - std::cos(0.5 * angle)), 1e-9) << match;
+  // Its end points are paired with themselves on the circle (they lie on it).
+  ASSERT_EQ(match.model_points_mm.size(), 2u);
+  EXPECT_NEAR(
+      (cam_from_part * match.model_points_mm[0] - observed.vertices_mm[0]).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(
+      (cam_from_part * match.model_points_mm[1] - observed.vertices_mm[1]).norm(), 0.0, 1e-9);
+
+  // A 60° chord (a side of the inscribed hexagon) is 2.7 mm off the circle at its middle, more
+  // than 0.6 r: no support.
+  ObservedWireframe hexagon_side = observed;
+  hexagon_side.vertices_mm[1] =
+      cam_from_part * (rim->centre_mm + 20.0 * (0.5 * u + std::sqrt(0.75) * w));
+  EXPECT_EQ(
+      TestHypothesis(
+          options, PrepareObservation(options, hexagon_side), model, cam_from_part, std::nullopt)
+          .support_mm,
+      0.0);
+  // A chord 5 mm off the rim's plane lies outside the torus (r = 4): no support.
+  ObservedWireframe off_plane = observed;
+  for (Eigen::Vector3d& v : off_plane.vertices_mm) v += 5.0 * (cam_from_part.linear() * n);
+  EXPECT_EQ(TestHypothesis(
+                options, PrepareObservation(options, off_plane), model, cam_from_part, std::nullopt)
+                .support_mm,
+            0.0);
 }
 
 }  // namespace

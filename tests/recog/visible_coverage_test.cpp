@@ -204,3 +204,79 @@ TEST(Silhouettes, ALyingPinIsRecognisedFromItsSilhouetteLines) {
 
 }  // namespace
 }  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// The pin lying as in ALyingPinIsRecognisedFromItsSilhouetteLines, and observed lines made from
+// its two silhouette lines (Ø10, 38 mm between the chamfers) by `make(start, end)`.
+struct LyingPin {
+  MatcherModel model;
+  Eigen::Isometry3d cam_from_part = Eigen::Isometry3d::Identity();
+
+  LyingPin() {
+    const cad::Part& pin = PartNamed("pin");
+    model = PrepareModel(pin.name, pin.obj_id, pin.wireframe, pin.mesh);
+    cam_from_part.linear() = (Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitX()) *
+                              Eigen::AngleAxisd(0.5 * std::numbers::pi, Eigen::Vector3d::UnitY()))
+                                 .toRotationMatrix();
+    cam_from_part.translation() = Eigen::Vector3d(10.0, 5.0, 650.0);
+  }
+
+  template <typename Make>
+  ObservedWireframe Observe(const Make& make) const {
+    ObservedWireframe observed;
+    for (const ModelLine& limb : LimbLines(model, cam_from_part.inverse().translation())) {
+      const auto [a, b] = make(limb.start_mm, limb.end_mm);
+      const int first = static_cast<int>(observed.vertices_mm.size());
+      observed.vertices_mm.push_back(cam_from_part * a);
+      observed.vertices_mm.push_back(cam_from_part * b);
+      observed.edges.push_back({first, first + 1});
+    }
+    return observed;
+  }
+};
+
+TEST(VisibleCoverage, LimbCoverageIsTheOutlineObservedAlongIt) {
+  const LyingPin pin;
+  const MatcherOptions options;
+  const auto coverage = [&](const ObservedWireframe& observed) {
+    return ComputeLimbCoverage(
+        options, PrepareObservation(options, observed), pin.model, pin.cam_from_part);
+  };
+  using Points = std::pair<Eigen::Vector3d, Eigen::Vector3d>;
+  // Both silhouette lines whole: both predicted visible (2 × 38 mm), all observed.
+  const VisibleCoverage whole = coverage(
+      pin.Observe([](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return Points(a, b); }));
+  EXPECT_NEAR(whole.predicted_visible_mm, 76.0, 1e-9) << whole;
+  EXPECT_NEAR(whole.Fraction(), 1.0, 1e-9) << whole;
+  // Only their first 18 mm observed: of the 19 samples (2 mm apart, at 1, 3, ..., 37 mm) of
+  // each, those less than r = 4 mm from it, 1–21 mm.
+  const VisibleCoverage part =
+      coverage(pin.Observe([](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return Points(a, a + 18.0 / 38.0 * (b - a));
+      }));
+  EXPECT_NEAR(part.Fraction(), 11.0 / 19.0, 1e-9) << part;
+  // A 20 mm line across each silhouette line at its middle (a disc's face seen edge-on) runs
+  // along none of it.
+  const VisibleCoverage across =
+      coverage(pin.Observe([&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        const Eigen::Vector3d middle = 0.5 * (a + b);
+        const Eigen::Vector3d side = (b - a).cross(middle - pin.model.cylinders[0].start_mm);
+        return Points(middle - 10.0 * side.normalized(), middle + 10.0 * side.normalized());
+      }));
+  EXPECT_NEAR(across.predicted_visible_mm, 76.0, 1e-9) << across;
+  EXPECT_EQ(across.observed_mm, 0.0) << across;
+  // A model without cylinders predicts no outline.
+  const cad::Part& block = PartNamed("small_block");
+  const MatcherModel block_model =
+      PrepareModel(block.name, block.obj_id, block.wireframe, block.mesh);
+  EXPECT_EQ(
+      ComputeLimbCoverage(
+          options, PrepareObservation(options, ObservedWireframe{}), block_model, ObliquePose())
+          .predicted_visible_mm,
+      0.0);
+}
+
+}  // namespace
+}  // namespace palletlab::recog

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numbers>
 #include <random>
 
 #include "cad/part_catalogue.h"
+#include "cad/revolution.h"
 #include "recog/symmetric_pose.h"
 #include "tests/testing/eigen_matchers.h"
 
@@ -365,6 +367,85 @@ TEST(StartFeatures, S5ResolvesTheRotationThatS3LeavesOpen) {
       MinimalPoseDifference(hex->wireframe.symmetries, s5.parts.front().cam_from_part, truth);
   EXPECT_LT(error.rotation_rad, 1e-6) << error;
   EXPECT_LT(error.translation_mm, 1e-6) << error;
+}
+
+}  // namespace
+}  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// A plain rod of radius 6 mm and the given length, as a matcher model.
+MatcherModel Rod(const std::string& name, int obj_id, double length_mm) {
+  const cad::GeneratedSolid solid =
+      cad::Revolve({.profile_rz_mm = {{0.0, 0.0}, {6.0, 0.0}, {6.0, length_mm}, {0.0, length_mm}}});
+  return PrepareModel(name, obj_id, solid.wireframe, solid.mesh);
+}
+
+// What stereo sees of a rod lying obliquely 650 mm in front of the camera: its two silhouette
+// lines, nothing else (its end faces edge-on give no circle).
+ObservedWireframe RodOutline(const MatcherModel& rod, const Eigen::Isometry3d& cam_from_part) {
+  ObservedWireframe observed;
+  for (const ModelLine& limb : LimbLines(rod, cam_from_part.inverse().translation())) {
+    const int first = static_cast<int>(observed.vertices_mm.size());
+    observed.vertices_mm.push_back(cam_from_part * limb.start_mm);
+    observed.vertices_mm.push_back(cam_from_part * limb.end_mm);
+    observed.edges.push_back({first, first + 1});
+  }
+  return observed;
+}
+
+Eigen::Isometry3d LyingRodPose() {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitX()) *
+                   Eigen::AngleAxisd(0.5 * std::numbers::pi, Eigen::Vector3d::UnitY()))
+                      .toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(-15.0, 5.0, 650.0);
+  return pose;
+}
+
+// The outline check alone: the feature coverage (its end circles are not observed) is off.
+MatcherOptions OutlineOnly(double min_silhouette_coverage) {
+  MatcherOptions options;
+  options.min_visible_coverage = 0.0;
+  options.min_silhouette_coverage = min_silhouette_coverage;
+  return options;
+}
+
+// Two solids of revolution of one radius: the 30 mm rod's two silhouette lines fit the 60 mm
+// rod along half its length, and on positive support alone it is accepted; its outline goes on
+// 30 mm past the observed lines, which rejects it.
+TEST(Silhouettes, ARodIsNotTakenForALongerRodOfTheSameRadius) {
+  const MatcherModel short_rod = Rod("short_rod", 1, 30.0);
+  const ObservedWireframe observed = RodOutline(short_rod, LyingRodPose());
+  ASSERT_EQ(observed.edges.size(), 2u);
+  const std::vector<MatcherModel> long_only = {Rod("long_rod", 2, 60.0)};
+
+  const MatcherResult positive = WireframeMatcher(OutlineOnly(0.0), long_only).Match(observed);
+  ASSERT_FALSE(positive.parts.empty()) << positive.stats;  // the case the check is for
+  EXPECT_EQ(positive.stats.rejected_silhouette, 0) << positive.stats;
+
+  const MatcherResult checked =
+      WireframeMatcher(OutlineOnly(MatcherOptions{}.min_silhouette_coverage), long_only)
+          .Match(observed);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_GT(checked.stats.rejected_silhouette, 0) << checked.stats;
+}
+
+TEST(Silhouettes, OfTwoRodsOfTheSameRadiusTheObservedOneIsFound) {
+  const std::vector<MatcherModel> models = {Rod("long_rod", 2, 60.0), Rod("short_rod", 1, 30.0)};
+  const Eigen::Isometry3d truth = LyingRodPose();
+  const MatcherResult result =
+      WireframeMatcher(OutlineOnly(MatcherOptions{}.min_silhouette_coverage), models)
+          .Match(RodOutline(models[1], truth));
+  ASSERT_EQ(result.parts.size(), 1u) << result.stats;
+  EXPECT_EQ(result.parts.front().name, "short_rod") << result.parts.front();
+  // Its axis and position along it are those of the truth (the rotation about it is free).
+  const Eigen::Vector3d axis =
+      result.parts.front().cam_from_part.linear() * Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(std::abs(axis.dot(truth.linear() * Eigen::Vector3d::UnitZ())), 1.0, 1e-6);
+  const Eigen::Vector3d centre = result.parts.front().cam_from_part * Eigen::Vector3d(0, 0, 15.0);
+  EXPECT_THAT(centre, testing::IsNear(truth * Eigen::Vector3d(0, 0, 15.0), 0.5));
 }
 
 }  // namespace

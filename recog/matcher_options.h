@@ -175,8 +175,9 @@ struct MatcherOptions {
   // Default 0.4: on the default 56-pair stereo dataset the right parts' coverage was 0.42–0.92
   // (one at 0.24 with a pose 94° off), that of wrong parts mostly below 0.39, with a few blocks
   // taken for similar blocks at up to 0.62. Occlusion by other parts is not predicted. (With
-  // edges_on_circles and min_silhouette_coverage, 0.35 gains three right spools and stepped
-  // pins on each 56-pair dataset, at one or two more wrong parts on the default one.)
+  // edges_on_circles and min_silhouette_coverage, 0.35 gave on thesis56 three more right parts
+  // and two fewer wrong ones, 34/2/20, but on the default dataset two more wrong parts, an
+  // l_bracket at 0.36 and a stepped pin, and no right one, 48/4/4; so 0.4 stays.)
   double min_visible_coverage = 0.4;
   // Not in the thesis: negative evidence for a solid of revolution seen by its silhouette lines
   // alone (at least silhouette_only_fraction of its support from them, no circle matched). Two

@@ -184,6 +184,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.min_visible_coverage = 0.0;
     matcher_options.use_silhouettes = false;
     matcher_options.table_limits_in_generation = false;
+    matcher_options.edges_on_circles = false;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -323,7 +324,8 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                         {"refinement", stats.rejected_refinement},
                         {"rigidity", stats.rejected_rigidity},
                         {"second_best", stats.rejected_second_best},
-                        {"coverage", stats.rejected_coverage}}},
+                        {"coverage", stats.rejected_coverage},
+                        {"silhouette", stats.rejected_silhouette}}},
                       {"accepted", stats.accepted},
                       {"times_s",
                        {{"generation", stats.generation_s},
@@ -459,7 +461,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
       options->thesis_only,
       "Switch off the matcher's additions to the thesis (rotation sweep for single circles, "
       "conflicts after the first refinement, passes on unexplained features, vertex pairs, "
-      "visible-feature coverage, silhouette lines)");
+      "visible-feature coverage, silhouette lines, straight edges as chords of circles)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

@@ -117,16 +117,29 @@ std::string_view ToString(MaterialModel model) {
 
 std::ostream& operator<<(std::ostream& os, MaterialModel model) { return os << ToString(model); }
 
+std::string_view ToString(Grain grain) {
+  switch (grain) {
+    case Grain::kAlongX:
+      return "along_x";
+    case Grain::kAroundZ:
+      return "around_z";
+  }
+  return "unknown";
+}
+
+std::ostream& operator<<(std::ostream& os, Grain grain) { return os << ToString(grain); }
+
 std::ostream& operator<<(std::ostream& os, const Material& m) {
   return os << "Material{" << m.model << ", albedo=(" << m.albedo.transpose() << "), eta=("
             << m.eta.transpose() << "), kappa=(" << m.kappa.transpose()
             << "), roughness=" << m.roughness << ", anisotropy=" << m.anisotropy
-            << ", ior=" << m.ior << "}";
+            << ", grain=" << m.grain << ", ior=" << m.ior << "}";
 }
 
 bool operator==(const Material& a, const Material& b) {
   return a.model == b.model && a.albedo == b.albedo && a.eta == b.eta && a.kappa == b.kappa &&
-         a.roughness == b.roughness && a.anisotropy == b.anisotropy && a.ior == b.ior;
+         a.roughness == b.roughness && a.anisotropy == b.anisotropy && a.grain == b.grain &&
+         a.ior == b.ior;
 }
 
 }  // namespace palletlab::scenes

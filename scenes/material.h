@@ -17,6 +17,13 @@ namespace palletlab::scenes {
 
 enum class MaterialModel { kDiffuse, kConductor, kPlastic, kGlass };
 
+// Which way the machining marks of an anisotropic material run.
+enum class Grain {
+  kAlongX,   // straight, along the part's x axis (milled, ground or drawn stock)
+  kAroundZ,  // in circles around the part's z axis through its origin (turned on a lathe: the
+             // axis of every solid of revolution and of the flange in cad/part_catalogue)
+};
+
 struct Material {
   MaterialModel model = MaterialModel::kDiffuse;
   // Diffuse reflectance (diffuse, and the base of plastic), linear RGB in [0, 1].
@@ -27,10 +34,12 @@ struct Material {
   Eigen::Vector3d kappa = Eigen::Vector3d::Zero();
   // GGX roughness α (conductor, plastic coat), in [0.001, 1]; 0.001 is a near-perfect mirror.
   double roughness = 0.3;
-  // Anisotropy a in [0, 1) of machined surfaces, whose marks (the grain) run along the part's x
-  // axis: α along the grain is α · (1 − a), across it α / (1 − a) (at most 1), so highlights
-  // stretch across the marks. 0 is isotropic.
+  // Anisotropy a in [0, 1) of machined surfaces, whose marks (the grain) run as `grain` says: α
+  // along the grain is α · (1 − a), across it α / (1 − a) (at most 1), so highlights stretch across
+  // the marks. 0 is isotropic.
   double anisotropy = 0.0;
+  // The direction of the grain; only matters when anisotropy > 0.
+  Grain grain = Grain::kAlongX;
   // Index of refraction of a plastic coat or of glass.
   double ior = 1.5;
 
@@ -52,6 +61,8 @@ Material ResolveMaterial(const std::string& name, const std::map<std::string, Ma
 
 std::string_view ToString(MaterialModel model);
 std::ostream& operator<<(std::ostream& os, MaterialModel model);
+std::string_view ToString(Grain grain);
+std::ostream& operator<<(std::ostream& os, Grain grain);
 std::ostream& operator<<(std::ostream& os, const Material& material);
 bool operator==(const Material& a, const Material& b);
 

@@ -42,6 +42,7 @@ const EnumNames<MaterialModel> kMaterialModels{{{MaterialModel::kDiffuse, "diffu
                                                 {MaterialModel::kConductor, "conductor"},
                                                 {MaterialModel::kPlastic, "plastic"},
                                                 {MaterialModel::kGlass, "glass"}}};
+const EnumNames<Grain> kGrains{{{Grain::kAlongX, "along_x"}, {Grain::kAroundZ, "around_z"}}};
 const EnumNames<ClutterShape> kClutterShapes{
     {{ClutterShape::kBox, "box"}, {ClutterShape::kCylinder, "cylinder"}}};
 const EnumNames<LightType> kLightTypes{{{LightType::kRectangle, "rectangle"},
@@ -62,6 +63,7 @@ Material ReadMaterial(const json& value, const JsonLocation& at) {
     m = *preset;
   }
   m.model = kMaterialModels.Read(reader, "model", m.model);
+  m.grain = kGrains.Read(reader, "grain", m.grain);
   reader.Optional("albedo", m.albedo)
       .Optional("eta", m.eta)
       .Optional("kappa", m.kappa)
@@ -79,6 +81,7 @@ json MaterialToJson(const Material& m) {
           {"kappa", ToJson(m.kappa)},
           {"roughness", m.roughness},
           {"anisotropy", m.anisotropy},
+          {"grain", kGrains.Name(m.grain)},
           {"ior", m.ior}};
 }
 

@@ -27,10 +27,16 @@ Ray SpawnRay(const Eigen::Vector3d& point_mm,
   return ray;
 }
 
-// The shading frame at a hit of `object`'s triangle `triangle` with (world, unit) normal
-// `normal`: the precomputed tangent rotated into the world where there is one (the tangent of
-// MakeShadingFrame does not change when the normal flips), else MakeShadingFrame.
-ShadingFrame FrameAt(const ShadingObject& object, int triangle, const Eigen::Vector3f& normal) {
+}  // namespace
+
+ShadingFrame ShadingFrameAt(const ShadingObject& object,
+                            int triangle,
+                            const Eigen::Vector3d& point,
+                            const Eigen::Vector3f& normal) {
+  if (object.grain_axis_world) {
+    const Eigen::Vector3f radial = (point - object.grain_axis_origin_world).cast<float>();
+    return MakeShadingFrame(normal, object.grain_axis_world->cross(radial));
+  }
   if (object.tangents_object && triangle >= 0 &&
       triangle < static_cast<int>(object.tangents_object->size())) {
     const Eigen::Vector3f& tangent = (*object.tangents_object)[triangle];
@@ -44,8 +50,6 @@ ShadingFrame FrameAt(const ShadingObject& object, int triangle, const Eigen::Vec
   }
   return MakeShadingFrame(normal, object.tangent_world);
 }
-
-}  // namespace
 
 std::vector<Eigen::Vector3f> ShadingTangentsOfMesh(const cad::TriangleMesh& mesh) {
   std::vector<Eigen::Vector3f> tangents(mesh.triangles.size(),
@@ -162,7 +166,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     // normal, which tells inside from outside.
     Eigen::Vector3d normal = normal_geometric;
     if (!bsdf.IsTransmissive() && normal.dot(ray.direction) > 0.0) normal = -normal;
-    const ShadingFrame frame = FrameAt(object, hit->triangle, normal.cast<float>());
+    const ShadingFrame frame = ShadingFrameAt(object, hit->triangle, point, normal.cast<float>());
     const Eigen::Vector3f wo = frame.ToLocal((-ray.direction).cast<float>());
 
     // Next-event estimation: one light, chosen by power, one sample on it. Its shadow ray is

@@ -56,11 +56,27 @@ struct ShadingObject {
   // the path tracer then rotates the tangent instead of building it at every vertex.
   std::shared_ptr<const std::vector<Eigen::Vector3f>> tangents_object = nullptr;
   Eigen::Matrix3f world_from_object = Eigen::Matrix3f::Identity();
+  // A turned part's grain (scenes::Grain::kAroundZ): circles around this axis (unit, world),
+  // through `grain_axis_origin_world`; the tangent then follows the hit point, and
+  // `tangents_object` is not used.
+  std::optional<Eigen::Vector3f> grain_axis_world = std::nullopt;
+  Eigen::Vector3d grain_axis_origin_world = Eigen::Vector3d::Zero();
 
   const Bsdf& BsdfAt(const Eigen::Vector3d& point_world) const {
     return pattern && pattern->InkAtWorld(point_world) ? pattern->ink : bsdf;
   }
 };
+
+// The shading frame at a hit `point` (world, mm) of `object`'s triangle `triangle` (RayHit::
+// triangle) with unit world normal `normal`. A turned grain runs along the circle through the point
+// around the axis (per point, not per triangle: a flat end face's fan triangles are wide wedges,
+// and a per-triangle tangent would facet the highlight). Otherwise the precomputed tangent
+// rotated into the world where there is one (the tangent of MakeShadingFrame does not change when
+// the normal flips), else MakeShadingFrame with `tangent_world`.
+ShadingFrame ShadingFrameAt(const ShadingObject& object,
+                            int triangle,
+                            const Eigen::Vector3d& point,
+                            const Eigen::Vector3f& normal);
 
 // Per triangle of `mesh` (object frame, the grain along x): ShadingTangent(n, x) of the
 // triangle's unit normal n, or NaN where there is none (or the triangle is degenerate).

@@ -222,6 +222,11 @@ Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
                       (object.world_from_object.linear() * Eigen::Vector3d::UnitX()).cast<float>()};
     impl_->shading[instance].tangents_object = mesh_tangents[object.mesh];
     impl_->shading[instance].world_from_object = object.world_from_object.linear().cast<float>();
+    if (object.material.grain == scenes::Grain::kAroundZ) {
+      impl_->shading[instance].grain_axis_world =
+          (object.world_from_object.linear() * Eigen::Vector3d::UnitZ()).cast<float>();
+      impl_->shading[instance].grain_axis_origin_world = object.world_from_object.translation();
+    }
     if (object.pattern) {
       impl_->shading[instance].pattern =
           MakePatternShading(*object.pattern, object.world_from_object);

@@ -42,6 +42,8 @@ Scene RichScene() {
   scene.render.indirect_clamp = 2.5;
   Material polished = *MaterialPreset("steel");
   polished.roughness = 0.05;
+  polished.anisotropy = 0.5;
+  polished.grain = Grain::kAroundZ;
   scene.materials["polished"] = polished;
   scene.parts[0].material = "polished";
   scene.rig.left.distortion.k1 = -0.1;
@@ -93,6 +95,8 @@ TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
               HasSubstr("/rig/left/distortion: expected 5 numbers"));
   EXPECT_THAT(ErrorOf(R"({"materials": {"m": {"base": "unobtainium"}}})"),
               HasSubstr("/materials/m/base: unknown material preset 'unobtainium'"));
+  EXPECT_THAT(ErrorOf(R"({"materials": {"m": {"grain": "around_y"}}})"),
+              HasSubstr("/materials/m/grain: unknown value 'around_y'"));
   EXPECT_THAT(ErrorOf(R"({"parts": [{"part": "pin", "material": "stell"}]})"),
               HasSubstr("parts[0].material: unknown material 'stell'"));
   EXPECT_THAT(ErrorOf(R"({"lights": []})"), HasSubstr("at least one light"));

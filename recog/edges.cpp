@@ -37,32 +37,40 @@ cv::Mat GradientOf(const cv::Mat& smoothed) {
   return gradient;
 }
 
-// Marks the zero crossings of `nll` between 4-neighbours: of the two pixels straddling a sign
-// change, the one nearer to zero; a pixel exactly at zero between opposite signs is marked too.
-cv::Mat ZeroCrossings(const cv::Mat& nll) {
+// Marks the zero crossings of `nll` between 4-neighbours where `lee` > min_strength: of the two
+// pixels straddling a sign change, the one nearer to zero; a pixel exactly at zero between
+// opposite signs is marked too. Hand-written: OpenCV has no zero-crossing operator.
+cv::Mat ZeroCrossings(const cv::Mat& nll, const cv::Mat& lee, float min_strength) {
   cv::Mat marks = cv::Mat::zeros(nll.size(), CV_8U);
-  const auto mark_pair = [&](int x0, int y0, int x1, int y1) {
-    const float a = nll.at<float>(y0, x0);
-    const float b = nll.at<float>(y1, x1);
-    if ((a > 0 && b < 0) || (a < 0 && b > 0)) {
-      if (std::abs(a) <= std::abs(b)) {
-        marks.at<uchar>(y0, x0) = 255;
-      } else {
-        marks.at<uchar>(y1, x1) = 255;
+  const int cols = nll.cols;
+  const auto opposite = [](float a, float b) { return (a > 0 && b < 0) || (a < 0 && b > 0); };
+  for (int y = 0; y < nll.rows; ++y) {
+    const float* here = nll.ptr<float>(y);
+    const float* below = y + 1 < nll.rows ? nll.ptr<float>(y + 1) : nullptr;
+    const float* above = y > 0 ? nll.ptr<float>(y - 1) : nullptr;
+    uchar* mark = marks.ptr<uchar>(y);
+    uchar* mark_below = below != nullptr ? marks.ptr<uchar>(y + 1) : nullptr;
+    for (int x = 0; x < cols; ++x) {
+      const float a = here[x];
+      if (x + 1 < cols && opposite(a, here[x + 1])) {
+        (std::abs(a) <= std::abs(here[x + 1]) ? mark[x] : mark[x + 1]) = 255;
+      }
+      if (below != nullptr && opposite(a, below[x])) {
+        (std::abs(a) <= std::abs(below[x]) ? mark[x] : mark_below[x]) = 255;
+      }
+      if (a == 0.0f) {
+        const bool horizontal = x > 0 && x + 1 < cols && here[x - 1] * here[x + 1] < 0;
+        const bool vertical = above != nullptr && below != nullptr && above[x] * below[x] < 0;
+        if (horizontal || vertical) mark[x] = 255;
       }
     }
-  };
+  }
+  // Weak crossings go (a mask on the marks, as cv::Mat::setTo would apply).
   for (int y = 0; y < nll.rows; ++y) {
-    for (int x = 0; x < nll.cols; ++x) {
-      if (x + 1 < nll.cols) mark_pair(x, y, x + 1, y);
-      if (y + 1 < nll.rows) mark_pair(x, y, x, y + 1);
-      if (nll.at<float>(y, x) == 0.0f) {
-        const bool horizontal =
-            x > 0 && x + 1 < nll.cols && nll.at<float>(y, x - 1) * nll.at<float>(y, x + 1) < 0;
-        const bool vertical =
-            y > 0 && y + 1 < nll.rows && nll.at<float>(y - 1, x) * nll.at<float>(y + 1, x) < 0;
-        if (horizontal || vertical) marks.at<uchar>(y, x) = 255;
-      }
+    const float* strength = lee.ptr<float>(y);
+    uchar* mark = marks.ptr<uchar>(y);
+    for (int x = 0; x < cols; ++x) {
+      if (strength[x] <= min_strength) mark[x] = 0;
     }
   }
   return marks;
@@ -74,18 +82,28 @@ EdgeMap DetectThesis(const EdgeOptions& options, const cv::Mat& smoothed) {
   cv::Mat dilated, eroded;
   cv::dilate(smoothed, dilated, element, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
   cv::erode(smoothed, eroded, element, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
-  // Lee, Haralick & Shapiro: the smaller of the dilation and erosion residues.
-  const cv::Mat dilation_residue = dilated - smoothed;
-  const cv::Mat erosion_residue = smoothed - eroded;
-  cv::Mat lee;
-  cv::min(dilation_residue, erosion_residue, lee);
-  // van Vliet, Young & Beckers: nonlinear Laplacian, zero at the edge of a symmetric step.
-  const cv::Mat nll = dilated + eroded - 2.0 * smoothed;
+  // One pass over the three images (instead of five OpenCV expressions with their temporaries):
+  // Lee, Haralick & Shapiro's strength, the smaller of the dilation and erosion residues, and
+  // van Vliet, Young & Beckers' nonlinear Laplacian, zero at the edge of a symmetric step.
+  // Each value is rounded as the expressions rounded it: (d − s), (s − e); (d + e) − 2 s.
+  cv::Mat lee(smoothed.size(), CV_32F);
+  cv::Mat nll(smoothed.size(), CV_32F);
+  for (int y = 0; y < smoothed.rows; ++y) {
+    const float* s = smoothed.ptr<float>(y);
+    const float* d = dilated.ptr<float>(y);
+    const float* e = eroded.ptr<float>(y);
+    float* strength = lee.ptr<float>(y);
+    float* laplacian = nll.ptr<float>(y);
+    for (int x = 0; x < smoothed.cols; ++x) {
+      strength[x] = std::min(d[x] - s[x], s[x] - e[x]);
+      const float sum = d[x] + e[x];
+      laplacian[x] = sum - 2.0f * s[x];
+    }
+  }
 
   EdgeMap edges;
   edges.gradient = GradientOf(smoothed);
-  edges.skeleton = ZeroCrossings(nll);
-  edges.skeleton.setTo(0, lee <= options.min_strength);
+  edges.skeleton = ZeroCrossings(nll, lee, static_cast<float>(options.min_strength));
   cv::Mat badness = cv::abs(nll);
   ThinToSkeleton(badness, edges.skeleton);
 
@@ -93,16 +111,21 @@ EdgeMap DetectThesis(const EdgeOptions& options, const cv::Mat& smoothed) {
   edges.subpixel_offset = cv::Mat::zeros(smoothed.size(), CV_32FC2);
   for (int y = 0; y < smoothed.rows; ++y) {
     const uchar* on = edges.skeleton.ptr<uchar>(y);
+    const float* strength = lee.ptr<float>(y);
+    const float* laplacian = nll.ptr<float>(y);
+    const cv::Vec2f* gradient = edges.gradient.ptr<cv::Vec2f>(y);
+    float* strength_out = edges.strength.ptr<float>(y);
+    cv::Vec2f* offset_out = edges.subpixel_offset.ptr<cv::Vec2f>(y);
     for (int x = 0; x < smoothed.cols; ++x) {
       if (on[x] == 0) continue;
-      edges.strength.at<float>(y, x) = lee.at<float>(y, x);
+      strength_out[x] = strength[x];
       // First-order (linear) interpolation of the zero crossing along the gradient direction.
-      const cv::Vec2f g = edges.gradient.at<cv::Vec2f>(y, x);
+      const cv::Vec2f g = gradient[x];
       const float norm = std::hypot(g[0], g[1]);
       if (!(norm > 1e-6f)) continue;
       const float nx = g[0] / norm;
       const float ny = g[1] / norm;
-      const float here = nll.at<float>(y, x);
+      const float here = laplacian[x];
       const float ahead = Sample(nll, x + nx, y + ny);
       const float behind = Sample(nll, x - nx, y - ny);
       float t = 0.0f;
@@ -114,7 +137,7 @@ EdgeMap DetectThesis(const EdgeOptions& options, const cv::Mat& smoothed) {
         }
       }
       t = std::clamp(t, -1.0f, 1.0f);
-      edges.subpixel_offset.at<cv::Vec2f>(y, x) = cv::Vec2f(t * nx, t * ny);
+      offset_out[x] = cv::Vec2f(t * nx, t * ny);
     }
   }
   return edges;

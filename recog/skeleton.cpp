@@ -1,6 +1,9 @@
 #include "recog/skeleton.h"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 namespace palletlab::recog {
@@ -8,6 +11,23 @@ namespace {
 
 bool IsSet(const cv::Mat& mask, int x, int y) {
   return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uchar>(y, x) != 0;
+}
+
+// Yokoi's 8-connectivity number from the set neighbours, bit c for Freeman code c.
+int ConnectivityOfNeighbours(int bits) {
+  std::array<int, 8> unset{};
+  for (int c = 0; c < 8; ++c) unset[c] = (bits >> c & 1) != 0 ? 0 : 1;
+  int number = 0;
+  for (int c = 0; c < 8; c += 2) {
+    number += unset[c] - unset[c] * unset[(c + 1) % 8] * unset[(c + 2) % 8];
+  }
+  return number;
+}
+
+// Bits of a float that sort as unsigned integers in the float order (−0 as +0; no NaN).
+std::uint32_t AscendingBits(float value) {
+  const auto bits = std::bit_cast<std::uint32_t>(value + 0.0f);
+  return (bits & 0x80000000u) != 0 ? ~bits : bits | 0x80000000u;
 }
 
 }  // namespace
@@ -20,49 +40,67 @@ int CountNeighbours(const cv::Mat& mask, int x, int y) {
 
 int ConnectivityNumber(const cv::Mat& mask, int x, int y) {
   // Neighbours in Freeman (cyclic) order; even codes are the 4-neighbours.
-  std::array<int, 8> unset{};
+  int bits = 0;
   for (int c = 0; c < 8; ++c) {
-    unset[c] = IsSet(mask, x + kFreemanSteps[c].x, y + kFreemanSteps[c].y) ? 0 : 1;
+    bits |= (IsSet(mask, x + kFreemanSteps[c].x, y + kFreemanSteps[c].y) ? 1 : 0) << c;
   }
-  int number = 0;
-  for (int c = 0; c < 8; c += 2) {
-    number += unset[c] - unset[c] * unset[(c + 1) % 8] * unset[(c + 2) % 8];
-  }
-  return number;
+  return ConnectivityOfNeighbours(bits);
 }
 
 void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
   CV_Assert(badness.type() == CV_32F && mask.type() == CV_8U && badness.size() == mask.size());
-  std::vector<cv::Point> candidates;
+  // Hand-written for speed (noisy images give ~25 000 candidates): the candidates are sorted as
+  // 64-bit keys (badness descending, then raster order, as a stable sort of the raster-order list
+  // by badness) and the neighbourhood is read from a zero-padded copy of the mask through fixed
+  // offsets, its connectivity number looked up; the result is that of the per-pixel functions.
+  static const std::array<std::uint8_t, 256> connectivity = [] {
+    std::array<std::uint8_t, 256> table{};
+    for (int bits = 0; bits < 256; ++bits) table[bits] = ConnectivityOfNeighbours(bits);
+    return table;
+  }();
+  std::vector<std::uint64_t> keys;
   for (int y = 0; y < mask.rows; ++y) {
     const uchar* row = mask.ptr<uchar>(y);
+    const float* bad = badness.ptr<float>(y);
     for (int x = 0; x < mask.cols; ++x) {
-      if (row[x] != 0) candidates.emplace_back(x, y);
+      if (row[x] == 0) continue;
+      const std::uint64_t index = static_cast<std::uint64_t>(y) * mask.cols + x;
+      keys.push_back(static_cast<std::uint64_t>(~AscendingBits(bad[x])) << 32 | index);
     }
   }
-  std::stable_sort(
-      candidates.begin(), candidates.end(), [&](const cv::Point& a, const cv::Point& b) {
-        return badness.at<float>(a) > badness.at<float>(b);
-      });
+  std::sort(keys.begin(), keys.end());
+
+  cv::Mat padded;
+  cv::copyMakeBorder(mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  const int stride = static_cast<int>(padded.step[0]);
+  std::array<int, 8> offsets{};
+  for (int c = 0; c < 8; ++c) offsets[c] = kFreemanSteps[c].x + kFreemanSteps[c].y * stride;
+  uchar* const origin = padded.ptr<uchar>(1) + 1;
+  std::vector<int> candidates(keys.size());
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const auto index = static_cast<int>(keys[i] & 0xffffffffu);
+    candidates[i] = (index / mask.cols) * stride + index % mask.cols;
+  }
   // A removal can make a neighbour simple, so repeat until nothing changes (two or three passes
   // on zero-crossing contours, which are at most two pixels thick).
   for (int pass = 0; pass < 8; ++pass) {
     bool changed = false;
-    for (const cv::Point& p : candidates) {
-      if (mask.at<uchar>(p) == 0) continue;
+    for (const int p : candidates) {
+      uchar* const pixel = origin + p;
+      if (*pixel == 0) continue;
+      int bits = 0;
+      for (int c = 0; c < 8; ++c) bits |= (pixel[offsets[c]] != 0) << c;
       // Isolated pixels go; end points stay so that lines do not shrink.
-      const int neighbours = CountNeighbours(mask, p.x, p.y);
-      if (neighbours == 0 || (neighbours >= 2 && ConnectivityNumber(mask, p.x, p.y) == 1)) {
-        mask.at<uchar>(p) = 0;
+      const int neighbours = std::popcount(static_cast<unsigned>(bits));
+      if (neighbours == 0 || (neighbours >= 2 && connectivity[bits] == 1)) {
+        *pixel = 0;
         changed = true;
       }
     }
     if (!changed) break;
-    candidates.erase(std::remove_if(candidates.begin(),
-                                    candidates.end(),
-                                    [&](const cv::Point& p) { return mask.at<uchar>(p) == 0; }),
-                     candidates.end());
+    std::erase_if(candidates, [&](int p) { return origin[p] == 0; });
   }
+  padded(cv::Rect(1, 1, mask.cols, mask.rows)).copyTo(mask);
 }
 
 }  // namespace palletlab::recog

@@ -72,15 +72,29 @@ std::vector<TracedChain> TraceMask(cv::Mat& mask, const EdgeMap& edges, double t
   cv::Mat node = cv::Mat(size, CV_32S, cv::Scalar(kNoNode));
   int node_count = 0;
   std::vector<cv::Point> node_pixels;
+  // Row pointers, and the 8 neighbours read directly off the image border (CountNeighbours
+  // there): this scan of the whole image is most of the time on images with few edges.
+  const auto row_step = static_cast<std::ptrdiff_t>(mask.step[0]);
   for (int y = 0; y < size.height; ++y) {
+    uchar* row = mask.ptr<uchar>(y);
+    int* node_row = node.ptr<int>(y);
+    const bool inner_row = y > 0 && y + 1 < size.height;
     for (int x = 0; x < size.width; ++x) {
-      if (mask.at<uchar>(y, x) == 0) continue;
-      const int neighbours = CountNeighbours(mask, x, y);
+      if (row[x] == 0) continue;
+      int neighbours = 0;
+      if (inner_row && x > 0 && x + 1 < size.width) {
+        const uchar* above = row + x - row_step;
+        const uchar* below = row + x + row_step;
+        neighbours = (above[-1] != 0) + (above[0] != 0) + (above[1] != 0) + (row[x - 1] != 0) +
+                     (row[x + 1] != 0) + (below[-1] != 0) + (below[0] != 0) + (below[1] != 0);
+      } else {
+        neighbours = CountNeighbours(mask, x, y);
+      }
       if (neighbours == 0) {
-        mask.at<uchar>(y, x) = 0;
+        row[x] = 0;
       } else if (neighbours != 2) {
         node_pixels.emplace_back(x, y);
-        node.at<int>(y, x) = neighbours == 1 ? node_count++ : -2;  // -2: junction, unlabelled
+        node_row[x] = neighbours == 1 ? node_count++ : -2;  // -2: junction, unlabelled
       }
     }
   }
@@ -148,9 +162,9 @@ std::vector<TracedChain> TraceMask(cv::Mat& mask, const EdgeMap& edges, double t
   }
   // What is left are loops without nodes.
   for (int y = 0; y < size.height; ++y) {
+    const uchar* row = mask.ptr<uchar>(y);
     for (int x = 0; x < size.width; ++x) {
-      if (mask.at<uchar>(y, x) == 0 || visited.at<uchar>(y, x) != 0 ||
-          node.at<int>(y, x) != kNoNode) {
+      if (row[x] == 0 || visited.at<uchar>(y, x) != 0 || node.at<int>(y, x) != kNoNode) {
         continue;
       }
       visited.at<uchar>(y, x) = 1;

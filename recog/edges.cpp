@@ -28,8 +28,9 @@ float Sample(const cv::Mat& image, float x, float y) {
   return (1 - fy) * top + fy * bottom;
 }
 
-cv::Mat GradientOf(const cv::Mat& smoothed) {
-  cv::Mat gx, gy, gradient;
+// `gx` and `gy` are scratch images (reused when already CV_32F of the right size).
+cv::Mat GradientOf(const cv::Mat& smoothed, cv::Mat& gx, cv::Mat& gy) {
+  cv::Mat gradient;
   // Sobel 3×3 scaled by 1/8 gives the derivative in grey levels per pixel.
   cv::Sobel(smoothed, gx, CV_32F, 1, 0, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
   cv::Sobel(smoothed, gy, CV_32F, 0, 1, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
@@ -76,7 +77,8 @@ cv::Mat ZeroCrossings(const cv::Mat& nll, const cv::Mat& lee, float min_strength
   return marks;
 }
 
-EdgeMap DetectThesis(const EdgeOptions& options, const cv::Mat& smoothed) {
+// `smoothed` is overwritten (its memory reused: fresh 512 × 512 images cost page faults).
+EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed) {
   const cv::Mat element = cv::getStructuringElement(
       cv::MORPH_RECT, cv::Size(options.structuring_element_px, options.structuring_element_px));
   cv::Mat dilated, eroded;
@@ -102,23 +104,29 @@ EdgeMap DetectThesis(const EdgeOptions& options, const cv::Mat& smoothed) {
   }
 
   EdgeMap edges;
-  edges.gradient = GradientOf(smoothed);
+  edges.gradient = GradientOf(smoothed, dilated, eroded);
   edges.skeleton = ZeroCrossings(nll, lee, static_cast<float>(options.min_strength));
-  cv::Mat badness = cv::abs(nll);
+  cv::Mat& badness = smoothed;  // |nll|, in the smoothed image's memory
+  for (int y = 0; y < nll.rows; ++y) {
+    const float* laplacian = nll.ptr<float>(y);
+    float* bad = badness.ptr<float>(y);
+    for (int x = 0; x < nll.cols; ++x) bad[x] = std::abs(laplacian[x]);
+  }
   ThinToSkeleton(badness, edges.skeleton);
 
-  edges.strength = cv::Mat::zeros(smoothed.size(), CV_32F);
-  edges.subpixel_offset = cv::Mat::zeros(smoothed.size(), CV_32FC2);
-  for (int y = 0; y < smoothed.rows; ++y) {
+  edges.strength = lee;  // zeroed off the skeleton below
+  edges.subpixel_offset = cv::Mat::zeros(nll.size(), CV_32FC2);
+  for (int y = 0; y < nll.rows; ++y) {
     const uchar* on = edges.skeleton.ptr<uchar>(y);
-    const float* strength = lee.ptr<float>(y);
     const float* laplacian = nll.ptr<float>(y);
     const cv::Vec2f* gradient = edges.gradient.ptr<cv::Vec2f>(y);
-    float* strength_out = edges.strength.ptr<float>(y);
+    float* strength = edges.strength.ptr<float>(y);
     cv::Vec2f* offset_out = edges.subpixel_offset.ptr<cv::Vec2f>(y);
-    for (int x = 0; x < smoothed.cols; ++x) {
-      if (on[x] == 0) continue;
-      strength_out[x] = strength[x];
+    for (int x = 0; x < nll.cols; ++x) {
+      if (on[x] == 0) {
+        strength[x] = 0.0f;
+        continue;
+      }
       // First-order (linear) interpolation of the zero crossing along the gradient direction.
       const cv::Vec2f g = gradient[x];
       const float norm = std::hypot(g[0], g[1]);
@@ -145,7 +153,8 @@ EdgeMap DetectThesis(const EdgeOptions& options, const cv::Mat& smoothed) {
 
 EdgeMap DetectCanny(const EdgeOptions& options, const cv::Mat& smoothed) {
   EdgeMap edges;
-  edges.gradient = GradientOf(smoothed);
+  cv::Mat gx, gy;
+  edges.gradient = GradientOf(smoothed, gx, gy);
   // cv::Canny on 16-bit derivatives; a fixed-point scale of 16 keeps sub-grey-level precision.
   constexpr double kFixedPoint = 16.0;
   std::vector<cv::Mat> g;

@@ -27,9 +27,14 @@ std::optional<Ellipse2d> FitTakahashiConic(const std::vector<Eigen::Vector2d>& p
     const Eigen::Vector2d q = (p - mean) / scale;
     Eigen::Matrix<double, 5, 1> row;
     row << q.x() * q.x(), q.x() * q.y(), q.y() * q.y(), q.x(), q.y();
-    normal += row * row.transpose();
+    // The upper triangle only (the search's inner loop): products commute, so the mirrored
+    // matrix equals the full outer-product sum bit for bit.
+    for (int j = 0; j < 5; ++j) {
+      for (int i = 0; i <= j; ++i) normal(i, j) += row[i] * row[j];
+    }
     rhs += row;
   }
+  normal.triangularView<Eigen::StrictlyLower>() = normal.transpose();
   const Eigen::Matrix<double, 5, 1> s = normal.ldlt().solve(rhs);
   Eigen::Matrix3d normalised;
   normalised << s[0], s[1] / 2, s[3] / 2, s[1] / 2, s[2], s[4] / 2, s[3] / 2, s[4] / 2, -1.0;
@@ -72,12 +77,14 @@ struct Search {
   EllipseSearchResult result;
 
   // Search(n) of the paper: extends `set` by each segment from order[range_start] on, while the
-  // tests spent inside this call (children included) stay below `budget`.
+  // tests spent inside this call (children included) stay below `budget`. `points` holds the
+  // set's points; each test appends a segment's and truncates them again (no copy per test).
   void Level(std::vector<int>& set,
-             const std::vector<Eigen::Vector2d>& points,
+             std::vector<Eigen::Vector2d>& points,
              const Eigen::Vector4d& box,
              int range_start,
              double budget) {
+    const size_t set_points = points.size();
     const int64_t spent_before = result.tests_used;
     for (int i = range_start; i < static_cast<int>(order.size()); ++i) {
       if (static_cast<double>(result.tests_used - spent_before) >= budget) {
@@ -90,21 +97,22 @@ struct Search {
         continue;
       }
       const auto& segment = segments[order[i]];
-      std::vector<Eigen::Vector2d> united = points;
-      united.insert(united.end(), segment.begin(), segment.end());
+      points.resize(set_points);
+      points.insert(points.end(), segment.begin(), segment.end());
       ++result.tests_used;
-      const std::optional<Ellipse2d> ellipse = ValidEllipse(options, united);
+      const std::optional<Ellipse2d> ellipse = ValidEllipse(options, points);
       // With seed_any_segment a lone segment is extended even when it is no ellipse by itself.
       if (!ellipse && !(set.empty() && options.seed_any_segment)) continue;
       set.push_back(order[i]);
       if (ellipse) result.candidates.push_back({set, *ellipse});
       Level(set,
-            united,
+            points,
             set.size() == 1 ? boxes[order[i]] : Union(box, boxes[order[i]]),
             i + 1,
             budget * options.budget_ratio);
       set.pop_back();
     }
+    points.resize(set_points);
   }
 };
 
@@ -166,8 +174,9 @@ EllipseSearchResult SearchEllipses(const EllipseSearchOptions& options,
   });
   for (const auto& segment : segments_px) search.boxes.push_back(Bounds(segment));
   std::vector<int> set;
+  std::vector<Eigen::Vector2d> points;
   search.Level(
-      set, {}, Eigen::Vector4d::Zero(), 0, static_cast<double>(options.top_level_budget_tests));
+      set, points, Eigen::Vector4d::Zero(), 0, static_cast<double>(options.top_level_budget_tests));
 
   // Keep maximal sets: most points first, each segment used once.
   EllipseSearchResult& result = search.result;

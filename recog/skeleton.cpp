@@ -51,11 +51,20 @@ void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
   CV_Assert(badness.type() == CV_32F && mask.type() == CV_8U && badness.size() == mask.size());
   // Hand-written for speed (noisy images give ~25 000 candidates): the candidates are sorted as
   // 64-bit keys (badness descending, then raster order, as a stable sort of the raster-order list
-  // by badness) and the neighbourhood is read from a zero-padded copy of the mask through fixed
-  // offsets, its connectivity number looked up; the result is that of the per-pixel functions.
+  // by badness; a radix sort) and the neighbourhood is read from a zero-padded copy of the mask
+  // through fixed offsets, its connectivity number looked up; the result is that of the per-pixel
+  // functions.
   static const std::array<std::uint8_t, 256> connectivity = [] {
     std::array<std::uint8_t, 256> table{};
     for (int bits = 0; bits < 256; ++bits) table[bits] = ConnectivityOfNeighbours(bits);
+    return table;
+  }();
+  // Set neighbours per pattern (std::popcount is a library call without -mpopcnt).
+  static const std::array<std::uint8_t, 256> count = [] {
+    std::array<std::uint8_t, 256> table{};
+    for (int bits = 0; bits < 256; ++bits) {
+      table[bits] = static_cast<std::uint8_t>(std::popcount(static_cast<unsigned>(bits)));
+    }
     return table;
   }();
   std::vector<std::uint64_t> keys;
@@ -68,7 +77,15 @@ void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
       keys.push_back(static_cast<std::uint64_t>(~AscendingBits(bad[x])) << 32 | index);
     }
   }
-  std::sort(keys.begin(), keys.end());
+  // Stable LSD radix sort on the badness bytes: the indices are already increasing.
+  std::vector<std::uint64_t> sorted(keys.size());
+  for (int shift = 32; shift < 64; shift += 8) {
+    std::array<size_t, 257> start{};
+    for (const std::uint64_t key : keys) ++start[(key >> shift & 0xff) + 1];
+    for (int b = 0; b < 256; ++b) start[b + 1] += start[b];
+    for (const std::uint64_t key : keys) sorted[start[key >> shift & 0xff]++] = key;
+    keys.swap(sorted);
+  }
 
   cv::Mat padded;
   cv::copyMakeBorder(mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
@@ -91,7 +108,7 @@ void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
       int bits = 0;
       for (int c = 0; c < 8; ++c) bits |= (pixel[offsets[c]] != 0) << c;
       // Isolated pixels go; end points stay so that lines do not shrink.
-      const int neighbours = std::popcount(static_cast<unsigned>(bits));
+      const int neighbours = count[bits];
       if (neighbours == 0 || (neighbours >= 2 && connectivity[bits] == 1)) {
         *pixel = 0;
         changed = true;

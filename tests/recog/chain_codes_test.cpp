@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -32,6 +33,31 @@ TEST(FreemanString, CodesFollowOpenCvOrder) {
                 {{0, 0}, {1, 0}, {2, -1}, {2, -2}, {1, -3}, {0, -3}, {-1, -2}, {-1, -1}, {0, 0}}),
             "01234567");
   EXPECT_THROW(FreemanString({{0, 0}, {2, 0}}), std::invalid_argument);
+}
+
+TEST(ExtractChains, TracesSkeletonsAlongTheImageBorder) {
+  // Hand-made edge map: a line along the top row and one down the right column, apart.
+  EdgeMap edges;
+  edges.skeleton = cv::Mat::zeros(16, 32, CV_8U);
+  edges.skeleton(cv::Rect(0, 0, 20, 1)).setTo(255);
+  edges.skeleton(cv::Rect(31, 0, 1, 16)).setTo(255);
+  edges.strength = cv::Mat::zeros(edges.skeleton.size(), CV_32F);
+  edges.strength.setTo(10.0, edges.skeleton);
+  edges.subpixel_offset = cv::Mat::zeros(edges.skeleton.size(), CV_32FC2);
+  edges.gradient = cv::Mat(edges.skeleton.size(), CV_32FC2, cv::Scalar(0.0, 1.0));
+  ChainOptions options;
+  options.t2 = 50.0;
+  const std::vector<Chain> chains = ExtractChains(options, edges);
+  ASSERT_EQ(chains.size(), 2u);
+  std::vector<size_t> sizes = {chains[0].pixels.size(), chains[1].pixels.size()};
+  std::sort(sizes.begin(), sizes.end());
+  EXPECT_EQ(sizes, (std::vector<size_t>{16, 20}));
+  for (const Chain& chain : chains) {
+    EXPECT_FALSE(chain.closed) << chain;
+    EXPECT_EQ(chain.freeman.size(), chain.pixels.size() - 1);
+  }
+  EXPECT_EQ(EndsNear(chains, {0, 0}, 0.5), 1);
+  EXPECT_EQ(EndsNear(chains, {31, 15}, 0.5), 1);
 }
 
 TEST(ExtractChains, ClosedContourOfASquareIsOneLoop) {

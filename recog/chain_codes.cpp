@@ -62,14 +62,26 @@ std::vector<cv::Point> Concatenate(const std::vector<cv::Point>& a,
   return joined;
 }
 
+// Scratch images of TraceMask, kept between its calls on one edge map (a fresh 1 MB image costs
+// page faults): node ids (kNoNode off the nodes) and visited flags, reset after each call.
+struct TraceScratch {
+  cv::Mat node;     // CV_32S
+  cv::Mat visited;  // CV_8U
+};
+
 // Traces `mask` (modified) into chains between nodes, drops those failing min_pixels or `t2`,
 // and joins chains at junctions left with two (see ExtractChains).
-std::vector<TracedChain> TraceMask(cv::Mat& mask, const EdgeMap& edges, double t2, int min_pixels) {
+std::vector<TracedChain> TraceMask(
+    cv::Mat& mask, const EdgeMap& edges, double t2, int min_pixels, TraceScratch& scratch) {
   const cv::Size size = edges.strength.size();
 
   // Nodes: end points (one neighbour) and junction pixels (three or more), the latter grouped
   // into 8-connected clusters so that a junction a few pixels wide is one node.
-  cv::Mat node = cv::Mat(size, CV_32S, cv::Scalar(kNoNode));
+  if (scratch.node.size() != size) {
+    scratch.node = cv::Mat(size, CV_32S, cv::Scalar(kNoNode));
+    scratch.visited = cv::Mat::zeros(size, CV_8U);
+  }
+  cv::Mat& node = scratch.node;
   int node_count = 0;
   std::vector<cv::Point> node_pixels;
   // Row pointers, and the 8 neighbours read directly off the image border (CountNeighbours
@@ -120,7 +132,7 @@ std::vector<TracedChain> TraceMask(cv::Mat& mask, const EdgeMap& edges, double t
   const auto inside = [&](const cv::Point& p) {
     return p.x >= 0 && p.y >= 0 && p.x < size.width && p.y < size.height;
   };
-  cv::Mat visited = cv::Mat::zeros(size, CV_8U);
+  cv::Mat& visited = scratch.visited;
   std::vector<TracedChain> traced;
   // Follows the unique continuation of non-node pixels from `path` until a node or a dead end.
   const auto follow = [&](std::vector<cv::Point>& path) {
@@ -240,6 +252,9 @@ std::vector<TracedChain> TraceMask(cv::Mat& mask, const EdgeMap& edges, double t
     }
   }
 
+  // Only node pixels hold a node id (junction clusters are labelled over node pixels).
+  for (const cv::Point& p : node_pixels) node.at<int>(p) = kNoNode;
+  visited.setTo(0);
   return traced;
 }
 
@@ -276,7 +291,8 @@ std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edg
     throw std::invalid_argument("ExtractChains: edge map is empty or its images disagree");
   }
   cv::Mat mask = (edges.strength > options.t1) & (edges.skeleton != 0);
-  std::vector<TracedChain> traced = TraceMask(mask, edges, options.t2, options.min_pixels);
+  TraceScratch scratch;
+  std::vector<TracedChain> traced = TraceMask(mask, edges, options.t2, options.min_pixels, scratch);
   const size_t strong_count = traced.size();
   if (options.weak_t1 >= 0.0) {
     // Hysteresis: the skeleton pixels above weak_t1 that no strong chain holds, traced into
@@ -286,7 +302,7 @@ std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edg
       for (const cv::Point& p : chain.pixels) weak_mask.at<uchar>(p) = 0;
     }
     std::vector<TracedChain> weak =
-        TraceMask(weak_mask, edges, options.weak_t2, options.min_pixels);
+        TraceMask(weak_mask, edges, options.weak_t2, options.min_pixels, scratch);
     traced.insert(
         traced.end(), std::make_move_iterator(weak.begin()), std::make_move_iterator(weak.end()));
   }

@@ -261,6 +261,23 @@ std::vector<std::pair<int, int>> SplitStraightEnds(const std::vector<Eigen::Vect
   return parts;
 }
 
+namespace {
+
+// The fit `options.method` names.
+std::optional<Ellipse2d> FitByMethod(const EllipseOptions& options,
+                                     const std::vector<Eigen::Vector2d>& points_px) {
+  return options.method == EllipseFitMethod::kAlgebraic ? FitEllipseAlgebraic(points_px)
+                                                        : FitEllipseDirect(points_px);
+}
+
+// Whether the ellipse's semi-axes lie in the options' range.
+bool AxesInRange(const EllipseOptions& options, const Ellipse2d& ellipse) {
+  return ellipse.semi_axes_px.y() >= options.min_semi_minor_px &&
+         ellipse.semi_axes_px.x() <= options.max_semi_major_px;
+}
+
+}  // namespace
+
 void EllipseOptions::Check() const {
   if (!(max_rms_px > 0.0)) throw std::invalid_argument("EllipseOptions.max_rms_px <= 0");
   if (min_points < 6) throw std::invalid_argument("EllipseOptions.min_points must be >= 6");
@@ -299,16 +316,14 @@ void EllipseOptions::Check() const {
     throw std::invalid_argument(
         "EllipseOptions.grow_*: band > 0, angle in (0, pi/2), iterations >= 1");
   }
+  if (!(run_inlier_px > 0.0))
+    throw std::invalid_argument("EllipseOptions.run_inlier_px must be > 0");
 }
 
 std::optional<std::pair<int, int>> FindEllipticRun(const EllipseOptions& options,
                                                    const std::vector<Eigen::Vector2d>& points_px) {
   const int n = static_cast<int>(points_px.size());
   if (n < options.min_points) return std::nullopt;
-  const auto fit = [&](const std::vector<Eigen::Vector2d>& points) {
-    return options.method == EllipseFitMethod::kAlgebraic ? FitEllipseAlgebraic(points)
-                                                          : FitEllipseDirect(points);
-  };
   // The longest run of points within run_inlier_px of `ellipse`, bridging gaps of two points.
   const auto longest_run = [&](const Ellipse2d& ellipse) {
     std::pair<int, int> best{0, -1};
@@ -331,7 +346,7 @@ std::optional<std::pair<int, int>> FindEllipticRun(const EllipseOptions& options
   const auto consider = [&](int first, int last) {
     const std::vector<Eigen::Vector2d> window(points_px.begin() + first,
                                               points_px.begin() + last + 1);
-    const std::optional<Ellipse2d> guess = fit(window);
+    const std::optional<Ellipse2d> guess = FitByMethod(options, window);
     if (!guess) return;
     std::pair<int, int> run = longest_run(*guess);
     // Refits to the run until it stops growing, so that a window fitted to part of the arc
@@ -341,9 +356,8 @@ std::optional<std::pair<int, int>> FindEllipticRun(const EllipseOptions& options
       if (length < options.min_points) return;
       const std::vector<Eigen::Vector2d> points(points_px.begin() + run.first,
                                                 points_px.begin() + run.second + 1);
-      const std::optional<Ellipse2d> refit = fit(points);
-      if (!refit || refit->semi_axes_px.y() < options.min_semi_minor_px ||
-          refit->semi_axes_px.x() > options.max_semi_major_px) {
+      const std::optional<Ellipse2d> refit = FitByMethod(options, points);
+      if (!refit || !AxesInRange(options, *refit)) {
         return;
       }
       const std::pair<int, int> next = longest_run(*refit);
@@ -376,10 +390,6 @@ std::optional<Ellipse2d> GrowEllipse(const EllipseOptions& options,
                                      const EdgeMap& edges,
                                      const Ellipse2d& seed,
                                      const std::vector<Eigen::Vector2d>& seed_points_px) {
-  const auto fit = [&](const std::vector<Eigen::Vector2d>& points) {
-    return options.method == EllipseFitMethod::kAlgebraic ? FitEllipseAlgebraic(points)
-                                                          : FitEllipseDirect(points);
-  };
   const double min_cos = std::cos(options.grow_max_angle_rad);
   const cv::Size size = edges.skeleton.size();
   std::optional<Ellipse2d> current = seed;
@@ -452,7 +462,7 @@ std::optional<Ellipse2d> GrowEllipse(const EllipseOptions& options,
       }
     }
     if (static_cast<int>(points.size()) < options.min_points) return std::nullopt;
-    current = fit(points);
+    current = FitByMethod(options, points);
     if (!current) return std::nullopt;
     // Noise zero crossings inside the band: keep the points within grow_inlier_px of the fit and
     // refit (one trimming step of an iteratively reweighted fit).
@@ -463,9 +473,8 @@ std::optional<Ellipse2d> GrowEllipse(const EllipseOptions& options,
       }
     }
     if (static_cast<int>(inliers.size()) < options.min_points) return std::nullopt;
-    current = fit(inliers);
-    if (!current || current->semi_axes_px.y() < options.min_semi_minor_px ||
-        current->semi_axes_px.x() > options.max_semi_major_px ||
+    current = FitByMethod(options, inliers);
+    if (!current || !AxesInRange(options, *current) ||
         current->rms_residual_px > options.grow_max_rms_px) {
       return std::nullopt;
     }
@@ -532,14 +541,8 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
                                       const std::vector<Chain>& chains,
                                       const EdgeMap& edges) {
   options.Check();
-  const auto fit = [&](const std::vector<Eigen::Vector2d>& points) {
-    return options.method == EllipseFitMethod::kAlgebraic ? FitEllipseAlgebraic(points)
-                                                          : FitEllipseDirect(points);
-  };
   const auto plausible = [&](const Ellipse2d& e) {
-    return e.semi_axes_px.y() >= options.min_semi_minor_px &&
-           e.semi_axes_px.x() <= options.max_semi_major_px &&
-           e.rms_residual_px <= options.max_rms_px;
+    return AxesInRange(options, e) && e.rms_residual_px <= options.max_rms_px;
   };
 
   // Arcs: the segments with their points and (when plausible) fit. Straight segments seed
@@ -555,7 +558,7 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   for (EllipseSegment& segment : SegmentChainsForEllipses(options, chains, edges)) {
     const int n = static_cast<int>(segment.points_px.size());
     if (options.split_elliptic_runs && !segment.straight && n >= options.min_points) {
-      const std::optional<Ellipse2d> whole = fit(segment.points_px);
+      const std::optional<Ellipse2d> whole = FitByMethod(options, segment.points_px);
       if (!whole || !plausible(*whole)) {
         if (const auto run = FindEllipticRun(options, segment.points_px)) {
           // The run and what lies either side of it, each a piece of its own.
@@ -607,14 +610,13 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
         arc.points.insert(arc.points.end(), segments[s].points.begin(), segments[s].points.end());
         arc.chains.insert(arc.chains.end(), segments[s].chains.begin(), segments[s].chains.end());
       }
-      arc.ellipse = fit(arc.points);
+      arc.ellipse = FitByMethod(options, arc.points);
       if (!arc.ellipse) continue;
       if (!plausible(*arc.ellipse)) {
         // Too loose for max_rms_px but maybe a good prediction: a seed of guided completion.
         if (options.grow && static_cast<int>(search_seeds.size()) < options.grow_max_seeds &&
             arc.ellipse->rms_residual_px <= options.grow_max_rms_px &&
-            arc.ellipse->semi_axes_px.y() >= options.min_semi_minor_px &&
-            arc.ellipse->semi_axes_px.x() <= options.max_semi_major_px) {
+            AxesInRange(options, *arc.ellipse)) {
           search_seeds.push_back(std::move(arc));
         }
         continue;
@@ -627,7 +629,7 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
     if (grouped[s]) continue;
     Arc& arc = segments[s];
     if (!arc.straight && static_cast<int>(arc.points.size()) >= options.min_points) {
-      arc.ellipse = fit(arc.points);
+      arc.ellipse = FitByMethod(options, arc.points);
       if (arc.ellipse && !plausible(*arc.ellipse)) arc.ellipse.reset();
     }
     arcs.push_back(std::move(arc));
@@ -657,7 +659,7 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
           if (!near) continue;
           std::vector<Eigen::Vector2d> united = arcs[i].points;
           united.insert(united.end(), arcs[j].points.begin(), arcs[j].points.end());
-          const std::optional<Ellipse2d> merged = fit(united);
+          const std::optional<Ellipse2d> merged = FitByMethod(options, united);
           if (!merged || !plausible(*merged)) continue;
           arcs[i].points = std::move(united);
           arcs[i].ellipse = merged;

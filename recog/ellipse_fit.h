@@ -124,11 +124,12 @@ struct EllipseOptions {
   double grow_min_arc_coverage = 0.7;
   int grow_max_seeds = 100;  // loose search groups grown at most (bounds the time)
   // Elliptic runs (ours, issue 6 ellipse9; FindEllipticRun): a piece whose own fit fails
-  // max_rms_px is cut to its longest run of consecutive points within run_inlier_px of an
-  // ellipse fitted to a window of it, when that run fits; the rest become pieces of their own. A
-  // chain that follows a rim and then wanders onto another contour without a corner (a flange's
-  // rim running into the shadow below it, an end face's outline into a tangent silhouette line)
-  // obeys the grammar, so the piece holds both and no ellipse fits it.
+  // (no ellipse, semi-axes out of range or RMS above max_rms_px) is cut to its longest run of
+  // consecutive points within run_inlier_px of an ellipse fitted to a window of it, when that run
+  // fits; the rest become pieces of their own. A chain that follows a rim and then wanders onto
+  // another contour without a corner (a flange's rim running into the shadow below it, an end
+  // face's outline into a tangent silhouette line) obeys the grammar, so the piece holds both and
+  // no ellipse fits it.
   bool split_elliptic_runs = true;
   double run_inlier_px = 1.0;
 

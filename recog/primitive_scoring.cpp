@@ -275,6 +275,9 @@ void PrimitiveScoringOptions::Check() const {
   positive(min_noise_grey, "min_noise_grey");
   non_negative(max_edge_offset_px, "max_edge_offset_px");
   non_negative(min_ellipse_edge_fraction, "min_ellipse_edge_fraction");
+  if (!(min_ellipse_edge_fraction <= 1.0)) {
+    throw std::invalid_argument("PrimitiveScoringOptions.min_ellipse_edge_fraction must be <= 1");
+  }
   if (!(strong_contrast_sigma >= min_contrast_sigma)) {
     throw std::invalid_argument(
         "PrimitiveScoringOptions.strong_contrast_sigma must be >= min_contrast_sigma");

@@ -34,8 +34,13 @@ ShadingFrame ShadingFrameAt(const ShadingObject& object,
                             const Eigen::Vector3d& point,
                             const Eigen::Vector3f& normal) {
   if (object.grain_axis_world) {
+    // The hint made unit length, so that MakeShadingFrame's test for a hint along the normal does
+    // not depend on the part's size; on the axis itself it is zero and any tangent will do.
     const Eigen::Vector3f radial = (point - object.grain_axis_origin_world).cast<float>();
-    return MakeShadingFrame(normal, object.grain_axis_world->cross(radial));
+    Eigen::Vector3f along_circle = object.grain_axis_world->cross(radial);
+    const float length = along_circle.norm();
+    if (length > 0.0f) along_circle /= length;
+    return MakeShadingFrame(normal, along_circle);
   }
   if (object.tangents_object && triangle >= 0 &&
       triangle < static_cast<int>(object.tangents_object->size())) {

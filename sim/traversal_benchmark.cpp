@@ -129,8 +129,9 @@ TraversalTiming TimeBareTraversal(const RenderInput& input,
       scene,
       workload.camera_rays,
       false,
-      // As the renderer: a pixel's samples in coherent batches (chunks and TBB's ranges split
-      // at multiples of the batch when spp divides 1024).
+      // As the renderer: a pixel's samples in coherent batches. The batches line up with
+      // pixels when spp is a multiple of the batch or divides it, except where TBB splits the
+      // last, shorter chunk; a few straddling batches do not change the rate measurably.
       std::min(spp, kCameraRayBatch),
       [&](std::int64_t i, Ray& ray) {
         const std::int64_t pixel = (i / spp) % pixels;

@@ -185,6 +185,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.use_silhouettes = false;
     matcher_options.table_limits_in_generation = false;
     matcher_options.edges_on_circles = false;
+    matcher_options.min_silhouette_coverage = 0.0;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 

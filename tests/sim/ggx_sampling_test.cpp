@@ -114,6 +114,7 @@ TEST(AnisotropicGgxConductor, SamplingPdfIntegratesToOneAndMatchesTheHistogram) 
       if (const auto s = bsdf.Sample(c.wo, u_lobe, u)) {
         sampled[Bin(ggx, wo, s->wi.cast<double>())] += 1.0 / kSamples;
         const float pdf = bsdf.Pdf(c.wo, s->wi);
+        ASSERT_GT(pdf, 0.0f) << "a sampled direction the pdf says cannot be sampled";
         max_pdf_mismatch = std::max(max_pdf_mismatch, std::abs(s->pdf - pdf) / double{pdf});
       } else {
         rejected += 1.0 / kSamples;
@@ -149,6 +150,7 @@ TEST(AnisotropicGgxConductor, WhiteFurnaceLosesOnlyTheSingleScatteringShare) {
     double importance = 0.0;
     double reference = 0.0;
     float min_weight = 1e30f;
+    int accepted = 0;
     for (int i = 0; i < kSamples; ++i) {
       PixelSampler sampler(23, 0, i, 0);
       const float u_lobe = sampler.Next1D();
@@ -157,6 +159,7 @@ TEST(AnisotropicGgxConductor, WhiteFurnaceLosesOnlyTheSingleScatteringShare) {
         const float w = s->f[1] * s->wi.z() / s->pdf;
         importance += w / kSamples;
         min_weight = std::min(min_weight, w);
+        ++accepted;
       }
       const Eigen::Vector3d m =
           SampleProjectedNormal(ggx, sampler.NextDouble(), sampler.NextDouble());
@@ -172,6 +175,7 @@ TEST(AnisotropicGgxConductor, WhiteFurnaceLosesOnlyTheSingleScatteringShare) {
     if (c.roughness <= 0.02) {
       EXPECT_GT(importance, 0.97);
     }
+    EXPECT_GT(accepted, kSamples / 2);
     EXPECT_GT(min_weight, 0.0f);
   }
 }

@@ -93,29 +93,47 @@ double VisibleCoverage::Fraction() const {
   return predicted_visible_mm > 0.0 ? observed_mm / predicted_visible_mm : 1.0;
 }
 
+std::vector<const FeatureSample*> VisibleFeatureSamples(const MatcherModel& model,
+                                                        const Eigen::Vector3d& camera_in_part) {
+  // Only wireframe features are predicted: silhouette lines of curved surfaces (LimbLines) are
+  // supporting evidence when observed, but stereo recovers them too unreliably (a smooth
+  // shading edge, a different generator in each camera) for their absence to count against.
+  std::vector<const FeatureSample*> visible;
+  visible.reserve(model.samples.size());
+  for (const FeatureSample& sample : model.samples) {
+    if (model.mesh.triangles.empty() || !Hidden(model.mesh, camera_in_part, sample.point_mm)) {
+      visible.push_back(&sample);
+    }
+  }
+  return visible;
+}
+
+VisibleCoverage CoverageOfSamples(const MatcherOptions& options,
+                                  const PreparedObservation& observation,
+                                  const std::vector<const FeatureSample*>& samples,
+                                  const Eigen::Isometry3d& cam_from_part) {
+  VisibleCoverage coverage;
+  for (const FeatureSample* sample : samples) {
+    coverage.predicted_visible_mm += sample->length_mm;
+    if (Supported(options,
+                  observation,
+                  cam_from_part * sample->point_mm,
+                  Eigen::Vector3d::Zero(),
+                  /*max_angle_rad=*/0.0)) {
+      coverage.observed_mm += sample->length_mm;
+    }
+  }
+  return coverage;
+}
+
 VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
                                        const PreparedObservation& observation,
                                        const MatcherModel& model,
                                        const Eigen::Isometry3d& cam_from_part) {
-  const Eigen::Vector3d camera_in_part = cam_from_part.inverse().translation();
-  VisibleCoverage coverage;
-  // Only wireframe features are predicted: silhouette lines of curved surfaces (LimbLines) are
-  // supporting evidence when observed, but stereo recovers them too unreliably (a smooth
-  // shading edge, a different generator in each camera) for their absence to count against.
-  for (const FeatureSample& sample : model.samples) {
-    if (!model.mesh.triangles.empty() && Hidden(model.mesh, camera_in_part, sample.point_mm)) {
-      continue;
-    }
-    coverage.predicted_visible_mm += sample.length_mm;
-    if (Supported(options,
-                  observation,
-                  cam_from_part * sample.point_mm,
-                  Eigen::Vector3d::Zero(),
-                  /*max_angle_rad=*/0.0)) {
-      coverage.observed_mm += sample.length_mm;
-    }
-  }
-  return coverage;
+  return CoverageOfSamples(options,
+                           observation,
+                           VisibleFeatureSamples(model, cam_from_part.inverse().translation()),
+                           cam_from_part);
 }
 
 VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,

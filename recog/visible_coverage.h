@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <ostream>
+#include <vector>
 
 #include "recog/hypothesis_testing.h"
 #include "recog/matcher_model.h"
@@ -33,6 +34,17 @@ VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
 // observation.viewpoint_mm (LimbLines), those hidden by the part's own mesh left out: how much
 // of the outline a solid of revolution predicts is observed. Zero predicted for a model without
 // cylinders.
+// The two halves of ComputeVisibleCoverage, for callers that try many nearby poses: the model's
+// feature samples the part itself does not hide from `camera_in_part` (the costly half: a ray
+// against every triangle of the mesh per sample; all samples when the model has no mesh), and
+// the coverage of those samples at `cam_from_part`.
+std::vector<const FeatureSample*> VisibleFeatureSamples(const MatcherModel& model,
+                                                        const Eigen::Vector3d& camera_in_part);
+VisibleCoverage CoverageOfSamples(const MatcherOptions& options,
+                                  const PreparedObservation& observation,
+                                  const std::vector<const FeatureSample*>& samples,
+                                  const Eigen::Isometry3d& cam_from_part);
+
 VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
                                     const PreparedObservation& observation,
                                     const MatcherModel& model,

@@ -368,19 +368,30 @@ Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
   const Eigen::Vector3d axis = cam_from_part.linear() * cylinder.axis;
   double best = -1.0;
   double best_shift_mm = 0.0;
-  const auto try_shift = [&](double shift_mm) {
+  const auto try_shift = [&](double shift_mm, const std::vector<const FeatureSample*>* visible) {
     Eigen::Isometry3d shifted = cam_from_part;
     shifted.translation() += shift_mm * axis;
-    const double fraction = ComputeVisibleCoverage(options, observation, model, shifted).Fraction();
+    const double fraction = (visible ? CoverageOfSamples(options, observation, *visible, shifted)
+                                     : ComputeVisibleCoverage(options, observation, model, shifted))
+                                .Fraction();
     if (fraction > best) {
       best = fraction;
       best_shift_mm = shift_mm;
     }
   };
+  // The coarse steps reuse the self-occlusion of the unshifted pose: a shift of at most half the
+  // part changes the view of it by a few degrees (the camera is ~0.6 m away), which moves few
+  // samples across the part's own outline, and the visibility test is nearly all the cost. The
+  // fine steps, and the coverage the pose is finally tested with, are exact.
+  const std::vector<const FeatureSample*> visible =
+      VisibleFeatureSamples(model, cam_from_part.inverse().translation());
   const int coarse = static_cast<int>(0.5 * cylinder.length_mm / 4.0);
-  for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step);
+  for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step, &visible);
   const double centre_mm = best_shift_mm;
-  for (const double fine : {-3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) try_shift(centre_mm + fine);
+  best = -1.0;  // the exact coverage at the coarse best competes with the fine steps
+  for (const double fine : {0.0, -3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) {
+    try_shift(centre_mm + fine, nullptr);
+  }
   Eigen::Isometry3d slid = cam_from_part;
   slid.translation() += best_shift_mm * axis;
   return slid;

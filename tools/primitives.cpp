@@ -5,6 +5,7 @@
 // — and prints the side-by-side table; --out adds a JSON summary and one overlay PNG per image.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <ctime>
@@ -75,12 +76,19 @@ recog::LineSegment2d Segment(double x0, double y0, double x1, double y1) {
   return line;
 }
 
+// `our_stage_sums` receives the sum over images of our detector's stage times (wall-clock, as
+// DetectPrimitives measures them), so that the summary can say where the time goes.
 std::vector<Detector> Detectors(const recog::PrimitiveOptions& ours,
                                 const std::string& our_label,
-                                bool peers) {
+                                bool peers,
+                                const std::shared_ptr<recog::StageTimes>& our_stage_sums) {
   std::vector<Detector> detectors;
-  detectors.push_back({"ours", our_label, [ours](const cv::Mat& grey) {
+  detectors.push_back({"ours", our_label, [ours, our_stage_sums](const cv::Mat& grey) {
                          const recog::ImagePrimitives found = recog::DetectPrimitives(ours, grey);
+                         our_stage_sums->edges_s += found.times.edges_s;
+                         our_stage_sums->chains_s += found.times.chains_s;
+                         our_stage_sums->lines_s += found.times.lines_s;
+                         our_stage_sums->ellipses_s += found.times.ellipses_s;
                          return recog::DetectedPrimitives{
                              found.lines.segments, found.ellipses, found.times.TotalSeconds()};
                        }});
@@ -354,8 +362,9 @@ void Run(const PrimitivesCommandOptions& options) {
   if (!options.out_dir.empty()) std::filesystem::create_directories(out / "overlays");
 
   cv::setNumThreads(1);  // every detector on one core (the timing target)
+  const auto our_stage_sums = std::make_shared<recog::StageTimes>();
   const std::vector<Detector> detectors =
-      Detectors(ours, "ours (" + options.method + ")", options.peers);
+      Detectors(ours, "ours (" + options.method + ")", options.peers, our_stage_sums);
   std::map<int, std::string> part_names;
   for (const scenes::DatasetModelEntry& model : reader.Info().models)
     part_names[model.obj_id] = model.name;
@@ -456,6 +465,16 @@ void Run(const PrimitivesCommandOptions& options) {
                              has_ellipses ? Pixels(c.centre_errors_px) : "n/a",
                              fmt::format("{:.1f}", c.MillisecondsPerImage()));
   }
+  const int our_images = std::max(1, overall[0].images);
+  const auto stage_ms = [&](double sum_s) { return 1e3 * sum_s / our_images; };
+  std::cout << fmt::format(
+      "{} stages, ms per image (wall-clock): edges {:.2f}, chains {:.2f}, lines {:.2f}, "
+      "ellipses {:.2f}\n",
+      detectors[0].label,
+      stage_ms(our_stage_sums->edges_s),
+      stage_ms(our_stage_sums->chains_s),
+      stage_ms(our_stage_sums->lines_s),
+      stage_ms(our_stage_sums->ellipses_s));
   std::cout << fmt::format(
       "{} per part: obj_id name, lines found/counted (recall, median end "
       "error px), ellipses found/counted (recall, median centre error px)\n",
@@ -586,6 +605,11 @@ void Run(const PrimitivesCommandOptions& options) {
     summary["methods"][detectors[d].name] = {
         {"label", detectors[d].label}, {"overall", CountsJson(overall[d])}, {"by_obj_id", parts}};
   }
+  summary["methods"]["ours"]["stage_ms_per_image"] = {
+      {"edges", stage_ms(our_stage_sums->edges_s)},
+      {"chains", stage_ms(our_stage_sums->chains_s)},
+      {"lines", stage_ms(our_stage_sums->lines_s)},
+      {"ellipses", stage_ms(our_stage_sums->ellipses_s)}};
   cad::WriteFileAtomically(out / "primitives.json", summary.dump(2) + "\n");
   std::cout << "summary in " << (out / "primitives.json").string() << ", overlays in "
             << (out / "overlays").string() << "\n";

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,24 @@ int Bin(const GgxDistribution& ggx, const Eigen::Vector3d& wo, const Eigen::Vect
   return j * kGrid + i;
 }
 
+// The conductor's own importance sample from the next numbers of `sampler` (lobe, then direction).
+std::optional<BsdfSample> SampleBsdf(const Bsdf& bsdf,
+                                     const Eigen::Vector3f& wo,
+                                     PixelSampler& sampler) {
+  const float u_lobe = sampler.Next1D();
+  const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
+  return bsdf.Sample(wo, u_lobe, u);
+}
+
+// The reference estimator's weight dωi / pdf(m) for the mirror direction of a microfacet normal m
+// drawn from D(m) cos θm: the Jacobian 4 |wo·m| of reflection over the density of m. It uses none
+// of the BSDF's own sampling code.
+double ReflectionWeight(const GgxDistribution& ggx,
+                        const Eigen::Vector3d& wo,
+                        const Eigen::Vector3d& m) {
+  return 4.0 * std::abs(wo.dot(m)) / (ggx.D(m.cast<float>()) * m.z());
+}
+
 TEST(AnisotropicGgxConductor, SamplingPdfIntegratesToOneAndMatchesTheHistogram) {
   constexpr int kSamples = 100000;
   for (const Case& c : Cases()) {
@@ -109,9 +128,7 @@ TEST(AnisotropicGgxConductor, SamplingPdfIntegratesToOneAndMatchesTheHistogram) 
     double max_pdf_mismatch = 0.0;
     for (int i = 0; i < kSamples; ++i) {
       PixelSampler sampler(21, 0, i, 0);
-      const float u_lobe = sampler.Next1D();
-      const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
-      if (const auto s = bsdf.Sample(c.wo, u_lobe, u)) {
+      if (const auto s = SampleBsdf(bsdf, c.wo, sampler)) {
         sampled[Bin(ggx, wo, s->wi.cast<double>())] += 1.0 / kSamples;
         const float pdf = bsdf.Pdf(c.wo, s->wi);
         ASSERT_GT(pdf, 0.0f) << "a sampled direction the pdf says cannot be sampled";
@@ -123,8 +140,8 @@ TEST(AnisotropicGgxConductor, SamplingPdfIntegratesToOneAndMatchesTheHistogram) 
       const Eigen::Vector3d m =
           SampleProjectedNormal(ggx, sampler.NextDouble(), sampler.NextDouble());
       const Eigen::Vector3d wi = Reflect(wo, m);
-      const double weight = bsdf.Pdf(c.wo, wi.cast<float>()) * 4.0 * std::abs(wo.dot(m)) /
-                            (ggx.D(m.cast<float>()) * m.z()) / kSamples;
+      const double weight =
+          bsdf.Pdf(c.wo, wi.cast<float>()) * ReflectionWeight(ggx, wo, m) / kSamples;
       if (!(weight > 0.0)) continue;
       pdf_integral += weight;
       expected[Bin(ggx, wo, wi)] += weight;
@@ -153,9 +170,7 @@ TEST(AnisotropicGgxConductor, WhiteFurnaceLosesOnlyTheSingleScatteringShare) {
     int accepted = 0;
     for (int i = 0; i < kSamples; ++i) {
       PixelSampler sampler(23, 0, i, 0);
-      const float u_lobe = sampler.Next1D();
-      const Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
-      if (const auto s = bsdf.Sample(c.wo, u_lobe, u)) {
+      if (const auto s = SampleBsdf(bsdf, c.wo, sampler)) {
         const float w = s->f[1] * s->wi.z() / s->pdf;
         importance += w / kSamples;
         min_weight = std::min(min_weight, w);
@@ -165,8 +180,8 @@ TEST(AnisotropicGgxConductor, WhiteFurnaceLosesOnlyTheSingleScatteringShare) {
           SampleProjectedNormal(ggx, sampler.NextDouble(), sampler.NextDouble());
       const Eigen::Vector3d wi = Reflect(wo, m);
       if (wi.z() <= 0.0) continue;
-      reference += bsdf.Eval(c.wo, wi.cast<float>())[1] * wi.z() * 4.0 * std::abs(wo.dot(m)) /
-                   (ggx.D(m.cast<float>()) * m.z()) / kSamples;
+      reference +=
+          bsdf.Eval(c.wo, wi.cast<float>())[1] * wi.z() * ReflectionWeight(ggx, wo, m) / kSamples;
     }
     // Sampled weights are G(wo, wi) / G1(wo) ≤ 1 times F: never black inside the lobe.
     EXPECT_LE(importance, 1.0 + 1e-4);

@@ -72,6 +72,15 @@ TEST(PrimitivesCommand, ScoresOursAndThePeersAndWritesSummaryAndOverlays) {
   EXPECT_TRUE(summary["images"][0]["ours"]["truth_circles"].is_array());
   EXPECT_EQ(summary["scoring"]["min_ellipse_edge_fraction"], 0.4);
   EXPECT_THAT(result.out, HasSubstr("edge-supported circles"));
+  // Where our time goes: every stage ran, and edges (smoothing, morphology, zero crossings,
+  // thinning) cannot take no time on a 512 x 512 image.
+  const nlohmann::json& stages = summary["methods"]["ours"]["stage_ms_per_image"];
+  for (const char* stage : {"edges", "chains", "lines", "ellipses"}) {
+    ASSERT_TRUE(stages.contains(stage)) << stage;
+    EXPECT_GE(stages[stage].get<double>(), 0.0) << stage;
+  }
+  EXPECT_GT(stages["edges"].get<double>(), 0.0);
+  EXPECT_THAT(result.out, HasSubstr("stages, ms per image (wall-clock): edges"));
   EXPECT_EQ(summary["scoring"]["min_minor_axis_px"], 3.0);
   EXPECT_TRUE(summary["methods"].contains("lsd"));
   const bool edge_drawing = summary["methods"].contains("edge_drawing");

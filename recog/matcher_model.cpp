@@ -134,6 +134,7 @@ MatcherModel PrepareModel(const std::string& name,
                           const cad::TriangleMesh& mesh) {
   MatcherModel model;
   model.mesh = mesh;
+  model.mesh_closed_outward = cad::IsClosedManifold(mesh) && cad::Volume(mesh) > 0.0;
   model.name = name;
   model.obj_id = obj_id;
   model.wireframe = wireframe;

@@ -18,7 +18,26 @@ constexpr double kSurfaceMarginMm = 0.25;
 // than the sagitta of the catalogue's faceted cylinders.
 constexpr double kLimbLiftMm = 0.5;
 
-bool Hidden(const cad::TriangleMesh& mesh,
+// The faces of the model's mesh that can hide a point from `camera_in_part`, gathered once per
+// viewpoint: all of them, or for a closed outward mesh (MatcherModel::mesh_closed_outward) only
+// those turned towards the camera (a ray from outside meets one of them first, so the test is
+// the same at about half the cost; the ray tests are nearly all of the coverage's time).
+std::vector<cad::Triangle3d> Occluders(const MatcherModel& model,
+                                       const Eigen::Vector3d& camera_in_part) {
+  std::vector<cad::Triangle3d> faces;
+  faces.reserve(model.mesh.triangles.size());
+  for (const Eigen::Vector3i& triangle : model.mesh.triangles) {
+    const cad::Triangle3d face = {model.mesh.vertices_mm[triangle[0]],
+                                  model.mesh.vertices_mm[triangle[1]],
+                                  model.mesh.vertices_mm[triangle[2]]};
+    const Eigen::Vector3d normal = (face[1] - face[0]).cross(face[2] - face[0]);
+    if (model.mesh_closed_outward && normal.dot(camera_in_part - face[0]) < 0.0) continue;
+    faces.push_back(face);
+  }
+  return faces;
+}
+
+bool Hidden(const std::vector<cad::Triangle3d>& occluders,
             const Eigen::Vector3d& camera_in_part,
             const Eigen::Vector3d& point_in_part) {
   const Eigen::Vector3d ray = point_in_part - camera_in_part;
@@ -26,12 +45,8 @@ bool Hidden(const cad::TriangleMesh& mesh,
   if (distance <= kSurfaceMarginMm) return false;
   const Eigen::Vector3d direction = ray / distance;
   const double t_max = distance - kSurfaceMarginMm;
-  for (const Eigen::Vector3i& triangle : mesh.triangles) {
-    const std::optional<double> t = cad::RayTriangleHit(camera_in_part,
-                                                        direction,
-                                                        {mesh.vertices_mm[triangle[0]],
-                                                         mesh.vertices_mm[triangle[1]],
-                                                         mesh.vertices_mm[triangle[2]]});
+  for (const cad::Triangle3d& face : occluders) {
+    const std::optional<double> t = cad::RayTriangleHit(camera_in_part, direction, face);
     if (t && *t < t_max) return true;
   }
   return false;
@@ -71,16 +86,24 @@ bool Supported(const MatcherOptions& options,
   return false;
 }
 
-// Unit direction from the axis of the model cylinder nearest `point_in_part` to it.
+// Unit direction from the axis of the model cylinder nearest `point_in_part` to it: of the
+// cylinders whose axial extent holds the point (within kLimbLiftMm), the one whose surface is
+// nearest; of all cylinders when none holds it. Without the extent test a point on one
+// cylinder could be lifted off another of the same radius elsewhere on the part.
 Eigen::Vector3d RadialDirection(const MatcherModel& model, const Eigen::Vector3d& point_in_part) {
   Eigen::Vector3d best = Eigen::Vector3d::Zero();
   double best_error = std::numeric_limits<double>::infinity();
+  bool best_holds = false;
   for (const ModelCylinder& cylinder : model.cylinders) {
     const Eigen::Vector3d offset = point_in_part - cylinder.start_mm;
-    const Eigen::Vector3d radial = offset - offset.dot(cylinder.axis) * cylinder.axis;
+    const double axial_mm = offset.dot(cylinder.axis);
+    const Eigen::Vector3d radial = offset - axial_mm * cylinder.axis;
+    if (radial.norm() <= 0.0) continue;
+    const bool holds = axial_mm >= -kLimbLiftMm && axial_mm <= cylinder.length_mm + kLimbLiftMm;
     const double error = std::abs(radial.norm() - cylinder.radius_mm);
-    if (error < best_error && radial.norm() > 0.0) {
+    if ((holds && !best_holds) || (holds == best_holds && error < best_error)) {
       best_error = error;
+      best_holds = holds;
       best = radial.normalized();
     }
   }
@@ -100,8 +123,9 @@ std::vector<const FeatureSample*> VisibleFeatureSamples(const MatcherModel& mode
   // shading edge, a different generator in each camera) for their absence to count against.
   std::vector<const FeatureSample*> visible;
   visible.reserve(model.samples.size());
+  const std::vector<cad::Triangle3d> occluders = Occluders(model, camera_in_part);
   for (const FeatureSample& sample : model.samples) {
-    if (model.mesh.triangles.empty() || !Hidden(model.mesh, camera_in_part, sample.point_mm)) {
+    if (!Hidden(occluders, camera_in_part, sample.point_mm)) {
       visible.push_back(&sample);
     }
   }
@@ -144,6 +168,7 @@ VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
   if (model.cylinders.empty()) return coverage;
   const Eigen::Isometry3d part_from_cam = cam_from_part.inverse();
   const Eigen::Vector3d viewpoint_in_part = part_from_cam * observation.viewpoint_mm;
+  const std::vector<cad::Triangle3d> occluders = Occluders(model, viewpoint_in_part);
   for (const ModelLine& limb : LimbLines(model, viewpoint_in_part)) {
     const int count =
         std::max(1, static_cast<int>(std::ceil(limb.length_mm / kFeatureSampleSpacingMm)));
@@ -154,7 +179,7 @@ VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
       // from a point kLimbLiftMm off the surface: on the faceted mesh the generator itself
       // lies a little inside, and a tangent ray grazes the facets next to it.
       const Eigen::Vector3d lifted = point + kLimbLiftMm * RadialDirection(model, point);
-      if (!model.mesh.triangles.empty() && Hidden(model.mesh, viewpoint_in_part, lifted)) {
+      if (Hidden(occluders, viewpoint_in_part, lifted)) {
         continue;
       }
       coverage.predicted_visible_mm += limb.length_mm / count;

@@ -53,17 +53,22 @@ double SharedEvidence(const HypothesisMatch& a, const HypothesisMatch& b) {
 // of its cylinders alone and observed lines run along too little of the outline its pose
 // predicts (two limbs fit any solid of revolution of their radius; where its outline goes on
 // past the observed lines, it is another one).
+bool SilhouetteOnly(const MatcherOptions& options, const HypothesisMatch& match) {
+  return options.min_silhouette_coverage > 0.0 && match.matched_circles == 0 &&
+         match.limb_support_mm >= options.silhouette_only_fraction * match.support_mm;
+}
+
+// `limb_coverage`: ComputeLimbCoverage at `cam_from_part` when the caller has it already.
 bool PoorSilhouetteOnly(const MatcherOptions& options,
                         const PreparedObservation& observation,
                         const MatcherModel& model,
                         const Eigen::Isometry3d& cam_from_part,
-                        const HypothesisMatch& match) {
-  if (options.min_silhouette_coverage <= 0.0 || match.matched_circles > 0 ||
-      match.limb_support_mm < options.silhouette_only_fraction * match.support_mm) {
-    return false;
-  }
-  return ComputeLimbCoverage(options, observation, model, cam_from_part).Fraction() <
-         options.min_silhouette_coverage;
+                        const HypothesisMatch& match,
+                        const std::optional<VisibleCoverage>& limb_coverage = std::nullopt) {
+  if (!SilhouetteOnly(options, match)) return false;
+  return (limb_coverage ? *limb_coverage
+                        : ComputeLimbCoverage(options, observation, model, cam_from_part))
+             .Fraction() < options.min_silhouette_coverage;
 }
 
 // The state of one hypothesis through the testing stages.
@@ -74,6 +79,10 @@ struct Candidate {
   double rival_support_mm = 0.0;  // best conflicting hypothesis of another model (§7.6.4)
   // VisibleCoverage::Fraction at the current pose, when the coverage check computed it.
   std::optional<double> coverage;
+  // PoorSilhouetteOnly at the current pose and match, when the removal computed it. Both are
+  // kept over a refinement round that leaves the pose as it is (a single-limb hypothesis after
+  // its axial slide): the match, and so the verdicts, are then the same.
+  std::optional<bool> poor_outline;
 };
 
 class Removal {
@@ -108,15 +117,21 @@ class Removal {
     // solid of revolution seen by its silhouette lines alone, min_silhouette_coverage) as more
     // bad-match criteria, so that a hypothesis predicting many unobserved edges is gone before
     // it can win a conflict against the right one on its support (eq. 84).
-    std::vector<char> poor_outline(candidates.size(), 0);
+    // The silhouette check first, here and on acceptance (WireframeMatcher::Match): it is the
+    // cheaper one (only hypotheses seen by silhouette lines alone), and a hypothesis failing
+    // both is counted as rejected_silhouette either way.
     ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
-      const Candidate& c = candidates[i];
-      if (!c.alive) return;
-      poor_outline[i] = PoorSilhouetteOnly(
-          options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part, c.match);
+      Candidate& c = candidates[i];
+      if (!c.alive || c.poor_outline) return;
+      c.poor_outline = PoorSilhouetteOnly(  // each i writes its own slot
+          options_,
+          observation_,
+          models_[c.hypothesis.model],
+          c.hypothesis.cam_from_part,
+          c.match);
     });
     for (size_t i = 0; i < candidates.size(); ++i) {
-      if (poor_outline[i]) {
+      if (candidates[i].alive && *candidates[i].poor_outline) {
         candidates[i].alive = false;
         ++stats_.rejected_silhouette;
       }
@@ -124,14 +139,15 @@ class Removal {
     if (options_.min_visible_coverage > 0.0) {
       std::vector<char> low(candidates.size(), 0);
       ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
-        const Candidate& c = candidates[i];
+        Candidate& c = candidates[i];
         if (!c.alive) return;
-        const double fraction =
-            ComputeVisibleCoverage(
-                options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
-                .Fraction();
-        candidates[i].coverage = fraction;  // each i writes its own slot
-        low[i] = fraction < options_.min_visible_coverage;
+        if (!c.coverage) {
+          c.coverage =  // each i writes its own slot
+              ComputeVisibleCoverage(
+                  options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
+                  .Fraction();
+        }
+        low[i] = *c.coverage < options_.min_visible_coverage;
       });
       for (size_t i = 0; i < candidates.size(); ++i) {
         if (low[i]) {
@@ -371,9 +387,7 @@ Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
   const auto try_shift = [&](double shift_mm, const std::vector<const FeatureSample*>* visible) {
     Eigen::Isometry3d shifted = cam_from_part;
     shifted.translation() += shift_mm * axis;
-    const double fraction = (visible ? CoverageOfSamples(options, observation, *visible, shifted)
-                                     : ComputeVisibleCoverage(options, observation, model, shifted))
-                                .Fraction();
+    const double fraction = CoverageOfSamples(options, observation, *visible, shifted).Fraction();
     if (fraction > best) {
       best = fraction;
       best_shift_mm = shift_mm;
@@ -382,15 +396,22 @@ Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
   // The coarse steps reuse the self-occlusion of the unshifted pose: a shift of at most half the
   // part changes the view of it by a few degrees (the camera is ~0.6 m away), which moves few
   // samples across the part's own outline, and the visibility test is nearly all the cost. The
-  // fine steps, and the coverage the pose is finally tested with, are exact.
-  const std::vector<const FeatureSample*> visible =
-      VisibleFeatureSamples(model, cam_from_part.inverse().translation());
+  // fine steps reuse that of the coarse best (a shift of <= 3 mm turns the view by < 0.3 deg);
+  // the coverage the pose is finally tested with (the removal's) is exact.
+  const auto visible_at = [&](double shift_mm) {
+    Eigen::Isometry3d shifted = cam_from_part;
+    shifted.translation() += shift_mm * axis;
+    return VisibleFeatureSamples(model, shifted.inverse().translation());
+  };
+  const std::vector<const FeatureSample*> visible = visible_at(0.0);
   const int coarse = static_cast<int>(0.5 * cylinder.length_mm / 4.0);
   for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step, &visible);
   const double centre_mm = best_shift_mm;
-  best = -1.0;  // the exact coverage at the coarse best competes with the fine steps
+  const std::vector<const FeatureSample*> visible_at_centre =
+      centre_mm == 0.0 ? visible : visible_at(centre_mm);
+  best = -1.0;  // the coarse best competes with the fine steps on the same samples
   for (const double fine : {0.0, -3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) {
-    try_shift(centre_mm + fine, nullptr);
+    try_shift(centre_mm + fine, &visible_at_centre);
   }
   Eigen::Isometry3d slid = cam_from_part;
   slid.translation() += best_shift_mm * axis;
@@ -420,12 +441,14 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
   std::vector<Candidate> candidates;
   candidates.reserve(generation.hypotheses.size());
   for (const Hypothesis& h : generation.hypotheses)
-    candidates.push_back({h, {}, true, 0.0, std::nullopt});
+    candidates.push_back({h, {}, true, 0.0, std::nullopt, std::nullopt});
   std::vector<int> tests(candidates.size(), 0);
+  // Set in a refinement round for the candidates whose pose it left as it was.
+  std::vector<char> unchanged(candidates.size(), 0);
   const auto test_all = [&](bool resolve_rotation) {
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
-      if (!c.alive) return;
+      if (!c.alive || unchanged[i]) return;  // the same pose gives the same match
       tests[i] += TestCandidate(
           options, observation, models[c.hypothesis.model], table_in_cam, resolve_rotation, c);
     });
@@ -445,10 +468,10 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
   for (int round = 0; round < options.refinement_rounds; ++round) {
     stage = Clock::now();
     std::vector<char> failed(candidates.size(), 0);
+    std::fill(unchanged.begin(), unchanged.end(), 0);
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
       if (!c.alive) return;
-      c.coverage.reset();  // the pose changes
       const std::optional<RigidFitResult> fit =
           FitRigidTransform(c.match.model_points_mm, c.match.observed_points_mm, c.match.weights);
       if (!fit) {
@@ -465,10 +488,16 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
         } else if (round == 0 && options.min_visible_coverage > 0.0) {
           c.hypothesis.cam_from_part =
               SlideToBestCoverage(options, observation, model, c.hypothesis.cam_from_part);
+          c.coverage.reset();
+          c.poor_outline.reset();
+        } else {
+          unchanged[i] = 1;  // its match and removal verdicts stay as they are
         }
         return;
       }
       c.hypothesis.cam_from_part = fit->target_from_source;
+      c.coverage.reset();  // the pose changes
+      c.poor_outline.reset();
     });
     for (size_t i = 0; i < candidates.size(); ++i) {
       if (failed[i]) {
@@ -586,31 +615,29 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
   const Clock::time_point stage = Clock::now();
   const Removal removal(options_, models_, observation, table_in_cam.has_value(), stats);
   // Negative evidence before rigidity, so that a wrong part does not push out a right one.
+  // The two checks in the order of Removal::Run (silhouette first); the limb coverage is
+  // computed once, for the check or the debug log.
   for (Candidate& c : accepted) {
     if (!c.alive) continue;
-    const VisibleCoverage coverage = ComputeVisibleCoverage(
-        options_, observation, models_[c.hypothesis.model], c.hypothesis.cam_from_part);
+    const MatcherModel& model = models_[c.hypothesis.model];
+    const VisibleCoverage coverage =
+        ComputeVisibleCoverage(options_, observation, model, c.hypothesis.cam_from_part);
+    std::optional<VisibleCoverage> limb_coverage;
+    if (options_.debug || SilhouetteOnly(options_, c.match))
+      limb_coverage = ComputeLimbCoverage(options_, observation, model, c.hypothesis.cam_from_part);
     if (options_.debug) {
       std::ostringstream text;
-      text << coverage << " outline "
-           << ComputeLimbCoverage(
-                  options_, observation, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
-           << "; " << c.match;
-      spdlog::info("matcher: accepted '{}' support {} mm: {}",
-                   models_[c.hypothesis.model].name,
-                   c.match.support_mm,
-                   text.str());
+      text << coverage << " outline " << *limb_coverage << "; " << c.match;
+      spdlog::info(
+          "matcher: accepted '{}' support {} mm: {}", model.name, c.match.support_mm, text.str());
     }
-    if (coverage.Fraction() < options_.min_visible_coverage) {
-      c.alive = false;
-      ++stats.rejected_coverage;
-    } else if (PoorSilhouetteOnly(options_,
-                                  observation,
-                                  models_[c.hypothesis.model],
-                                  c.hypothesis.cam_from_part,
-                                  c.match)) {
+    if (PoorSilhouetteOnly(
+            options_, observation, model, c.hypothesis.cam_from_part, c.match, limb_coverage)) {
       c.alive = false;
       ++stats.rejected_silhouette;
+    } else if (coverage.Fraction() < options_.min_visible_coverage) {
+      c.alive = false;
+      ++stats.rejected_coverage;
     }
   }
   removal.Rigidity(accepted);

@@ -226,6 +226,56 @@ TEST(HypothesisGeneration, OneSilhouetteLineGivesNothingWithoutTheTableOrTheOpti
             1.0);
 }
 
+// The lying cylinder of OneLimbLine with that line's ends moved `shift_mm` along it (its fuzzy
+// ends: the generated hypothesis is off along the axis) and the model's circles observed.
+ObservedWireframe OneShiftedLimbLineAndTheCircles(const std::string& name,
+                                                  double yaw,
+                                                  double shift_mm) {
+  ObservedWireframe observed = OneLimbLine(name, yaw, 0, 0.0);
+  const Eigen::Vector3d along =
+      (observed.vertices_mm[1] - observed.vertices_mm[0]).normalized() * shift_mm;
+  for (Eigen::Vector3d& v : observed.vertices_mm) v += along;
+  const Eigen::Isometry3d cam_from_part = CamFromLyingCylinder(name, yaw);
+  for (const cad::Circle3d& circle : Models()[ModelIndex(name)].wireframe.circles) {
+    observed.circles.push_back({{cam_from_part * circle.centre_mm,
+                                 cam_from_part.linear() * circle.normal,
+                                 circle.radius_mm},
+                                0.0,
+                                -1,
+                                -1});
+  }
+  return observed;
+}
+
+// The single-limb hypotheses through the whole matcher: no start feature but the one line (s3
+// and s5 off, so the circles are evidence only), its hypothesis slid along the axis in the first
+// refinement round and kept, with its removal verdicts, over the rounds that leave it as it is.
+TEST(WireframeMatcher, SingleLimbHypothesisIsSlidToTheTruthAndAccepted) {
+  const TablePlane table = TableInCamera(CamFromWorld());
+  for (const double shift_mm : {0.0, 6.0, -9.0}) {
+    const ObservedWireframe observed = OneShiftedLimbLineAndTheCircles("long_shaft", 0.7, shift_mm);
+    const Eigen::Isometry3d truth = CamFromLyingCylinder("long_shaft", 0.7);
+    MatcherOptions options{.use_s3 = false, .single_limb_hypotheses = true};
+    const MatcherResult result = WireframeMatcher(options, Models()).Match(observed, table);
+    const int model = ModelIndex("long_shaft");
+    const auto found = std::find_if(result.parts.begin(),
+                                    result.parts.end(),
+                                    [&](const MatchedPart& part) { return part.model == model; });
+    ASSERT_NE(found, result.parts.end()) << "shift " << shift_mm << ": " << result.stats;
+    const PoseDifference difference =
+        MinimalPoseDifference(Models()[model].wireframe.symmetries, found->cam_from_part, truth);
+    EXPECT_LT(difference.translation_mm, 1.5) << "shift " << shift_mm << ": " << *found;
+    EXPECT_LT(difference.rotation_rad, 1.0 * M_PI / 180.0) << "shift " << shift_mm;
+
+    options.single_limb_hypotheses = false;
+    const MatcherResult without = WireframeMatcher(options, Models()).Match(observed, table);
+    EXPECT_TRUE(std::none_of(without.parts.begin(),
+                             without.parts.end(),
+                             [&](const MatchedPart& part) { return part.model == model; }))
+        << "shift " << shift_mm;
+  }
+}
+
 TEST(HypothesisGeneration, CheckNamesTheSingleLimbOptions) {
   try {
     MatcherOptions{.single_limb_max_tilt_rad = 2.0}.Check();

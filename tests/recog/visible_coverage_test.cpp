@@ -70,6 +70,36 @@ TEST(VisibleCoverage, TheOwnMeshHidesTheBackEdgesOfABlock) {
               1e-6);
 }
 
+// MatcherModel::mesh_closed_outward: skipping the faces turned away from the camera changes no
+// sample's visibility, for every catalogue part from several directions.
+TEST(VisibleCoverage, SkippingBackFacesOfAClosedMeshHidesTheSameSamples) {
+  const MatcherOptions options;
+  const PreparedObservation none = PrepareObservation(options, ObservedWireframe{});
+  int closed = 0;
+  for (const cad::Part& part : Catalogue()) {
+    const MatcherModel model = PrepareModel(part.name, part.obj_id, part.wireframe, part.mesh);
+    MatcherModel all_faces = model;
+    all_faces.mesh_closed_outward = false;
+    closed += model.mesh_closed_outward ? 1 : 0;
+    for (const double angle : {0.0, 0.9, 2.0, 3.5, 5.0}) {
+      Eigen::Isometry3d pose = ObliquePose();
+      pose.linear() =
+          pose.linear() *
+          Eigen::AngleAxisd(angle, Eigen::Vector3d(1.0, 2.0, 0.5).normalized()).toRotationMatrix();
+      const Eigen::Vector3d camera_in_part = pose.inverse().translation();
+      EXPECT_EQ(VisibleFeatureSamples(model, camera_in_part),
+                VisibleFeatureSamples(all_faces, camera_in_part))
+          << part.name << " angle " << angle;
+      EXPECT_NEAR(ComputeLimbCoverage(options, none, model, pose).predicted_visible_mm,
+                  ComputeLimbCoverage(options, none, all_faces, pose).predicted_visible_mm,
+                  1e-9)
+          << part.name << " angle " << angle;
+    }
+  }
+  // The catalogue's meshes are closed and wound outwards, so the faster test is the one used.
+  EXPECT_EQ(closed, static_cast<int>(Catalogue().size()));
+}
+
 // What stereo makes of a cylinder (Ø20 × 60) lying on a table that the camera sees 650 mm away
 // at 30° from its normal: its two silhouette lines and its end circles seen edge-on as two
 // short lines, a 60 × 20 rectangle.

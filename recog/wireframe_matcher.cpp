@@ -375,11 +375,21 @@ namespace {
 // coverage is highest: over ± half the cylinder in 4 mm steps (the scale r), then ± 3 mm in 1 mm
 // steps about the best. For a hypothesis from one silhouette line, whose fuzzy ends fix the
 // position along the axis badly. The cylinders of a solid of revolution share its axis, so the
-// first gives the direction; its length only sets the range of the search.
-Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
-                                      const PreparedObservation& observation,
-                                      const MatcherModel& model,
-                                      const Eigen::Isometry3d& cam_from_part) {
+// first gives the direction; its length only sets the range of the search. Nothing when the
+// coarse steps' best coverage is below kSlidePruneFraction of options.min_visible_coverage.
+//
+// kSlidePruneFraction: the removal after the slide would reject such a hypothesis anyway (its
+// exact coverage at the fine best is within a few per cent of the coarse best: the fine best is
+// within 2 mm of a coarse step, and a sample moved 2 mm along the axis stays within r = 4 mm of
+// what supported it); the margin of one half covers the coarse steps' approximate
+// self-occlusion. Most single-limb hypotheses (lines that are no silhouette of the part) end
+// here, before the fine steps' self-occlusion and the removal's two coverages.
+constexpr double kSlidePruneFraction = 0.5;
+
+std::optional<Eigen::Isometry3d> SlideToBestCoverage(const MatcherOptions& options,
+                                                     const PreparedObservation& observation,
+                                                     const MatcherModel& model,
+                                                     const Eigen::Isometry3d& cam_from_part) {
   const ModelCylinder& cylinder = model.cylinders.front();
   const Eigen::Vector3d axis = cam_from_part.linear() * cylinder.axis;
   double best = -1.0;
@@ -406,6 +416,7 @@ Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
   const std::vector<const FeatureSample*> visible = visible_at(0.0);
   const int coarse = static_cast<int>(0.5 * cylinder.length_mm / 4.0);
   for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step, &visible);
+  if (best < kSlidePruneFraction * options.min_visible_coverage) return std::nullopt;
   const double centre_mm = best_shift_mm;
   const std::vector<const FeatureSample*> visible_at_centre =
       centre_mm == 0.0 ? visible : visible_at(centre_mm);
@@ -468,6 +479,7 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
   for (int round = 0; round < options.refinement_rounds; ++round) {
     stage = Clock::now();
     std::vector<char> failed(candidates.size(), 0);
+    std::vector<char> low_coverage(candidates.size(), 0);
     std::fill(unchanged.begin(), unchanged.end(), 0);
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
@@ -486,8 +498,13 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
               c.match.matched_edges >= 1 && !model.cylinders.empty())) {
           failed[i] = 1;
         } else if (round == 0 && options.min_visible_coverage > 0.0) {
-          c.hypothesis.cam_from_part =
+          const std::optional<Eigen::Isometry3d> slid =
               SlideToBestCoverage(options, observation, model, c.hypothesis.cam_from_part);
+          if (!slid) {
+            low_coverage[i] = 1;
+            return;
+          }
+          c.hypothesis.cam_from_part = *slid;
           c.coverage.reset();
           c.poor_outline.reset();
         } else {
@@ -503,6 +520,9 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
       if (failed[i]) {
         candidates[i].alive = false;
         ++stats.rejected_refinement;
+      } else if (low_coverage[i]) {
+        candidates[i].alive = false;
+        ++stats.rejected_coverage;
       }
     }
     test_all(/*resolve_rotation=*/false);

@@ -70,6 +70,14 @@ TEST(VisibleCoverage, TheOwnMeshHidesTheBackEdgesOfABlock) {
               1e-6);
 }
 
+// Indices into model.samples of `samples` (pointers into it).
+std::vector<long> SampleIndices(const MatcherModel& model,
+                                const std::vector<const FeatureSample*>& samples) {
+  std::vector<long> indices;
+  for (const FeatureSample* sample : samples) indices.push_back(sample - model.samples.data());
+  return indices;
+}
+
 // MatcherModel::mesh_closed_outward: skipping the faces turned away from the camera changes no
 // sample's visibility, for every catalogue part from several directions.
 TEST(VisibleCoverage, SkippingBackFacesOfAClosedMeshHidesTheSameSamples) {
@@ -87,8 +95,8 @@ TEST(VisibleCoverage, SkippingBackFacesOfAClosedMeshHidesTheSameSamples) {
           pose.linear() *
           Eigen::AngleAxisd(angle, Eigen::Vector3d(1.0, 2.0, 0.5).normalized()).toRotationMatrix();
       const Eigen::Vector3d camera_in_part = pose.inverse().translation();
-      EXPECT_EQ(VisibleFeatureSamples(model, camera_in_part),
-                VisibleFeatureSamples(all_faces, camera_in_part))
+      EXPECT_EQ(SampleIndices(model, VisibleFeatureSamples(model, camera_in_part)),
+                SampleIndices(all_faces, VisibleFeatureSamples(all_faces, camera_in_part)))
           << part.name << " angle " << angle;
       EXPECT_NEAR(ComputeLimbCoverage(options, none, model, pose).predicted_visible_mm,
                   ComputeLimbCoverage(options, none, all_faces, pose).predicted_visible_mm,

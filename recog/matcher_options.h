@@ -39,10 +39,11 @@ struct MatcherOptions {
   // single_limb_max_depth_offset_mm of the predicted silhouette line, and be at least
   // single_limb_min_length_fraction of the cylinder long (shorter fragments of horizontal edges
   // gave many hypotheses, each swept along its axis in refinement, for nothing). Default false:
-  // on the default 56-pair dataset it gained one right part (47 → 48 correct, no more wrong), on
-  // thesis56 four right parts but two wrong ones (31/6/19 → 35/8/14 correct/incorrect/none),
-  // and it costs 2-3× the matching time. Then 0.15 rad; 10 mm (the depth error of a 40 mm line
-  // at 650 mm is a few mm); 0.5.
+  // on run_s6 (56 pairs) it gives 47/2/7 correct/incorrect/none against 45/5/6, on thesis56
+  // 35/3/18 against 32/3/21, and it costs 1.6-1.9× the default's matching time (mean 16-19 ms
+  // against 9-12 ms per pair; the axial slide's pruning and merging in recog/wireframe_matcher.cpp
+  // brought it down from 5-7×). Then 0.15 rad; 10 mm (the depth error of a 40 mm line at 650 mm
+  // is a few mm); 0.5.
   bool single_limb_hypotheses = false;
   double single_limb_max_tilt_rad = 0.15;
   double single_limb_max_depth_offset_mm = 10.0;

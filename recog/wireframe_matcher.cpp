@@ -386,10 +386,16 @@ namespace {
 // here, before the fine steps' self-occlusion and the removal's two coverages.
 constexpr double kSlidePruneFraction = 0.5;
 
+//
+// `low_shift_mm`, `high_shift_mm`: the range of the coarse steps (the 4 mm steps from 0 that lie
+// in it); ∓ half the cylinder for one hypothesis, the union of those of a group of hypotheses
+// on the same axis line (SlideGroups).
 std::optional<Eigen::Isometry3d> SlideToBestCoverage(const MatcherOptions& options,
                                                      const PreparedObservation& observation,
                                                      const MatcherModel& model,
-                                                     const Eigen::Isometry3d& cam_from_part) {
+                                                     const Eigen::Isometry3d& cam_from_part,
+                                                     double low_shift_mm,
+                                                     double high_shift_mm) {
   const ModelCylinder& cylinder = model.cylinders.front();
   const Eigen::Vector3d axis = cam_from_part.linear() * cylinder.axis;
   double best = -1.0;
@@ -414,8 +420,9 @@ std::optional<Eigen::Isometry3d> SlideToBestCoverage(const MatcherOptions& optio
     return VisibleFeatureSamples(model, shifted.inverse().translation());
   };
   const std::vector<const FeatureSample*> visible = visible_at(0.0);
-  const int coarse = static_cast<int>(0.5 * cylinder.length_mm / 4.0);
-  for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step, &visible);
+  const int first_step = -static_cast<int>(-low_shift_mm / 4.0);
+  const int last_step = static_cast<int>(high_shift_mm / 4.0);
+  for (int step = first_step; step <= last_step; ++step) try_shift(4.0 * step, &visible);
   if (best < kSlidePruneFraction * options.min_visible_coverage) return std::nullopt;
   const double centre_mm = best_shift_mm;
   const std::vector<const FeatureSample*> visible_at_centre =
@@ -427,6 +434,45 @@ std::optional<Eigen::Isometry3d> SlideToBestCoverage(const MatcherOptions& optio
   Eigen::Isometry3d slid = cam_from_part;
   slid.translation() += best_shift_mm * axis;
   return slid;
+}
+
+// The single-limb hypotheses to slide (indices into `candidates`) in groups that differ only by
+// a shift along their common axis: the same model and rotation, translations apart along the
+// axis of its first cylinder (AddCylinderHypotheses places a short line's cylinder centred on
+// it and flush with either end). Their slides would search overlapping ranges of one line for
+// the same pose; one slide of the first over the union of the ranges replaces them. Each group
+// is listed with the shift of every member from the first, mm.
+struct SlideGroup {
+  std::vector<size_t> members;
+  std::vector<double> shifts_mm;
+};
+
+std::vector<SlideGroup> SlideGroups(const std::vector<Candidate>& candidates,
+                                    const std::vector<MatcherModel>& models,
+                                    const std::vector<size_t>& to_slide) {
+  std::vector<SlideGroup> groups;
+  for (const size_t i : to_slide) {
+    const Hypothesis& h = candidates[i].hypothesis;
+    const Eigen::Vector3d axis = h.cam_from_part.linear() * models[h.model].cylinders.front().axis;
+    bool placed = false;
+    for (SlideGroup& group : groups) {
+      const Hypothesis& first = candidates[group.members.front()].hypothesis;
+      if (first.model != h.model ||
+          !first.cam_from_part.linear().isApprox(h.cam_from_part.linear(), 1e-12)) {
+        continue;
+      }
+      const Eigen::Vector3d offset =
+          h.cam_from_part.translation() - first.cam_from_part.translation();
+      const double along_mm = offset.dot(axis);
+      if ((offset - along_mm * axis).norm() > 1e-6) continue;
+      group.members.push_back(i);
+      group.shifts_mm.push_back(along_mm);
+      placed = true;
+      break;
+    }
+    if (!placed) groups.push_back({{i}, {0.0}});
+  }
+  return groups;
 }
 
 std::vector<Candidate> RunPass(const MatcherOptions& options,
@@ -480,6 +526,8 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
     stage = Clock::now();
     std::vector<char> failed(candidates.size(), 0);
     std::vector<char> low_coverage(candidates.size(), 0);
+    std::vector<char> to_slide(candidates.size(), 0);
+    std::vector<char> merged(candidates.size(), 0);
     std::fill(unchanged.begin(), unchanged.end(), 0);
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
@@ -498,15 +546,7 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
               c.match.matched_edges >= 1 && !model.cylinders.empty())) {
           failed[i] = 1;
         } else if (round == 0 && options.min_visible_coverage > 0.0) {
-          const std::optional<Eigen::Isometry3d> slid =
-              SlideToBestCoverage(options, observation, model, c.hypothesis.cam_from_part);
-          if (!slid) {
-            low_coverage[i] = 1;
-            return;
-          }
-          c.hypothesis.cam_from_part = *slid;
-          c.coverage.reset();
-          c.poor_outline.reset();
+          to_slide[i] = 1;  // below, in SlideGroups
         } else {
           unchanged[i] = 1;  // its match and removal verdicts stay as they are
         }
@@ -516,8 +556,34 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
       c.coverage.reset();  // the pose changes
       c.poor_outline.reset();
     });
+    std::vector<size_t> slide_list;
     for (size_t i = 0; i < candidates.size(); ++i) {
-      if (failed[i]) {
+      if (to_slide[i]) slide_list.push_back(i);
+    }
+    const std::vector<SlideGroup> groups = SlideGroups(candidates, models, slide_list);
+    ForEachHypothesis(options.num_threads, groups.size(), [&](size_t g) {
+      const SlideGroup& group = groups[g];
+      const size_t first = group.members.front();
+      Candidate& c = candidates[first];
+      const MatcherModel& model = models[c.hypothesis.model];
+      const double half_mm = 0.5 * model.cylinders.front().length_mm;
+      const auto [low, high] = std::minmax_element(group.shifts_mm.begin(), group.shifts_mm.end());
+      const std::optional<Eigen::Isometry3d> slid = SlideToBestCoverage(
+          options, observation, model, c.hypothesis.cam_from_part, *low - half_mm, *high + half_mm);
+      if (!slid) {
+        low_coverage[first] = 1;  // each group writes the slots of its own members
+      } else {
+        c.hypothesis.cam_from_part = *slid;
+        c.coverage.reset();
+        c.poor_outline.reset();
+      }
+      for (size_t m = 1; m < group.members.size(); ++m) merged[group.members[m]] = 1;
+    });
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (merged[i]) {
+        candidates[i].alive = false;
+        ++stats.merged_single_limb;
+      } else if (failed[i]) {
         candidates[i].alive = false;
         ++stats.rejected_refinement;
       } else if (low_coverage[i]) {
@@ -713,10 +779,11 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << stats.rejected_conflict << ", refinement " << stats.rejected_refinement
             << ", rigidity " << stats.rejected_rigidity << ", second best "
             << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
-            << ", silhouette only " << stats.rejected_silhouette << "; accepted " << stats.accepted
-            << "; times generation " << stats.generation_s << " s, testing " << stats.testing_s
-            << " s, refinement " << stats.refinement_s << " s, removal " << stats.removal_s
-            << " s, total " << stats.total_s << " s}";
+            << ", silhouette only " << stats.rejected_silhouette << ", merged single-limb "
+            << stats.merged_single_limb << "; accepted " << stats.accepted << "; times generation "
+            << stats.generation_s << " s, testing " << stats.testing_s << " s, refinement "
+            << stats.refinement_s << " s, removal " << stats.removal_s << " s, total "
+            << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

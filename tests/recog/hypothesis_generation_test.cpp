@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "cad/part_catalogue.h"
 #include "recog/symmetric_pose.h"
@@ -226,15 +228,17 @@ TEST(HypothesisGeneration, OneSilhouetteLineGivesNothingWithoutTheTableOrTheOpti
             1.0);
 }
 
-// The lying cylinder of OneLimbLine with that line's ends moved `shift_mm` along it (its fuzzy
-// ends: the generated hypothesis is off along the axis) and the model's circles observed.
+// The lying cylinder of OneLimbLine with that line cut to its first `keep_fraction` and its ends
+// moved `shift_mm` along it (its fuzzy ends: the generated hypotheses are off along the axis),
+// and the model's circles observed.
 ObservedWireframe OneShiftedLimbLineAndTheCircles(const std::string& name,
                                                   double yaw,
-                                                  double shift_mm) {
+                                                  double shift_mm,
+                                                  double keep_fraction) {
   ObservedWireframe observed = OneLimbLine(name, yaw, 0, 0.0);
-  const Eigen::Vector3d along =
-      (observed.vertices_mm[1] - observed.vertices_mm[0]).normalized() * shift_mm;
-  for (Eigen::Vector3d& v : observed.vertices_mm) v += along;
+  const Eigen::Vector3d line = observed.vertices_mm[1] - observed.vertices_mm[0];
+  observed.vertices_mm[1] = observed.vertices_mm[0] + keep_fraction * line;
+  for (Eigen::Vector3d& v : observed.vertices_mm) v += shift_mm * line.normalized();
   const Eigen::Isometry3d cam_from_part = CamFromLyingCylinder(name, yaw);
   for (const cad::Circle3d& circle : Models()[ModelIndex(name)].wireframe.circles) {
     observed.circles.push_back({{cam_from_part * circle.centre_mm,
@@ -249,11 +253,17 @@ ObservedWireframe OneShiftedLimbLineAndTheCircles(const std::string& name,
 
 // The single-limb hypotheses through the whole matcher: no start feature but the one line (s3
 // and s5 off, so the circles are evidence only), its hypothesis slid along the axis in the first
-// refinement round and kept, with its removal verdicts, over the rounds that leave it as it is.
+// refinement round (for a short line, the three placements along it in one slide) and kept,
+// with its removal verdicts, over the rounds that leave it as it is. Would fail if the slide's
+// pruning (kSlidePruneFraction), the merging of the placements or the kept verdicts dropped
+// the right hypothesis.
 TEST(WireframeMatcher, SingleLimbHypothesisIsSlidToTheTruthAndAccepted) {
   const TablePlane table = TableInCamera(CamFromWorld());
-  for (const double shift_mm : {0.0, 6.0, -9.0}) {
-    const ObservedWireframe observed = OneShiftedLimbLineAndTheCircles("long_shaft", 0.7, shift_mm);
+  for (const auto& [shift_mm, keep_fraction] : std::vector<std::pair<double, double>>{
+           {0.0, 1.0}, {6.0, 1.0}, {-9.0, 1.0}, {0.0, 0.6}, {5.0, 0.7}}) {
+    SCOPED_TRACE(::testing::Message() << "shift " << shift_mm << " keep " << keep_fraction);
+    const ObservedWireframe observed =
+        OneShiftedLimbLineAndTheCircles("long_shaft", 0.7, shift_mm, keep_fraction);
     const Eigen::Isometry3d truth = CamFromLyingCylinder("long_shaft", 0.7);
     MatcherOptions options{.use_s3 = false, .single_limb_hypotheses = true};
     const MatcherResult result = WireframeMatcher(options, Models()).Match(observed, table);
@@ -261,7 +271,11 @@ TEST(WireframeMatcher, SingleLimbHypothesisIsSlidToTheTruthAndAccepted) {
     const auto found = std::find_if(result.parts.begin(),
                                     result.parts.end(),
                                     [&](const MatchedPart& part) { return part.model == model; });
-    ASSERT_NE(found, result.parts.end()) << "shift " << shift_mm << ": " << result.stats;
+    ASSERT_NE(found, result.parts.end()) << result.stats;
+    // A short line gives three placements along it in each direction, slid as one.
+    if (keep_fraction < 1.0) {
+      EXPECT_GT(result.stats.merged_single_limb, 0) << result.stats;
+    }
     const PoseDifference difference =
         MinimalPoseDifference(Models()[model].wireframe.symmetries, found->cam_from_part, truth);
     EXPECT_LT(difference.translation_mm, 1.5) << "shift " << shift_mm << ": " << *found;

@@ -371,6 +371,23 @@ namespace {
 
 // One pass of Fig. 5-3 on `observed`: generation, testing, removal, refinement with removal.
 // Returns the surviving hypotheses (evidence indexed by `observed`'s features).
+// SlideToBestCoverage rejects a hypothesis whose best coarse-step coverage is below
+// kSlidePruneFraction of options.min_visible_coverage: the removal after the slide would reject
+// such a hypothesis anyway (its exact coverage at the fine best is within a few per cent of the
+// coarse best: the fine best is within 2 mm of a coarse step, and a sample moved 2 mm along the
+// axis stays within r = 4 mm of what supported it); the margin of one half covers the coarse steps'
+// approximate self-occlusion. Most single-limb hypotheses (lines that are no silhouette of the
+// part) end here, before the fine steps' self-occlusion and the removal's two coverages.
+constexpr double kSlidePruneFraction = 0.5;
+
+// What SlideToBestCoverage gives.
+struct SlideResult {
+  Eigen::Isometry3d cam_from_part;
+  // VisibleCoverage::Fraction at cam_from_part when the slide computed it exactly (the best of
+  // the fine steps is their centre, whose self-occlusion they use).
+  std::optional<double> coverage;
+};
+
 // `cam_from_part` moved along the axis of the model's first cylinder to where the visible-feature
 // coverage is highest: over ± half the cylinder in 4 mm steps (the scale r), then ± 3 mm in 1 mm
 // steps about the best. For a hypothesis from one silhouette line, whose fuzzy ends fix the
@@ -378,24 +395,15 @@ namespace {
 // first gives the direction; its length only sets the range of the search. Nothing when the
 // coarse steps' best coverage is below kSlidePruneFraction of options.min_visible_coverage.
 //
-// kSlidePruneFraction: the removal after the slide would reject such a hypothesis anyway (its
-// exact coverage at the fine best is within a few per cent of the coarse best: the fine best is
-// within 2 mm of a coarse step, and a sample moved 2 mm along the axis stays within r = 4 mm of
-// what supported it); the margin of one half covers the coarse steps' approximate
-// self-occlusion. Most single-limb hypotheses (lines that are no silhouette of the part) end
-// here, before the fine steps' self-occlusion and the removal's two coverages.
-constexpr double kSlidePruneFraction = 0.5;
-
-//
 // `low_shift_mm`, `high_shift_mm`: the range of the coarse steps (the 4 mm steps from 0 that lie
 // in it); ∓ half the cylinder for one hypothesis, the union of those of a group of hypotheses
 // on the same axis line (SlideGroups).
-std::optional<Eigen::Isometry3d> SlideToBestCoverage(const MatcherOptions& options,
-                                                     const PreparedObservation& observation,
-                                                     const MatcherModel& model,
-                                                     const Eigen::Isometry3d& cam_from_part,
-                                                     double low_shift_mm,
-                                                     double high_shift_mm) {
+std::optional<SlideResult> SlideToBestCoverage(const MatcherOptions& options,
+                                               const PreparedObservation& observation,
+                                               const MatcherModel& model,
+                                               const Eigen::Isometry3d& cam_from_part,
+                                               double low_shift_mm,
+                                               double high_shift_mm) {
   const ModelCylinder& cylinder = model.cylinders.front();
   const Eigen::Vector3d axis = cam_from_part.linear() * cylinder.axis;
   double best = -1.0;
@@ -431,8 +439,9 @@ std::optional<Eigen::Isometry3d> SlideToBestCoverage(const MatcherOptions& optio
   for (const double fine : {0.0, -3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) {
     try_shift(centre_mm + fine, &visible_at_centre);
   }
-  Eigen::Isometry3d slid = cam_from_part;
-  slid.translation() += best_shift_mm * axis;
+  SlideResult slid{cam_from_part, std::nullopt};
+  slid.cam_from_part.translation() += best_shift_mm * axis;
+  if (best_shift_mm == centre_mm) slid.coverage = best;
   return slid;
 }
 
@@ -568,13 +577,13 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
       const MatcherModel& model = models[c.hypothesis.model];
       const double half_mm = 0.5 * model.cylinders.front().length_mm;
       const auto [low, high] = std::minmax_element(group.shifts_mm.begin(), group.shifts_mm.end());
-      const std::optional<Eigen::Isometry3d> slid = SlideToBestCoverage(
+      const std::optional<SlideResult> slid = SlideToBestCoverage(
           options, observation, model, c.hypothesis.cam_from_part, *low - half_mm, *high + half_mm);
       if (!slid) {
         low_coverage[first] = 1;  // each group writes the slots of its own members
       } else {
-        c.hypothesis.cam_from_part = *slid;
-        c.coverage.reset();
+        c.hypothesis.cam_from_part = slid->cam_from_part;
+        c.coverage = slid->coverage;  // as ComputeVisibleCoverage there, or to be computed
         c.poor_outline.reset();
       }
       for (size_t m = 1; m < group.members.size(); ++m) merged[group.members[m]] = 1;

@@ -53,17 +53,22 @@ double SharedEvidence(const HypothesisMatch& a, const HypothesisMatch& b) {
 // of its cylinders alone and observed lines run along too little of the outline its pose
 // predicts (two limbs fit any solid of revolution of their radius; where its outline goes on
 // past the observed lines, it is another one).
+bool SilhouetteOnly(const MatcherOptions& options, const HypothesisMatch& match) {
+  return options.min_silhouette_coverage > 0.0 && match.matched_circles == 0 &&
+         match.limb_support_mm >= options.silhouette_only_fraction * match.support_mm;
+}
+
+// `limb_coverage`: ComputeLimbCoverage at `cam_from_part` when the caller has it already.
 bool PoorSilhouetteOnly(const MatcherOptions& options,
                         const PreparedObservation& observation,
                         const MatcherModel& model,
                         const Eigen::Isometry3d& cam_from_part,
-                        const HypothesisMatch& match) {
-  if (options.min_silhouette_coverage <= 0.0 || match.matched_circles > 0 ||
-      match.limb_support_mm < options.silhouette_only_fraction * match.support_mm) {
-    return false;
-  }
-  return ComputeLimbCoverage(options, observation, model, cam_from_part).Fraction() <
-         options.min_silhouette_coverage;
+                        const HypothesisMatch& match,
+                        const std::optional<VisibleCoverage>& limb_coverage = std::nullopt) {
+  if (!SilhouetteOnly(options, match)) return false;
+  return (limb_coverage ? *limb_coverage
+                        : ComputeLimbCoverage(options, observation, model, cam_from_part))
+             .Fraction() < options.min_silhouette_coverage;
 }
 
 // The state of one hypothesis through the testing stages.
@@ -74,6 +79,10 @@ struct Candidate {
   double rival_support_mm = 0.0;  // best conflicting hypothesis of another model (§7.6.4)
   // VisibleCoverage::Fraction at the current pose, when the coverage check computed it.
   std::optional<double> coverage;
+  // PoorSilhouetteOnly at the current pose and match, when the removal computed it. Both are
+  // kept over a refinement round that leaves the pose as it is (a single-limb hypothesis after
+  // its axial slide): the match, and so the verdicts, are then the same.
+  std::optional<bool> poor_outline;
 };
 
 class Removal {
@@ -108,15 +117,21 @@ class Removal {
     // solid of revolution seen by its silhouette lines alone, min_silhouette_coverage) as more
     // bad-match criteria, so that a hypothesis predicting many unobserved edges is gone before
     // it can win a conflict against the right one on its support (eq. 84).
-    std::vector<char> poor_outline(candidates.size(), 0);
+    // The silhouette check first, here and on acceptance (WireframeMatcher::Match): it is the
+    // cheaper one (only hypotheses seen by silhouette lines alone), and a hypothesis failing
+    // both is counted as rejected_silhouette either way.
     ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
-      const Candidate& c = candidates[i];
-      if (!c.alive) return;
-      poor_outline[i] = PoorSilhouetteOnly(
-          options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part, c.match);
+      Candidate& c = candidates[i];
+      if (!c.alive || c.poor_outline) return;
+      c.poor_outline = PoorSilhouetteOnly(  // each i writes its own slot
+          options_,
+          observation_,
+          models_[c.hypothesis.model],
+          c.hypothesis.cam_from_part,
+          c.match);
     });
     for (size_t i = 0; i < candidates.size(); ++i) {
-      if (poor_outline[i]) {
+      if (candidates[i].alive && *candidates[i].poor_outline) {
         candidates[i].alive = false;
         ++stats_.rejected_silhouette;
       }
@@ -124,14 +139,15 @@ class Removal {
     if (options_.min_visible_coverage > 0.0) {
       std::vector<char> low(candidates.size(), 0);
       ForEachHypothesis(options_.num_threads, candidates.size(), [&](size_t i) {
-        const Candidate& c = candidates[i];
+        Candidate& c = candidates[i];
         if (!c.alive) return;
-        const double fraction =
-            ComputeVisibleCoverage(
-                options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
-                .Fraction();
-        candidates[i].coverage = fraction;  // each i writes its own slot
-        low[i] = fraction < options_.min_visible_coverage;
+        if (!c.coverage) {
+          c.coverage =  // each i writes its own slot
+              ComputeVisibleCoverage(
+                  options_, observation_, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
+                  .Fraction();
+        }
+        low[i] = *c.coverage < options_.min_visible_coverage;
       });
       for (size_t i = 0; i < candidates.size(); ++i) {
         if (low[i]) {
@@ -355,15 +371,39 @@ namespace {
 
 // One pass of Fig. 5-3 on `observed`: generation, testing, removal, refinement with removal.
 // Returns the surviving hypotheses (evidence indexed by `observed`'s features).
+// SlideToBestCoverage rejects a hypothesis whose best coarse-step coverage is below
+// kSlidePruneFraction of options.min_visible_coverage: the removal after the slide would reject
+// such a hypothesis anyway (its exact coverage at the fine best is within a few per cent of the
+// coarse best: the fine best is within 2 mm of a coarse step, and a sample moved 2 mm along the
+// axis stays within r = 4 mm of what supported it); the margin of one half covers the coarse steps'
+// approximate self-occlusion. Most single-limb hypotheses (lines that are no silhouette of the
+// part) end here, before the fine steps' self-occlusion and the removal's two coverages.
+constexpr double kSlidePruneFraction = 0.5;
+
+// What SlideToBestCoverage gives.
+struct SlideResult {
+  Eigen::Isometry3d cam_from_part;
+  // VisibleCoverage::Fraction at cam_from_part when the slide computed it exactly (the best of
+  // the fine steps is their centre, whose self-occlusion they use).
+  std::optional<double> coverage;
+};
+
 // `cam_from_part` moved along the axis of the model's first cylinder to where the visible-feature
 // coverage is highest: over ± half the cylinder in 4 mm steps (the scale r), then ± 3 mm in 1 mm
 // steps about the best. For a hypothesis from one silhouette line, whose fuzzy ends fix the
 // position along the axis badly. The cylinders of a solid of revolution share its axis, so the
-// first gives the direction; its length only sets the range of the search.
-Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
-                                      const PreparedObservation& observation,
-                                      const MatcherModel& model,
-                                      const Eigen::Isometry3d& cam_from_part) {
+// first gives the direction; its length only sets the range of the search. Nothing when the
+// coarse steps' best coverage is below kSlidePruneFraction of options.min_visible_coverage.
+//
+// `low_shift_mm`, `high_shift_mm`: the range of the coarse steps (the 4 mm steps from 0 that lie
+// in it); ∓ half the cylinder for one hypothesis, the union of those of a group of hypotheses
+// on the same axis line (SlideGroups).
+std::optional<SlideResult> SlideToBestCoverage(const MatcherOptions& options,
+                                               const PreparedObservation& observation,
+                                               const MatcherModel& model,
+                                               const Eigen::Isometry3d& cam_from_part,
+                                               double low_shift_mm,
+                                               double high_shift_mm) {
   const ModelCylinder& cylinder = model.cylinders.front();
   const Eigen::Vector3d axis = cam_from_part.linear() * cylinder.axis;
   double best = -1.0;
@@ -371,9 +411,7 @@ Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
   const auto try_shift = [&](double shift_mm, const std::vector<const FeatureSample*>* visible) {
     Eigen::Isometry3d shifted = cam_from_part;
     shifted.translation() += shift_mm * axis;
-    const double fraction = (visible ? CoverageOfSamples(options, observation, *visible, shifted)
-                                     : ComputeVisibleCoverage(options, observation, model, shifted))
-                                .Fraction();
+    const double fraction = CoverageOfSamples(options, observation, *visible, shifted).Fraction();
     if (fraction > best) {
       best = fraction;
       best_shift_mm = shift_mm;
@@ -382,19 +420,68 @@ Eigen::Isometry3d SlideToBestCoverage(const MatcherOptions& options,
   // The coarse steps reuse the self-occlusion of the unshifted pose: a shift of at most half the
   // part changes the view of it by a few degrees (the camera is ~0.6 m away), which moves few
   // samples across the part's own outline, and the visibility test is nearly all the cost. The
-  // fine steps, and the coverage the pose is finally tested with, are exact.
-  const std::vector<const FeatureSample*> visible =
-      VisibleFeatureSamples(model, cam_from_part.inverse().translation());
-  const int coarse = static_cast<int>(0.5 * cylinder.length_mm / 4.0);
-  for (int step = -coarse; step <= coarse; ++step) try_shift(4.0 * step, &visible);
+  // fine steps reuse that of the coarse best (a shift of <= 3 mm turns the view by < 0.3 deg);
+  // the coverage the pose is finally tested with (the removal's) is exact.
+  const auto visible_at = [&](double shift_mm) {
+    Eigen::Isometry3d shifted = cam_from_part;
+    shifted.translation() += shift_mm * axis;
+    return VisibleFeatureSamples(model, shifted.inverse().translation());
+  };
+  const std::vector<const FeatureSample*> visible = visible_at(0.0);
+  const int first_step = -static_cast<int>(-low_shift_mm / 4.0);
+  const int last_step = static_cast<int>(high_shift_mm / 4.0);
+  for (int step = first_step; step <= last_step; ++step) try_shift(4.0 * step, &visible);
+  if (best < kSlidePruneFraction * options.min_visible_coverage) return std::nullopt;
   const double centre_mm = best_shift_mm;
-  best = -1.0;  // the exact coverage at the coarse best competes with the fine steps
+  const std::vector<const FeatureSample*> visible_at_centre =
+      centre_mm == 0.0 ? visible : visible_at(centre_mm);
+  best = -1.0;  // the coarse best competes with the fine steps on the same samples
   for (const double fine : {0.0, -3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) {
-    try_shift(centre_mm + fine, nullptr);
+    try_shift(centre_mm + fine, &visible_at_centre);
   }
-  Eigen::Isometry3d slid = cam_from_part;
-  slid.translation() += best_shift_mm * axis;
+  SlideResult slid{cam_from_part, std::nullopt};
+  slid.cam_from_part.translation() += best_shift_mm * axis;
+  if (best_shift_mm == centre_mm) slid.coverage = best;
   return slid;
+}
+
+// The single-limb hypotheses to slide (indices into `candidates`) in groups that differ only by
+// a shift along their common axis: the same model and rotation, translations apart along the
+// axis of its first cylinder (AddCylinderHypotheses places a short line's cylinder centred on
+// it and flush with either end). Their slides would search overlapping ranges of one line for
+// the same pose; one slide of the first over the union of the ranges replaces them. Each group
+// is listed with the shift of every member from the first, mm.
+struct SlideGroup {
+  std::vector<size_t> members;
+  std::vector<double> shifts_mm;
+};
+
+std::vector<SlideGroup> SlideGroups(const std::vector<Candidate>& candidates,
+                                    const std::vector<MatcherModel>& models,
+                                    const std::vector<size_t>& to_slide) {
+  std::vector<SlideGroup> groups;
+  for (const size_t i : to_slide) {
+    const Hypothesis& h = candidates[i].hypothesis;
+    const Eigen::Vector3d axis = h.cam_from_part.linear() * models[h.model].cylinders.front().axis;
+    bool placed = false;
+    for (SlideGroup& group : groups) {
+      const Hypothesis& first = candidates[group.members.front()].hypothesis;
+      if (first.model != h.model ||
+          !first.cam_from_part.linear().isApprox(h.cam_from_part.linear(), 1e-12)) {
+        continue;
+      }
+      const Eigen::Vector3d offset =
+          h.cam_from_part.translation() - first.cam_from_part.translation();
+      const double along_mm = offset.dot(axis);
+      if ((offset - along_mm * axis).norm() > 1e-6) continue;
+      group.members.push_back(i);
+      group.shifts_mm.push_back(along_mm);
+      placed = true;
+      break;
+    }
+    if (!placed) groups.push_back({{i}, {0.0}});
+  }
+  return groups;
 }
 
 std::vector<Candidate> RunPass(const MatcherOptions& options,
@@ -420,12 +507,14 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
   std::vector<Candidate> candidates;
   candidates.reserve(generation.hypotheses.size());
   for (const Hypothesis& h : generation.hypotheses)
-    candidates.push_back({h, {}, true, 0.0, std::nullopt});
+    candidates.push_back({h, {}, true, 0.0, std::nullopt, std::nullopt});
   std::vector<int> tests(candidates.size(), 0);
+  // Set in a refinement round for the candidates whose pose it left as it was.
+  std::vector<char> unchanged(candidates.size(), 0);
   const auto test_all = [&](bool resolve_rotation) {
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
-      if (!c.alive) return;
+      if (!c.alive || unchanged[i]) return;  // the same pose gives the same match
       tests[i] += TestCandidate(
           options, observation, models[c.hypothesis.model], table_in_cam, resolve_rotation, c);
     });
@@ -445,10 +534,13 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
   for (int round = 0; round < options.refinement_rounds; ++round) {
     stage = Clock::now();
     std::vector<char> failed(candidates.size(), 0);
+    std::vector<char> low_coverage(candidates.size(), 0);
+    std::vector<char> to_slide(candidates.size(), 0);
+    std::vector<char> merged(candidates.size(), 0);
+    std::fill(unchanged.begin(), unchanged.end(), 0);
     ForEachHypothesis(options.num_threads, candidates.size(), [&](size_t i) {
       Candidate& c = candidates[i];
       if (!c.alive) return;
-      c.coverage.reset();  // the pose changes
       const std::optional<RigidFitResult> fit =
           FitRigidTransform(c.match.model_points_mm, c.match.observed_points_mm, c.match.weights);
       if (!fit) {
@@ -463,17 +555,49 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
               c.match.matched_edges >= 1 && !model.cylinders.empty())) {
           failed[i] = 1;
         } else if (round == 0 && options.min_visible_coverage > 0.0) {
-          c.hypothesis.cam_from_part =
-              SlideToBestCoverage(options, observation, model, c.hypothesis.cam_from_part);
+          to_slide[i] = 1;  // below, in SlideGroups
+        } else {
+          unchanged[i] = 1;  // its match and removal verdicts stay as they are
         }
         return;
       }
       c.hypothesis.cam_from_part = fit->target_from_source;
+      c.coverage.reset();  // the pose changes
+      c.poor_outline.reset();
+    });
+    std::vector<size_t> slide_list;
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (to_slide[i]) slide_list.push_back(i);
+    }
+    const std::vector<SlideGroup> groups = SlideGroups(candidates, models, slide_list);
+    ForEachHypothesis(options.num_threads, groups.size(), [&](size_t g) {
+      const SlideGroup& group = groups[g];
+      const size_t first = group.members.front();
+      Candidate& c = candidates[first];
+      const MatcherModel& model = models[c.hypothesis.model];
+      const double half_mm = 0.5 * model.cylinders.front().length_mm;
+      const auto [low, high] = std::minmax_element(group.shifts_mm.begin(), group.shifts_mm.end());
+      const std::optional<SlideResult> slid = SlideToBestCoverage(
+          options, observation, model, c.hypothesis.cam_from_part, *low - half_mm, *high + half_mm);
+      if (!slid) {
+        low_coverage[first] = 1;  // each group writes the slots of its own members
+      } else {
+        c.hypothesis.cam_from_part = slid->cam_from_part;
+        c.coverage = slid->coverage;  // as ComputeVisibleCoverage there, or to be computed
+        c.poor_outline.reset();
+      }
+      for (size_t m = 1; m < group.members.size(); ++m) merged[group.members[m]] = 1;
     });
     for (size_t i = 0; i < candidates.size(); ++i) {
-      if (failed[i]) {
+      if (merged[i]) {
+        candidates[i].alive = false;
+        ++stats.merged_single_limb;
+      } else if (failed[i]) {
         candidates[i].alive = false;
         ++stats.rejected_refinement;
+      } else if (low_coverage[i]) {
+        candidates[i].alive = false;
+        ++stats.rejected_coverage;
       }
     }
     test_all(/*resolve_rotation=*/false);
@@ -586,31 +710,29 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
   const Clock::time_point stage = Clock::now();
   const Removal removal(options_, models_, observation, table_in_cam.has_value(), stats);
   // Negative evidence before rigidity, so that a wrong part does not push out a right one.
+  // The two checks in the order of Removal::Run (silhouette first); the limb coverage is
+  // computed once, for the check or the debug log.
   for (Candidate& c : accepted) {
     if (!c.alive) continue;
-    const VisibleCoverage coverage = ComputeVisibleCoverage(
-        options_, observation, models_[c.hypothesis.model], c.hypothesis.cam_from_part);
+    const MatcherModel& model = models_[c.hypothesis.model];
+    const VisibleCoverage coverage =
+        ComputeVisibleCoverage(options_, observation, model, c.hypothesis.cam_from_part);
+    std::optional<VisibleCoverage> limb_coverage;
+    if (options_.debug || SilhouetteOnly(options_, c.match))
+      limb_coverage = ComputeLimbCoverage(options_, observation, model, c.hypothesis.cam_from_part);
     if (options_.debug) {
       std::ostringstream text;
-      text << coverage << " outline "
-           << ComputeLimbCoverage(
-                  options_, observation, models_[c.hypothesis.model], c.hypothesis.cam_from_part)
-           << "; " << c.match;
-      spdlog::info("matcher: accepted '{}' support {} mm: {}",
-                   models_[c.hypothesis.model].name,
-                   c.match.support_mm,
-                   text.str());
+      text << coverage << " outline " << *limb_coverage << "; " << c.match;
+      spdlog::info(
+          "matcher: accepted '{}' support {} mm: {}", model.name, c.match.support_mm, text.str());
     }
-    if (coverage.Fraction() < options_.min_visible_coverage) {
-      c.alive = false;
-      ++stats.rejected_coverage;
-    } else if (PoorSilhouetteOnly(options_,
-                                  observation,
-                                  models_[c.hypothesis.model],
-                                  c.hypothesis.cam_from_part,
-                                  c.match)) {
+    if (PoorSilhouetteOnly(
+            options_, observation, model, c.hypothesis.cam_from_part, c.match, limb_coverage)) {
       c.alive = false;
       ++stats.rejected_silhouette;
+    } else if (coverage.Fraction() < options_.min_visible_coverage) {
+      c.alive = false;
+      ++stats.rejected_coverage;
     }
   }
   removal.Rigidity(accepted);
@@ -666,10 +788,11 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << stats.rejected_conflict << ", refinement " << stats.rejected_refinement
             << ", rigidity " << stats.rejected_rigidity << ", second best "
             << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
-            << ", silhouette only " << stats.rejected_silhouette << "; accepted " << stats.accepted
-            << "; times generation " << stats.generation_s << " s, testing " << stats.testing_s
-            << " s, refinement " << stats.refinement_s << " s, removal " << stats.removal_s
-            << " s, total " << stats.total_s << " s}";
+            << ", silhouette only " << stats.rejected_silhouette << ", merged single-limb "
+            << stats.merged_single_limb << "; accepted " << stats.accepted << "; times generation "
+            << stats.generation_s << " s, testing " << stats.testing_s << " s, refinement "
+            << stats.refinement_s << " s, removal " << stats.removal_s << " s, total "
+            << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

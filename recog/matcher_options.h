@@ -38,13 +38,13 @@ struct MatcherOptions {
   // own depth, the least certain stereo measurement, is only checked: it must lie within
   // single_limb_max_depth_offset_mm of the predicted silhouette line, and be at least
   // single_limb_min_length_fraction of the cylinder long (shorter fragments of horizontal edges
-  // gave many hypotheses, each swept along its axis in refinement, for nothing). Default false:
-  // on run_s6 (56 pairs) it gives 47/2/7 correct/incorrect/none against 45/5/6, on thesis56
-  // 35/3/18 against 32/3/21, and it costs 1.4-1.8× the default's matching time (run_s6: mean
+  // gave many hypotheses, each swept along its axis in refinement, for nothing). Default true:
+  // on run_s6 (56 pairs) it gives 47/2/7 correct/incorrect/none against 45/5/6 without it, on
+  // thesis56 35/3/18 against 32/3/21, at 1.4-1.8x the matching time without it (run_s6: mean
   // 9-13 ms against 6-9 ms per pair; the axial slide's pruning, merging and reuse of the
-  // self-occlusion in recog/wireframe_matcher.cpp brought it down from 5-7×). Then 0.15 rad;
-  // 10 mm (the depth error of a 40 mm line at 650 mm is a few mm); 0.5.
-  bool single_limb_hypotheses = false;
+  // self-occlusion in recog/wireframe_matcher.cpp brought it down from 5-7x, which had kept it
+  // off). Then 0.15 rad; 10 mm (the depth error of a 40 mm line at 650 mm is a few mm); 0.5.
+  bool single_limb_hypotheses = true;
   double single_limb_max_tilt_rad = 0.15;
   double single_limb_max_depth_offset_mm = 10.0;
   double single_limb_min_length_fraction = 0.5;

@@ -186,6 +186,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.table_limits_in_generation = false;
     matcher_options.edges_on_circles = false;
     matcher_options.min_silhouette_coverage = 0.0;
+    matcher_options.single_limb_hypotheses = false;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -451,9 +452,11 @@ Command AddRecognizeCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   app->add_flag("--s5", options->s5, "Use start preference function s5 (line + circle)");
-  app->add_flag("--single-limb",
+  // On by default; --single-limb is kept so that earlier command lines still run.
+  app->add_flag("--single-limb,!--no-single-limb",
                 options->single_limb,
-                "Hypotheses of lying solids of revolution from one silhouette line and the table");
+                "Hypotheses of lying solids of revolution from one silhouette line and the table "
+                "(default on; --no-single-limb switches them off)");
   app->add_flag("--second-best",
                 options->second_best,
                 "Reject a best hypothesis that is not clearly "
@@ -463,7 +466,8 @@ Command AddRecognizeCommand(CLI::App& parent) {
       options->thesis_only,
       "Switch off the matcher's additions to the thesis (rotation sweep for single circles, "
       "conflicts after the first refinement, passes on unexplained features, vertex pairs, "
-      "visible-feature coverage, silhouette lines, straight edges as chords of circles)");
+      "visible-feature coverage, silhouette lines, single-limb hypotheses, straight edges as "
+      "chords of circles)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

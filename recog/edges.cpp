@@ -203,6 +203,12 @@ void EdgeOptions::Check() const {
     throw std::invalid_argument("EdgeOptions.sigma_px must be in (0, 20], got " +
                                 std::to_string(sigma_px));
   }
+  if (!(sigma_per_noise_grey >= 0.0)) {
+    throw std::invalid_argument("EdgeOptions.sigma_per_noise_grey must be >= 0");
+  }
+  if (sigma_per_noise_grey > 0.0 && !(min_sigma_px > 0.0 && min_sigma_px <= sigma_px)) {
+    throw std::invalid_argument("EdgeOptions.min_sigma_px must be in (0, sigma_px]");
+  }
   if (!(min_strength >= 0.0)) throw std::invalid_argument("EdgeOptions.min_strength < 0");
   if (structuring_element_px < 3 || structuring_element_px % 2 == 0) {
     throw std::invalid_argument("EdgeOptions.structuring_element_px must be odd and >= 3");
@@ -218,17 +224,60 @@ EdgeMap DetectEdges(const EdgeOptions& options, const cv::Mat& image) {
   if (image.empty() || image.type() != CV_8UC1) {
     throw std::invalid_argument("DetectEdges: image must be a non-empty CV_8UC1 cv::Mat");
   }
+  double noise_grey = 0.0;
+  double sigma_px = options.sigma_px;
+  if (options.sigma_per_noise_grey > 0.0 && image.rows >= 3 && image.cols >= 3) {
+    noise_grey = EstimateNoiseGrey(image);
+    sigma_px =
+        std::clamp(options.sigma_per_noise_grey * noise_grey, options.min_sigma_px, sigma_px);
+  }
   cv::Mat smoothed;
   image.convertTo(smoothed, CV_32F);
-  cv::GaussianBlur(
-      smoothed, smoothed, cv::Size(0, 0), options.sigma_px, options.sigma_px, cv::BORDER_REPLICATE);
+  cv::GaussianBlur(smoothed, smoothed, cv::Size(0, 0), sigma_px, sigma_px, cv::BORDER_REPLICATE);
+  EdgeMap edges;
   switch (options.method) {
     case EdgeMethod::kThesis:
-      return DetectThesis(options, smoothed);
+      edges = DetectThesis(options, smoothed);
+      break;
     case EdgeMethod::kCanny:
-      return DetectCanny(options, smoothed);
+      edges = DetectCanny(options, smoothed);
+      break;
+    default:
+      throw std::invalid_argument("EdgeOptions.method has an unknown value");
   }
-  throw std::invalid_argument("EdgeOptions.method has an unknown value");
+  edges.sigma_px = sigma_px;
+  edges.noise_grey = noise_grey;
+  return edges;
+}
+
+double EstimateNoiseGrey(const cv::Mat& image) {
+  if (image.type() != CV_8UC1 || image.rows < 3 || image.cols < 3) {
+    throw std::invalid_argument("EstimateNoiseGrey: image must be CV_8UC1 of at least 3 x 3");
+  }
+  // Hand-written rather than cv::filter2D + a median: the response of the integer kernel
+  // [1 −2 1; −2 4 −2; 1 −2 1] is an integer in [−2040, 2040], so a histogram of its absolute
+  // value gives the median in one pass without sorting.
+  constexpr int kMaxResponse = 8 * 255 + 1;
+  std::array<int, kMaxResponse> histogram{};
+  for (int y = 1; y + 1 < image.rows; ++y) {
+    const uchar* above = image.ptr<uchar>(y - 1);
+    const uchar* here = image.ptr<uchar>(y);
+    const uchar* below = image.ptr<uchar>(y + 1);
+    for (int x = 1; x + 1 < image.cols; ++x) {
+      const int corners = above[x - 1] + above[x + 1] + below[x - 1] + below[x + 1];
+      const int sides = above[x] + below[x] + here[x - 1] + here[x + 1];
+      const int response = corners - 2 * sides + 4 * here[x];
+      ++histogram[static_cast<size_t>(std::abs(response))];
+    }
+  }
+  const long long count = static_cast<long long>(image.rows - 2) * (image.cols - 2);
+  long long seen = 0;
+  int median = 0;
+  while (median + 1 < kMaxResponse && 2 * (seen + histogram[median]) < count) {
+    seen += histogram[median];
+    ++median;
+  }
+  return static_cast<double>(median) / (0.6745 * 6.0);
 }
 
 std::ostream& operator<<(std::ostream& os, EdgeMethod method) {

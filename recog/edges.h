@@ -2,7 +2,8 @@
 // blur-minimum morphological operator of Lee, Haralick & Shapiro, edge location by the zero
 // crossings of the nonlinear Laplacian of van Vliet, Young & Beckers, a skeleton of those, and the
 // product of strength and skeleton. The sub-pixel location of every skeleton pixel is kept for the
-// line fit (§4.3.2). Canny (OpenCV) is offered as an alternative detector.
+// line fit (§4.3.2). Canny (OpenCV) is offered as an alternative detector. The smoothing can
+// follow the image's measured noise (EdgeOptions::sigma_per_noise_grey; not in the thesis).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -19,6 +20,13 @@ struct EdgeOptions {
   EdgeMethod method = EdgeMethod::kThesis;
   // Standard deviation of the initial Gaussian smoothing, pixels (the thesis gives no value).
   double sigma_px = 1.0;
+  // Noise-adaptive smoothing (not in the thesis; off while sigma_per_noise_grey is 0): the
+  // smoothing is σ = clamp(sigma_per_noise_grey × EstimateNoiseGrey(image), min_sigma_px,
+  // sigma_px), so that a clean image keeps the edges a wide smoothing would blur (short and
+  // faint ones) and a noisy one gets the smoothing that keeps noise below the fixed thresholds
+  // T1, T2 of the chains.
+  double sigma_per_noise_grey = 0.0;  // pixels per grey level, >= 0
+  double min_sigma_px = 1.0;          // in (0, sigma_px] when sigma_per_noise_grey > 0
   // Side of the square structuring element of the min/max filters, pixels (odd, ≥ 3).
   int structuring_element_px = 3;
   // Thesis method: zero crossings whose Lee strength is at or below this are not kept, grey
@@ -44,7 +52,20 @@ struct EdgeMap {
   // CV_32FC2, grey levels per pixel: gradient (d/dx, d/dy) of the smoothed image, pointing from
   // dark to bright; chains and lines take their polarity from it.
   cv::Mat gradient;
+  // The smoothing σ used, pixels, and the image noise s.d. it was chosen by, grey levels (0 when
+  // EdgeOptions::sigma_per_noise_grey is 0 and the noise was not estimated).
+  double sigma_px = 0.0;
+  double noise_grey = 0.0;
 };
+
+// Standard deviation of the image's noise, grey levels, for an 8-bit single-channel image of at
+// least 3 × 3 pixels: Immerkær's operator (the difference of two Laplacians, which cancels any
+// locally planar intensity) with the median of its absolute response instead of the mean, so
+// that edges, which cover a small part of the image, do not count. For white Gaussian noise of
+// s.d. σ the response has s.d. 6σ and its absolute median is 0.6745 × 6σ.
+// J. Immerkær, "Fast noise variance estimation", CVIU 64(2), 1996. Throws
+// std::invalid_argument on another type or a smaller image.
+double EstimateNoiseGrey(const cv::Mat& image);
 
 // Detects edges in an 8-bit single-channel image (pixel centres at integer coordinates).
 // Throws std::invalid_argument on an empty or non-CV_8UC1 image or bad options.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "tests/recog/drawn_images.h"
@@ -114,6 +115,46 @@ TEST(DetectEdges, RejectsBadInput) {
                std::invalid_argument);
   EXPECT_THROW(DetectEdges(EdgeOptions{.structuring_element_px = 4}, cv::Mat(10, 10, CV_8U)),
                std::invalid_argument);
+}
+
+TEST(EstimateNoiseGrey, RecoversTheNoiseOfADrawnImageWithEdges) {
+  for (const double noise : {2.0, 8.0, 20.0}) {
+    DrawnImage drawn(128, 128, 90);
+    drawn.FillPolygon({{20.3, 30.1}, {100.7, 24.6}, {108.2, 90.4}, {30.5, 101.9}}, 170);
+    const cv::Mat image = drawn.Finish(0.7, noise, 11);
+    // Rounding to whole grey levels adds s.d. 0.29; the median of 15 876 responses is within a
+    // few per cent; the edges of the quadrangle (about 6 % of the responses) bias it up a little.
+    EXPECT_NEAR(EstimateNoiseGrey(image), noise, 0.1 * noise + 0.3) << noise;
+  }
+  EXPECT_LT(EstimateNoiseGrey(cv::Mat(16, 16, CV_8U, cv::Scalar(77))), 1e-12);
+  EXPECT_THROW(EstimateNoiseGrey(cv::Mat(2, 16, CV_8U, cv::Scalar(0))), std::invalid_argument);
+  EXPECT_THROW(EstimateNoiseGrey(cv::Mat(16, 16, CV_16U, cv::Scalar(0))), std::invalid_argument);
+}
+
+TEST(DetectEdges, NoiseAdaptiveSigmaFollowsTheImageNoise) {
+  EdgeOptions options;
+  options.sigma_px = 1.5;
+  options.min_sigma_px = 1.0;
+  options.sigma_per_noise_grey = 0.1;
+  const cv::Mat clean = StepImage({48.3, 47.6}, 0.3, 2.0, 3);
+  const cv::Mat noisy = StepImage({48.3, 47.6}, 0.3, 12.0, 3);
+  const EdgeMap from_clean = DetectEdges(options, clean);
+  const EdgeMap from_noisy = DetectEdges(options, noisy);
+  EXPECT_NEAR(from_clean.sigma_px, 1.0, 1e-12);  // 0.1 × about 2, clamped to min_sigma_px
+  EXPECT_NEAR(from_noisy.sigma_px, 0.1 * from_noisy.noise_grey, 1e-12);
+  EXPECT_GT(from_noisy.noise_grey, 10.0);
+  EXPECT_LT(from_noisy.noise_grey, 14.0);
+  options.sigma_per_noise_grey = 0.0;  // off: σ = sigma_px, the noise is not estimated
+  const EdgeMap fixed = DetectEdges(options, clean);
+  EXPECT_EQ(fixed.sigma_px, 1.5);
+  EXPECT_EQ(fixed.noise_grey, 0.0);
+  options.min_sigma_px = 2.0;  // above sigma_px: ignored while off, an error when on
+  EXPECT_NO_THROW(options.Check());
+  options.sigma_per_noise_grey = 0.1;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+  options.min_sigma_px = 1.0;
+  options.sigma_per_noise_grey = -0.1;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
 }
 
 }  // namespace

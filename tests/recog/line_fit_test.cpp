@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <vector>
 
+#include "recog/primitives.h"
 #include "tests/recog/drawn_images.h"
 
 namespace palletlab::recog {
@@ -190,6 +192,53 @@ TEST(BuildLineGraph, ThreeLinesTwoParallelGetTheShortLink) {
 TEST(BuildLineGraph, RejectsBadOptions) {
   EXPECT_THROW(BuildLineGraph(LineGraphOptions{.max_gap_px = 0}, {}), std::invalid_argument);
   EXPECT_THROW(FitLines(LineFitOptions{.min_pixels = 1}, {}, EdgeMap{}), std::invalid_argument);
+}
+
+// Total length of the segments whose both ends lie within `tolerance_px` of the line through `a`
+// along `direction`.
+double LengthAlong(const std::vector<LineSegment2d>& segments,
+                   const Eigen::Vector2d& a,
+                   const Eigen::Vector2d& direction,
+                   double tolerance_px) {
+  const Eigen::Vector2d normal(-direction.y(), direction.x());
+  double length = 0.0;
+  for (const LineSegment2d& s : segments) {
+    if (std::abs(normal.dot(s.start_px - a)) <= tolerance_px &&
+        std::abs(normal.dot(s.end_px - a)) <= tolerance_px) {
+      length += s.LengthPx();
+    }
+  }
+  return length;
+}
+
+TEST(FitLines, NoiseAdaptiveSmoothingKeepsBothEdgesOfANarrowGapOnACleanImage) {
+  // A dark gap 3 px wide and 40 grey levels deep (or 4 px and 30) across a face, 64 px long,
+  // under noise of s.d. 2: with the rendered-image preset (fixed σ 1.5) the two edges blur
+  // into each other and no line lies within 0.5 px of either; the noise-adaptive σ (1.0 here)
+  // finds both (the 4 px gap: its upper edge, which the fixed σ misses).
+  for (const auto& [width_px, depth_grey, both] :
+       std::vector<std::tuple<double, double, bool>>{{3.0, 40.0, true}, {4.0, 30.0, false}}) {
+    DrawnImage drawn(96, 96, 110);
+    const Eigen::Vector2d a(16, 46.3), b(80, 49.1), down(0, width_px);
+    drawn.FillPolygon({a, b, b + down, a + down}, 110 - depth_grey);
+    const cv::Mat image = drawn.Finish(0.7, 2.0, 7);
+    const Eigen::Vector2d u = (b - a).normalized();
+    PrimitiveOptions options = RenderedImagePrimitiveOptions(EdgeMethod::kThesis);
+    for (const bool adaptive : {false, true}) {
+      options.edges.sigma_per_noise_grey = adaptive ? 0.1 : 0.0;
+      const EdgeMap edges = DetectEdges(options.edges, image);
+      EXPECT_NEAR(edges.sigma_px, adaptive ? 1.0 : 1.5, 1e-12);
+      const std::vector<LineSegment2d> segments =
+          FitLines(options.lines, ExtractChains(options.chains, edges), edges);
+      const double upper = LengthAlong(segments, a, u, 0.5);
+      const double lower = LengthAlong(segments, a + down, u, 0.5);
+      SCOPED_TRACE(::testing::Message() << "gap " << width_px << " px, adaptive " << adaptive);
+      EXPECT_EQ(upper > 50.0, adaptive) << upper;
+      if (both) {
+        EXPECT_EQ(lower > 50.0, adaptive) << lower;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -51,7 +51,8 @@ struct PrimitivesCommandOptions {
   double max_line_angle_deg =
       recog::PrimitiveScoringOptions{}.max_line_angle_rad * 180.0 / std::numbers::pi;
   double min_minor_axis_px = recog::PrimitiveScoringOptions{}.min_minor_axis_px;
-  std::optional<double> weak_min_length_px;  // overrides the preset's LineFitOptions field
+  std::optional<double> weak_min_length_px;    // overrides the preset's LineFitOptions field
+  std::optional<double> sigma_per_noise_grey;  // overrides the preset's EdgeOptions field
 };
 
 // One detector run on one grey image.
@@ -352,6 +353,7 @@ void Run(const PrimitivesCommandOptions& options) {
     throw std::invalid_argument("--preset '" + options.preset + "': expected render or thesis");
   }
   if (options.weak_min_length_px) ours.lines.weak_min_length_px = *options.weak_min_length_px;
+  if (options.sigma_per_noise_grey) ours.edges.sigma_per_noise_grey = *options.sigma_per_noise_grey;
   ours.Check();
   recog::PrimitiveScoringOptions scoring;
   scoring.max_line_distance_px = options.max_line_distance_px;
@@ -659,6 +661,12 @@ Command AddPrimitivesCommand(CLI::App& parent) {
                   "Ours: keep a line of weak (hysteresis) chains alone when at least this long and "
                   "straight (recog::LineFitOptions::weak_min_length_px; < 0 off); default: the "
                   "preset's");
+  app->add_option("--sigma-per-noise-grey",
+                  options->sigma_per_noise_grey,
+                  "Ours: noise-adaptive smoothing, sigma = clamp(K x the image's noise, "
+                  "min_sigma_px, sigma_px) (recog::EdgeOptions::sigma_per_noise_grey; 0 off, "
+                  "0.1 measured); default: the preset's (off)")
+      ->check(CLI::NonNegativeNumber);
   return {app, [options] { Run(*options); }};
 }
 

@@ -203,11 +203,13 @@ void EdgeOptions::Check() const {
     throw std::invalid_argument("EdgeOptions.sigma_px must be in (0, 20], got " +
                                 std::to_string(sigma_px));
   }
-  if (!(sigma_per_noise_grey >= 0.0)) {
-    throw std::invalid_argument("EdgeOptions.sigma_per_noise_grey must be >= 0");
+  if (!(std::isfinite(sigma_per_noise_grey) && sigma_per_noise_grey >= 0.0)) {
+    throw std::invalid_argument("EdgeOptions.sigma_per_noise_grey must be finite and >= 0, got " +
+                                std::to_string(sigma_per_noise_grey));
   }
   if (sigma_per_noise_grey > 0.0 && !(min_sigma_px > 0.0 && min_sigma_px <= sigma_px)) {
-    throw std::invalid_argument("EdgeOptions.min_sigma_px must be in (0, sigma_px]");
+    throw std::invalid_argument("EdgeOptions.min_sigma_px must be in (0, sigma_px], got " +
+                                std::to_string(min_sigma_px));
   }
   if (!(min_strength >= 0.0)) throw std::invalid_argument("EdgeOptions.min_strength < 0");
   if (structuring_element_px < 3 || structuring_element_px % 2 == 0) {

@@ -64,7 +64,8 @@ struct EdgeMap {
 // that edges, which cover a small part of the image, do not count. For white Gaussian noise of
 // s.d. σ the response has s.d. 6σ and its absolute median is 0.6745 × 6σ.
 // J. Immerkær, "Fast noise variance estimation", CVIU 64(2), 1996. Throws
-// std::invalid_argument on another type or a smaller image.
+// std::invalid_argument on another type or a smaller image (DetectEdges does not adapt σ on an
+// image smaller than 3 × 3 and reports noise_grey 0 there).
 double EstimateNoiseGrey(const cv::Mat& image);
 
 // Detects edges in an 8-bit single-channel image (pixel centres at integer coordinates).

@@ -4,13 +4,43 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <optional>
 #include <stdexcept>
+#include <vector>
 
 #include "cad/triangle_intersection.h"
 
 namespace palletlab::recog {
 namespace {
+
+// Whether every connected shell of a closed mesh encloses a positive signed volume, i.e. is wound
+// outwards. The whole mesh's volume is not enough: a small inside-out shell next to a large
+// correct one would pass, and culling by facing would drop its real occluders. A cavity (an
+// inward-wound shell inside the solid, which culling would handle correctly) fails this too; such
+// a model only loses the speed-up. Hand-written: neither cad/ nor Eigen labels mesh components,
+// and a union-find over the vertex indices is a few lines.
+bool EveryShellWoundOutward(const cad::TriangleMesh& mesh) {
+  std::vector<int> parent(mesh.vertices_mm.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&parent](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    parent[root(t[1])] = root(t[0]);
+    parent[root(t[2])] = root(t[0]);
+  }
+  std::vector<double> six_volume(parent.size(), 0.0);
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    six_volume[root(t[0])] +=
+        mesh.vertices_mm[t[0]].dot(mesh.vertices_mm[t[1]].cross(mesh.vertices_mm[t[2]]));
+  }
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    if (!(six_volume[root(t[0])] > 0.0)) return false;
+  }
+  return true;
+}
 
 // Whether a ray from the axis point `origin` outwards along `direction` meets the mesh at
 // `radius_mm` (within the tessellation's chord error) on a face whose outward normal points away
@@ -134,7 +164,7 @@ MatcherModel PrepareModel(const std::string& name,
                           const cad::TriangleMesh& mesh) {
   MatcherModel model;
   model.mesh = mesh;
-  model.mesh_closed_outward = cad::IsClosedManifold(mesh) && cad::Volume(mesh) > 0.0;
+  model.mesh_closed_outward = cad::IsClosedManifold(mesh) && EveryShellWoundOutward(mesh);
   model.name = name;
   model.obj_id = obj_id;
   model.wireframe = wireframe;

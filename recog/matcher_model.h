@@ -64,9 +64,10 @@ struct MatcherModel {
   // The part's surface (part frame, mm), for predicting which features a pose shows; empty when
   // the model was prepared from a wireframe alone (no visibility prediction then).
   cad::TriangleMesh mesh;
-  // Whether `mesh` is closed and wound outwards (cad::IsClosedManifold, positive cad::Volume):
-  // a ray from outside then enters it through a face turned towards the ray's origin first, so
-  // visibility tests may skip the faces turned away (recog/visible_coverage.cpp).
+  // Whether `mesh` is closed and every shell of it wound outwards (cad::IsClosedManifold, a
+  // positive signed volume per connected shell): a ray from outside then enters it through a
+  // face turned towards the ray's origin first, so visibility tests may skip the faces turned
+  // away (recog/visible_coverage.cpp).
   bool mesh_closed_outward = false;
   // Samples of the visible straight edges and circles, at most kFeatureSampleSpacingMm apart.
   std::vector<FeatureSample> samples;

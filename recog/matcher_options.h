@@ -40,8 +40,9 @@ struct MatcherOptions {
   // single_limb_min_length_fraction of the cylinder long (shorter fragments of horizontal edges
   // gave many hypotheses, each swept along its axis in refinement, for nothing). Default true:
   // on run_s6 (56 pairs) it gives 47/2/7 correct/incorrect/none against 45/5/6 without it, on
-  // thesis56 35/3/18 against 32/3/21, at 1.4-1.8x the matching time without it (run_s6: mean
-  // 9-13 ms against 6-9 ms per pair; the axial slide's pruning, merging and reuse of the
+  // run_final 49/3/4 against 48/2/6, on thesis56 35/3/18 against 32/3/21, at 1.4-1.8x the
+  // matching time without it (run_s6: mean 9-13 ms against 6-9 ms per pair; the axial slide's
+  // pruning, merging and reuse of the
   // self-occlusion in recog/wireframe_matcher.cpp brought it down from 5-7x, which had kept it
   // off). Then 0.15 rad; 10 mm (the depth error of a 40 mm line at 650 mm is a few mm); 0.5.
   bool single_limb_hypotheses = true;

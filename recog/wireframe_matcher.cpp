@@ -417,11 +417,12 @@ std::optional<SlideResult> SlideToBestCoverage(const MatcherOptions& options,
       best_shift_mm = shift_mm;
     }
   };
-  // The coarse steps reuse the self-occlusion of the unshifted pose: a shift of at most half the
-  // part changes the view of it by a few degrees (the camera is ~0.6 m away), which moves few
-  // samples across the part's own outline, and the visibility test is nearly all the cost. The
-  // fine steps reuse that of the coarse best (a shift of <= 3 mm turns the view by < 0.3 deg);
-  // the coverage the pose is finally tested with (the removal's) is exact.
+  // The coarse steps reuse the self-occlusion of the unshifted pose: a shift of at most about the
+  // part's length (half of it for one hypothesis, up to three quarters over the union range of a
+  // group, SlideGroups) changes the view of it by a few degrees (the camera is ~0.6 m away), which
+  // moves few samples across the part's own outline, and the visibility test is nearly all the
+  // cost. The fine steps reuse that of the coarse best (a shift of <= 3 mm turns the view by < 0.3
+  // deg); the coverage the pose is finally tested with (the removal's) is exact.
   const auto visible_at = [&](double shift_mm) {
     Eigen::Isometry3d shifted = cam_from_part;
     shifted.translation() += shift_mm * axis;
@@ -548,8 +549,10 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
         // on one line: the rotation about it is free) keeps the pose it was generated with,
         // which the table fixes (MatcherOptions::single_limb_hypotheses), but for the position
         // along its axis, which the line's fuzzy ends fix badly: in the first round that is
-        // moved, over ± half the cylinder in 4 mm steps (the scale r) and then ± 3 mm in 1 mm
-        // steps, to where the visible-feature coverage is highest.
+        // moved, over ± half the cylinder in 4 mm steps (the scale r; over the union of those
+        // ranges for the hypotheses on one axis line, SlideGroups) and then ± 3 mm in 1 mm
+        // steps, to where the visible-feature coverage is highest (SlideToBestCoverage; pruned
+        // when the coarse best is below kSlidePruneFraction of min_visible_coverage).
         const MatcherModel& model = models[c.hypothesis.model];
         if (!(options.single_limb_hypotheses && c.hypothesis.start_feature < 0 && table_in_cam &&
               c.match.matched_edges >= 1 && !model.cylinders.empty())) {
@@ -586,7 +589,10 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
         c.coverage = slid->coverage;  // as ComputeVisibleCoverage there, or to be computed
         c.poor_outline.reset();
       }
-      for (size_t m = 1; m < group.members.size(); ++m) merged[group.members[m]] = 1;
+      // A pruned group's other members are rejected for coverage as its first is (same axis
+      // line, same search), not counted as merged.
+      std::vector<char>& fate = slid ? merged : low_coverage;
+      for (size_t m = 1; m < group.members.size(); ++m) fate[group.members[m]] = 1;
     });
     for (size_t i = 0; i < candidates.size(); ++i) {
       if (merged[i]) {

@@ -37,7 +37,8 @@ struct MatcherStats {
   GenerationStats generation;  // summed over the passes
   int passes = 0;
   int hypotheses = 0;            // after symmetry removal
-  int tests = 0;                 // TestHypothesis calls, all rounds
+  int tests = 0;                 // TestHypothesis calls, all rounds (not the re-tests skipped
+                                 // for poses a refinement round left unchanged)
   int rejected_support = 0;      // below δ1 (eq. 82)
   int rejected_table = 0;        // outside the table limits (eq. 85–86)
   int rejected_conflict = 0;     // shared evidence (eq. 83–84)

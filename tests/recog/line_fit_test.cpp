@@ -233,9 +233,12 @@ TEST(FitLines, NoiseAdaptiveSmoothingKeepsBothEdgesOfANarrowGapOnACleanImage) {
       const double upper = LengthAlong(segments, a, u, 0.5);
       const double lower = LengthAlong(segments, a + down, u, 0.5);
       SCOPED_TRACE(::testing::Message() << "gap " << width_px << " px, adaptive " << adaptive);
-      EXPECT_EQ(upper > 50.0, adaptive) << upper;
+      // With fixed σ 1.5 neither edge is found today; that is not asserted, so that a better
+      // line fit elsewhere cannot break this test.
+      if (!adaptive) continue;
+      EXPECT_GT(upper, 50.0);
       if (both) {
-        EXPECT_EQ(lower > 50.0, adaptive) << lower;
+        EXPECT_GT(lower, 50.0);
       }
     }
   }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cad/part_catalogue.h"
+#include "cad/triangle_mesh.h"
 #include "tests/recog/stereo_test_scene.h"
 
 namespace palletlab::recog {
@@ -94,6 +95,31 @@ TEST(LimbLines, FromTheBaselineMiddleTheyLieOnTheStereoCrossingOfTheTangentPlane
       }
     }
   }
+}
+
+// Back-face culling in the visibility tests needs every shell wound outwards: a second, smaller
+// shell turned inside out leaves the whole mesh closed with a positive volume, yet must switch
+// the culling off (its faces turned away from a camera are the ones that hide).
+TEST(PrepareModel, MeshIsClosedOutwardOnlyWhenEveryShellIs) {
+  const cad::Part& part = PartNamed("small_block");
+  const auto with_second_shell = [&part](bool inside_out) {
+    cad::TriangleMesh mesh = part.mesh;
+    const int offset = static_cast<int>(mesh.vertices_mm.size());
+    for (const Eigen::Vector3d& v : part.mesh.vertices_mm) {
+      mesh.vertices_mm.push_back(0.5 * v + Eigen::Vector3d(200.0, 0.0, 0.0));
+    }
+    for (const Eigen::Vector3i& t : part.mesh.triangles) {
+      const Eigen::Vector3i shifted = t.array() + offset;
+      mesh.triangles.push_back(inside_out ? Eigen::Vector3i(shifted[0], shifted[2], shifted[1])
+                                          : shifted);
+    }
+    return PrepareModel(part.name, part.obj_id, part.wireframe, mesh);
+  };
+  EXPECT_TRUE(PrepareModel(part.name, part.obj_id, part.wireframe, part.mesh).mesh_closed_outward);
+  EXPECT_TRUE(with_second_shell(false).mesh_closed_outward);
+  const MatcherModel inverted = with_second_shell(true);
+  EXPECT_GT(cad::Volume(inverted.mesh), 0.0);  // the whole mesh's volume cannot tell
+  EXPECT_FALSE(inverted.mesh_closed_outward);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "scenes/bop_results.h"
 #include "tests/testing/run_command.h"
@@ -53,6 +55,21 @@ TEST_F(RecognizeCommand, StereoSourceRunsTheWholePipelineOnTheImages) {
   EXPECT_THAT(result.out, HasSubstr("palletlab recognize: 1 images"));
   EXPECT_NO_THROW(scenes::ReadResultsCsv(csv));
   EXPECT_TRUE(std::filesystem::exists(Folder() / "stereo.json"));
+}
+
+TEST_F(RecognizeCommand, SingleLimbHypothesesAreOnByDefaultAndNoSingleLimbSwitchesThemOff) {
+  const auto summary_of = [](const std::string& flags) {
+    const std::filesystem::path csv = Folder() / "single_limb.csv";
+    const auto result = RunPalletlab("recognize --dataset " + (Folder() / "dataset").string() +
+                                     " --observations truth " + flags + " --out " + csv.string());
+    EXPECT_EQ(result.exit_code, 0) << result.err;
+    std::ifstream file(Folder() / "single_limb.json");
+    return nlohmann::json::parse(file)["summary"];
+  };
+  EXPECT_EQ(summary_of("")["single_limb"], true);
+  EXPECT_EQ(summary_of("--single-limb")["single_limb"], true);
+  EXPECT_EQ(summary_of("--no-single-limb")["single_limb"], false);
+  EXPECT_EQ(summary_of("--thesis-only")["single_limb"], false);
 }
 
 TEST_F(RecognizeCommand, MissingCalibrationFileIsNamed) {

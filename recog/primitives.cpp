@@ -47,11 +47,12 @@ PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
     options.chains.weak_t1 = 5.0;  // weak chains extend strong lines only
     options.chains.weak_t2 = 100.0;
     // Noise-adaptive smoothing (EdgeOptions::sigma_per_noise_grey, issue 6 weak) stays off.
-    // 0.1 px per grey level (σ = clamp(0.1 × noise, 1.0, 1.5): σ 1.5 on 16-spp renders, noise
-    // estimate about 16, σ 1.0 on clean ones, about 2) raises the line recall in the image on
-    // run_s6 80.5 → 82.4 % (weak-contrast pieces 35 → 43 %), precision 28.6 → 30.3 %, end
-    // error 0.31 → 0.28 px, thesis56 unchanged; but recognition run_s6 45/5/6 → 46/6/4,
-    // run_final 48/2/6 → 45/4/8 (correct/incorrect/none), thesis56 unchanged 32/3/21.
+    // 0.1 px per grey level (σ = clamp(0.1 × noise, 1.0, 1.5): σ 1.5 on thesis56's noisier
+    // renders, noise estimate about 16, σ 1.0 on run_s6's, about 2) raises the line recall in the
+    // image on run_s6 80.5 → 82.4 % (weak-contrast pieces 35 → 43 %), precision 28.6 → 30.3 %,
+    // end error 0.31 → 0.28 px, thesis56 unchanged; but recognition (single-limb hypotheses off)
+    // run_s6 45/5/6 → 46/6/4, run_final 48/2/6 → 45/4/8 (correct/incorrect/none), thesis56
+    // unchanged 32/3/21. Not yet measured with single-limb hypotheses on.
     // LineFitOptions::weak_min_length_px stays off: 20 px raises the line recall on run_final
     // (see the header) but costs recognition one instance (44/3/9 → 43/3/10).
   } else {

@@ -30,10 +30,6 @@ VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
                                        const MatcherModel& model,
                                        const Eigen::Isometry3d& cam_from_part);
 
-// The same for the silhouette (limb) lines of the model's cylinders seen from
-// observation.viewpoint_mm (LimbLines), those hidden by the part's own mesh left out: how much
-// of the outline a solid of revolution predicts is observed. Zero predicted for a model without
-// cylinders.
 // The two halves of ComputeVisibleCoverage, for callers that try many nearby poses: the model's
 // feature samples the part itself does not hide from `camera_in_part` (the costly half: a ray
 // against every triangle of the mesh per sample; all samples when the model has no mesh), and
@@ -45,6 +41,10 @@ VisibleCoverage CoverageOfSamples(const MatcherOptions& options,
                                   const std::vector<const FeatureSample*>& samples,
                                   const Eigen::Isometry3d& cam_from_part);
 
+// The same for the silhouette (limb) lines of the model's cylinders seen from
+// observation.viewpoint_mm (LimbLines), those hidden by the part's own mesh left out: how much
+// of the outline a solid of revolution predicts is observed. Zero predicted for a model without
+// cylinders.
 VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
                                     const PreparedObservation& observation,
                                     const MatcherModel& model,

@@ -369,8 +369,6 @@ WireframeMatcher::WireframeMatcher(const MatcherOptions& options, std::vector<Ma
 
 namespace {
 
-// One pass of Fig. 5-3 on `observed`: generation, testing, removal, refinement with removal.
-// Returns the surviving hypotheses (evidence indexed by `observed`'s features).
 // SlideToBestCoverage rejects a hypothesis whose best coarse-step coverage is below
 // kSlidePruneFraction of options.min_visible_coverage: the removal after the slide would reject
 // such a hypothesis anyway (its exact coverage at the fine best is within a few per cent of the
@@ -408,10 +406,14 @@ std::optional<SlideResult> SlideToBestCoverage(const MatcherOptions& options,
   const Eigen::Vector3d axis = cam_from_part.linear() * cylinder.axis;
   double best = -1.0;
   double best_shift_mm = 0.0;
-  const auto try_shift = [&](double shift_mm, const std::vector<const FeatureSample*>* visible) {
+  const auto shifted_by = [&](double shift_mm) {
     Eigen::Isometry3d shifted = cam_from_part;
     shifted.translation() += shift_mm * axis;
-    const double fraction = CoverageOfSamples(options, observation, *visible, shifted).Fraction();
+    return shifted;
+  };
+  const auto try_shift = [&](double shift_mm, const std::vector<const FeatureSample*>* visible) {
+    const double fraction =
+        CoverageOfSamples(options, observation, *visible, shifted_by(shift_mm)).Fraction();
     if (fraction > best) {
       best = fraction;
       best_shift_mm = shift_mm;
@@ -424,9 +426,7 @@ std::optional<SlideResult> SlideToBestCoverage(const MatcherOptions& options,
   // cost. The fine steps reuse that of the coarse best (a shift of <= 3 mm turns the view by < 0.3
   // deg); the coverage the pose is finally tested with (the removal's) is exact.
   const auto visible_at = [&](double shift_mm) {
-    Eigen::Isometry3d shifted = cam_from_part;
-    shifted.translation() += shift_mm * axis;
-    return VisibleFeatureSamples(model, shifted.inverse().translation());
+    return VisibleFeatureSamples(model, shifted_by(shift_mm).inverse().translation());
   };
   const std::vector<const FeatureSample*> visible = visible_at(0.0);
   const int first_step = -static_cast<int>(-low_shift_mm / 4.0);
@@ -440,8 +440,7 @@ std::optional<SlideResult> SlideToBestCoverage(const MatcherOptions& options,
   for (const double fine : {0.0, -3.0, -2.0, -1.0, 1.0, 2.0, 3.0}) {
     try_shift(centre_mm + fine, &visible_at_centre);
   }
-  SlideResult slid{cam_from_part, std::nullopt};
-  slid.cam_from_part.translation() += best_shift_mm * axis;
+  SlideResult slid{shifted_by(best_shift_mm), std::nullopt};
   if (best_shift_mm == centre_mm) slid.coverage = best;
   return slid;
 }
@@ -485,6 +484,8 @@ std::vector<SlideGroup> SlideGroups(const std::vector<Candidate>& candidates,
   return groups;
 }
 
+// One pass of Fig. 5-3 on `observed`: generation, testing, removal, refinement with removal.
+// Returns the surviving hypotheses (evidence indexed by `observed`'s features).
 std::vector<Candidate> RunPass(const MatcherOptions& options,
                                const std::vector<MatcherModel>& models,
                                const ObservedWireframe& observed,

@@ -665,9 +665,8 @@ Command AddPrimitivesCommand(CLI::App& parent) {
                   options->sigma_per_noise_grey,
                   "Ours: noise-adaptive smoothing, sigma = clamp(K x the image's noise, "
                   "min_sigma_px, sigma_px) (recog::EdgeOptions::sigma_per_noise_grey; 0 off, "
-                  "0.1 measured; with --preset render, whose sigma_px is 1.5: the thesis preset's "
-                  "1.0 equals "
-                  "min_sigma_px, so it changes nothing there); default: the preset's (off)")
+                  "0.1 measured; only with --preset render, whose sigma_px is 1.5: the thesis "
+                  "preset's 1.0 equals min_sigma_px); default: the preset's (off)")
       ->check(CLI::NonNegativeNumber);
   return {app, [options] { Run(*options); }};
 }

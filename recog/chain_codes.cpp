@@ -1,7 +1,10 @@
 #include "recog/chain_codes.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -62,12 +65,53 @@ std::vector<cv::Point> Concatenate(const std::vector<cv::Point>& a,
   return joined;
 }
 
-// Scratch images of TraceMask, kept between its calls on one edge map (a fresh 1 MB image costs
-// page faults): node ids (kNoNode off the nodes) and visited flags, reset after each call.
+// Scratch images of TraceMask, kept between its calls on one thread (a fresh 1 MB image costs
+// page faults, see edges.cpp): node ids (kNoNode off the nodes) and visited flags, reset after
+// each call (`clean` is false while a call runs, so that one left by an exception is redone).
 struct TraceScratch {
   cv::Mat node;     // CV_32S
   cv::Mat visited;  // CV_8U
+  bool clean = false;
 };
+
+// The threshold masks of ExtractChains and the scratch of TraceMask, per thread.
+struct ChainScratch {
+  cv::Mat mask, weak_mask;  // CV_8U
+  TraceScratch trace;
+};
+
+ChainScratch& ThreadChainScratch() {
+  thread_local ChainScratch scratch;
+  return scratch;
+}
+
+// out[x] = 255 where strength[x] > t and on[x] != 0, else 0, for x < cols; 16 pixels at a time
+// with OpenCV's universal intrinsics (a branch per pixel was most of the masking time).
+void ThresholdRow(const float* strength, const uchar* on, float t, int cols, uchar* out) {
+  int x = 0;
+#if CV_SIMD128
+  const cv::v_float32x4 threshold = cv::v_setall_f32(t);
+  const cv::v_uint8x16 zero = cv::v_setzero_u8();
+  const auto four = [&](int at) {
+    return cv::v_reinterpret_as_s32(cv::v_load(strength + at) > threshold);
+  };
+  for (; x + 16 <= cols; x += 16) {
+    const cv::v_int16x8 low = cv::v_pack(four(x), four(x + 4));
+    const cv::v_int16x8 high = cv::v_pack(four(x + 8), four(x + 12));
+    const cv::v_uint8x16 above = cv::v_reinterpret_as_u8(cv::v_pack(low, high));
+    cv::v_store(out + x, above & ~(cv::v_load(on + x) == zero));
+  }
+#endif
+  for (; x < cols; ++x) out[x] = strength[x] > t && on[x] != 0 ? 255 : 0;
+}
+
+// Whether the eight bytes at `p` are all zero (the masks are sparse: rows are scanned eight
+// pixels at a time).
+bool EightZeros(const uchar* p) {
+  std::uint64_t word;
+  std::memcpy(&word, p, sizeof(word));
+  return word == 0;
+}
 
 // Traces `mask` (modified) into chains between nodes, drops those failing min_pixels or `t2`,
 // and joins chains at junctions left with two (see ExtractChains).
@@ -77,10 +121,13 @@ std::vector<TracedChain> TraceMask(
 
   // Nodes: end points (one neighbour) and junction pixels (three or more), the latter grouped
   // into 8-connected clusters so that a junction a few pixels wide is one node.
-  if (scratch.node.size() != size) {
-    scratch.node = cv::Mat(size, CV_32S, cv::Scalar(kNoNode));
-    scratch.visited = cv::Mat::zeros(size, CV_8U);
+  if (scratch.node.size() != size || !scratch.clean) {
+    scratch.node.create(size, CV_32S);
+    scratch.node.setTo(cv::Scalar(kNoNode));
+    scratch.visited.create(size, CV_8U);
+    scratch.visited.setTo(cv::Scalar(0));
   }
+  scratch.clean = false;
   cv::Mat& node = scratch.node;
   int node_count = 0;
   std::vector<cv::Point> node_pixels;
@@ -92,6 +139,10 @@ std::vector<TracedChain> TraceMask(
     int* node_row = node.ptr<int>(y);
     const bool inner_row = y > 0 && y + 1 < size.height;
     for (int x = 0; x < size.width; ++x) {
+      if (x + 8 <= size.width && EightZeros(row + x)) {
+        x += 7;
+        continue;
+      }
       if (row[x] == 0) continue;
       int neighbours = 0;
       if (inner_row && x > 0 && x + 1 < size.width) {
@@ -176,6 +227,10 @@ std::vector<TracedChain> TraceMask(
   for (int y = 0; y < size.height; ++y) {
     const uchar* row = mask.ptr<uchar>(y);
     for (int x = 0; x < size.width; ++x) {
+      if (x + 8 <= size.width && EightZeros(row + x)) {
+        x += 7;
+        continue;
+      }
       if (row[x] == 0 || visited.at<uchar>(y, x) != 0 || node.at<int>(y, x) != kNoNode) {
         continue;
       }
@@ -255,6 +310,7 @@ std::vector<TracedChain> TraceMask(
   // Only node pixels hold a node id (junction clusters are labelled over node pixels).
   for (const cv::Point& p : node_pixels) node.at<int>(p) = kNoNode;
   visited.setTo(0);
+  scratch.clean = true;
   return traced;
 }
 
@@ -290,19 +346,34 @@ std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edg
       edges.gradient.size() != edges.strength.size()) {
     throw std::invalid_argument("ExtractChains: edge map is empty or its images disagree");
   }
-  cv::Mat mask = (edges.strength > options.t1) & (edges.skeleton != 0);
-  TraceScratch scratch;
-  std::vector<TracedChain> traced = TraceMask(mask, edges, options.t2, options.min_pixels, scratch);
+  // The thresholded skeletons in one pass into kept memory, as
+  // (edges.strength > t) & (edges.skeleton != 0) (cv::compare rounds t to float).
+  ChainScratch& scratch = ThreadChainScratch();
+  const bool hysteresis = options.weak_t1 >= 0.0;
+  cv::Mat& mask = scratch.mask;
+  cv::Mat& weak_mask = scratch.weak_mask;
+  mask.create(edges.strength.size(), CV_8U);
+  if (hysteresis) weak_mask.create(edges.strength.size(), CV_8U);
+  for (int y = 0; y < mask.rows; ++y) {
+    const float* strength = edges.strength.ptr<float>(y);
+    const uchar* on = edges.skeleton.ptr<uchar>(y);
+    ThresholdRow(strength, on, static_cast<float>(options.t1), mask.cols, mask.ptr<uchar>(y));
+    if (hysteresis) {
+      ThresholdRow(
+          strength, on, static_cast<float>(options.weak_t1), mask.cols, weak_mask.ptr<uchar>(y));
+    }
+  }
+  std::vector<TracedChain> traced =
+      TraceMask(mask, edges, options.t2, options.min_pixels, scratch.trace);
   const size_t strong_count = traced.size();
   if (options.weak_t1 >= 0.0) {
     // Hysteresis: the skeleton pixels above weak_t1 that no strong chain holds, traced into
     // chains of their own and kept (flagged weak) when their sum exceeds weak_t2.
-    cv::Mat weak_mask = (edges.strength > options.weak_t1) & (edges.skeleton != 0);
     for (const TracedChain& chain : traced) {
       for (const cv::Point& p : chain.pixels) weak_mask.at<uchar>(p) = 0;
     }
     std::vector<TracedChain> weak =
-        TraceMask(weak_mask, edges, options.weak_t2, options.min_pixels, scratch);
+        TraceMask(weak_mask, edges, options.weak_t2, options.min_pixels, scratch.trace);
     traced.insert(
         traced.end(), std::make_move_iterator(weak.begin()), std::make_move_iterator(weak.end()));
   }

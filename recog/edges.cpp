@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
@@ -28,124 +31,228 @@ float Sample(const cv::Mat& image, float x, float y) {
   return (1 - fy) * top + fy * bottom;
 }
 
-// `gx` and `gy` are scratch images (reused when already CV_32F of the right size).
-cv::Mat GradientOf(const cv::Mat& smoothed, cv::Mat& gx, cv::Mat& gy) {
-  cv::Mat gradient;
+// Memory reused between calls on one thread. A fresh 512 × 512 image costs a page fault per
+// 4 KiB page, and on the (virtualised) machines we measure on a fault costs 10-20 µs: with the
+// heap handing back fresh pages, the ~1300 faults of one call took 20 ms, more than all the
+// arithmetic. cv::Mat::create keeps the memory of a matrix of the same size and type.
+struct EdgeScratch {
+  cv::Mat smoothed, dilated, eroded, nll, badness, gx, gy;  // CV_32F
+  // Outputs, handed out again only once the caller has released them (ReusedOutput).
+  cv::Mat strength, skeleton, subpixel_offset, gradient;
+};
+
+EdgeScratch& ThreadScratch() {
+  thread_local EdgeScratch scratch;
+  return scratch;
+}
+
+// `cache` made `size` × `type`, in its old memory when nothing but `cache` holds that (the
+// caller has dropped the EdgeMap it was returned in); otherwise in new memory, so that an
+// EdgeMap the caller keeps is never overwritten. The contents are undefined.
+cv::Mat ReusedOutput(cv::Mat& cache, cv::Size size, int type) {
+  if (cache.u != nullptr && cache.u->refcount != 1) cache.release();
+  cache.create(size, type);
+  return cache;
+}
+
+// `gradient` is made CV_32FC2; `gx` and `gy` are scratch images.
+void GradientOf(const cv::Mat& smoothed, cv::Mat& gx, cv::Mat& gy, cv::Mat& gradient) {
   // Sobel 3×3 scaled by 1/8 gives the derivative in grey levels per pixel.
   cv::Sobel(smoothed, gx, CV_32F, 1, 0, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
   cv::Sobel(smoothed, gy, CV_32F, 0, 1, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
-  cv::merge(std::vector<cv::Mat>{gx, gy}, gradient);
-  return gradient;
+  const std::array<cv::Mat, 2> parts = {gx, gy};
+  cv::merge(parts.data(), parts.size(), gradient);
 }
 
-// Marks the zero crossings of `nll` between 4-neighbours where `lee` > min_strength: of the two
-// pixels straddling a sign change, the one nearer to zero; a pixel exactly at zero between
-// opposite signs is marked too. Hand-written: OpenCV has no zero-crossing operator.
-cv::Mat ZeroCrossings(const cv::Mat& nll, const cv::Mat& lee, float min_strength) {
-  cv::Mat marks = cv::Mat::zeros(nll.size(), CV_8U);
-  const int cols = nll.cols;
-  const auto opposite = [](float a, float b) { return (a > 0 && b < 0) || (a < 0 && b > 0); };
-  for (int y = 0; y < nll.rows; ++y) {
-    const float* here = nll.ptr<float>(y);
-    const float* below = y + 1 < nll.rows ? nll.ptr<float>(y + 1) : nullptr;
-    const float* above = y > 0 ? nll.ptr<float>(y - 1) : nullptr;
-    uchar* mark = marks.ptr<uchar>(y);
-    uchar* mark_below = below != nullptr ? marks.ptr<uchar>(y + 1) : nullptr;
-    for (int x = 0; x < cols; ++x) {
-      const float a = here[x];
-      if (x + 1 < cols && opposite(a, here[x + 1])) {
-        (std::abs(a) <= std::abs(here[x + 1]) ? mark[x] : mark[x + 1]) = 255;
-      }
-      if (below != nullptr && opposite(a, below[x])) {
-        (std::abs(a) <= std::abs(below[x]) ? mark[x] : mark_below[x]) = 255;
-      }
-      if (a == 0.0f) {
-        const bool horizontal = x > 0 && x + 1 < cols && here[x - 1] * here[x + 1] < 0;
-        const bool vertical = above != nullptr && below != nullptr && above[x] * below[x] < 0;
-        if (horizontal || vertical) mark[x] = 255;
-      }
-    }
+bool Opposite(float a, float b) { return (a > 0 && b < 0) || (a < 0 && b > 0); }
+
+// Whether (x, y) is marked as a zero crossing of `nll` (rows `above`, `here`, `below`, null off
+// the image): of two 4-neighbours straddling a sign change, the one nearer to zero (the left or
+// upper one on a tie); a pixel exactly at zero between opposite signs too.
+bool CrossingAt(const float* above, const float* here, const float* below, int x, int cols) {
+  const float a = here[x];
+  if (x + 1 < cols && Opposite(a, here[x + 1]) && std::abs(a) <= std::abs(here[x + 1])) return true;
+  if (x > 0 && Opposite(here[x - 1], a) && !(std::abs(here[x - 1]) <= std::abs(a))) return true;
+  if (below != nullptr && Opposite(a, below[x]) && std::abs(a) <= std::abs(below[x])) return true;
+  if (above != nullptr && Opposite(above[x], a) && !(std::abs(above[x]) <= std::abs(a)))
+    return true;
+  if (a == 0.0f) {
+    const bool horizontal = x > 0 && x + 1 < cols && here[x - 1] * here[x + 1] < 0;
+    const bool vertical = above != nullptr && below != nullptr && above[x] * below[x] < 0;
+    return horizontal || vertical;
   }
-  // Weak crossings go (a mask on the marks, as cv::Mat::setTo would apply).
-  for (int y = 0; y < nll.rows; ++y) {
+  return false;
+}
+
+// Marks (255) the zero crossings of `nll` (CrossingAt) where `lee` > min_strength into `marks`
+// (CV_8U, made the size of nll). Hand-written: OpenCV has no zero-crossing operator. Each pixel
+// decides from its own neighbours whether a crossing marks it, so a row is written once, the
+// strength mask applied in the same pass, and the interior done 16 pixels at a time with
+// OpenCV's universal intrinsics (the same comparisons and products as CrossingAt, so the same
+// marks); noise puts crossings on about every other pixel of a flat area, where the
+// branches of a pixel-by-pixel loop were mispredicted.
+void ZeroCrossings(const cv::Mat& nll, const cv::Mat& lee, float min_strength, cv::Mat& marks) {
+  marks.create(nll.size(), CV_8U);
+  const int cols = nll.cols;
+  const int rows = nll.rows;
+  for (int y = 0; y < rows; ++y) {
+    const float* here = nll.ptr<float>(y);
+    const float* below = y + 1 < rows ? nll.ptr<float>(y + 1) : nullptr;
+    const float* above = y > 0 ? nll.ptr<float>(y - 1) : nullptr;
     const float* strength = lee.ptr<float>(y);
     uchar* mark = marks.ptr<uchar>(y);
-    for (int x = 0; x < cols; ++x) {
-      if (strength[x] <= min_strength) mark[x] = 0;
+    const auto scalar = [&](int x) {
+      mark[x] = strength[x] > min_strength && CrossingAt(above, here, below, x, cols) ? 255 : 0;
+    };
+    int x = 0;
+    if (above != nullptr && below != nullptr) {
+#if CV_SIMD128
+      scalar(x++);
+      constexpr int kStep = 16;
+      const cv::v_float32x4 zero = cv::v_setzero_f32();
+      const cv::v_float32x4 threshold = cv::v_setall_f32(min_strength);
+      const auto four = [&](int at) {
+        const cv::v_float32x4 a = cv::v_load(here + at);
+        const cv::v_float32x4 l = cv::v_load(here + at - 1);
+        const cv::v_float32x4 r = cv::v_load(here + at + 1);
+        const cv::v_float32x4 u = cv::v_load(above + at);
+        const cv::v_float32x4 d = cv::v_load(below + at);
+        const cv::v_float32x4 ap = a > zero, an = a < zero;
+        const cv::v_float32x4 abs_a = cv::v_abs(a);
+        const cv::v_float32x4 h1 =
+            ((ap & (r < zero)) | (an & (r > zero))) & (abs_a <= cv::v_abs(r));
+        const cv::v_float32x4 h2 =
+            (((l > zero) & an) | ((l < zero) & ap)) & ~(cv::v_abs(l) <= abs_a);
+        const cv::v_float32x4 v1 =
+            ((ap & (d < zero)) | (an & (d > zero))) & (abs_a <= cv::v_abs(d));
+        const cv::v_float32x4 v2 =
+            (((u > zero) & an) | ((u < zero) & ap)) & ~(cv::v_abs(u) <= abs_a);
+        const cv::v_float32x4 z = (a == zero) & (((l * r) < zero) | ((u * d) < zero));
+        const cv::v_float32x4 on =
+            (h1 | h2 | v1 | v2 | z) & (cv::v_load(strength + at) > threshold);
+        return cv::v_reinterpret_as_s32(on);  // all ones (−1) or 0 per pixel
+      };
+      for (; x + kStep < cols; x += kStep) {
+        const cv::v_int16x8 low = cv::v_pack(four(x), four(x + 4));
+        const cv::v_int16x8 high = cv::v_pack(four(x + 8), four(x + 12));
+        cv::v_store(mark + x, cv::v_reinterpret_as_u8(cv::v_pack(low, high)));
+      }
+#endif
     }
+    for (; x < cols; ++x) scalar(x);
   }
-  return marks;
 }
 
-// `smoothed` is overwritten (its memory reused: fresh 512 × 512 images cost page faults).
-EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed) {
+// The sub-pixel offset (first-order interpolation of the zero crossing of `nll` along the
+// gradient) of skeleton pixel (x, y), as in the original loop; `norm` > 1e-6.
+cv::Vec2f SubpixelOffset(const cv::Mat& nll, int x, int y, const cv::Vec2f& g, float norm) {
+  const float nx = g[0] / norm;
+  const float ny = g[1] / norm;
+  const float here = nll.at<float>(y, x);
+  float t = 0.0f;
+  if (here != 0.0f) {
+    const float ahead = Sample(nll, x + nx, y + ny);
+    if ((here > 0) != (ahead > 0) && ahead != here) {
+      t = here / (here - ahead);
+    } else {
+      const float behind = Sample(nll, x - nx, y - ny);
+      if ((here > 0) != (behind > 0) && behind != here) t = -here / (here - behind);
+    }
+  }
+  t = std::clamp(t, -1.0f, 1.0f);
+  return cv::Vec2f(t * nx, t * ny);
+}
+
+// std::hypot for floats as glibc computes it (the square root of the sum of squares in double,
+// rounded once), inline: the libm call was a tenth of the sub-pixel loop. Infinite or NaN
+// gradients cannot occur (the gradient of an 8-bit image is below 256 grey levels per pixel).
+float Hypot(float a, float b) {
+  const double da = a;
+  const double db = b;
+  return static_cast<float>(std::sqrt(da * da + db * db));
+}
+
+// `smoothed` is scratch memory (overwritten).
+EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed, EdgeScratch& scratch) {
   const cv::Mat element = cv::getStructuringElement(
       cv::MORPH_RECT, cv::Size(options.structuring_element_px, options.structuring_element_px));
-  cv::Mat dilated, eroded;
+  cv::Mat& dilated = scratch.dilated;
+  cv::Mat& eroded = scratch.eroded;
   cv::dilate(smoothed, dilated, element, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
   cv::erode(smoothed, eroded, element, cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+  EdgeMap edges;
+  edges.strength = ReusedOutput(scratch.strength, smoothed.size(), CV_32F);
+  edges.skeleton = ReusedOutput(scratch.skeleton, smoothed.size(), CV_8U);
+  edges.subpixel_offset = ReusedOutput(scratch.subpixel_offset, smoothed.size(), CV_32FC2);
+  edges.gradient = ReusedOutput(scratch.gradient, smoothed.size(), CV_32FC2);
   // One pass over the three images (instead of five OpenCV expressions with their temporaries):
   // Lee, Haralick & Shapiro's strength, the smaller of the dilation and erosion residues, and
-  // van Vliet, Young & Beckers' nonlinear Laplacian, zero at the edge of a symmetric step.
-  // Each value is rounded as the expressions rounded it: (d − s), (s − e); (d + e) − 2 s.
-  cv::Mat lee(smoothed.size(), CV_32F);
-  cv::Mat nll(smoothed.size(), CV_32F);
+  // van Vliet, Young & Beckers' nonlinear Laplacian, zero at the edge of a symmetric step, with
+  // its magnitude, the badness of the thinning. Each value is rounded as the expressions
+  // rounded it: (d − s), (s − e); (d + e) − 2 s.
+  cv::Mat& lee = edges.strength;  // zeroed off the skeleton below
+  cv::Mat& nll = scratch.nll;
+  cv::Mat& badness = scratch.badness;
+  nll.create(smoothed.size(), CV_32F);
+  badness.create(smoothed.size(), CV_32F);
   for (int y = 0; y < smoothed.rows; ++y) {
     const float* s = smoothed.ptr<float>(y);
     const float* d = dilated.ptr<float>(y);
     const float* e = eroded.ptr<float>(y);
     float* strength = lee.ptr<float>(y);
     float* laplacian = nll.ptr<float>(y);
-    for (int x = 0; x < smoothed.cols; ++x) {
+    float* bad = badness.ptr<float>(y);
+    int x = 0;
+#if CV_SIMD128
+    // Four pixels at a time (the compiler left the loop scalar). v_min returns its second
+    // argument on a tie where std::min returns the first, the same value: neither residue is
+    // ever −0 (d ≥ s ≥ e, and v − v is +0).
+    const cv::v_float32x4 two = cv::v_setall_f32(2.0f);
+    for (; x + 4 <= smoothed.cols; x += 4) {
+      const cv::v_float32x4 sv = cv::v_load(s + x);
+      const cv::v_float32x4 dv = cv::v_load(d + x);
+      const cv::v_float32x4 ev = cv::v_load(e + x);
+      cv::v_store(strength + x, cv::v_min(dv - sv, sv - ev));
+      const cv::v_float32x4 lap = (dv + ev) - two * sv;
+      cv::v_store(laplacian + x, lap);
+      cv::v_store(bad + x, cv::v_abs(lap));
+    }
+#endif
+    for (; x < smoothed.cols; ++x) {
       strength[x] = std::min(d[x] - s[x], s[x] - e[x]);
       const float sum = d[x] + e[x];
       laplacian[x] = sum - 2.0f * s[x];
+      bad[x] = std::abs(laplacian[x]);
     }
   }
 
-  EdgeMap edges;
-  edges.gradient = GradientOf(smoothed, dilated, eroded);
-  edges.skeleton = ZeroCrossings(nll, lee, static_cast<float>(options.min_strength));
-  cv::Mat& badness = smoothed;  // |nll|, in the smoothed image's memory
-  for (int y = 0; y < nll.rows; ++y) {
-    const float* laplacian = nll.ptr<float>(y);
-    float* bad = badness.ptr<float>(y);
-    for (int x = 0; x < nll.cols; ++x) bad[x] = std::abs(laplacian[x]);
-  }
+  GradientOf(smoothed, scratch.gx, scratch.gy, edges.gradient);
+  ZeroCrossings(nll, lee, static_cast<float>(options.min_strength), edges.skeleton);
   ThinToSkeleton(badness, edges.skeleton);
 
-  edges.strength = lee;  // zeroed off the skeleton below
-  edges.subpixel_offset = cv::Mat::zeros(nll.size(), CV_32FC2);
+  edges.subpixel_offset.setTo(cv::Scalar::all(0));
   for (int y = 0; y < nll.rows; ++y) {
     const uchar* on = edges.skeleton.ptr<uchar>(y);
-    const float* laplacian = nll.ptr<float>(y);
     const cv::Vec2f* gradient = edges.gradient.ptr<cv::Vec2f>(y);
     float* strength = edges.strength.ptr<float>(y);
     cv::Vec2f* offset_out = edges.subpixel_offset.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < nll.cols; ++x) strength[x] = on[x] != 0 ? strength[x] : 0.0f;
     for (int x = 0; x < nll.cols; ++x) {
-      if (on[x] == 0) {
-        strength[x] = 0.0f;
-        continue;
-      }
-      // First-order (linear) interpolation of the zero crossing along the gradient direction.
-      const cv::Vec2f g = gradient[x];
-      const float norm = std::hypot(g[0], g[1]);
-      if (!(norm > 1e-6f)) continue;
-      const float nx = g[0] / norm;
-      const float ny = g[1] / norm;
-      const float here = laplacian[x];
-      const float ahead = Sample(nll, x + nx, y + ny);
-      const float behind = Sample(nll, x - nx, y - ny);
-      float t = 0.0f;
-      if (here != 0.0f) {
-        if ((here > 0) != (ahead > 0) && ahead != here) {
-          t = here / (here - ahead);
-        } else if ((here > 0) != (behind > 0) && behind != here) {
-          t = -here / (here - behind);
+      // The skeleton is sparse: skip eight pixels off it at a time.
+      if (x + 8 <= nll.cols) {
+        std::uint64_t word;
+        std::memcpy(&word, on + x, sizeof(word));
+        if (word == 0) {
+          x += 7;
+          continue;
         }
       }
-      t = std::clamp(t, -1.0f, 1.0f);
-      offset_out[x] = cv::Vec2f(t * nx, t * ny);
+      if (on[x] == 0) continue;
+      // First-order (linear) interpolation of the zero crossing along the gradient direction.
+      const cv::Vec2f g = gradient[x];
+      const float norm = Hypot(g[0], g[1]);
+      if (!(norm > 1e-6f)) continue;
+      offset_out[x] = SubpixelOffset(nll, x, y, g, norm);
     }
   }
   return edges;
@@ -154,7 +261,7 @@ EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed) {
 EdgeMap DetectCanny(const EdgeOptions& options, const cv::Mat& smoothed) {
   EdgeMap edges;
   cv::Mat gx, gy;
-  edges.gradient = GradientOf(smoothed, gx, gy);
+  GradientOf(smoothed, gx, gy, edges.gradient);
   // cv::Canny on 16-bit derivatives; a fixed-point scale of 16 keeps sub-grey-level precision.
   constexpr double kFixedPoint = 16.0;
   std::vector<cv::Mat> g;
@@ -233,13 +340,14 @@ EdgeMap DetectEdges(const EdgeOptions& options, const cv::Mat& image) {
     sigma_px =
         std::clamp(options.sigma_per_noise_grey * noise_grey, options.min_sigma_px, sigma_px);
   }
-  cv::Mat smoothed;
+  EdgeScratch& scratch = ThreadScratch();
+  cv::Mat& smoothed = scratch.smoothed;
   image.convertTo(smoothed, CV_32F);
   cv::GaussianBlur(smoothed, smoothed, cv::Size(0, 0), sigma_px, sigma_px, cv::BORDER_REPLICATE);
   EdgeMap edges;
   switch (options.method) {
     case EdgeMethod::kThesis:
-      edges = DetectThesis(options, smoothed);
+      edges = DetectThesis(options, smoothed, scratch);
       break;
     case EdgeMethod::kCanny:
       edges = DetectCanny(options, smoothed);

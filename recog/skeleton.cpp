@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -67,33 +68,47 @@ void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
     }
     return table;
   }();
-  std::vector<std::uint64_t> keys;
+  // Buffers kept between calls on one thread: fresh memory costs page faults (see edges.cpp).
+  thread_local std::vector<std::uint64_t> keys, sorted;
+  thread_local std::vector<int> candidates;
+  thread_local cv::Mat padded;
+  keys.clear();
   for (int y = 0; y < mask.rows; ++y) {
     const uchar* row = mask.ptr<uchar>(y);
     const float* bad = badness.ptr<float>(y);
     for (int x = 0; x < mask.cols; ++x) {
+      // The candidates are sparse: skip eight unset pixels at a time.
+      if (x + 8 <= mask.cols) {
+        std::uint64_t word;
+        std::memcpy(&word, row + x, sizeof(word));
+        if (word == 0) {
+          x += 7;
+          continue;
+        }
+      }
       if (row[x] == 0) continue;
       const std::uint64_t index = static_cast<std::uint64_t>(y) * mask.cols + x;
       keys.push_back(static_cast<std::uint64_t>(~AscendingBits(bad[x])) << 32 | index);
     }
   }
-  // Stable LSD radix sort on the badness bytes: the indices are already increasing.
-  std::vector<std::uint64_t> sorted(keys.size());
+  // Stable LSD radix sort on the badness bytes: the indices are already increasing. A byte that
+  // all keys share (the exponent's, mostly) leaves the order as it is and is skipped.
+  sorted.resize(keys.size());
   for (int shift = 32; shift < 64; shift += 8) {
     std::array<size_t, 257> start{};
     for (const std::uint64_t key : keys) ++start[(key >> shift & 0xff) + 1];
+    if (!keys.empty() && start[(keys[0] >> shift & 0xff) + 1] == keys.size()) continue;
     for (int b = 0; b < 256; ++b) start[b + 1] += start[b];
     for (const std::uint64_t key : keys) sorted[start[key >> shift & 0xff]++] = key;
     keys.swap(sorted);
   }
 
-  cv::Mat padded;
   cv::copyMakeBorder(mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   const int stride = static_cast<int>(padded.step[0]);
   std::array<int, 8> offsets{};
   for (int c = 0; c < 8; ++c) offsets[c] = kFreemanSteps[c].x + kFreemanSteps[c].y * stride;
   uchar* const origin = padded.ptr<uchar>(1) + 1;
-  std::vector<int> candidates(keys.size());
+  candidates.resize(keys.size());
   for (size_t i = 0; i < keys.size(); ++i) {
     const auto index = static_cast<int>(keys[i] & 0xffffffffu);
     candidates[i] = (index / mask.cols) * stride + index % mask.cols;

@@ -72,6 +72,7 @@ struct TraceScratch {
   cv::Mat node;     // CV_32S
   cv::Mat visited;  // CV_8U
   bool clean = false;
+  std::vector<cv::Point> set_pixels;
 };
 
 // The threshold masks of ExtractChains and the scratch of TraceMask, per thread.
@@ -105,14 +106,6 @@ void ThresholdRow(const float* strength, const uchar* on, float t, int cols, uch
   for (; x < cols; ++x) out[x] = strength[x] > t && on[x] != 0 ? 255 : 0;
 }
 
-// Whether the eight bytes at `p` are all zero (the masks are sparse: rows are scanned eight
-// pixels at a time).
-bool EightZeros(const uchar* p) {
-  std::uint64_t word;
-  std::memcpy(&word, p, sizeof(word));
-  return word == 0;
-}
-
 // Traces `mask` (modified) into chains between nodes, drops those failing min_pixels or `t2`,
 // and joins chains at junctions left with two (see ExtractChains).
 std::vector<TracedChain> TraceMask(
@@ -131,6 +124,9 @@ std::vector<TracedChain> TraceMask(
   cv::Mat& node = scratch.node;
   int node_count = 0;
   std::vector<cv::Point> node_pixels;
+  // The pixels left set, in raster order (the mask does not change after this scan).
+  std::vector<cv::Point>& set_pixels = scratch.set_pixels;
+  set_pixels.clear();
   // Row pointers, and the 8 neighbours read directly off the image border (CountNeighbours
   // there): this scan of the whole image is most of the time on images with few edges.
   const auto row_step = static_cast<std::ptrdiff_t>(mask.step[0]);
@@ -138,12 +134,7 @@ std::vector<TracedChain> TraceMask(
     uchar* row = mask.ptr<uchar>(y);
     int* node_row = node.ptr<int>(y);
     const bool inner_row = y > 0 && y + 1 < size.height;
-    for (int x = 0; x < size.width; ++x) {
-      if (x + 8 <= size.width && EightZeros(row + x)) {
-        x += 7;
-        continue;
-      }
-      if (row[x] == 0) continue;
+    ForEachSetPixel(row, size.width, [&](int x) {
       int neighbours = 0;
       if (inner_row && x > 0 && x + 1 < size.width) {
         const uchar* above = row + x - row_step;
@@ -155,11 +146,14 @@ std::vector<TracedChain> TraceMask(
       }
       if (neighbours == 0) {
         row[x] = 0;
-      } else if (neighbours != 2) {
+        return;
+      }
+      set_pixels.emplace_back(x, y);
+      if (neighbours != 2) {
         node_pixels.emplace_back(x, y);
         node_row[x] = neighbours == 1 ? node_count++ : -2;  // -2: junction, unlabelled
       }
-    }
+    });
   }
   for (const cv::Point& seed : node_pixels) {
     if (node.at<int>(seed) != -2) continue;
@@ -186,11 +180,43 @@ std::vector<TracedChain> TraceMask(
   cv::Mat& visited = scratch.visited;
   std::vector<TracedChain> traced;
   // Follows the unique continuation of non-node pixels from `path` until a node or a dead end.
+  // Offsets of the Freeman neighbours in each image, for pixels off the image border.
+  std::array<std::ptrdiff_t, 8> mask_offsets{}, node_offsets{}, visited_offsets{};
+  for (int c = 0; c < 8; ++c) {
+    mask_offsets[c] = kFreemanSteps[c].x + kFreemanSteps[c].y * static_cast<int>(mask.step[0]);
+    node_offsets[c] = kFreemanSteps[c].x + kFreemanSteps[c].y * static_cast<int>(node.step1());
+    visited_offsets[c] =
+        kFreemanSteps[c].x + kFreemanSteps[c].y * static_cast<int>(visited.step[0]);
+  }
+  // Follows the unique continuation of non-node pixels from `path` until a node or a dead end.
   const auto follow = [&](std::vector<cv::Point>& path) {
     while (true) {
       const cv::Point current = path.back();
       const cv::Point previous = path[path.size() - 2];
       bool advanced = false;
+      if (current.x > 0 && current.y > 0 && current.x + 1 < size.width &&
+          current.y + 1 < size.height) {
+        // Every neighbour is inside: read them through fixed offsets (the same tests in the
+        // same order as below).
+        const uchar* m = mask.ptr<uchar>(current.y) + current.x;
+        const int* n = node.ptr<int>(current.y) + current.x;
+        uchar* v = visited.ptr<uchar>(current.y) + current.x;
+        for (int c = 0; c < 8; ++c) {
+          const cv::Point q = current + kFreemanSteps[c];
+          if (q == previous || m[mask_offsets[c]] == 0) continue;
+          if (n[node_offsets[c]] != kNoNode) {
+            path.push_back(q);
+            return;
+          }
+          if (v[visited_offsets[c]] != 0) continue;
+          v[visited_offsets[c]] = 1;
+          path.push_back(q);
+          advanced = true;
+          break;
+        }
+        if (!advanced) return;
+        continue;
+      }
       for (const cv::Point& step : kFreemanSteps) {
         const cv::Point q = current + step;
         if (!inside(q) || q == previous || mask.at<uchar>(q) == 0) continue;
@@ -224,32 +250,25 @@ std::vector<TracedChain> TraceMask(
     }
   }
   // What is left are loops without nodes.
-  for (int y = 0; y < size.height; ++y) {
-    const uchar* row = mask.ptr<uchar>(y);
-    for (int x = 0; x < size.width; ++x) {
-      if (x + 8 <= size.width && EightZeros(row + x)) {
-        x += 7;
-        continue;
+  for (const cv::Point& pixel : set_pixels) {
+    const int x = pixel.x;
+    const int y = pixel.y;
+    if (visited.at<uchar>(y, x) != 0 || node.at<int>(y, x) != kNoNode) continue;
+    visited.at<uchar>(y, x) = 1;
+    TracedChain chain;
+    chain.pixels = {cv::Point(x, y)};
+    for (const cv::Point& step : kFreemanSteps) {
+      const cv::Point q = cv::Point(x, y) + step;
+      if (inside(q) && mask.at<uchar>(q) != 0 && visited.at<uchar>(q) == 0) {
+        visited.at<uchar>(q) = 1;
+        chain.pixels.push_back(q);
+        break;
       }
-      if (row[x] == 0 || visited.at<uchar>(y, x) != 0 || node.at<int>(y, x) != kNoNode) {
-        continue;
-      }
-      visited.at<uchar>(y, x) = 1;
-      TracedChain chain;
-      chain.pixels = {cv::Point(x, y)};
-      for (const cv::Point& step : kFreemanSteps) {
-        const cv::Point q = cv::Point(x, y) + step;
-        if (inside(q) && mask.at<uchar>(q) != 0 && visited.at<uchar>(q) == 0) {
-          visited.at<uchar>(q) = 1;
-          chain.pixels.push_back(q);
-          break;
-        }
-      }
-      if (chain.pixels.size() < 2) continue;
-      follow(chain.pixels);
-      chain.closed = true;
-      traced.push_back(std::move(chain));
     }
+    if (chain.pixels.size() < 2) continue;
+    follow(chain.pixels);
+    chain.closed = true;
+    traced.push_back(std::move(chain));
   }
 
   // T2: drop chains too weak as a whole (eq. 11).

@@ -36,7 +36,7 @@ float Sample(const cv::Mat& image, float x, float y) {
 // heap handing back fresh pages, the ~1300 faults of one call took 20 ms, more than all the
 // arithmetic. cv::Mat::create keeps the memory of a matrix of the same size and type.
 struct EdgeScratch {
-  cv::Mat smoothed, dilated, eroded, nll, badness, gx, gy;  // CV_32F
+  cv::Mat smoothed, dilated, eroded, nll, badness;  // CV_32F
   // Outputs, handed out again only once the caller has released them (ReusedOutput).
   cv::Mat strength, skeleton, subpixel_offset, gradient;
 };
@@ -226,7 +226,7 @@ EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed, EdgeScratch&
     }
   }
 
-  GradientOf(smoothed, scratch.gx, scratch.gy, edges.gradient);
+  GradientOf(smoothed, dilated, eroded, edges.gradient);  // their memory reused
   ZeroCrossings(nll, lee, static_cast<float>(options.min_strength), edges.skeleton);
   ThinToSkeleton(badness, edges.skeleton);
 
@@ -237,23 +237,12 @@ EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed, EdgeScratch&
     float* strength = edges.strength.ptr<float>(y);
     cv::Vec2f* offset_out = edges.subpixel_offset.ptr<cv::Vec2f>(y);
     for (int x = 0; x < nll.cols; ++x) strength[x] = on[x] != 0 ? strength[x] : 0.0f;
-    for (int x = 0; x < nll.cols; ++x) {
-      // The skeleton is sparse: skip eight pixels off it at a time.
-      if (x + 8 <= nll.cols) {
-        std::uint64_t word;
-        std::memcpy(&word, on + x, sizeof(word));
-        if (word == 0) {
-          x += 7;
-          continue;
-        }
-      }
-      if (on[x] == 0) continue;
+    ForEachSetPixel(on, nll.cols, [&](int x) {
       // First-order (linear) interpolation of the zero crossing along the gradient direction.
       const cv::Vec2f g = gradient[x];
       const float norm = Hypot(g[0], g[1]);
-      if (!(norm > 1e-6f)) continue;
-      offset_out[x] = SubpixelOffset(nll, x, y, g, norm);
-    }
+      if (norm > 1e-6f) offset_out[x] = SubpixelOffset(nll, x, y, g, norm);
+    });
   }
   return edges;
 }

@@ -53,18 +53,15 @@ void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
   // Hand-written for speed (noisy images give ~25 000 candidates): the candidates are sorted as
   // 64-bit keys (badness descending, then raster order, as a stable sort of the raster-order list
   // by badness; a radix sort) and the neighbourhood is read from a zero-padded copy of the mask
-  // through fixed offsets, its connectivity number looked up; the result is that of the per-pixel
+  // through fixed offsets, whether it goes looked up; the result is that of the per-pixel
   // functions.
-  static const std::array<std::uint8_t, 256> connectivity = [] {
-    std::array<std::uint8_t, 256> table{};
-    for (int bits = 0; bits < 256; ++bits) table[bits] = ConnectivityOfNeighbours(bits);
-    return table;
-  }();
-  // Set neighbours per pattern (std::popcount is a library call without -mpopcnt).
-  static const std::array<std::uint8_t, 256> count = [] {
-    std::array<std::uint8_t, 256> table{};
+  // Whether a pixel of that neighbourhood goes: isolated pixels go; end points stay so that
+  // lines do not shrink; simple points (connectivity number 1) go.
+  static const std::array<bool, 256> removable = [] {
+    std::array<bool, 256> table{};
     for (int bits = 0; bits < 256; ++bits) {
-      table[bits] = static_cast<std::uint8_t>(std::popcount(static_cast<unsigned>(bits)));
+      const int neighbours = std::popcount(static_cast<unsigned>(bits));
+      table[bits] = neighbours == 0 || (neighbours >= 2 && ConnectivityOfNeighbours(bits) == 1);
     }
     return table;
   }();
@@ -74,22 +71,11 @@ void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
   thread_local cv::Mat padded;
   keys.clear();
   for (int y = 0; y < mask.rows; ++y) {
-    const uchar* row = mask.ptr<uchar>(y);
     const float* bad = badness.ptr<float>(y);
-    for (int x = 0; x < mask.cols; ++x) {
-      // The candidates are sparse: skip eight unset pixels at a time.
-      if (x + 8 <= mask.cols) {
-        std::uint64_t word;
-        std::memcpy(&word, row + x, sizeof(word));
-        if (word == 0) {
-          x += 7;
-          continue;
-        }
-      }
-      if (row[x] == 0) continue;
-      const std::uint64_t index = static_cast<std::uint64_t>(y) * mask.cols + x;
-      keys.push_back(static_cast<std::uint64_t>(~AscendingBits(bad[x])) << 32 | index);
-    }
+    const std::uint64_t row_index = static_cast<std::uint64_t>(y) * mask.cols;
+    ForEachSetPixel(mask.ptr<uchar>(y), mask.cols, [&](int x) {
+      keys.push_back(static_cast<std::uint64_t>(~AscendingBits(bad[x])) << 32 | (row_index + x));
+    });
   }
   // Stable LSD radix sort on the badness bytes: the indices are already increasing. A byte that
   // all keys share (the exponent's, mostly) leaves the order as it is and is skipped.
@@ -122,9 +108,7 @@ void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
       if (*pixel == 0) continue;
       int bits = 0;
       for (int c = 0; c < 8; ++c) bits |= (pixel[offsets[c]] != 0) << c;
-      // Isolated pixels go; end points stay so that lines do not shrink.
-      const int neighbours = count[bits];
-      if (neighbours == 0 || (neighbours >= 2 && connectivity[bits] == 1)) {
+      if (removable[bits]) {
         *pixel = 0;
         changed = true;
       }

@@ -4,6 +4,9 @@
 #pragma once
 
 #include <array>
+#include <bit>
+#include <cstdint>
+#include <cstring>
 #include <opencv2/core.hpp>
 
 namespace palletlab::recog {
@@ -18,6 +21,28 @@ inline const std::array<cv::Point, 8> kFreemanSteps = {cv::Point(1, 0),
                                                        cv::Point(-1, 1),
                                                        cv::Point(0, 1),
                                                        cv::Point(1, 1)};
+
+// Calls visit(x) for every x < cols with row[x] != 0, in increasing x, reading the row eight
+// bytes at a time: edge masks are sparse, and a test and branch per pixel was most of a scan.
+// The bytes are read before the visits of their group of eight, so visit(x) may change row[x]
+// but not the bytes after it.
+template <typename Visit>
+void ForEachSetPixel(const uchar* row, int cols, Visit&& visit) {
+  int x = 0;
+  for (; x + 8 <= cols; x += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, row + x, sizeof(word));
+    while (word != 0) {
+      // Byte order: little-endian, x86 (the only target); the lowest set byte is the first pixel.
+      const int byte = std::countr_zero(word) >> 3;
+      visit(x + byte);
+      word &= ~(std::uint64_t{0xff} << (8 * byte));
+    }
+  }
+  for (; x < cols; ++x) {
+    if (row[x] != 0) visit(x);
+  }
+}
 
 // Number of set 8-neighbours of (x, y) in a CV_8U mask (outside the image counts as unset).
 int CountNeighbours(const cv::Mat& mask, int x, int y);

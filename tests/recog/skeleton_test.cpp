@@ -98,5 +98,29 @@ TEST(ThinToSkeleton, EqualsThePixelByPixelThinningOnRandomMasks) {
   }
 }
 
+TEST(ForEachSetPixel, VisitsEverySetByteInOrder) {
+  cv::RNG rng(20261214);
+  for (int trial = 0; trial < 200; ++trial) {
+    // Lengths around and between multiples of eight, sparse to dense, any non-zero value.
+    const int cols = rng.uniform(0, 41);
+    const double fill = rng.uniform(0.0, 1.0);
+    std::vector<uchar> row(static_cast<size_t>(cols));
+    for (uchar& value : row) {
+      value = rng.uniform(0.0, 1.0) < fill ? static_cast<uchar>(rng.uniform(1, 256)) : 0;
+    }
+    std::vector<int> expected;
+    for (int x = 0; x < cols; ++x) {
+      if (row[x] != 0) expected.push_back(x);
+    }
+    std::vector<int> visited;
+    // Clearing the visited byte, as the chain coder does, changes nothing.
+    ForEachSetPixel(row.data(), cols, [&](int x) {
+      visited.push_back(x);
+      row[static_cast<size_t>(x)] = 0;
+    });
+    EXPECT_EQ(visited, expected) << "trial " << trial << ", " << cols << " columns";
+  }
+}
+
 }  // namespace
 }  // namespace palletlab::recog

@@ -84,63 +84,56 @@ bool CrossingAt(const float* above, const float* here, const float* below, int x
   return false;
 }
 
-// Marks (255) the zero crossings of `nll` (CrossingAt) where `lee` > min_strength into `marks`
-// (CV_8U, made the size of nll). Hand-written: OpenCV has no zero-crossing operator. Each pixel
-// decides from its own neighbours whether a crossing marks it, so a row is written once, the
-// strength mask applied in the same pass, and the interior done 16 pixels at a time with
-// OpenCV's universal intrinsics (the same comparisons and products as CrossingAt, so the same
-// marks); noise puts crossings on about every other pixel of a flat area, where the
-// branches of a pixel-by-pixel loop were mispredicted.
-void ZeroCrossings(const cv::Mat& nll, const cv::Mat& lee, float min_strength, cv::Mat& marks) {
-  marks.create(nll.size(), CV_8U);
+// Marks (255) the zero crossings of `nll` (CrossingAt) where `lee` > min_strength into row y of
+// `marks` (CV_8U, the size of nll), 0 elsewhere; reads rows y − 1 to y + 1 of nll. Hand-written:
+// OpenCV has no zero-crossing operator. Each pixel decides from its own neighbours whether a
+// crossing marks it, so a row is written once, the strength mask applied in the same pass, and the
+// interior done 16 pixels at a time with OpenCV's universal intrinsics (the same comparisons and
+// products as CrossingAt, so the same marks); noise puts crossings on about every other pixel of a
+// flat area, where the branches of a pixel-by-pixel loop were mispredicted.
+void ZeroCrossingRow(
+    const cv::Mat& nll, const cv::Mat& lee, float min_strength, int y, cv::Mat& marks) {
   const int cols = nll.cols;
   const int rows = nll.rows;
-  for (int y = 0; y < rows; ++y) {
-    const float* here = nll.ptr<float>(y);
-    const float* below = y + 1 < rows ? nll.ptr<float>(y + 1) : nullptr;
-    const float* above = y > 0 ? nll.ptr<float>(y - 1) : nullptr;
-    const float* strength = lee.ptr<float>(y);
-    uchar* mark = marks.ptr<uchar>(y);
-    const auto scalar = [&](int x) {
-      mark[x] = strength[x] > min_strength && CrossingAt(above, here, below, x, cols) ? 255 : 0;
-    };
-    int x = 0;
-    if (above != nullptr && below != nullptr) {
+  const float* here = nll.ptr<float>(y);
+  const float* below = y + 1 < rows ? nll.ptr<float>(y + 1) : nullptr;
+  const float* above = y > 0 ? nll.ptr<float>(y - 1) : nullptr;
+  const float* strength = lee.ptr<float>(y);
+  uchar* mark = marks.ptr<uchar>(y);
+  const auto scalar = [&](int x) {
+    mark[x] = strength[x] > min_strength && CrossingAt(above, here, below, x, cols) ? 255 : 0;
+  };
+  int x = 0;
+  if (above != nullptr && below != nullptr) {
 #if CV_SIMD128
-      scalar(x++);
-      constexpr int kStep = 16;
-      const cv::v_float32x4 zero = cv::v_setzero_f32();
-      const cv::v_float32x4 threshold = cv::v_setall_f32(min_strength);
-      const auto four = [&](int at) {
-        const cv::v_float32x4 a = cv::v_load(here + at);
-        const cv::v_float32x4 l = cv::v_load(here + at - 1);
-        const cv::v_float32x4 r = cv::v_load(here + at + 1);
-        const cv::v_float32x4 u = cv::v_load(above + at);
-        const cv::v_float32x4 d = cv::v_load(below + at);
-        const cv::v_float32x4 ap = a > zero, an = a < zero;
-        const cv::v_float32x4 abs_a = cv::v_abs(a);
-        const cv::v_float32x4 h1 =
-            ((ap & (r < zero)) | (an & (r > zero))) & (abs_a <= cv::v_abs(r));
-        const cv::v_float32x4 h2 =
-            (((l > zero) & an) | ((l < zero) & ap)) & ~(cv::v_abs(l) <= abs_a);
-        const cv::v_float32x4 v1 =
-            ((ap & (d < zero)) | (an & (d > zero))) & (abs_a <= cv::v_abs(d));
-        const cv::v_float32x4 v2 =
-            (((u > zero) & an) | ((u < zero) & ap)) & ~(cv::v_abs(u) <= abs_a);
-        const cv::v_float32x4 z = (a == zero) & (((l * r) < zero) | ((u * d) < zero));
-        const cv::v_float32x4 on =
-            (h1 | h2 | v1 | v2 | z) & (cv::v_load(strength + at) > threshold);
-        return cv::v_reinterpret_as_s32(on);  // all ones (−1) or 0 per pixel
-      };
-      for (; x + kStep < cols; x += kStep) {
-        const cv::v_int16x8 low = cv::v_pack(four(x), four(x + 4));
-        const cv::v_int16x8 high = cv::v_pack(four(x + 8), four(x + 12));
-        cv::v_store(mark + x, cv::v_reinterpret_as_u8(cv::v_pack(low, high)));
-      }
-#endif
+    scalar(x++);
+    constexpr int kStep = 16;
+    const cv::v_float32x4 zero = cv::v_setzero_f32();
+    const cv::v_float32x4 threshold = cv::v_setall_f32(min_strength);
+    const auto four = [&](int at) {
+      const cv::v_float32x4 a = cv::v_load(here + at);
+      const cv::v_float32x4 l = cv::v_load(here + at - 1);
+      const cv::v_float32x4 r = cv::v_load(here + at + 1);
+      const cv::v_float32x4 u = cv::v_load(above + at);
+      const cv::v_float32x4 d = cv::v_load(below + at);
+      const cv::v_float32x4 ap = a > zero, an = a < zero;
+      const cv::v_float32x4 abs_a = cv::v_abs(a);
+      const cv::v_float32x4 h1 = ((ap & (r < zero)) | (an & (r > zero))) & (abs_a <= cv::v_abs(r));
+      const cv::v_float32x4 h2 = (((l > zero) & an) | ((l < zero) & ap)) & ~(cv::v_abs(l) <= abs_a);
+      const cv::v_float32x4 v1 = ((ap & (d < zero)) | (an & (d > zero))) & (abs_a <= cv::v_abs(d));
+      const cv::v_float32x4 v2 = (((u > zero) & an) | ((u < zero) & ap)) & ~(cv::v_abs(u) <= abs_a);
+      const cv::v_float32x4 z = (a == zero) & (((l * r) < zero) | ((u * d) < zero));
+      const cv::v_float32x4 on = (h1 | h2 | v1 | v2 | z) & (cv::v_load(strength + at) > threshold);
+      return cv::v_reinterpret_as_s32(on);  // all ones (−1) or 0 per pixel
+    };
+    for (; x + kStep < cols; x += kStep) {
+      const cv::v_int16x8 low = cv::v_pack(four(x), four(x + 4));
+      const cv::v_int16x8 high = cv::v_pack(four(x + 8), four(x + 12));
+      cv::v_store(mark + x, cv::v_reinterpret_as_u8(cv::v_pack(low, high)));
     }
-    for (; x < cols; ++x) scalar(x);
+#endif
   }
+  for (; x < cols; ++x) scalar(x);
 }
 
 // The sub-pixel offset (first-order interpolation of the zero crossing of `nll` along the
@@ -195,6 +188,9 @@ EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed, EdgeScratch&
   cv::Mat& badness = scratch.badness;
   nll.create(smoothed.size(), CV_32F);
   badness.create(smoothed.size(), CV_32F);
+  // Row-pipelined with the zero crossings, which need the next row of nll: the rows they read
+  // are still in the cache.
+  const auto min_strength = static_cast<float>(options.min_strength);
   for (int y = 0; y < smoothed.rows; ++y) {
     const float* s = smoothed.ptr<float>(y);
     const float* d = dilated.ptr<float>(y);
@@ -224,10 +220,11 @@ EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed, EdgeScratch&
       laplacian[x] = sum - 2.0f * s[x];
       bad[x] = std::abs(laplacian[x]);
     }
+    if (y > 0) ZeroCrossingRow(nll, lee, min_strength, y - 1, edges.skeleton);
   }
+  ZeroCrossingRow(nll, lee, min_strength, smoothed.rows - 1, edges.skeleton);
 
   GradientOf(smoothed, dilated, eroded, edges.gradient);  // their memory reused
-  ZeroCrossings(nll, lee, static_cast<float>(options.min_strength), edges.skeleton);
   ThinToSkeleton(badness, edges.skeleton);
 
   edges.subpixel_offset.setTo(cv::Scalar::all(0));

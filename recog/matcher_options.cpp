@@ -16,6 +16,7 @@ void Require(bool ok, const char* field, const char* rule, double value) {
 }  // namespace
 
 void MatcherOptions::Check() const {
+  table_snap.Check();
   Require(scale_mm > 0.0, "scale_mm", "> 0", scale_mm);
   Require(use_s1 || use_s2 || use_s3 || use_s5,
           "use_s1/use_s2/use_s3/use_s5",

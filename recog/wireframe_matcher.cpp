@@ -12,8 +12,10 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "recog/rigid_fit.h"
+#include "recog/table_snap.h"
 #include "recog/visible_coverage.h"
 
 namespace palletlab::recog {
@@ -365,6 +367,17 @@ std::vector<MatcherModel> PrepareModels(const std::vector<cad::Part>& parts) {
 WireframeMatcher::WireframeMatcher(const MatcherOptions& options, std::vector<MatcherModel> models)
     : options_(options), models_(std::move(models)) {
   options_.Check();
+  stable_poses_.resize(models_.size());
+  if (options_.table_snap.max_tilt_rad <= 0.0) return;
+  for (size_t m = 0; m < models_.size(); ++m) {
+    if (models_[m].mesh.triangles.empty()) continue;
+    try {
+      stable_poses_[m] = cad::ComputeStablePoses({}, models_[m].mesh);
+    } catch (const std::exception& error) {
+      // A mesh that bounds no solid: its parts are reported as matched, not put on the table.
+      spdlog::debug("matcher: no stable poses for '{}': {}", models_[m].name, error.what());
+    }
+  }
 }
 
 namespace {
@@ -675,6 +688,53 @@ ObservedWireframe Unexplained(const ObservedWireframe& observed,
 
 }  // namespace
 
+namespace {
+
+// RestOnTable keeps a resting pose only when its re-test keeps this much of the free pose's
+// support: putting a part on the table moves it by a fraction of a millimetre, which loses no
+// matched feature unless the part was not lying there.
+constexpr double kMinRestingSupportFraction = 0.9;
+
+// The pose of `c` resting on the table in its nearest stable pose (recog/table_snap.h): fitted to
+// its point pairs, re-tested for the pairs at the resting pose and fitted again (the pairs are
+// projections onto the model lines at the pose they were found at). Nothing when no stable pose
+// is near, for a pose whose rotation about a circle's axis is unresolved (nothing fixes its yaw),
+// or when the resting pose fits the pairs worse than options.table_snap allows or loses support.
+std::optional<std::pair<Eigen::Isometry3d, int>> RestOnTable(
+    const MatcherOptions& options,
+    const PreparedObservation& observation,
+    const MatcherModel& model,
+    const std::vector<cad::StablePose>& stable_poses,
+    const TablePlane& table_in_cam,
+    const Candidate& c) {
+  if (c.hypothesis.rotation_unresolved || stable_poses.empty()) return std::nullopt;
+  const std::optional<int> pose =
+      NearestStablePose(options.table_snap, stable_poses, table_in_cam, c.hypothesis.cam_from_part);
+  if (!pose) return std::nullopt;
+  const double free_rms = WeightedRmsResidual(c.hypothesis.cam_from_part,
+                                              c.match.model_points_mm,
+                                              c.match.observed_points_mm,
+                                              c.match.weights);
+  HypothesisMatch match = c.match;
+  std::optional<TableSnapResult> fit;
+  for (int round = 0; round < 2; ++round) {
+    fit = FitOnTable(stable_poses[*pose],
+                     table_in_cam,
+                     match.model_points_mm,
+                     match.observed_points_mm,
+                     match.weights);
+    if (!fit) return std::nullopt;
+    match = TestHypothesis(options, observation, model, fit->cam_from_part, table_in_cam);
+  }
+  if (fit->rms_residual_mm > free_rms + options.table_snap.max_rms_increase_mm ||
+      match.support_mm < c.match.support_mm * kMinRestingSupportFraction) {
+    return std::nullopt;
+  }
+  return std::pair(fit->cam_from_part, *pose);
+}
+
+}  // namespace
+
 MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
                                       const std::optional<TablePlane>& table_in_cam,
                                       const Eigen::Vector3d& viewpoint_in_cam) const {
@@ -749,13 +809,22 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
   for (const Candidate& c : accepted) {
     if (!c.alive) continue;
     const MatcherModel& model = models_[c.hypothesis.model];
-    result.parts.push_back({c.hypothesis.model,
-                            model.obj_id,
-                            model.name,
-                            c.hypothesis.cam_from_part,
-                            c.match.support_mm / model.length_mm,
-                            c.match.support_mm,
-                            c.hypothesis.rotation_unresolved});
+    MatchedPart part{c.hypothesis.model,
+                     model.obj_id,
+                     model.name,
+                     c.hypothesis.cam_from_part,
+                     c.match.support_mm / model.length_mm,
+                     c.match.support_mm,
+                     c.hypothesis.rotation_unresolved};
+    if (table_in_cam) {
+      if (const auto resting = RestOnTable(
+              options_, observation, model, stable_poses_[c.hypothesis.model], *table_in_cam, c)) {
+        part.cam_from_part = resting->first;
+        part.stable_pose = resting->second;
+        ++stats.rested_on_table;
+      }
+    }
+    result.parts.push_back(part);
   }
   std::stable_sort(
       result.parts.begin(), result.parts.end(), [](const MatchedPart& a, const MatchedPart& b) {
@@ -785,7 +854,8 @@ std::ostream& operator<<(std::ostream& os, const MatchedPart& part) {
             << ", t=(" << part.cam_from_part.translation().transpose()
             << ") mm, R=" << rotation.angle() << " rad about (" << rotation.axis().transpose()
             << "), score " << part.score << ", support " << part.support_mm << " mm"
-            << (part.rotation_unresolved ? ", unresolved" : "") << "}";
+            << (part.rotation_unresolved ? ", unresolved" : "")
+            << (part.stable_pose >= 0 ? ", on the table" : "") << "}";
 }
 
 std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
@@ -796,7 +866,8 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << ", rigidity " << stats.rejected_rigidity << ", second best "
             << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
             << ", silhouette only " << stats.rejected_silhouette << ", merged single-limb "
-            << stats.merged_single_limb << "; accepted " << stats.accepted << "; times generation "
+            << stats.merged_single_limb << "; accepted " << stats.accepted << " ("
+            << stats.rested_on_table << " put on the table); times generation "
             << stats.generation_s << " s, testing " << stats.testing_s << " s, refinement "
             << stats.refinement_s << " s, removal " << stats.removal_s << " s, total "
             << stats.total_s << " s}";

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cad/part.h"
+#include "cad/stable_poses.h"
 #include "recog/hypothesis_generation.h"
 #include "recog/hypothesis_testing.h"
 #include "recog/matcher_model.h"
@@ -31,6 +32,8 @@ struct MatchedPart {
   double score = 0.0;                // support / model length, in [0, 1]
   double support_mm = 0.0;           // matched feature length
   bool rotation_unresolved = false;  // from a single circle; the rotation about its axis is free
+  // Put on the table in stable pose `stable_pose` (MatcherOptions::table_snap); -1 when not.
+  int stable_pose = -1;
 };
 
 struct MatcherStats {
@@ -50,6 +53,7 @@ struct MatcherStats {
   // Single-limb hypotheses slid together with another on the same axis line (one kept).
   int merged_single_limb = 0;
   int accepted = 0;
+  int rested_on_table = 0;  // of the accepted, put on the table (MatcherOptions::table_snap)
   double generation_s = 0.0;
   double testing_s = 0.0;     // first test of every hypothesis
   double refinement_s = 0.0;  // refinement rounds with their re-tests
@@ -84,6 +88,8 @@ class WireframeMatcher {
  private:
   MatcherOptions options_;
   std::vector<MatcherModel> models_;
+  // Of each model's mesh (cad::ComputeStablePoses), part frame; empty without a usable mesh.
+  std::vector<std::vector<cad::StablePose>> stable_poses_;
 };
 
 // The table plane in the left camera frame from BOP's world → camera transform, the table being

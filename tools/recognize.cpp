@@ -187,6 +187,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.edges_on_circles = false;
     matcher_options.min_silhouette_coverage = 0.0;
     matcher_options.single_limb_hypotheses = false;
+    matcher_options.table_snap.max_tilt_rad = 0.0;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -252,7 +253,8 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                             {"name", found.name},
                             {"score", found.score},
                             {"support_mm", found.support_mm},
-                            {"rotation_unresolved", found.rotation_unresolved}});
+                            {"rotation_unresolved", found.rotation_unresolved},
+                            {"stable_pose", found.stable_pose}});
     }
 
     // §6.1: correct when a right part is among the accepted hypotheses; incorrect counts every
@@ -328,7 +330,8 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                         {"second_best", stats.rejected_second_best},
                         {"coverage", stats.rejected_coverage},
                         {"silhouette", stats.rejected_silhouette},
-                        {"merged_single_limb", stats.merged_single_limb}}},
+                        {"merged_single_limb", stats.merged_single_limb},
+                        {"rested_on_table", stats.rested_on_table}}},
                       {"accepted", stats.accepted},
                       {"times_s",
                        {{"generation", stats.generation_s},

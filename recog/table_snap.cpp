@@ -1,0 +1,149 @@
+#include "recog/table_snap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace palletlab::recog {
+namespace {
+
+// A frame on the table: z along the table normal (up), origin the foot of the camera centre on
+// the plane, x and y any orthonormal pair in it. Left camera frame, mm.
+Eigen::Isometry3d CamFromTable(const TablePlane& table_in_cam) {
+  const Eigen::Vector3d up = table_in_cam.normal().normalized();
+  // The camera axis least aligned with the normal, made perpendicular to it.
+  Eigen::Vector3d seed = Eigen::Vector3d::Unit(0);
+  for (int axis = 1; axis < 3; ++axis) {
+    if (std::abs(up[axis]) < std::abs(seed.dot(up))) seed = Eigen::Vector3d::Unit(axis);
+  }
+  const Eigen::Vector3d x = (seed - seed.dot(up) * up).normalized();
+  Eigen::Isometry3d cam_from_table = Eigen::Isometry3d::Identity();
+  cam_from_table.linear() << x, up.cross(x), up;
+  cam_from_table.translation() = table_in_cam.projection(Eigen::Vector3d::Zero());
+  return cam_from_table;
+}
+
+}  // namespace
+
+void TableSnapOptions::Check() const {
+  if (!(max_tilt_rad >= 0.0 && max_tilt_rad < 0.5)) {
+    throw std::invalid_argument("TableSnapOptions.max_tilt_rad must be in [0, 0.5), got " +
+                                std::to_string(max_tilt_rad));
+  }
+  if (!(max_height_mm >= 0.0 && std::isfinite(max_height_mm))) {
+    throw std::invalid_argument("TableSnapOptions.max_height_mm must be finite and >= 0, got " +
+                                std::to_string(max_height_mm));
+  }
+  if (!(max_rms_increase_mm >= 0.0 && std::isfinite(max_rms_increase_mm))) {
+    throw std::invalid_argument(
+        "TableSnapOptions.max_rms_increase_mm must be finite and >= 0, got " +
+        std::to_string(max_rms_increase_mm));
+  }
+}
+
+std::optional<int> NearestStablePose(const TableSnapOptions& options,
+                                     const std::vector<cad::StablePose>& poses,
+                                     const TablePlane& table_in_cam,
+                                     const Eigen::Isometry3d& cam_from_part) {
+  options.Check();
+  if (options.max_tilt_rad <= 0.0) return std::nullopt;
+  const Eigen::Vector3d up_in_part =
+      cam_from_part.linear().transpose() * table_in_cam.normal().normalized();
+  const double min_cosine = std::cos(options.max_tilt_rad);
+  std::optional<int> nearest;
+  double nearest_cosine = min_cosine;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const cad::StablePose& pose = poses[i];
+    // The resting face's outward normal points down when the part rests on it.
+    const double cosine = -pose.face_normal_in_part.dot(up_in_part);
+    if (cosine < nearest_cosine) continue;
+    // The resting face's height above the table at this pose: the mean of its corners'.
+    if (pose.contact_polygon_mm.empty()) continue;
+    double height = 0.0;
+    const Eigen::Isometry3d cam_from_rest = cam_from_part * pose.rest_from_part.inverse();
+    for (const Eigen::Vector3d& corner : pose.contact_polygon_mm) {
+      height += table_in_cam.signedDistance(cam_from_rest * corner);
+    }
+    height /= static_cast<double>(pose.contact_polygon_mm.size());
+    if (std::abs(height) > options.max_height_mm) continue;
+    nearest = static_cast<int>(i);
+    nearest_cosine = cosine;
+  }
+  return nearest;
+}
+
+std::optional<TableSnapResult> FitOnTable(const cad::StablePose& pose,
+                                          const TablePlane& table_in_cam,
+                                          const std::vector<Eigen::Vector3d>& model_mm,
+                                          const std::vector<Eigen::Vector3d>& observed_mm,
+                                          const std::vector<double>& weights) {
+  if (model_mm.size() != observed_mm.size() ||
+      (!weights.empty() && weights.size() != model_mm.size())) {
+    throw std::invalid_argument("FitOnTable: model, observed and weights sizes disagree");
+  }
+  const Eigen::Isometry3d cam_from_table = CamFromTable(table_in_cam);
+  const Eigen::Isometry3d table_from_cam = cam_from_table.inverse();
+  // The pairs' components in the table plane: model points resting on the table (rest frame,
+  // whose z = 0 is the table), observed points in the table frame.
+  double total = 0.0;
+  Eigen::Vector2d model_centre = Eigen::Vector2d::Zero();
+  Eigen::Vector2d observed_centre = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> model(model_mm.size()), observed(model_mm.size());
+  int weighted = 0;
+  for (size_t i = 0; i < model_mm.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    if (!(w >= 0.0)) throw std::invalid_argument("FitOnTable: a weight is negative or NaN");
+    model[i] = (pose.rest_from_part * model_mm[i]).head<2>();
+    observed[i] = (table_from_cam * observed_mm[i]).head<2>();
+    if (w > 0.0) ++weighted;
+    total += w;
+    model_centre += w * model[i];
+    observed_centre += w * observed[i];
+  }
+  if (weighted < 2 || !(total > 0.0)) return std::nullopt;
+  model_centre /= total;
+  observed_centre /= total;
+  // Weighted 2-D Procrustes: the yaw maximising Σ w (R a)·b of the centred points.
+  double dot = 0.0, cross = 0.0, spread = 0.0;
+  for (size_t i = 0; i < model.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    const Eigen::Vector2d a = model[i] - model_centre;
+    const Eigen::Vector2d b = observed[i] - observed_centre;
+    dot += w * a.dot(b);
+    cross += w * (a.x() * b.y() - a.y() * b.x());
+    spread += w * a.squaredNorm();
+  }
+  if (!(spread > 1e-12 * total)) return std::nullopt;
+  const double yaw = std::atan2(cross, dot);
+  const Eigen::Rotation2Dd turn(yaw);
+  const Eigen::Vector2d shift = observed_centre - turn * model_centre;
+  Eigen::Isometry3d table_from_rest = Eigen::Isometry3d::Identity();
+  table_from_rest.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  table_from_rest.translation() << shift, 0.0;
+
+  TableSnapResult result;
+  result.cam_from_part = cam_from_table * table_from_rest * pose.rest_from_part;
+  result.rms_residual_mm =
+      WeightedRmsResidual(result.cam_from_part, model_mm, observed_mm, weights);
+  return result;
+}
+
+double WeightedRmsResidual(const Eigen::Isometry3d& cam_from_part,
+                           const std::vector<Eigen::Vector3d>& model_mm,
+                           const std::vector<Eigen::Vector3d>& observed_mm,
+                           const std::vector<double>& weights) {
+  if (model_mm.size() != observed_mm.size() ||
+      (!weights.empty() && weights.size() != model_mm.size())) {
+    throw std::invalid_argument("WeightedRmsResidual: model, observed and weights sizes disagree");
+  }
+  double total = 0.0, sum = 0.0;
+  for (size_t i = 0; i < model_mm.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    total += w;
+    sum += w * (observed_mm[i] - cam_from_part * model_mm[i]).squaredNorm();
+  }
+  return total > 0.0 ? std::sqrt(sum / total) : 0.0;
+}
+
+}  // namespace palletlab::recog

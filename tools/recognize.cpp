@@ -163,6 +163,14 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   std::optional<ObservationSource> source;
   if (observations == nullptr) source = MakeSource(options, reader, part_by_obj_id);
 
+  // With one matcher thread the time per pair is a one-core figure (issue 8): OpenCV's filters
+  // in the 2-D stage then run on that core too, instead of its own thread pool.
+  struct OpenCvThreads {
+    int before = cv::getNumThreads();
+    ~OpenCvThreads() { cv::setNumThreads(before); }
+  } restore_opencv_threads;
+  if (options.threads == 1) cv::setNumThreads(1);
+
   recog::MatcherOptions matcher_options;
   matcher_options.scale_mm = options.scale_mm;
   matcher_options.symmetry_max_translation_mm = options.scale_mm;

@@ -318,6 +318,12 @@ void EllipseOptions::Check() const {
   }
   if (!(run_inlier_px > 0.0))
     throw std::invalid_argument("EllipseOptions.run_inlier_px must be > 0");
+  if (!(min_normal_agreement >= 0.0 && min_normal_agreement <= 1.0) ||
+      !(normal_max_angle_rad > 0.0 && normal_max_angle_rad < M_PI / 2)) {
+    throw std::invalid_argument(
+        "EllipseOptions.min_normal_agreement must be in [0, 1] and normal_max_angle_rad in (0, "
+        "pi/2)");
+  }
 }
 
 std::optional<std::pair<int, int>> FindEllipticRun(const EllipseOptions& options,
@@ -675,6 +681,30 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
     return e.arc_coverage >= options.min_arc_coverage &&
            e.point_count >= options.min_support_fraction * Perimeter(e);
   };
+  // The fraction of the points whose image gradient lies within normal_max_angle_rad of the
+  // ellipse's normal there.
+  const double min_normal_cos = std::cos(options.normal_max_angle_rad);
+  const auto normals_agree = [&](const Ellipse2d& e, const std::vector<Eigen::Vector2d>& points) {
+    if (!(options.min_normal_agreement > 0.0) || points.empty()) return true;
+    const Conic& q = e.conic;
+    int agreeing = 0;
+    for (const Eigen::Vector2d& p : points) {
+      const cv::Point pixel(static_cast<int>(std::lround(p.x())),
+                            static_cast<int>(std::lround(p.y())));
+      if (pixel.x < 0 || pixel.y < 0 || pixel.x >= edges.gradient.cols ||
+          pixel.y >= edges.gradient.rows) {
+        continue;
+      }
+      const cv::Vec2f g = edges.gradient.at<cv::Vec2f>(pixel);
+      const Eigen::Vector2d normal(2 * q[0] * p.x() + q[1] * p.y() + q[3],
+                                   q[1] * p.x() + 2 * q[2] * p.y() + q[4]);
+      const double norms = std::hypot(g[0], g[1]) * normal.norm();
+      if (norms > 0 && std::abs(g[0] * normal.x() + g[1] * normal.y()) >= min_normal_cos * norms) {
+        ++agreeing;
+      }
+    }
+    return agreeing >= options.min_normal_agreement * static_cast<double>(points.size());
+  };
   // Two ellipses are the same when centres and both semi-axes agree within a pixel (concentric
   // ellipses a few pixels apart stay apart).
   const auto same = [](const Ellipse2d& a, const Ellipse2d& b) {
@@ -685,7 +715,7 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   std::vector<Arc*> to_grow;
   for (Arc& arc : arcs) {
     if (arc.absorbed || !arc.ellipse) continue;
-    if (!accepted(*arc.ellipse)) {
+    if (!accepted(*arc.ellipse) || !normals_agree(*arc.ellipse, arc.points)) {
       if (options.grow) to_grow.push_back(&arc);
       continue;
     }

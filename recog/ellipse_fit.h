@@ -132,6 +132,14 @@ struct EllipseOptions {
   // no ellipse fits it.
   bool split_elliptic_runs = true;
   double run_inlier_px = 1.0;
+  // Normal agreement (ours, issue 6): an accepted ellipse needs at least this fraction of its
+  // points with the image gradient (at the point's pixel) within normal_max_angle_rad of the
+  // ellipse's normal, in either sense. The search and the merge group pieces by position only,
+  // so a conic through pieces of different contours (a rim's arc and a silhouette line crossing
+  // it) can fit within max_rms_px; its normal then crosses the edges' gradients. The grown
+  // ellipses already take only such points (grow_max_angle_rad). 0: off (the thesis).
+  double min_normal_agreement = 0.0;
+  double normal_max_angle_rad = 0.35;  // 20°
 
   void Check() const;  // throws std::invalid_argument naming the field
 };

@@ -39,6 +39,11 @@ PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
   // Ellipses: measured on all 56 frames of run56, the tighter RMS keeps the recall (28 %) and
   // raises the precision from 50 % to 69 % (noise pieces grouped by the search fit worse).
   options.ellipses.max_rms_px = 0.3;
+  // Normal agreement (issue 6 ellipse10): 90 % of an ellipse's points with the gradient within
+  // 20° of its normal. On the main dataset (56 pairs of thesis_protocol_quick) ellipse
+  // precision 67.7 → 75.0 % at the same recall (34.2 %): the rejected ellipses were fitted
+  // through pieces of different contours (a rim and a silhouette line) that cross the ellipse.
+  options.ellipses.min_normal_agreement = 0.9;
   if (method == EdgeMethod::kThesis) {
     options.edges.structuring_element_px = 7;
     options.edges.min_strength = 4.5;  // below the hysteresis T1

@@ -4,6 +4,7 @@
 
 #include <iostream>
 #include <random>
+#include <stdexcept>
 
 #include "tests/recog/drawn_images.h"
 
@@ -187,6 +188,31 @@ TEST(FindEllipticRun, CutsAnArcOffTheContourItRunsInto) {
   EXPECT_FALSE(
       FindEllipticRun(options, std::vector<Eigen::Vector2d>(points.begin(), points.begin() + 8))
           .has_value());
+}
+
+TEST(DetectEllipses, NormalAgreementRejectsAConicAcrossTheGradients) {
+  // A drawn disc is found with or without the test; with its gradients turned by 90° (as on a
+  // conic fitted through pieces of contours that cross it) only without.
+  DrawnImage drawn(96, 96, 60);
+  const Eigen::Vector2d centre(47.4, 48.3);
+  drawn.FillEllipse(centre, {26.0, 18.0}, 0.4, 190);
+  EdgeMap edges = DetectEdges(EdgeOptions{}, drawn.Finish(1.0, 2.0, 5));
+  const std::vector<Chain> chains = ExtractChains(ChainOptions{}, edges);
+  EllipseOptions off;
+  EllipseOptions on;
+  on.min_normal_agreement = 0.9;
+  ExpectEllipse(DetectEllipses(off, chains, edges), centre, {26.0, 18.0});
+  ExpectEllipse(DetectEllipses(on, chains, edges), centre, {26.0, 18.0});
+  for (int y = 0; y < edges.gradient.rows; ++y) {
+    for (int x = 0; x < edges.gradient.cols; ++x) {
+      cv::Vec2f& g = edges.gradient.at<cv::Vec2f>(y, x);
+      g = cv::Vec2f(-g[1], g[0]);
+    }
+  }
+  ExpectEllipse(DetectEllipses(off, chains, edges), centre, {26.0, 18.0});
+  EXPECT_TRUE(DetectEllipses(on, chains, edges).empty());
+  on.min_normal_agreement = 1.5;
+  EXPECT_THROW(on.Check(), std::invalid_argument);
 }
 
 TEST(SplitStraightEnds, CutsATangentLineOffAnArc) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <vector>
 
@@ -21,36 +22,147 @@ constexpr double kLimbLiftMm = 0.5;
 // The faces of the model's mesh that can hide a point from `camera_in_part`, gathered once per
 // viewpoint: all of them, or for a closed outward mesh (MatcherModel::mesh_closed_outward) only
 // those turned towards the camera (a ray from outside meets one of them first, so the test is
-// the same at about half the cost; the ray tests are nearly all of the coverage's time).
-std::vector<cad::Triangle3d> Occluders(const MatcherModel& model,
-                                       const Eigen::Vector3d& camera_in_part) {
-  std::vector<cad::Triangle3d> faces;
-  faces.reserve(model.mesh.triangles.size());
-  for (const Eigen::Vector3i& triangle : model.mesh.triangles) {
-    const cad::Triangle3d face = {model.mesh.vertices_mm[triangle[0]],
-                                  model.mesh.vertices_mm[triangle[1]],
-                                  model.mesh.vertices_mm[triangle[2]]};
-    const Eigen::Vector3d normal = (face[1] - face[0]).cross(face[2] - face[0]);
-    if (model.mesh_closed_outward && normal.dot(camera_in_part - face[0]) < 0.0) continue;
-    faces.push_back(face);
+// the same at about half the cost), binned by where they lie in a central projection from the
+// camera. A ray from the camera can only hit a face whose projection holds the ray's own, so
+// Hidden tests only the faces of the projected point's cell: the same verdicts as testing every
+// face (the bins are conservative: each face goes to every cell its projected bounding box,
+// slightly enlarged, touches), at a small fraction of the cost when the mesh has many faces
+// (the ray tests were nearly all of the coverage's time, itself most of the removal's).
+class Occluders {
+ public:
+  Occluders(const MatcherModel& model, const Eigen::Vector3d& camera_in_part)
+      : camera_(camera_in_part) {
+    faces_.reserve(model.mesh.triangles.size());
+    for (const Eigen::Vector3i& triangle : model.mesh.triangles) {
+      const cad::Triangle3d face = {model.mesh.vertices_mm[triangle[0]],
+                                    model.mesh.vertices_mm[triangle[1]],
+                                    model.mesh.vertices_mm[triangle[2]]};
+      const Eigen::Vector3d normal = (face[1] - face[0]).cross(face[2] - face[0]);
+      if (model.mesh_closed_outward && normal.dot(camera_in_part - face[0]) < 0.0) continue;
+      faces_.push_back(face);
+    }
+    Bin();
   }
-  return faces;
-}
 
-bool Hidden(const std::vector<cad::Triangle3d>& occluders,
-            const Eigen::Vector3d& camera_in_part,
-            const Eigen::Vector3d& point_in_part) {
-  const Eigen::Vector3d ray = point_in_part - camera_in_part;
-  const double distance = ray.norm();
-  if (distance <= kSurfaceMarginMm) return false;
-  const Eigen::Vector3d direction = ray / distance;
-  const double t_max = distance - kSurfaceMarginMm;
-  for (const cad::Triangle3d& face : occluders) {
-    const std::optional<double> t = cad::RayTriangleHit(camera_in_part, direction, face);
-    if (t && *t < t_max) return true;
+  bool Hidden(const Eigen::Vector3d& point_in_part) const {
+    const Eigen::Vector3d ray = point_in_part - camera_;
+    const double distance = ray.norm();
+    if (distance <= kSurfaceMarginMm) return false;
+    const Eigen::Vector3d direction = ray / distance;
+    const double t_max = distance - kSurfaceMarginMm;
+    const auto hits = [&](const cad::Triangle3d& face) {
+      const std::optional<double> t = cad::RayTriangleHit(camera_, direction, face);
+      return t && *t < t_max;
+    };
+    if (cells_ == 0) return std::any_of(faces_.begin(), faces_.end(), hits);
+    // Every face lies in front of the camera: a ray going the other way meets none.
+    const double depth = ray.dot(axis_);
+    if (depth <= 0.0) return false;
+    const int cx = Cell((ray.dot(u_) / depth - x_min_) / cell_x_);
+    const int cy = Cell((ray.dot(w_) / depth - y_min_) / cell_y_);
+    if (cx < 0 || cy < 0) return false;  // outside every face's projection
+    const int cell = cy * cells_ + cx;
+    for (int k = cell_begin_[cell]; k < cell_begin_[cell + 1]; ++k) {
+      if (hits(faces_[cell_faces_[k]])) return true;
+    }
+    return false;
   }
-  return false;
-}
+
+ private:
+  // Fewer faces than this are tested one by one (binning would cost more than it saves).
+  static constexpr size_t kMinFacesToBin = 32;
+
+  // The cell index of a projected coordinate in cell units; −1 outside the grid.
+  int Cell(double coordinate) const {
+    if (!(coordinate >= 0.0)) return -1;
+    const double cell = std::floor(coordinate);
+    return cell < cells_ ? static_cast<int>(cell) : -1;
+  }
+
+  void Bin() {
+    if (faces_.size() < kMinFacesToBin) return;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const cad::Triangle3d& face : faces_) centre += face[0] + face[1] + face[2];
+    centre /= 3.0 * static_cast<double>(faces_.size());
+    axis_ = centre - camera_;
+    const double centre_distance = axis_.norm();
+    if (!(centre_distance > 0.0)) return;
+    axis_ /= centre_distance;
+    u_ = axis_.unitOrthogonal();
+    w_ = axis_.cross(u_);
+    // Projected bounding boxes; a face reaching to or behind the camera's plane (a camera close
+    // to or inside the part) leaves every face to be tested.
+    const double min_depth = 1e-3 * centre_distance;
+    std::vector<Eigen::Vector4d> boxes;  // x_min, y_min, x_max, y_max
+    boxes.reserve(faces_.size());
+    x_min_ = y_min_ = std::numeric_limits<double>::infinity();
+    double x_max = -x_min_;
+    double y_max = -y_min_;
+    for (const cad::Triangle3d& face : faces_) {
+      Eigen::Vector4d box(x_min_, x_min_, -x_min_, -x_min_);
+      for (const Eigen::Vector3d& vertex : face) {
+        const Eigen::Vector3d offset = vertex - camera_;
+        const double depth = offset.dot(axis_);
+        if (depth < min_depth) return;
+        const double x = offset.dot(u_) / depth;
+        const double y = offset.dot(w_) / depth;
+        box = Eigen::Vector4d(
+            std::min(box[0], x), std::min(box[1], y), std::max(box[2], x), std::max(box[3], y));
+      }
+      boxes.push_back(box);
+      x_min_ = std::min(x_min_, box[0]);
+      y_min_ = std::min(y_min_, box[1]);
+      x_max = std::max(x_max, box[2]);
+      y_max = std::max(y_max, box[3]);
+    }
+    // The enlargement covers RayTriangleHit's tolerance at the edges of a face and rounding.
+    const double margin = 1e-6 * std::max(x_max - x_min_, y_max - y_min_) + 1e-12;
+    x_min_ -= 2.0 * margin;
+    y_min_ -= 2.0 * margin;
+    cells_ =
+        std::clamp(static_cast<int>(std::sqrt(0.5 * static_cast<double>(faces_.size()))), 1, 64);
+    cell_x_ = (x_max - x_min_ + 2.0 * margin) / cells_;
+    cell_y_ = (y_max - y_min_ + 2.0 * margin) / cells_;
+    const auto cell_range = [&](double low, double high, double origin, double size) {
+      const int first = std::max(0, static_cast<int>(std::floor((low - margin - origin) / size)));
+      const int last =
+          std::min(cells_ - 1, static_cast<int>(std::floor((high + margin - origin) / size)));
+      return std::pair<int, int>(first, last);
+    };
+    // Compressed rows: count, offsets, fill.
+    std::vector<int> counts(static_cast<size_t>(cells_) * cells_ + 1, 0);
+    for (const Eigen::Vector4d& box : boxes) {
+      const auto [x0, x1] = cell_range(box[0], box[2], x_min_, cell_x_);
+      const auto [y0, y1] = cell_range(box[1], box[3], y_min_, cell_y_);
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) ++counts[y * cells_ + x + 1];
+      }
+    }
+    std::partial_sum(counts.begin(), counts.end(), counts.begin());
+    cell_begin_ = counts;
+    cell_faces_.resize(counts.back());
+    for (size_t f = 0; f < boxes.size(); ++f) {
+      const auto [x0, x1] = cell_range(boxes[f][0], boxes[f][2], x_min_, cell_x_);
+      const auto [y0, y1] = cell_range(boxes[f][1], boxes[f][3], y_min_, cell_y_);
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) cell_faces_[counts[y * cells_ + x]++] = static_cast<int>(f);
+      }
+    }
+  }
+
+  Eigen::Vector3d camera_;
+  std::vector<cad::Triangle3d> faces_;
+  int cells_ = 0;  // per side; 0: not binned
+  Eigen::Vector3d axis_ = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d u_ = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d w_ = Eigen::Vector3d::UnitY();
+  double x_min_ = 0.0;
+  double y_min_ = 0.0;
+  double cell_x_ = 1.0;
+  double cell_y_ = 1.0;
+  std::vector<int> cell_begin_;  // cells_² + 1 offsets into cell_faces_
+  std::vector<int> cell_faces_;
+};
 
 // Whether an observed edge or circle passes within r of the point and, with max_angle_rad > 0,
 // runs along `tangent_in_cam` there (within that angle): an observed line crossing a predicted
@@ -123,9 +235,9 @@ std::vector<const FeatureSample*> VisibleFeatureSamples(const MatcherModel& mode
   // shading edge, a different generator in each camera) for their absence to count against.
   std::vector<const FeatureSample*> visible;
   visible.reserve(model.samples.size());
-  const std::vector<cad::Triangle3d> occluders = Occluders(model, camera_in_part);
+  const Occluders occluders(model, camera_in_part);
   for (const FeatureSample& sample : model.samples) {
-    if (!Hidden(occluders, camera_in_part, sample.point_mm)) {
+    if (!occluders.Hidden(sample.point_mm)) {
       visible.push_back(&sample);
     }
   }
@@ -168,7 +280,7 @@ VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
   if (model.cylinders.empty()) return coverage;
   const Eigen::Isometry3d part_from_cam = cam_from_part.inverse();
   const Eigen::Vector3d viewpoint_in_part = part_from_cam * observation.viewpoint_mm;
-  const std::vector<cad::Triangle3d> occluders = Occluders(model, viewpoint_in_part);
+  const Occluders occluders(model, viewpoint_in_part);
   for (const ModelLine& limb : LimbLines(model, viewpoint_in_part)) {
     const int count =
         std::max(1, static_cast<int>(std::ceil(limb.length_mm / kFeatureSampleSpacingMm)));
@@ -179,7 +291,7 @@ VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
       // from a point kLimbLiftMm off the surface: on the faceted mesh the generator itself
       // lies a little inside, and a tangent ray grazes the facets next to it.
       const Eigen::Vector3d lifted = point + kLimbLiftMm * RadialDirection(model, point);
-      if (Hidden(occluders, viewpoint_in_part, lifted)) {
+      if (occluders.Hidden(lifted)) {
         continue;
       }
       coverage.predicted_visible_mm += limb.length_mm / count;

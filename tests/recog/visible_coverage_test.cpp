@@ -4,10 +4,13 @@
 
 #include <algorithm>
 #include <numbers>
+#include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "cad/part_catalogue.h"
+#include "cad/triangle_intersection.h"
 #include "recog/symmetric_pose.h"
 #include "recog/wireframe_matcher.h"
 
@@ -106,6 +109,56 @@ TEST(VisibleCoverage, SkippingBackFacesOfAClosedMeshHidesTheSameSamples) {
   }
   // The catalogue's meshes are closed and wound outwards, so the faster test is the one used.
   EXPECT_EQ(closed, static_cast<int>(Catalogue().size()));
+}
+
+// The samples of `model` that no face of its mesh hides from `camera_in_part`, every face tested
+// (the definition VisibleFeatureSamples's binned faces must reproduce): a hit nearer than 0.25 mm
+// before the sample along the ray (recog/visible_coverage.cpp's kSurfaceMarginMm) hides it.
+std::vector<long> VisibleByEveryFace(const MatcherModel& model,
+                                     const Eigen::Vector3d& camera_in_part) {
+  std::vector<long> visible;
+  for (size_t s = 0; s < model.samples.size(); ++s) {
+    const Eigen::Vector3d ray = model.samples[s].point_mm - camera_in_part;
+    const double distance = ray.norm();
+    bool hidden = false;
+    for (const Eigen::Vector3i& t : model.mesh.triangles) {
+      const std::optional<double> hit = cad::RayTriangleHit(camera_in_part,
+                                                            ray / distance,
+                                                            {model.mesh.vertices_mm[t[0]],
+                                                             model.mesh.vertices_mm[t[1]],
+                                                             model.mesh.vertices_mm[t[2]]});
+      if (distance > 0.25 && hit && *hit < distance - 0.25) hidden = true;
+    }
+    if (!hidden) visible.push_back(static_cast<long>(s));
+  }
+  return visible;
+}
+
+// The faces binned by their projection from the camera hide the same samples as testing every
+// face, for every catalogue part from many directions and distances (close ones too, where faces
+// may reach behind the camera and the binning is left out).
+TEST(VisibleCoverage, BinnedFacesHideTheSameSamplesAsEveryFace) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int hidden_somewhere = 0;
+  for (const cad::Part& part : Catalogue()) {
+    const MatcherModel model = PrepareModel(part.name, part.obj_id, part.wireframe, part.mesh);
+    double radius_mm = 0.0;  // of the mesh about the part origin
+    for (const Eigen::Vector3d& v : model.mesh.vertices_mm)
+      radius_mm = std::max(radius_mm, v.norm());
+    for (int k = 0; k < 12; ++k) {
+      const Eigen::Vector3d direction =
+          Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+      // Every fourth camera just outside the part (outside: skipping back faces assumes it).
+      const double distance = k % 4 == 3 ? 1.2 * radius_mm : 650.0;
+      const Eigen::Vector3d camera_in_part = distance * direction;
+      const std::vector<long> expected = VisibleByEveryFace(model, camera_in_part);
+      EXPECT_EQ(SampleIndices(model, VisibleFeatureSamples(model, camera_in_part)), expected)
+          << part.name << " camera " << camera_in_part.transpose();
+      if (expected.size() < model.samples.size()) ++hidden_somewhere;
+    }
+  }
+  EXPECT_GT(hidden_somewhere, 100);  // the comparison is not between empty sets of hidden samples
 }
 
 // What stereo makes of a cylinder (Ø20 × 60) lying on a table that the camera sees 650 mm away

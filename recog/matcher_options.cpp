@@ -1,5 +1,6 @@
 #include "recog/matcher_options.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -119,6 +120,10 @@ void MatcherOptions::Check() const {
           "min_silhouette_coverage",
           "in [0, 1]",
           min_silhouette_coverage);
+  Require(min_distinctive_observed_r >= 0.0 && std::isfinite(min_distinctive_observed_r),
+          "min_distinctive_observed_r",
+          ">= 0 and finite",
+          min_distinctive_observed_r);
   Require(num_threads >= 0, "num_threads", ">= 0", num_threads);
 }
 
@@ -143,7 +148,9 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << ", coverage=" << options.min_visible_coverage
             << ", edges_on_circles=" << options.edges_on_circles << ", silhouette-only "
             << options.silhouette_only_fraction << " needs coverage "
-            << options.min_silhouette_coverage << ", threads=" << options.num_threads << "}";
+            << options.min_silhouette_coverage << ", reject_ambiguous=" << options.reject_ambiguous
+            << " (distinctive " << options.min_distinctive_observed_r
+            << " r), threads=" << options.num_threads << "}";
 }
 
 }  // namespace palletlab::recog

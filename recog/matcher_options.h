@@ -195,6 +195,18 @@ struct MatcherOptions {
   double silhouette_only_fraction = 0.9;
   double min_silhouette_coverage = 0.75;
 
+  // Not in the thesis: reject a hypothesis that won a conflict against one of another model on
+  // the last tie-break of eq. 84 (alike supports, table scores and fits; the whole visible
+  // coverage decides) when neither model has observed distinctive features: of the features
+  // each predicts visible farther than r from any the other predicts visible
+  // (ComputeDistinctiveCoverage), less than min_distinctive_observed_r · r observed, though
+  // both predict at least that much. The observation then cannot tell the two apart (a dovetail
+  // block and a stepped block on their common outer edges, neither's slot or step observed),
+  // and the coverage favours the model that predicts less unobserved: a wrong part half the
+  // time. false keeps the coverage's choice. Default true, 2 (8 mm at r = 4).
+  bool reject_ambiguous = true;
+  double min_distinctive_observed_r = 2.0;
+
   // Threads for hypothesis testing (tbb::parallel_for); 1 runs serially, 0 uses all cores. The
   // result does not depend on it.
   int num_threads = 0;

@@ -272,6 +272,31 @@ VisibleCoverage ComputeVisibleCoverage(const MatcherOptions& options,
                            cam_from_part);
 }
 
+VisibleCoverage ComputeDistinctiveCoverage(const MatcherOptions& options,
+                                           const PreparedObservation& observation,
+                                           const MatcherModel& model,
+                                           const Eigen::Isometry3d& cam_from_part,
+                                           const MatcherModel& rival,
+                                           const Eigen::Isometry3d& rival_cam_from_part) {
+  std::vector<Eigen::Vector3d> rival_points_in_cam;
+  for (const FeatureSample* sample :
+       VisibleFeatureSamples(rival, rival_cam_from_part.inverse().translation())) {
+    rival_points_in_cam.push_back(rival_cam_from_part * sample->point_mm);
+  }
+  const double r_sq = options.scale_mm * options.scale_mm;
+  std::vector<const FeatureSample*> distinctive;
+  for (const FeatureSample* sample :
+       VisibleFeatureSamples(model, cam_from_part.inverse().translation())) {
+    const Eigen::Vector3d point = cam_from_part * sample->point_mm;
+    if (std::none_of(rival_points_in_cam.begin(),
+                     rival_points_in_cam.end(),
+                     [&](const Eigen::Vector3d& q) { return (q - point).squaredNorm() < r_sq; })) {
+      distinctive.push_back(sample);
+    }
+  }
+  return CoverageOfSamples(options, observation, distinctive, cam_from_part);
+}
+
 VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
                                     const PreparedObservation& observation,
                                     const MatcherModel& model,

@@ -41,6 +41,18 @@ VisibleCoverage CoverageOfSamples(const MatcherOptions& options,
                                   const std::vector<const FeatureSample*>& samples,
                                   const Eigen::Isometry3d& cam_from_part);
 
+// The coverage of the features of `model` at `cam_from_part` that tell it apart from `rival` at
+// `rival_cam_from_part`: the samples the pose shows (as ComputeVisibleCoverage) that lie farther
+// than r from every sample the rival's pose shows. Two models explaining the same observed edges
+// (a dovetail block and a stepped block on their common outline) differ there only; which of
+// them has its own features observed is the evidence between them.
+VisibleCoverage ComputeDistinctiveCoverage(const MatcherOptions& options,
+                                           const PreparedObservation& observation,
+                                           const MatcherModel& model,
+                                           const Eigen::Isometry3d& cam_from_part,
+                                           const MatcherModel& rival,
+                                           const Eigen::Isometry3d& rival_cam_from_part);
+
 // The same for the silhouette (limb) lines of the model's cylinders seen from
 // observation.viewpoint_mm (LimbLines), those hidden by the part's own mesh left out: how much
 // of the outline a solid of revolution predicts is observed. Zero predicted for a model without

@@ -83,6 +83,9 @@ struct Candidate {
   // kept over a refinement round that leaves the pose as it is (a single-limb hypothesis after
   // its axial slide): the match, and so the verdicts, are then the same.
   std::optional<bool> poor_outline;
+  // Won a conflict against a hypothesis of another model on the whole coverage alone, neither
+  // having observed distinctive features (MatcherOptions::reject_ambiguous).
+  bool ambiguous = false;
 };
 
 class Removal {
@@ -165,13 +168,16 @@ class Removal {
     const std::vector<size_t> order = BySupport(candidates);
     std::vector<size_t> kept;
     const double threshold = options_.max_overlap_fraction * observation_.total_length_mm;
+    std::vector<std::pair<size_t, size_t>> ambiguous_pairs;
     for (const size_t c : order) {
       std::vector<size_t> conflicts;
       bool wins_all = true;
       for (const size_t k : kept) {
         if (SharedEvidence(candidates[c].match, candidates[k].match) <= threshold) continue;
         conflicts.push_back(k);
-        if (!Beats(candidates[c], candidates[k])) wins_all = false;
+        bool ambiguous = false;
+        if (!Beats(candidates[c], candidates[k], &ambiguous)) wins_all = false;
+        if (ambiguous) ambiguous_pairs.emplace_back(c, k);
       }
       for (const size_t k : conflicts) {
         const size_t winner = wins_all ? c : k;
@@ -192,6 +198,11 @@ class Removal {
         kept.erase(std::find(kept.begin(), kept.end(), k));
       }
       kept.push_back(c);
+    }
+    // The survivor of an undecided conflict is flagged (its rival is gone now).
+    for (const auto& [a, b] : ambiguous_pairs) {
+      if (candidates[a].alive) candidates[a].ambiguous = true;
+      if (candidates[b].alive) candidates[b].ambiguous = true;
     }
   }
 
@@ -239,7 +250,11 @@ class Removal {
   }
 
   // eq. 84: the better supported wins unless the supports are within δ3; then the table score.
-  bool Beats(const Candidate& challenger, const Candidate& holder) const {
+  // `ambiguous`, when given, is set when the whole coverage decides between two models of which
+  // neither has observed distinctive features, though both predict some (reject_ambiguous).
+  bool Beats(const Candidate& challenger,
+             const Candidate& holder,
+             bool* ambiguous = nullptr) const {
     const double s_c = challenger.match.support_mm;
     const double s_h = holder.match.support_mm;
     const double relative = (s_h - s_c) / std::max(s_h, s_c);
@@ -263,7 +278,41 @@ class Removal {
     // With the coverage check on, the model explained more completely is the one with more of
     // its predicted visible features observed (e.g. a dovetail block over a stepped block of the
     // same size on the same four edges); otherwise support relative to the whole model length.
-    if (challenger.coverage && holder.coverage) return *challenger.coverage > *holder.coverage;
+    if (challenger.coverage && holder.coverage) {
+      // Not in the thesis (MatcherOptions::reject_ambiguous): two models on the same observed
+      // edges, neither with observed features of its own (those the other model does not
+      // predict there), are told apart by nothing observed; the whole coverage then favours the
+      // model that predicts less unobserved, which need not be the right one.
+      if (ambiguous && options_.reject_ambiguous &&
+          challenger.hypothesis.model != holder.hypothesis.model) {
+        const MatcherModel& mc = models_[challenger.hypothesis.model];
+        const MatcherModel& mh = models_[holder.hypothesis.model];
+        const VisibleCoverage own_c =
+            ComputeDistinctiveCoverage(options_,
+                                       observation_,
+                                       mc,
+                                       challenger.hypothesis.cam_from_part,
+                                       mh,
+                                       holder.hypothesis.cam_from_part);
+        const VisibleCoverage own_h =
+            ComputeDistinctiveCoverage(options_,
+                                       observation_,
+                                       mh,
+                                       holder.hypothesis.cam_from_part,
+                                       mc,
+                                       challenger.hypothesis.cam_from_part);
+        if (options_.debug) {
+          std::ostringstream text;
+          text << own_c << " against " << own_h;
+          spdlog::info("matcher: distinctive '{}' against '{}': {}", mc.name, mh.name, text.str());
+        }
+        const double resolution = options_.min_distinctive_observed_r * options_.scale_mm;
+        *ambiguous = own_c.observed_mm < resolution && own_h.observed_mm < resolution &&
+                     own_c.predicted_visible_mm >= resolution &&
+                     own_h.predicted_visible_mm >= resolution;
+      }
+      return *challenger.coverage > *holder.coverage;
+    }
     return challenger.match.support_mm / models_[challenger.hypothesis.model].length_mm >
            holder.match.support_mm / models_[holder.hypothesis.model].length_mm;
   }
@@ -509,7 +558,7 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
   std::vector<Candidate> candidates;
   candidates.reserve(generation.hypotheses.size());
   for (const Hypothesis& h : generation.hypotheses)
-    candidates.push_back({h, {}, true, 0.0, std::nullopt, std::nullopt});
+    candidates.push_back({h, {}, true, 0.0, std::nullopt, std::nullopt, false});
   std::vector<int> tests(candidates.size(), 0);
   // Set in a refinement round for the candidates whose pose it left as it was.
   std::vector<char> unchanged(candidates.size(), 0);
@@ -628,9 +677,10 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
       const Candidate& c = candidates[best[m]];
       std::ostringstream text;
       text << c.match;
-      spdlog::info("matcher: best of '{}' ({}): {}",
+      spdlog::info("matcher: best of '{}' ({}), coverage {}: {}",
                    models[m].name,
                    c.alive ? "kept" : "removed",
+                   c.coverage ? *c.coverage : -1.0,
                    text.str());
     }
   }
@@ -737,6 +787,9 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
             options_, observation, model, c.hypothesis.cam_from_part, c.match, limb_coverage)) {
       c.alive = false;
       ++stats.rejected_silhouette;
+    } else if (options_.reject_ambiguous && c.ambiguous) {
+      c.alive = false;
+      ++stats.rejected_ambiguous;
     } else if (coverage.Fraction() < options_.min_visible_coverage) {
       c.alive = false;
       ++stats.rejected_coverage;
@@ -795,11 +848,11 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << stats.rejected_conflict << ", refinement " << stats.rejected_refinement
             << ", rigidity " << stats.rejected_rigidity << ", second best "
             << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
-            << ", silhouette only " << stats.rejected_silhouette << ", merged single-limb "
-            << stats.merged_single_limb << "; accepted " << stats.accepted << "; times generation "
-            << stats.generation_s << " s, testing " << stats.testing_s << " s, refinement "
-            << stats.refinement_s << " s, removal " << stats.removal_s << " s, total "
-            << stats.total_s << " s}";
+            << ", silhouette only " << stats.rejected_silhouette << ", ambiguous "
+            << stats.rejected_ambiguous << ", merged single-limb " << stats.merged_single_limb
+            << "; accepted " << stats.accepted << "; times generation " << stats.generation_s
+            << " s, testing " << stats.testing_s << " s, refinement " << stats.refinement_s
+            << " s, removal " << stats.removal_s << " s, total " << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

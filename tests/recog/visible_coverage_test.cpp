@@ -371,3 +371,37 @@ TEST(VisibleCoverage, LimbCoverageIsTheOutlineObservedAlongIt) {
 
 }  // namespace
 }  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// The distinctive features of a small block against a larger block placed on its corner: the
+// edges of the small block away from the shared corner; against itself at the same pose, none.
+TEST(VisibleCoverage, DistinctiveCoverageCountsOnlyFeaturesTheRivalDoesNotPredict) {
+  const cad::Part& block = PartNamed("small_block");
+  const MatcherModel model = PrepareModel(block.name, block.obj_id, block.wireframe);
+  const MatcherOptions options;
+  const PreparedObservation all = PrepareObservation(options, AllFeatures(block, ObliquePose()));
+  const VisibleCoverage self =
+      ComputeDistinctiveCoverage(options, all, model, ObliquePose(), model, ObliquePose());
+  EXPECT_EQ(self.predicted_visible_mm, 0.0) << self;
+
+  // The rival moved 100 mm away shares nothing: every feature is distinctive, and observed.
+  Eigen::Isometry3d away = ObliquePose();
+  away.translation().x() += 100.0;
+  const VisibleCoverage apart =
+      ComputeDistinctiveCoverage(options, all, model, ObliquePose(), model, away);
+  EXPECT_NEAR(apart.predicted_visible_mm, model.length_mm, 1e-6) << apart;
+  EXPECT_NEAR(apart.Fraction(), 1.0, 1e-9) << apart;
+
+  // Moved 10 mm along one edge: the edges along it overlap but for 10 mm at one end each.
+  Eigen::Isometry3d along = ObliquePose();
+  along.translation() += ObliquePose().linear() * Eigen::Vector3d(10.0, 0.0, 0.0);
+  const VisibleCoverage shifted =
+      ComputeDistinctiveCoverage(options, all, model, ObliquePose(), model, along);
+  EXPECT_GT(shifted.predicted_visible_mm, 0.0) << shifted;
+  EXPECT_LT(shifted.predicted_visible_mm, 0.9 * model.length_mm) << shifted;
+}
+
+}  // namespace
+}  // namespace palletlab::recog

@@ -450,3 +450,86 @@ TEST(Silhouettes, OfTwoRodsOfTheSameRadiusTheObservedOneIsFound) {
 
 }  // namespace
 }  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// A 40 × 30 × 20 box wireframe (no mesh: every feature counts as visible) with one more edge
+// across its top face, from `a` to `b`.
+MatcherModel BoxWithTopLine(const std::string& name,
+                            int obj_id,
+                            const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b) {
+  cad::WireframeModel wire;
+  for (int k = 0; k < 8; ++k) {
+    wire.vertices_mm.emplace_back(k & 1 ? 20.0 : -20.0, k & 2 ? 15.0 : -15.0, k & 4 ? 20.0 : 0.0);
+  }
+  for (int k = 0; k < 8; ++k) {
+    for (const int bit : {1, 2, 4}) {
+      if (!(k & bit)) wire.edges.push_back({k, k | bit});
+    }
+  }
+  wire.vertices_mm.push_back(a);
+  wire.vertices_mm.push_back(b);
+  wire.edges.push_back({8, 9});
+  return PrepareModel(name, obj_id, wire);
+}
+
+// The twelve box edges of BoxWithTopLine at `cam_from_part`, without the top line.
+ObservedWireframe BoxEdges(const MatcherModel& model, const Eigen::Isometry3d& cam_from_part) {
+  ObservedWireframe observed;
+  for (int k = 0; k < 8; ++k)
+    observed.vertices_mm.push_back(cam_from_part * model.wireframe.vertices_mm[k]);
+  for (int e = 0; e < 12; ++e) {
+    observed.edges.push_back({model.wireframe.edges[e].start, model.wireframe.edges[e].end});
+  }
+  return observed;
+}
+
+Eigen::Isometry3d ObliqueBoxPose() {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()) *
+                   Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()))
+                      .toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(10.0, -5.0, 650.0);
+  return pose;
+}
+
+// Two boxes that differ only by a line across the top face (along y, 30 mm, or along x, 40 mm).
+std::vector<MatcherModel> TwoMarkedBoxes() {
+  return {BoxWithTopLine("box_y", 1, {0.0, -15.0, 20.0}, {0.0, 15.0, 20.0}),
+          BoxWithTopLine("box_x", 2, {-20.0, 0.0, 20.0}, {20.0, 0.0, 20.0})};
+}
+
+// Only the common box edges observed: nothing tells the two models apart. The whole coverage
+// favours box_y (its unobserved line is the shorter); MatcherOptions::reject_ambiguous rejects
+// that guess.
+TEST(WireframeMatcher, RejectsAGuessBetweenTwoModelsThatOnlyTheirUnobservedFeaturesTellApart) {
+  const std::vector<MatcherModel> models = TwoMarkedBoxes();
+  const ObservedWireframe observed = BoxEdges(models[1], ObliqueBoxPose());
+  MatcherOptions guess;
+  guess.reject_ambiguous = false;
+  const MatcherResult guessed = WireframeMatcher(guess, models).Match(observed);
+  ASSERT_EQ(guessed.parts.size(), 1u) << guessed.stats;  // the case the check is for
+  EXPECT_EQ(guessed.parts.front().name, "box_y") << guessed.parts.front();
+
+  const MatcherResult checked = WireframeMatcher(MatcherOptions{}, models).Match(observed);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_GT(checked.stats.rejected_ambiguous, 0) << checked.stats;
+}
+
+// With the distinguishing line observed, the model that has it is found, the check on.
+TEST(WireframeMatcher, FindsTheModelWhoseDistinctiveFeatureIsObserved) {
+  const std::vector<MatcherModel> models = TwoMarkedBoxes();
+  ObservedWireframe observed = BoxEdges(models[1], ObliqueBoxPose());
+  observed.vertices_mm.push_back(ObliqueBoxPose() * models[1].wireframe.vertices_mm[8]);
+  observed.vertices_mm.push_back(ObliqueBoxPose() * models[1].wireframe.vertices_mm[9]);
+  observed.edges.push_back({8, 9});
+  const MatcherResult result = WireframeMatcher(MatcherOptions{}, models).Match(observed);
+  ASSERT_EQ(result.parts.size(), 1u) << result.stats;
+  EXPECT_EQ(result.parts.front().name, "box_x") << result.parts.front();
+  EXPECT_EQ(result.stats.rejected_ambiguous, 0) << result.stats;
+}
+
+}  // namespace
+}  // namespace palletlab::recog

@@ -297,6 +297,8 @@ TEST(MatcherOptions, CheckNamesTheBadField) {
   EXPECT_THAT(message({.max_radius_ratio = 0.9}), HasSubstr("MatcherOptions.max_radius_ratio"));
   EXPECT_THAT(message({.min_visible_coverage = 1.5}),
               HasSubstr("MatcherOptions.min_visible_coverage"));
+  EXPECT_THAT(message({.min_distinctive_observed_r = -1.0}),
+              HasSubstr("MatcherOptions.min_distinctive_observed_r"));
   EXPECT_THAT(message({.num_threads = -1}), HasSubstr("MatcherOptions.num_threads"));
   EXPECT_THROW(WireframeMatcher(MatcherOptions{.refinement_rounds = -1}, {}),
                std::invalid_argument);
@@ -425,6 +427,34 @@ TEST(Silhouettes, ARodIsNotTakenForALongerRodOfTheSameRadius) {
   ASSERT_FALSE(positive.parts.empty()) << positive.stats;  // the case the check is for
   EXPECT_EQ(positive.stats.rejected_silhouette, 0) << positive.stats;
 
+  const MatcherResult checked =
+      WireframeMatcher(OutlineOnly(MatcherOptions{}.min_silhouette_coverage), long_only)
+          .Match(observed);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_GT(checked.stats.rejected_silhouette, 0) << checked.stats;
+}
+
+// The same with a chord of the short rod's end circle observed too: the long rod, placed flush
+// with that end, has 12 % of its support off its silhouette lines, and is still checked
+// (MatcherOptions::silhouette_only_fraction) and rejected.
+TEST(Silhouettes, ARodWithAChordOfItsEndIsNotTakenForALongerRodOfTheSameRadius) {
+  const MatcherModel short_rod = Rod("short_rod", 1, 30.0);
+  ObservedWireframe observed = RodOutline(short_rod, LyingRodPose());
+  ASSERT_EQ(observed.edges.size(), 2u);
+  // A quarter of its end circle's rim seen as one straight line (8.5 mm, 1.8 mm off the rim at
+  // its middle: a chord, MatcherOptions::edges_on_circles).
+  const int first = static_cast<int>(observed.vertices_mm.size());
+  observed.vertices_mm.push_back(LyingRodPose() * Eigen::Vector3d(6.0, 0.0, 0.0));
+  observed.vertices_mm.push_back(LyingRodPose() * Eigen::Vector3d(0.0, 6.0, 0.0));
+  observed.edges.push_back({first, first + 1});
+  const std::vector<MatcherModel> long_only = {Rod("long_rod", 2, 60.0)};
+
+  const MatcherResult positive = WireframeMatcher(OutlineOnly(0.0), long_only).Match(observed);
+  ASSERT_FALSE(positive.parts.empty()) << positive.stats;  // the case the check is for
+  // At the former 0.9 it went unchecked.
+  MatcherOptions former = OutlineOnly(MatcherOptions{}.min_silhouette_coverage);
+  former.silhouette_only_fraction = 0.9;
+  EXPECT_FALSE(WireframeMatcher(former, long_only).Match(observed).parts.empty());
   const MatcherResult checked =
       WireframeMatcher(OutlineOnly(MatcherOptions{}.min_silhouette_coverage), long_only)
           .Match(observed);

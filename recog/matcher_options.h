@@ -188,14 +188,13 @@ struct MatcherOptions {
   // within r) at least min_silhouette_coverage of the silhouette lines its pose predicts
   // visible (ComputeLimbCoverage): a pin laid on a stepped pin's thin end or a spool's axle
   // predicts its outline on where the observed lines have ended. 0 switches it off. Defaults
-  // 0.9 and 0.75: over both 56-pair datasets the right lying pins and long shafts seen so had
-  // 1.0 but for one long shaft at 0.73 (lost), the pins and stepped pins taken for other round
-  // parts 0.0–0.74 (right stepped pins, 0.67–0.68, have 30 % of their support from end faces
-  // seen edge-on and are not tested). silhouette_only_fraction was 0.9: a stepped pin laid on a
-  // spool's axle and disc rims, 84 % of its support from silhouette lines, outline 0.51, went
-  // untested and was accepted; 0.8 gives on the default dataset 47/1/8 → 47/0/9
-  // correct/incorrect/none, on the 224-pair thesis_protocol hold-out 195/11/19 → 196/9/20
-  // (AR 0.843 → 0.847).
+  // 0.8 and 0.75 (measured at 0.9 and 0.75: over both 56-pair datasets the right lying pins and
+  // long shafts seen so had 1.0 but for one long shaft at 0.73 (lost), the pins and stepped pins
+  // taken for other round parts 0.0–0.74 (right stepped pins, 0.67–0.68, have 30 % of their support
+  // from end faces seen edge-on and are not tested)). At 0.9, a stepped pin laid on a spool's axle
+  // and disc rims, 84 % of its support from silhouette lines, outline 0.51, went untested and was
+  // accepted; 0.8 gives on the default dataset 47/1/8 → 47/0/9 correct/incorrect/none, on the
+  // 224-pair thesis_protocol hold-out 195/11/19 → 196/9/20 (AR 0.843 → 0.847).
   double silhouette_only_fraction = 0.8;
   double min_silhouette_coverage = 0.75;
 

@@ -206,7 +206,9 @@ struct MatcherOptions {
   // both predict at least that much. The observation then cannot tell the two apart (a dovetail
   // block and a stepped block on their common outer edges, neither's slot or step observed),
   // and the coverage favours the model that predicts less unobserved: a wrong part half the
-  // time. false keeps the coverage's choice. Default true, 2 (8 mm at r = 4).
+  // time. false keeps the coverage's choice. Default true, 2 (8 mm at r = 4): default dataset
+  // 47/2/7 → 47/1/8 correct/incorrect/none, 224-pair thesis_protocol hold-out 195/13/17 →
+  // 195/11/19, no right part lost on either.
   bool reject_ambiguous = true;
   double min_distinctive_observed_r = 2.0;
 

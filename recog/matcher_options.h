@@ -195,12 +195,29 @@ struct MatcherOptions {
   // within r) at least min_silhouette_coverage of the silhouette lines its pose predicts
   // visible (ComputeLimbCoverage): a pin laid on a stepped pin's thin end or a spool's axle
   // predicts its outline on where the observed lines have ended. 0 switches it off. Defaults
-  // 0.9 and 0.75: over both 56-pair datasets the right lying pins and long shafts seen so had
-  // 1.0 but for one long shaft at 0.73 (lost), the pins and stepped pins taken for other round
-  // parts 0.0–0.74 (right stepped pins, 0.67–0.68, have 30 % of their support from end faces
-  // seen edge-on and are not tested).
-  double silhouette_only_fraction = 0.9;
+  // 0.8 and 0.75 (measured at 0.9 and 0.75: over both 56-pair datasets the right lying pins and
+  // long shafts seen so had 1.0 but for one long shaft at 0.73 (lost), the pins and stepped pins
+  // taken for other round parts 0.0–0.74 (right stepped pins, 0.67–0.68, have 30 % of their support
+  // from end faces seen edge-on and are not tested)). At 0.9, a stepped pin laid on a spool's axle
+  // and disc rims, 84 % of its support from silhouette lines, outline 0.51, went untested and was
+  // accepted; 0.8 gives on the default dataset 47/1/8 → 47/0/9 correct/incorrect/none, on the
+  // 224-pair thesis_protocol hold-out 195/11/19 → 196/9/20 (AR 0.843 → 0.847).
+  double silhouette_only_fraction = 0.8;
   double min_silhouette_coverage = 0.75;
+
+  // Not in the thesis: reject a hypothesis that won a conflict against one of another model on
+  // the last tie-break of eq. 84 (alike supports, table scores and fits; the whole visible
+  // coverage decides) when neither model has observed distinctive features: of the features
+  // each predicts visible farther than r from any the other predicts visible
+  // (ComputeDistinctiveCoverage), less than min_distinctive_observed_r · r observed, though
+  // both predict at least that much. The observation then cannot tell the two apart (a dovetail
+  // block and a stepped block on their common outer edges, neither's slot or step observed),
+  // and the coverage favours the model that predicts less unobserved: a wrong part half the
+  // time. false keeps the coverage's choice. Default true, 2 (8 mm at r = 4): default dataset
+  // 47/2/7 → 47/1/8 correct/incorrect/none, 224-pair thesis_protocol hold-out 195/13/17 →
+  // 195/11/19, no right part lost on either.
+  bool reject_ambiguous = true;
+  double min_distinctive_observed_r = 2.0;
 
   // Threads for hypothesis testing (tbb::parallel_for); 1 runs serially, 0 uses all cores. The
   // result does not depend on it.

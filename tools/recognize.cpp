@@ -196,6 +196,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.min_silhouette_coverage = 0.0;
     matcher_options.single_limb_hypotheses = false;
     matcher_options.table_snap.max_tilt_rad = 0.0;
+    matcher_options.reject_ambiguous = false;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -338,9 +339,10 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                         {"second_best", stats.rejected_second_best},
                         {"coverage", stats.rejected_coverage},
                         {"silhouette", stats.rejected_silhouette},
-                        {"merged_single_limb", stats.merged_single_limb},
-                        {"rested_on_table", stats.rested_on_table}}},
+                        {"ambiguous", stats.rejected_ambiguous},
+                        {"merged_single_limb", stats.merged_single_limb}}},
                       {"accepted", stats.accepted},
+                      {"rested_on_table", stats.rested_on_table},
                       {"times_s",
                        {{"generation", stats.generation_s},
                         {"testing", stats.testing_s},
@@ -478,7 +480,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
       "Switch off the matcher's additions to the thesis (rotation sweep for single circles, "
       "conflicts after the first refinement, passes on unexplained features, vertex pairs, "
       "visible-feature coverage, silhouette lines, single-limb hypotheses, straight edges as "
-      "chords of circles)");
+      "chords of circles, the ambiguity reject, resting parts put on the table)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

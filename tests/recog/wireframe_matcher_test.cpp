@@ -297,6 +297,8 @@ TEST(MatcherOptions, CheckNamesTheBadField) {
   EXPECT_THAT(message({.max_radius_ratio = 0.9}), HasSubstr("MatcherOptions.max_radius_ratio"));
   EXPECT_THAT(message({.min_visible_coverage = 1.5}),
               HasSubstr("MatcherOptions.min_visible_coverage"));
+  EXPECT_THAT(message({.min_distinctive_observed_r = -1.0}),
+              HasSubstr("MatcherOptions.min_distinctive_observed_r"));
   EXPECT_THAT(message({.num_threads = -1}), HasSubstr("MatcherOptions.num_threads"));
   EXPECT_THROW(WireframeMatcher(MatcherOptions{.refinement_rounds = -1}, {}),
                std::invalid_argument);
@@ -432,6 +434,34 @@ TEST(Silhouettes, ARodIsNotTakenForALongerRodOfTheSameRadius) {
   EXPECT_GT(checked.stats.rejected_silhouette, 0) << checked.stats;
 }
 
+// The same with a chord of the short rod's end circle observed too: the long rod, placed flush
+// with that end, has 12 % of its support off its silhouette lines, and is still checked
+// (MatcherOptions::silhouette_only_fraction) and rejected.
+TEST(Silhouettes, ARodWithAChordOfItsEndIsNotTakenForALongerRodOfTheSameRadius) {
+  const MatcherModel short_rod = Rod("short_rod", 1, 30.0);
+  ObservedWireframe observed = RodOutline(short_rod, LyingRodPose());
+  ASSERT_EQ(observed.edges.size(), 2u);
+  // A quarter of its end circle's rim seen as one straight line (8.5 mm, 1.8 mm off the rim at
+  // its middle: a chord, MatcherOptions::edges_on_circles).
+  const int first = static_cast<int>(observed.vertices_mm.size());
+  observed.vertices_mm.push_back(LyingRodPose() * Eigen::Vector3d(6.0, 0.0, 0.0));
+  observed.vertices_mm.push_back(LyingRodPose() * Eigen::Vector3d(0.0, 6.0, 0.0));
+  observed.edges.push_back({first, first + 1});
+  const std::vector<MatcherModel> long_only = {Rod("long_rod", 2, 60.0)};
+
+  const MatcherResult positive = WireframeMatcher(OutlineOnly(0.0), long_only).Match(observed);
+  ASSERT_FALSE(positive.parts.empty()) << positive.stats;  // the case the check is for
+  // At the former 0.9 it went unchecked.
+  MatcherOptions former = OutlineOnly(MatcherOptions{}.min_silhouette_coverage);
+  former.silhouette_only_fraction = 0.9;
+  EXPECT_FALSE(WireframeMatcher(former, long_only).Match(observed).parts.empty());
+  const MatcherResult checked =
+      WireframeMatcher(OutlineOnly(MatcherOptions{}.min_silhouette_coverage), long_only)
+          .Match(observed);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_GT(checked.stats.rejected_silhouette, 0) << checked.stats;
+}
+
 TEST(Silhouettes, OfTwoRodsOfTheSameRadiusTheObservedOneIsFound) {
   const std::vector<MatcherModel> models = {Rod("long_rod", 2, 60.0), Rod("short_rod", 1, 30.0)};
   const Eigen::Isometry3d truth = LyingRodPose();
@@ -446,6 +476,89 @@ TEST(Silhouettes, OfTwoRodsOfTheSameRadiusTheObservedOneIsFound) {
   EXPECT_NEAR(std::abs(axis.dot(truth.linear() * Eigen::Vector3d::UnitZ())), 1.0, 1e-6);
   const Eigen::Vector3d centre = result.parts.front().cam_from_part * Eigen::Vector3d(0, 0, 15.0);
   EXPECT_THAT(centre, testing::IsNear(truth * Eigen::Vector3d(0, 0, 15.0), 0.5));
+}
+
+}  // namespace
+}  // namespace palletlab::recog
+
+namespace palletlab::recog {
+namespace {
+
+// A 40 × 30 × 20 box wireframe (no mesh: every feature counts as visible) with one more edge
+// across its top face, from `a` to `b`.
+MatcherModel BoxWithTopLine(const std::string& name,
+                            int obj_id,
+                            const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b) {
+  cad::WireframeModel wire;
+  for (int k = 0; k < 8; ++k) {
+    wire.vertices_mm.emplace_back(k & 1 ? 20.0 : -20.0, k & 2 ? 15.0 : -15.0, k & 4 ? 20.0 : 0.0);
+  }
+  for (int k = 0; k < 8; ++k) {
+    for (const int bit : {1, 2, 4}) {
+      if (!(k & bit)) wire.edges.push_back({k, k | bit});
+    }
+  }
+  wire.vertices_mm.push_back(a);
+  wire.vertices_mm.push_back(b);
+  wire.edges.push_back({8, 9});
+  return PrepareModel(name, obj_id, wire);
+}
+
+// The twelve box edges of BoxWithTopLine at `cam_from_part`, without the top line.
+ObservedWireframe BoxEdges(const MatcherModel& model, const Eigen::Isometry3d& cam_from_part) {
+  ObservedWireframe observed;
+  for (int k = 0; k < 8; ++k)
+    observed.vertices_mm.push_back(cam_from_part * model.wireframe.vertices_mm[k]);
+  for (int e = 0; e < 12; ++e) {
+    observed.edges.push_back({model.wireframe.edges[e].start, model.wireframe.edges[e].end});
+  }
+  return observed;
+}
+
+Eigen::Isometry3d ObliqueBoxPose() {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()) *
+                   Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()))
+                      .toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(10.0, -5.0, 650.0);
+  return pose;
+}
+
+// Two boxes that differ only by a line across the top face (along y, 30 mm, or along x, 40 mm).
+std::vector<MatcherModel> TwoMarkedBoxes() {
+  return {BoxWithTopLine("box_y", 1, {0.0, -15.0, 20.0}, {0.0, 15.0, 20.0}),
+          BoxWithTopLine("box_x", 2, {-20.0, 0.0, 20.0}, {20.0, 0.0, 20.0})};
+}
+
+// Only the common box edges observed: nothing tells the two models apart. The whole coverage
+// favours box_y (its unobserved line is the shorter); MatcherOptions::reject_ambiguous rejects
+// that guess.
+TEST(WireframeMatcher, RejectsAGuessBetweenTwoModelsThatOnlyTheirUnobservedFeaturesTellApart) {
+  const std::vector<MatcherModel> models = TwoMarkedBoxes();
+  const ObservedWireframe observed = BoxEdges(models[1], ObliqueBoxPose());
+  MatcherOptions guess;
+  guess.reject_ambiguous = false;
+  const MatcherResult guessed = WireframeMatcher(guess, models).Match(observed);
+  ASSERT_EQ(guessed.parts.size(), 1u) << guessed.stats;  // the case the check is for
+  EXPECT_EQ(guessed.parts.front().name, "box_y") << guessed.parts.front();
+
+  const MatcherResult checked = WireframeMatcher(MatcherOptions{}, models).Match(observed);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_GT(checked.stats.rejected_ambiguous, 0) << checked.stats;
+}
+
+// With the distinguishing line observed, the model that has it is found, the check on.
+TEST(WireframeMatcher, FindsTheModelWhoseDistinctiveFeatureIsObserved) {
+  const std::vector<MatcherModel> models = TwoMarkedBoxes();
+  ObservedWireframe observed = BoxEdges(models[1], ObliqueBoxPose());
+  observed.vertices_mm.push_back(ObliqueBoxPose() * models[1].wireframe.vertices_mm[8]);
+  observed.vertices_mm.push_back(ObliqueBoxPose() * models[1].wireframe.vertices_mm[9]);
+  observed.edges.push_back({8, 9});
+  const MatcherResult result = WireframeMatcher(MatcherOptions{}, models).Match(observed);
+  ASSERT_EQ(result.parts.size(), 1u) << result.stats;
+  EXPECT_EQ(result.parts.front().name, "box_x") << result.parts.front();
+  EXPECT_EQ(result.stats.rejected_ambiguous, 0) << result.stats;
 }
 
 }  // namespace

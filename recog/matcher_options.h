@@ -173,7 +173,7 @@ struct MatcherOptions {
   // Not in the thesis: accepted parts close to resting on the table in one of their stable
   // positions are put on it, their yaw and position on the table fitted to the matched point
   // pairs (recog/table_snap.h). max_tilt_rad 0 switches it off.
-  TableSnapOptions table_snap;
+  TableSnapOptions table_snap{};
   double second_best_margin = 0.01;
 
   // Not in the thesis: negative evidence (recog/visible_coverage.h). Reject an accepted

@@ -42,32 +42,50 @@ void TableSnapOptions::Check() const {
   }
 }
 
-std::optional<int> NearestStablePose(const TableSnapOptions& options,
-                                     const std::vector<cad::StablePose>& poses,
-                                     const TablePlane& table_in_cam,
-                                     const Eigen::Isometry3d& cam_from_part) {
+std::optional<StablePoseMatch> NearestStablePose(
+    const TableSnapOptions& options,
+    const std::vector<cad::StablePose>& poses,
+    const TablePlane& table_in_cam,
+    const Eigen::Isometry3d& cam_from_part,
+    const std::optional<cad::ContinuousSymmetry>& symmetry) {
   options.Check();
   if (options.max_tilt_rad <= 0.0) return std::nullopt;
   const Eigen::Vector3d up_in_part =
       cam_from_part.linear().transpose() * table_in_cam.normal().normalized();
-  const double min_cosine = std::cos(options.max_tilt_rad);
-  std::optional<int> nearest;
-  double nearest_cosine = min_cosine;
+  std::optional<StablePoseMatch> nearest;
+  double nearest_cosine = std::cos(options.max_tilt_rad);
   for (size_t i = 0; i < poses.size(); ++i) {
     const cad::StablePose& pose = poses[i];
+    if (pose.contact_polygon_mm.empty()) continue;
     // The resting face's outward normal points down when the part rests on it.
-    const double cosine = -pose.face_normal_in_part.dot(up_in_part);
+    const Eigen::Vector3d rest_up = -pose.face_normal_in_part;
+    Eigen::Isometry3d part_from_turned = Eigen::Isometry3d::Identity();
+    if (symmetry) {
+      // The turn about the axis that brings the table normal's azimuth to the rest up's: then
+      // turned_from_part · up = R(−φ) up has the azimuth of rest_up.
+      const Eigen::Vector3d& axis = symmetry->axis;
+      const Eigen::Vector3d up_across = up_in_part - up_in_part.dot(axis) * axis;
+      const Eigen::Vector3d rest_across = rest_up - rest_up.dot(axis) * axis;
+      if (up_across.norm() > 1e-9 && rest_across.norm() > 1e-9) {
+        const double turn =
+            std::atan2(rest_across.cross(up_across).dot(axis), rest_across.dot(up_across));
+        part_from_turned = Eigen::Translation3d(symmetry->offset_mm) *
+                           Eigen::AngleAxisd(turn, axis) *
+                           Eigen::Translation3d(-symmetry->offset_mm);
+      }
+    }
+    const double cosine = rest_up.dot(part_from_turned.linear().transpose() * up_in_part);
     if (cosine < nearest_cosine) continue;
     // The resting face's height above the table at this pose: the mean of its corners'.
-    if (pose.contact_polygon_mm.empty()) continue;
     double height = 0.0;
-    const Eigen::Isometry3d cam_from_rest = cam_from_part * pose.rest_from_part.inverse();
+    const Eigen::Isometry3d cam_from_rest =
+        cam_from_part * part_from_turned * pose.rest_from_part.inverse();
     for (const Eigen::Vector3d& corner : pose.contact_polygon_mm) {
       height += table_in_cam.signedDistance(cam_from_rest * corner);
     }
     height /= static_cast<double>(pose.contact_polygon_mm.size());
     if (std::abs(height) > options.max_height_mm) continue;
-    nearest = static_cast<int>(i);
+    nearest = StablePoseMatch{static_cast<int>(i), part_from_turned};
     nearest_cosine = cosine;
   }
   return nearest;

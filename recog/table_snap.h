@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cad/stable_poses.h"
+#include "cad/wireframe_model.h"
 
 namespace palletlab::recog {
 
@@ -40,13 +41,27 @@ struct TableSnapResult {
   double rms_residual_mm = 0.0;  // weighted RMS of the point pairs at the snapped pose
 };
 
+// A stable pose a hypothesis is near.
+struct StablePoseMatch {
+  int stable_pose = -1;  // index into the stable poses given
+  // A rotation of the part about its continuous symmetry axis (identity without one), part
+  // frame: cam_from_part * part_from_turned shows the same part, turned so that the table normal
+  // is nearest the stable pose's up direction (a tessellated mantle's facets are 360° / n apart
+  // about the axis, and a hypothesis of a solid of revolution has any turn about it).
+  Eigen::Isometry3d part_from_turned = Eigen::Isometry3d::Identity();
+};
+
 // The stable pose whose up direction is nearest to the table normal seen in the part frame of
 // `cam_from_part` (left camera frame, mm), when within options.max_tilt_rad and its resting face
-// within options.max_height_mm of the table; nothing otherwise.
-std::optional<int> NearestStablePose(const TableSnapOptions& options,
-                                     const std::vector<cad::StablePose>& poses,
-                                     const TablePlane& table_in_cam,
-                                     const Eigen::Isometry3d& cam_from_part);
+// within options.max_height_mm of the table; nothing otherwise. `symmetry`, when given, is the
+// part's continuous symmetry (part frame): the tilt is then measured after the best turn about
+// its axis.
+std::optional<StablePoseMatch> NearestStablePose(
+    const TableSnapOptions& options,
+    const std::vector<cad::StablePose>& poses,
+    const TablePlane& table_in_cam,
+    const Eigen::Isometry3d& cam_from_part,
+    const std::optional<cad::ContinuousSymmetry>& symmetry = std::nullopt);
 
 // The pose that rests the part on the table in `pose` (its resting face on the plane) and
 // minimises Σ w_i |observed_i − T model_i|² over the yaw about the table normal and the

@@ -758,17 +758,24 @@ std::optional<std::pair<Eigen::Isometry3d, int>> RestOnTable(
     const TablePlane& table_in_cam,
     const Candidate& c) {
   if (c.hypothesis.rotation_unresolved || stable_poses.empty()) return std::nullopt;
-  const std::optional<int> pose =
-      NearestStablePose(options.table_snap, stable_poses, table_in_cam, c.hypothesis.cam_from_part);
-  if (!pose) return std::nullopt;
+  std::optional<cad::ContinuousSymmetry> symmetry;
+  if (!model.wireframe.symmetries.continuous.empty())
+    symmetry = model.wireframe.symmetries.continuous.front();
+  const std::optional<StablePoseMatch> near = NearestStablePose(
+      options.table_snap, stable_poses, table_in_cam, c.hypothesis.cam_from_part, symmetry);
+  if (!near) return std::nullopt;
   const double free_rms = WeightedRmsResidual(c.hypothesis.cam_from_part,
                                               c.match.model_points_mm,
                                               c.match.observed_points_mm,
                                               c.match.weights);
+  // The pairs of the turned pose (the same part): its model points are the turn's inverse of
+  // the hypothesis's.
   HypothesisMatch match = c.match;
+  const Eigen::Isometry3d turned_from_part = near->part_from_turned.inverse();
+  for (Eigen::Vector3d& point : match.model_points_mm) point = turned_from_part * point;
   std::optional<TableSnapResult> fit;
   for (int round = 0; round < 2; ++round) {
-    fit = FitOnTable(stable_poses[*pose],
+    fit = FitOnTable(stable_poses[near->stable_pose],
                      table_in_cam,
                      match.model_points_mm,
                      match.observed_points_mm,
@@ -780,7 +787,7 @@ std::optional<std::pair<Eigen::Isometry3d, int>> RestOnTable(
       match.support_mm < c.match.support_mm * kMinRestingSupportFraction) {
     return std::nullopt;
   }
-  return std::pair(fit->cam_from_part, *pose);
+  return std::pair(fit->cam_from_part, near->stable_pose);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 
@@ -64,9 +65,14 @@ class TableSnapTest : public ::testing::Test {
 TEST_F(TableSnapTest, FindsTheStablePoseOfASlightlyTiltedAndLiftedPart) {
   for (size_t i = 0; i < poses_.size(); ++i) {
     const Eigen::Isometry3d truth = RestingPose(table_, poses_[i], 0.7, {5.0, -8.0});
-    EXPECT_EQ(NearestStablePose({}, poses_, table_, truth), static_cast<int>(i));
-    EXPECT_EQ(NearestStablePose({}, poses_, table_, Disturbed(table_, truth, 0.03, 1.5)),
-              static_cast<int>(i));
+    const auto exact = NearestStablePose({}, poses_, table_, truth);
+    ASSERT_TRUE(exact.has_value());
+    EXPECT_EQ(exact->stable_pose, static_cast<int>(i));
+    EXPECT_THAT(exact->part_from_turned, IsometryNear(Eigen::Isometry3d::Identity(), 0.0, 0.0));
+    const auto disturbed =
+        NearestStablePose({}, poses_, table_, Disturbed(table_, truth, 0.03, 1.5));
+    ASSERT_TRUE(disturbed.has_value());
+    EXPECT_EQ(disturbed->stable_pose, static_cast<int>(i));
   }
 }
 
@@ -76,6 +82,51 @@ TEST_F(TableSnapTest, LeavesPartsThatAreTooTiltedTooHighOrWithTheSnapOff) {
   EXPECT_FALSE(NearestStablePose({}, poses_, table_, Disturbed(table_, truth, 0.0, 4.0)));
   EXPECT_FALSE(NearestStablePose({.max_tilt_rad = 0.0}, poses_, table_, truth));
   EXPECT_FALSE(NearestStablePose({}, {}, table_, truth));
+}
+
+// A lying cylinder turned about its axis by half a mantle facet (about 7.5°): no facet is within
+// the 4° limit, but after the turn its symmetry allows, the nearest one is level, and the fit on
+// the table gives the same cylinder.
+TEST(TableSnap, ACylinderTurnedBetweenFacetsIsFoundThroughItsSymmetry) {
+  const cad::TriangleMesh cylinder = scenes::CylinderMesh(20.0, 80.0, 0.1);
+  const std::vector<cad::StablePose> poses = cad::ComputeStablePoses({}, cylinder);
+  const TablePlane table = ObliqueTable();
+  // The mantle facets (normals across the axis, z through 0).
+  int mantle = -1, facets = 0;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    if (std::abs(poses[i].face_normal_in_part.z()) > 1e-9) continue;
+    if (mantle < 0) mantle = static_cast<int>(i);
+    ++facets;
+  }
+  ASSERT_GE(mantle, 0);
+  ASSERT_LE(facets, 40);  // half a facet is then at least 4.5°, beyond the limit
+  const cad::ContinuousSymmetry symmetry{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero()};
+  const Eigen::Isometry3d resting = RestingPose(table, poses[mantle], 0.4, {0.0, 0.0});
+  const Eigen::Isometry3d turned =
+      resting * Eigen::AngleAxisd(std::numbers::pi / facets, Eigen::Vector3d::UnitZ());
+  EXPECT_FALSE(NearestStablePose({}, poses, table, turned));
+  const auto near = NearestStablePose({}, poses, table, turned, symmetry);
+  ASSERT_TRUE(near.has_value());
+  // The turned pose is level after the turn found.
+  const Eigen::Isometry3d level = turned * near->part_from_turned;
+  const Eigen::Vector3d up = level.linear().transpose() * table.normal();
+  EXPECT_NEAR(up.dot(-poses[near->stable_pose].face_normal_in_part), 1.0, 1e-9);
+  // Pairs of the turned pose, mapped into the turned frame, fit on the table exactly: the same
+  // axis and ends as the hypothesis.
+  std::vector<Eigen::Vector3d> model, observed;
+  for (const Eigen::Vector3d& vertex : cylinder.vertices_mm) {
+    model.push_back(near->part_from_turned.inverse() * vertex);
+    observed.push_back(turned * vertex);
+  }
+  const auto fit = FitOnTable(poses[near->stable_pose], table, model, observed, {});
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_LT(fit->rms_residual_mm, 1e-9);
+  for (const double z : {-40.0, 40.0}) {
+    EXPECT_LT((fit->cam_from_part * (near->part_from_turned.inverse() * Eigen::Vector3d(0, 0, z)) -
+               turned * Eigen::Vector3d(0, 0, z))
+                  .norm(),
+              1e-9);
+  }
 }
 
 TEST_F(TableSnapTest, FitOnTableRecoversTheRestingPoseFromExactPairs) {
@@ -105,9 +156,10 @@ TEST_F(TableSnapTest, DepthNoiseTiltsAFreeFitButNotTheFitOnTheTable) {
     }
     const auto free = FitRigidTransform(box_.vertices_mm, observed);
     ASSERT_TRUE(free.has_value());
-    const std::optional<int> pose = NearestStablePose({}, poses_, table_, free->target_from_source);
-    ASSERT_EQ(pose, trial % 6);
-    const auto fit = FitOnTable(poses_[*pose], table_, box_.vertices_mm, observed, {});
+    const auto near = NearestStablePose({}, poses_, table_, free->target_from_source);
+    ASSERT_TRUE(near.has_value());
+    ASSERT_EQ(near->stable_pose, trial % 6);
+    const auto fit = FitOnTable(poses_[near->stable_pose], table_, box_.vertices_mm, observed, {});
     ASSERT_TRUE(fit.has_value());
     const auto angle = [&](const Eigen::Isometry3d& pose_found) {
       return Eigen::AngleAxisd(pose_found.linear() * truth.linear().transpose()).angle();

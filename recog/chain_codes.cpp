@@ -179,7 +179,6 @@ std::vector<TracedChain> TraceMask(
   };
   cv::Mat& visited = scratch.visited;
   std::vector<TracedChain> traced;
-  // Follows the unique continuation of non-node pixels from `path` until a node or a dead end.
   // Offsets of the Freeman neighbours in each image, for pixels off the image border.
   std::array<std::ptrdiff_t, 8> mask_offsets{}, node_offsets{}, visited_offsets{};
   for (int c = 0; c < 8; ++c) {
@@ -360,10 +359,12 @@ std::string FreemanString(const std::vector<cv::Point>& pixels) {
 
 std::vector<Chain> ExtractChains(const ChainOptions& options, const EdgeMap& edges) {
   options.Check();
-  if (edges.strength.empty() || edges.strength.type() != CV_32F ||
+  if (edges.strength.empty() || edges.strength.type() != CV_32F || edges.skeleton.type() != CV_8U ||
       edges.skeleton.size() != edges.strength.size() ||
       edges.gradient.size() != edges.strength.size()) {
-    throw std::invalid_argument("ExtractChains: edge map is empty or its images disagree");
+    throw std::invalid_argument(
+        "ExtractChains: edge map is empty, its images disagree in size, or strength is not CV_32F "
+        "or skeleton not CV_8U");
   }
   // The thresholded skeletons in one pass into kept memory, as
   // (edges.strength > t) & (edges.skeleton != 0) (cv::compare rounds t to float).

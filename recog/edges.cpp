@@ -166,8 +166,8 @@ float Hypot(float a, float b) {
   return static_cast<float>(std::sqrt(da * da + db * db));
 }
 
-// `smoothed` is scratch memory (overwritten).
-EdgeMap DetectThesis(const EdgeOptions& options, cv::Mat& smoothed, EdgeScratch& scratch) {
+// `smoothed` is read only; the working images live in `scratch`.
+EdgeMap DetectThesis(const EdgeOptions& options, const cv::Mat& smoothed, EdgeScratch& scratch) {
   const cv::Mat element = cv::getStructuringElement(
       cv::MORPH_RECT, cv::Size(options.structuring_element_px, options.structuring_element_px));
   cv::Mat& dilated = scratch.dilated;

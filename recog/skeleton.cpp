@@ -53,8 +53,8 @@ void ThinToSkeleton(const cv::Mat& badness, cv::Mat& mask) {
   // Hand-written for speed (noisy images give ~25 000 candidates): the candidates are sorted as
   // 64-bit keys (badness descending, then raster order, as a stable sort of the raster-order list
   // by badness; a radix sort) and the neighbourhood is read from a zero-padded copy of the mask
-  // through fixed offsets, whether it goes looked up; the result is that of the per-pixel
-  // functions.
+  // through fixed offsets, and whether the pixel goes is looked up from it; the result is that
+  // of the per-pixel functions.
   // Whether a pixel of that neighbourhood goes: isolated pixels go; end points stay so that
   // lines do not shrink; simple points (connectivity number 1) go.
   static const std::array<bool, 256> removable = [] {

@@ -11,7 +11,7 @@ namespace {
 // A frame on the table: z along the table normal (up), origin the foot of the camera centre on
 // the plane, x and y any orthonormal pair in it. Left camera frame, mm.
 Eigen::Isometry3d CamFromTable(const TablePlane& table_in_cam) {
-  const Eigen::Vector3d up = table_in_cam.normal().normalized();
+  const Eigen::Vector3d up = table_in_cam.normal();
   // The camera axis least aligned with the normal, made perpendicular to it.
   Eigen::Vector3d seed = Eigen::Vector3d::Unit(0);
   for (int axis = 1; axis < 3; ++axis) {
@@ -22,6 +22,27 @@ Eigen::Isometry3d CamFromTable(const TablePlane& table_in_cam) {
   cam_from_table.linear() << x, up.cross(x), up;
   cam_from_table.translation() = table_in_cam.projection(Eigen::Vector3d::Zero());
   return cam_from_table;
+}
+
+// The plane with a unit normal, so that distances to it are in mm whatever normal it was
+// given with (TableInCamera's is unit already).
+TablePlane WithUnitNormal(const TablePlane& plane) {
+  const double length = plane.normal().norm();
+  if (!(length > 0.0) || !std::isfinite(length)) {
+    throw std::invalid_argument("table snap: the table plane has no direction (normal " +
+                                std::to_string(length) + ")");
+  }
+  return TablePlane(plane.normal() / length, plane.offset() / length);
+}
+
+// Weight i of `weights` (1 when empty), checked.
+double WeightAt(const std::vector<double>& weights, size_t i, const char* function) {
+  const double w = weights.empty() ? 1.0 : weights[i];
+  if (!(w >= 0.0) || !std::isfinite(w)) {
+    throw std::invalid_argument(std::string(function) + ": weight " + std::to_string(i) +
+                                " is negative or not finite (" + std::to_string(w) + ")");
+  }
+  return w;
 }
 
 }  // namespace
@@ -47,11 +68,18 @@ std::optional<StablePoseMatch> NearestStablePose(
     const std::vector<cad::StablePose>& poses,
     const TablePlane& table_in_cam,
     const Eigen::Isometry3d& cam_from_part,
-    const std::optional<cad::ContinuousSymmetry>& symmetry) {
+    const std::optional<cad::ContinuousSymmetry>& symmetry_in) {
   options.Check();
   if (options.max_tilt_rad <= 0.0) return std::nullopt;
-  const Eigen::Vector3d up_in_part =
-      cam_from_part.linear().transpose() * table_in_cam.normal().normalized();
+  const TablePlane table = WithUnitNormal(table_in_cam);
+  std::optional<cad::ContinuousSymmetry> symmetry = symmetry_in;
+  if (symmetry) {
+    if (!(symmetry->axis.norm() > 0.0) || !symmetry->axis.allFinite()) {
+      throw std::invalid_argument("NearestStablePose: the symmetry axis has no direction");
+    }
+    symmetry->axis.normalize();
+  }
+  const Eigen::Vector3d up_in_part = cam_from_part.linear().transpose() * table.normal();
   std::optional<StablePoseMatch> nearest;
   double nearest_cosine = std::cos(options.max_tilt_rad);
   for (size_t i = 0; i < poses.size(); ++i) {
@@ -81,7 +109,7 @@ std::optional<StablePoseMatch> NearestStablePose(
     const Eigen::Isometry3d cam_from_rest =
         cam_from_part * part_from_turned * pose.rest_from_part.inverse();
     for (const Eigen::Vector3d& corner : pose.contact_polygon_mm) {
-      height += table_in_cam.signedDistance(cam_from_rest * corner);
+      height += table.signedDistance(cam_from_rest * corner);
     }
     height /= static_cast<double>(pose.contact_polygon_mm.size());
     if (std::abs(height) > options.max_height_mm) continue;
@@ -100,7 +128,7 @@ std::optional<TableSnapResult> FitOnTable(const cad::StablePose& pose,
       (!weights.empty() && weights.size() != model_mm.size())) {
     throw std::invalid_argument("FitOnTable: model, observed and weights sizes disagree");
   }
-  const Eigen::Isometry3d cam_from_table = CamFromTable(table_in_cam);
+  const Eigen::Isometry3d cam_from_table = CamFromTable(WithUnitNormal(table_in_cam));
   const Eigen::Isometry3d table_from_cam = cam_from_table.inverse();
   // The pairs' components in the table plane: model points resting on the table (rest frame,
   // whose z = 0 is the table), observed points in the table frame.
@@ -110,8 +138,7 @@ std::optional<TableSnapResult> FitOnTable(const cad::StablePose& pose,
   std::vector<Eigen::Vector2d> model(model_mm.size()), observed(model_mm.size());
   int weighted = 0;
   for (size_t i = 0; i < model_mm.size(); ++i) {
-    const double w = weights.empty() ? 1.0 : weights[i];
-    if (!(w >= 0.0)) throw std::invalid_argument("FitOnTable: a weight is negative or NaN");
+    const double w = WeightAt(weights, i, "FitOnTable");
     model[i] = (pose.rest_from_part * model_mm[i]).head<2>();
     observed[i] = (table_from_cam * observed_mm[i]).head<2>();
     if (w > 0.0) ++weighted;
@@ -123,7 +150,7 @@ std::optional<TableSnapResult> FitOnTable(const cad::StablePose& pose,
   model_centre /= total;
   observed_centre /= total;
   // Weighted 2-D Procrustes: the yaw maximising Σ w (R a)·b of the centred points.
-  double dot = 0.0, cross = 0.0, spread = 0.0;
+  double dot = 0.0, cross = 0.0, spread = 0.0, observed_spread = 0.0;
   for (size_t i = 0; i < model.size(); ++i) {
     const double w = weights.empty() ? 1.0 : weights[i];
     const Eigen::Vector2d a = model[i] - model_centre;
@@ -131,8 +158,10 @@ std::optional<TableSnapResult> FitOnTable(const cad::StablePose& pose,
     dot += w * a.dot(b);
     cross += w * (a.x() * b.y() - a.y() * b.x());
     spread += w * a.squaredNorm();
+    observed_spread += w * b.squaredNorm();
   }
-  if (!(spread > 1e-12 * total)) return std::nullopt;
+  // Model or observed points all in one place across the table: the yaw is not determined.
+  if (!(spread > 1e-12 * total) || !(observed_spread > 1e-12 * total)) return std::nullopt;
   const double yaw = std::atan2(cross, dot);
   const Eigen::Rotation2Dd turn(yaw);
   const Eigen::Vector2d shift = observed_centre - turn * model_centre;
@@ -157,7 +186,7 @@ double WeightedRmsResidual(const Eigen::Isometry3d& cam_from_part,
   }
   double total = 0.0, sum = 0.0;
   for (size_t i = 0; i < model_mm.size(); ++i) {
-    const double w = weights.empty() ? 1.0 : weights[i];
+    const double w = WeightAt(weights, i, "WeightedRmsResidual");
     total += w;
     sum += w * (observed_mm[i] - cam_from_part * model_mm[i]).squaredNorm();
   }

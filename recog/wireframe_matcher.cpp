@@ -170,6 +170,9 @@ class Removal {
     const std::vector<size_t> order = BySupport(candidates);
     std::vector<size_t> kept;
     const double threshold = options_.max_overlap_fraction * observation_.total_length_mm;
+    // Conflicts the whole coverage decided without distinctive evidence: (winner, loser) of
+    // the comparison, which need not be the survivor (a candidate that wins one such comparison
+    // may lose another clearly and go).
     std::vector<std::pair<size_t, size_t>> ambiguous_pairs;
     for (const size_t c : order) {
       std::vector<size_t> conflicts;
@@ -178,8 +181,9 @@ class Removal {
         if (SharedEvidence(candidates[c].match, candidates[k].match) <= threshold) continue;
         conflicts.push_back(k);
         bool ambiguous = false;
-        if (!Beats(candidates[c], candidates[k], &ambiguous)) wins_all = false;
-        if (ambiguous) ambiguous_pairs.emplace_back(c, k);
+        const bool beats = Beats(candidates[c], candidates[k], &ambiguous);
+        if (!beats) wins_all = false;
+        if (ambiguous) ambiguous_pairs.emplace_back(beats ? c : k, beats ? k : c);
       }
       for (const size_t k : conflicts) {
         const size_t winner = wins_all ? c : k;
@@ -201,10 +205,9 @@ class Removal {
       }
       kept.push_back(c);
     }
-    // The survivor of an undecided conflict is flagged (its rival is gone now).
-    for (const auto& [a, b] : ambiguous_pairs) {
-      if (candidates[a].alive) candidates[a].ambiguous = true;
-      if (candidates[b].alive) candidates[b].ambiguous = true;
+    // A candidate that survives by such a comparison's verdict alone is flagged.
+    for (const auto& [winner, loser] : ambiguous_pairs) {
+      if (candidates[winner].alive && !candidates[loser].alive) candidates[winner].ambiguous = true;
     }
   }
 
@@ -422,9 +425,13 @@ WireframeMatcher::WireframeMatcher(const MatcherOptions& options, std::vector<Ma
     if (models_[m].mesh.triangles.empty()) continue;
     try {
       stable_poses_[m] = cad::ComputeStablePoses({}, models_[m].mesh);
-    } catch (const std::exception& error) {
+    } catch (const std::invalid_argument& error) {
       // A mesh that bounds no solid: its parts are reported as matched, not put on the table.
-      spdlog::debug("matcher: no stable poses for '{}': {}", models_[m].name, error.what());
+      spdlog::warn(
+          "matcher: parts '{}' are not put on the table: {}", models_[m].name, error.what());
+    } catch (const std::runtime_error& error) {
+      spdlog::warn(
+          "matcher: parts '{}' are not put on the table: {}", models_[m].name, error.what());
     }
   }
 }
@@ -750,13 +757,20 @@ constexpr double kMinRestingSupportFraction = 0.9;
 // projections onto the model lines at the pose they were found at). Nothing when no stable pose
 // is near, for a pose whose rotation about a circle's axis is unresolved (nothing fixes its yaw),
 // or when the resting pose fits the pairs worse than options.table_snap allows or loses support.
-std::optional<std::pair<Eigen::Isometry3d, int>> RestOnTable(
-    const MatcherOptions& options,
-    const PreparedObservation& observation,
-    const MatcherModel& model,
-    const std::vector<cad::StablePose>& stable_poses,
-    const TablePlane& table_in_cam,
-    const Candidate& c) {
+struct RestingPart {
+  // The pose of the turned frame when the part was turned about its continuous symmetry axis
+  // (StablePoseMatch): the same part, and the scores compare poses over the symmetries.
+  Eigen::Isometry3d cam_from_part;
+  int stable_pose = -1;
+  double support_mm = 0.0;  // of the re-test at that pose
+};
+
+std::optional<RestingPart> RestOnTable(const MatcherOptions& options,
+                                       const PreparedObservation& observation,
+                                       const MatcherModel& model,
+                                       const std::vector<cad::StablePose>& stable_poses,
+                                       const TablePlane& table_in_cam,
+                                       const Candidate& c) {
   if (c.hypothesis.rotation_unresolved || stable_poses.empty()) return std::nullopt;
   std::optional<cad::ContinuousSymmetry> symmetry;
   if (!model.wireframe.symmetries.continuous.empty())
@@ -783,11 +797,14 @@ std::optional<std::pair<Eigen::Isometry3d, int>> RestOnTable(
     if (!fit) return std::nullopt;
     match = TestHypothesis(options, observation, model, fit->cam_from_part, table_in_cam);
   }
-  if (fit->rms_residual_mm > free_rms + options.table_snap.max_rms_increase_mm ||
+  // Both residuals over the pairs each pose finds itself.
+  const double resting_rms = WeightedRmsResidual(
+      fit->cam_from_part, match.model_points_mm, match.observed_points_mm, match.weights);
+  if (resting_rms > free_rms + options.table_snap.max_rms_increase_mm ||
       match.support_mm < c.match.support_mm * kMinRestingSupportFraction) {
     return std::nullopt;
   }
-  return std::pair(fit->cam_from_part, near->stable_pose);
+  return RestingPart{fit->cam_from_part, near->stable_pose, match.support_mm};
 }
 
 }  // namespace
@@ -879,8 +896,10 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     if (table_in_cam) {
       if (const auto resting = RestOnTable(
               options_, observation, model, stable_poses_[c.hypothesis.model], *table_in_cam, c)) {
-        part.cam_from_part = resting->first;
-        part.stable_pose = resting->second;
+        part.cam_from_part = resting->cam_from_part;
+        part.stable_pose = resting->stable_pose;
+        part.support_mm = resting->support_mm;
+        part.score = resting->support_mm / model.length_mm;
         ++stats.rested_on_table;
       }
     }

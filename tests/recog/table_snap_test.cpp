@@ -193,11 +193,34 @@ TEST_F(TableSnapTest, TooFewOrDegeneratePairsGiveNothing) {
   EXPECT_FALSE(FitOnTable(poses_[0], table_, vertical, vertical, {}));
 }
 
+TEST_F(TableSnapTest, ATableNormalOfAnyLengthGivesTheSameFit) {
+  const Eigen::Isometry3d truth = RestingPose(table_, poses_[1], 0.3, {2.0, 1.0});
+  std::vector<Eigen::Vector3d> observed;
+  for (const Eigen::Vector3d& corner : box_.vertices_mm) observed.push_back(truth * corner);
+  const TablePlane scaled(3.0 * table_.normal(), 3.0 * table_.offset());
+  const auto near = NearestStablePose({}, poses_, scaled, Disturbed(table_, truth, 0.0, 2.0));
+  ASSERT_TRUE(near.has_value());  // 2 mm high, within 3 mm: measured in mm, not in 1/3 mm
+  EXPECT_EQ(near->stable_pose, 1);
+  const auto fit = FitOnTable(poses_[1], scaled, box_.vertices_mm, observed, {});
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_THAT(fit->cam_from_part, IsometryNear(truth, 1e-9, 1e-9));
+}
+
+TEST_F(TableSnapTest, ObservedPointsInOnePlaceGiveNothing) {
+  const std::vector<Eigen::Vector3d> model = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}};
+  const std::vector<Eigen::Vector3d> observed(3, Eigen::Vector3d(0, 0, 600));
+  EXPECT_FALSE(FitOnTable(poses_[0], table_, model, observed, {}));
+}
+
 TEST_F(TableSnapTest, BadInputIsAPreconditionError) {
   const std::vector<Eigen::Vector3d> two = {{0, 0, 0}, {1, 0, 0}};
   EXPECT_THROW(FitOnTable(poses_[0], table_, two, {{0, 0, 0}}, {}), std::invalid_argument);
   EXPECT_THROW(FitOnTable(poses_[0], table_, two, two, {1.0}), std::invalid_argument);
   EXPECT_THROW(FitOnTable(poses_[0], table_, two, two, {1.0, -1.0}), std::invalid_argument);
+  EXPECT_THROW(WeightedRmsResidual(Eigen::Isometry3d::Identity(), two, two, {1.0, std::nan("")}),
+               std::invalid_argument);
+  EXPECT_THROW(FitOnTable(poses_[0], TablePlane(Eigen::Vector3d::Zero(), 0.0), two, two, {}),
+               std::invalid_argument);
   EXPECT_THROW(TableSnapOptions{.max_tilt_rad = -0.1}.Check(), std::invalid_argument);
   EXPECT_THROW(TableSnapOptions{.max_height_mm = std::nan("")}.Check(), std::invalid_argument);
   EXPECT_THROW(TableSnapOptions{.max_rms_increase_mm = -1.0}.Check(), std::invalid_argument);

@@ -280,6 +280,49 @@ TEST(WireframeMatcher, UsesTheTableToRejectPosesBelowIt) {
   EXPECT_EQ(tested.stats.generation.outside_table, 0);
 }
 
+// Stereo puts its error along the lines of sight: a block lying on the table, seen from straight
+// above with its vertices' depths noisy, comes out tilted from a free fit; put back on the table
+// (MatcherOptions::table_snap) it rests flat, and its rotation error is far smaller.
+TEST(WireframeMatcher, PutsAPartLyingOnTheTableBackOnIt) {
+  const auto block = cad::FindCataloguePart({}, "stepped_block");
+  Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
+  cam_from_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cam_from_world.translation() = Eigen::Vector3d(0, 0, 650);
+  Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
+  world_from_part.translation() = Eigen::Vector3d(0, 0, 15);  // 60 × 40 × 30, on its base
+  const Eigen::Isometry3d truth = cam_from_world * world_from_part;
+  MatcherOptions free_options;
+  free_options.table_snap.max_tilt_rad = 0.0;
+  const WireframeMatcher snapping(MatcherOptions{}, Models());
+  const WireframeMatcher free(free_options, Models());
+  const TablePlane table = TableInCamera(cam_from_world);
+  const auto rotation_error = [&](const MatchedPart& part) {
+    return Eigen::AngleAxisd(part.cam_from_part.linear() * truth.linear().transpose()).angle();
+  };
+  double snapped_sum = 0.0, free_sum = 0.0;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> depth_noise(0.0, 0.4);
+  for (int trial = 0; trial < 5; ++trial) {
+    ObservedWireframe observed;
+    AddObservation(*block, truth, {}, rng, observed);
+    for (Eigen::Vector3d& v : observed.vertices_mm) v += depth_noise(rng) * v.normalized();
+    const MatcherResult snapped = snapping.Match(observed, table);
+    const MatcherResult unsnapped = free.Match(observed, table);
+    const MatchedPart* resting = FindPart(snapped, block->obj_id);
+    const MatchedPart* tilted = FindPart(unsnapped, block->obj_id);
+    ASSERT_TRUE(resting != nullptr && tilted != nullptr) << "trial " << trial;
+    EXPECT_GE(resting->stable_pose, 0);
+    EXPECT_EQ(snapped.stats.rested_on_table, 1);
+    EXPECT_EQ(tilted->stable_pose, -1);
+    EXPECT_EQ(unsnapped.stats.rested_on_table, 0);
+    // Resting: its base on the table, to rounding.
+    EXPECT_NEAR(table.signedDistance(resting->cam_from_part.translation()), 15.0, 1e-6);
+    snapped_sum += rotation_error(*resting);
+    free_sum += rotation_error(*tilted);
+  }
+  EXPECT_LT(snapped_sum, 0.5 * free_sum) << "snapped " << snapped_sum << " free " << free_sum;
+}
+
 TEST(MatcherOptions, CheckNamesTheBadField) {
   EXPECT_NO_THROW(MatcherOptions{}.Check());
   const auto message = [](const MatcherOptions& options) {

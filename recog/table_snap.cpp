@@ -35,6 +35,17 @@ TablePlane WithUnitNormal(const TablePlane& plane) {
   return TablePlane(plane.normal() / length, plane.offset() / length);
 }
 
+void CheckPairSizes(const std::vector<Eigen::Vector3d>& model_mm,
+                    const std::vector<Eigen::Vector3d>& observed_mm,
+                    const std::vector<double>& weights,
+                    const char* function) {
+  if (model_mm.size() != observed_mm.size() ||
+      (!weights.empty() && weights.size() != model_mm.size())) {
+    throw std::invalid_argument(std::string(function) +
+                                ": model, observed and weights sizes disagree");
+  }
+}
+
 // Weight i of `weights` (1 when empty), checked.
 double WeightAt(const std::vector<double>& weights, size_t i, const char* function) {
   const double w = weights.empty() ? 1.0 : weights[i];
@@ -124,10 +135,7 @@ std::optional<TableSnapResult> FitOnTable(const cad::StablePose& pose,
                                           const std::vector<Eigen::Vector3d>& model_mm,
                                           const std::vector<Eigen::Vector3d>& observed_mm,
                                           const std::vector<double>& weights) {
-  if (model_mm.size() != observed_mm.size() ||
-      (!weights.empty() && weights.size() != model_mm.size())) {
-    throw std::invalid_argument("FitOnTable: model, observed and weights sizes disagree");
-  }
+  CheckPairSizes(model_mm, observed_mm, weights, "FitOnTable");
   const Eigen::Isometry3d cam_from_table = CamFromTable(WithUnitNormal(table_in_cam));
   const Eigen::Isometry3d table_from_cam = cam_from_table.inverse();
   // The pairs' components in the table plane: model points resting on the table (rest frame,
@@ -180,10 +188,7 @@ double WeightedRmsResidual(const Eigen::Isometry3d& cam_from_part,
                            const std::vector<Eigen::Vector3d>& model_mm,
                            const std::vector<Eigen::Vector3d>& observed_mm,
                            const std::vector<double>& weights) {
-  if (model_mm.size() != observed_mm.size() ||
-      (!weights.empty() && weights.size() != model_mm.size())) {
-    throw std::invalid_argument("WeightedRmsResidual: model, observed and weights sizes disagree");
-  }
+  CheckPairSizes(model_mm, observed_mm, weights, "WeightedRmsResidual");
   double total = 0.0, sum = 0.0;
   for (size_t i = 0; i < model_mm.size(); ++i) {
     const double w = WeightAt(weights, i, "WeightedRmsResidual");

@@ -249,15 +249,27 @@ TEST(WireframeMatcher, ParallelTestingGivesTheSerialResult) {
   EXPECT_EQ(s.stats.rejected_conflict, p.stats.rejected_conflict);
 }
 
+// A camera 650 mm above the table (world z = 0), looking straight down.
+Eigen::Isometry3d CameraAboveTable() {
+  Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
+  cam_from_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  cam_from_world.translation() = Eigen::Vector3d(0, 0, 650);
+  return cam_from_world;
+}
+
+// The stepped block (60 × 40 × 30, centred on its origin) lying on its base on the table.
+Eigen::Isometry3d BlockOnItsBase() {
+  Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
+  world_from_part.translation() = Eigen::Vector3d(0, 0, 15);
+  return world_from_part;
+}
+
 TEST(WireframeMatcher, UsesTheTableToRejectPosesBelowIt) {
   // A block lying on the table, seen from 650 mm above; the same observation with a table 200 mm
   // higher leaves the block far below it.
   const auto block = cad::FindCataloguePart({}, "stepped_block");
-  Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
-  cam_from_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  cam_from_world.translation() = Eigen::Vector3d(0, 0, 650);
-  Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
-  world_from_part.translation() = Eigen::Vector3d(0, 0, 15);  // 60 × 40 × 30, centred
+  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
+  const Eigen::Isometry3d world_from_part = BlockOnItsBase();
   std::mt19937 rng(2);
   ObservedWireframe observed;
   AddObservation(*block, cam_from_world * world_from_part, {}, rng, observed);
@@ -285,11 +297,8 @@ TEST(WireframeMatcher, UsesTheTableToRejectPosesBelowIt) {
 // (MatcherOptions::table_snap) it rests flat, and its rotation error is far smaller.
 TEST(WireframeMatcher, PutsAPartLyingOnTheTableBackOnIt) {
   const auto block = cad::FindCataloguePart({}, "stepped_block");
-  Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
-  cam_from_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  cam_from_world.translation() = Eigen::Vector3d(0, 0, 650);
-  Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
-  world_from_part.translation() = Eigen::Vector3d(0, 0, 15);  // 60 × 40 × 30, on its base
+  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
+  const Eigen::Isometry3d world_from_part = BlockOnItsBase();
   const Eigen::Isometry3d truth = cam_from_world * world_from_part;
   MatcherOptions free_options;
   free_options.table_snap.max_tilt_rad = 0.0;

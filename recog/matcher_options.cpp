@@ -150,8 +150,8 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << ", edges_on_circles=" << options.edges_on_circles << ", silhouette-only "
             << options.silhouette_only_fraction << " needs coverage "
             << options.min_silhouette_coverage << ", reject_ambiguous=" << options.reject_ambiguous
-            << " (distinctive " << options.min_distinctive_observed_r
-            << " r), threads=" << options.num_threads << "}";
+            << " (distinctive " << options.min_distinctive_observed_r << " r), "
+            << options.table_snap << ", threads=" << options.num_threads << "}";
 }
 
 }  // namespace palletlab::recog

@@ -169,12 +169,12 @@ struct MatcherOptions {
   // when a conflicting hypothesis of another model has at least (1 − second_best_margin) of its
   // support. Default off; margin 0.01 (the "less than 1 %" of §7.6.4).
   bool second_best_check = false;
+  double second_best_margin = 0.01;
 
   // Not in the thesis: accepted parts close to resting on the table in one of their stable
   // positions are put on it, their yaw and position on the table fitted to the matched point
   // pairs (recog/table_snap.h). max_tilt_rad 0 switches it off.
   TableSnapOptions table_snap{};
-  double second_best_margin = 0.01;
 
   // Not in the thesis: negative evidence (recog/visible_coverage.h). Reject an accepted
   // hypothesis when observed features support less than this fraction of the model features its

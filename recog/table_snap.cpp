@@ -72,6 +72,11 @@ void TableSnapOptions::Check() const {
         "TableSnapOptions.max_rms_increase_mm must be finite and >= 0, got " +
         std::to_string(max_rms_increase_mm));
   }
+  if (!(min_resting_support_fraction >= 0.0 && min_resting_support_fraction <= 1.0)) {
+    throw std::invalid_argument(
+        "TableSnapOptions.min_resting_support_fraction must be in [0, 1], got " +
+        std::to_string(min_resting_support_fraction));
+  }
 }
 
 std::optional<StablePoseMatch> NearestStablePose(
@@ -196,6 +201,25 @@ double WeightedRmsResidual(const Eigen::Isometry3d& cam_from_part,
     sum += w * (observed_mm[i] - cam_from_part * model_mm[i]).squaredNorm();
   }
   return total > 0.0 ? std::sqrt(sum / total) : 0.0;
+}
+
+std::ostream& operator<<(std::ostream& os, const TableSnapOptions& options) {
+  return os << "TableSnapOptions{max_tilt=" << options.max_tilt_rad
+            << " rad, max_height=" << options.max_height_mm
+            << " mm, max_rms_increase=" << options.max_rms_increase_mm
+            << " mm, min_resting_support=" << options.min_resting_support_fraction << "}";
+}
+
+std::ostream& operator<<(std::ostream& os, const TableSnapResult& result) {
+  const Eigen::Vector3d t = result.cam_from_part.translation();
+  return os << "TableSnapResult{stable_pose=" << result.stable_pose << ", t=(" << t.x() << ", "
+            << t.y() << ", " << t.z() << ") mm, rms=" << result.rms_residual_mm << " mm}";
+}
+
+std::ostream& operator<<(std::ostream& os, const StablePoseMatch& match) {
+  const Eigen::AngleAxisd turn(match.part_from_turned.rotation());
+  return os << "StablePoseMatch{stable_pose=" << match.stable_pose << ", turned " << turn.angle()
+            << " rad}";
 }
 
 }  // namespace palletlab::recog

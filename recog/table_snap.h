@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <optional>
+#include <ostream>
 #include <vector>
 
 #include "cad/stable_poses.h"
@@ -31,6 +32,11 @@ struct TableSnapOptions {
   // The snapped pose is kept only when its weighted RMS point-pair residual exceeds the free
   // pose's by at most this, mm (a part leaning on another fits the table worse). Default 0.5.
   double max_rms_increase_mm = 0.5;
+  // ... and when its re-test keeps at least this fraction of the free pose's support: putting a
+  // part on the table moves it by a fraction of a millimetre, which loses no matched feature
+  // unless the part was not lying there. Default 0.9 (a lying pin seen on one limb, put on the
+  // table 2-5 mm off radially, kept 150 of its 286 mm).
+  double min_resting_support_fraction = 0.9;
 
   void Check() const;  // throws std::invalid_argument naming the field
 };
@@ -81,5 +87,9 @@ double WeightedRmsResidual(const Eigen::Isometry3d& cam_from_part,
                            const std::vector<Eigen::Vector3d>& model_mm,
                            const std::vector<Eigen::Vector3d>& observed_mm,
                            const std::vector<double>& weights);
+
+std::ostream& operator<<(std::ostream& os, const TableSnapOptions& options);
+std::ostream& operator<<(std::ostream& os, const TableSnapResult& result);
+std::ostream& operator<<(std::ostream& os, const StablePoseMatch& match);
 
 }  // namespace palletlab::recog

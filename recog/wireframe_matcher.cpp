@@ -180,10 +180,12 @@ class Removal {
       for (const size_t k : kept) {
         if (SharedEvidence(candidates[c].match, candidates[k].match) <= threshold) continue;
         conflicts.push_back(k);
-        bool ambiguous = false;
-        const bool beats = Beats(candidates[c], candidates[k], &ambiguous);
-        if (!beats) wins_all = false;
-        if (ambiguous) ambiguous_pairs.emplace_back(beats ? c : k, beats ? k : c);
+        const Verdict verdict = Compare(candidates[c], candidates[k]);
+        if (!verdict.challenger_wins) wins_all = false;
+        if (verdict.ambiguous) {
+          ambiguous_pairs.emplace_back(verdict.challenger_wins ? c : k,
+                                       verdict.challenger_wins ? k : c);
+        }
       }
       for (const size_t k : conflicts) {
         const size_t winner = wins_all ? c : k;
@@ -254,23 +256,27 @@ class Removal {
     return order;
   }
 
+  // The outcome of one conflict (eq. 84). `ambiguous`: the whole coverage decided between two
+  // models of which neither has observed distinctive features, though both predict some
+  // (MatcherOptions::reject_ambiguous).
+  struct Verdict {
+    bool challenger_wins = false;
+    bool ambiguous = false;
+  };
+
   // eq. 84: the better supported wins unless the supports are within δ3; then the table score.
-  // `ambiguous`, when given, is set when the whole coverage decides between two models of which
-  // neither has observed distinctive features, though both predict some (reject_ambiguous).
-  bool Beats(const Candidate& challenger,
-             const Candidate& holder,
-             bool* ambiguous = nullptr) const {
+  Verdict Compare(const Candidate& challenger, const Candidate& holder) const {
     const double s_c = challenger.match.support_mm;
     const double s_h = holder.match.support_mm;
     const double relative = (s_h - s_c) / std::max(s_h, s_c);
-    if (relative > options_.close_support_fraction) return false;
+    if (relative > options_.close_support_fraction) return {};
     // The table score decides when it tells the two apart: lowest points more than r apart in
     // height (below that, the difference is measurement noise).
     const double table_resolution =
         options_.table_weight_above * options_.scale_mm * options_.scale_mm;
     if (has_table_ &&
         std::abs(challenger.match.table_score - holder.match.table_score) > table_resolution) {
-      return challenger.match.table_score < holder.match.table_score;
+      return {.challenger_wins = challenger.match.table_score < holder.match.table_score};
     }
     // Not in the thesis: then the closer fit (mean distance of the matched features, e.g. a
     // circle of the right radius over one 1 mm smaller), then the model explained more
@@ -278,7 +284,7 @@ class Removal {
     const double distance_resolution = 0.1 * options_.scale_mm;
     if (std::abs(challenger.match.mean_distance_mm - holder.match.mean_distance_mm) >
         distance_resolution) {
-      return challenger.match.mean_distance_mm < holder.match.mean_distance_mm;
+      return {.challenger_wins = challenger.match.mean_distance_mm < holder.match.mean_distance_mm};
     }
     // With the coverage check on, the model explained more completely is the one with more of
     // its predicted visible features observed (e.g. a dovetail block over a stepped block of the
@@ -288,8 +294,8 @@ class Removal {
       // edges, neither with observed features of its own (those the other model does not
       // predict there), are told apart by nothing observed; the whole coverage then favours the
       // model that predicts less unobserved, which need not be the right one.
-      if (ambiguous && options_.reject_ambiguous &&
-          challenger.hypothesis.model != holder.hypothesis.model) {
+      Verdict verdict{.challenger_wins = *challenger.coverage > *holder.coverage};
+      if (options_.reject_ambiguous && challenger.hypothesis.model != holder.hypothesis.model) {
         const MatcherModel& mc = models_[challenger.hypothesis.model];
         const MatcherModel& mh = models_[holder.hypothesis.model];
         const VisibleCoverage own_c =
@@ -312,14 +318,15 @@ class Removal {
           spdlog::info("matcher: distinctive '{}' against '{}': {}", mc.name, mh.name, text.str());
         }
         const double resolution = options_.min_distinctive_observed_r * options_.scale_mm;
-        *ambiguous = own_c.observed_mm < resolution && own_h.observed_mm < resolution &&
-                     own_c.predicted_visible_mm >= resolution &&
-                     own_h.predicted_visible_mm >= resolution;
+        verdict.ambiguous = own_c.observed_mm < resolution && own_h.observed_mm < resolution &&
+                            own_c.predicted_visible_mm >= resolution &&
+                            own_h.predicted_visible_mm >= resolution;
       }
-      return *challenger.coverage > *holder.coverage;
+      return verdict;
     }
-    return challenger.match.support_mm / models_[challenger.hypothesis.model].length_mm >
-           holder.match.support_mm / models_[holder.hypothesis.model].length_mm;
+    return {.challenger_wins =
+                challenger.match.support_mm / models_[challenger.hypothesis.model].length_mm >
+                holder.match.support_mm / models_[holder.hypothesis.model].length_mm};
   }
 
   // Largest fraction of either box's volume inside the other, from a 6×6×6 grid of cell
@@ -747,11 +754,6 @@ ObservedWireframe Unexplained(const ObservedWireframe& observed,
 
 namespace {
 
-// RestOnTable keeps a resting pose only when its re-test keeps this much of the free pose's
-// support: putting a part on the table moves it by a fraction of a millimetre, which loses no
-// matched feature unless the part was not lying there.
-constexpr double kMinRestingSupportFraction = 0.9;
-
 // The pose of `c` resting on the table in its nearest stable pose (recog/table_snap.h): fitted to
 // its point pairs, re-tested for the pairs at the resting pose and fitted again (the pairs are
 // projections onto the model lines at the pose they were found at). Nothing when no stable pose
@@ -801,7 +803,7 @@ std::optional<RestingPart> RestOnTable(const MatcherOptions& options,
   const double resting_rms = WeightedRmsResidual(
       fit->cam_from_part, match.model_points_mm, match.observed_points_mm, match.weights);
   if (resting_rms > free_rms + options.table_snap.max_rms_increase_mm ||
-      match.support_mm < c.match.support_mm * kMinRestingSupportFraction) {
+      match.support_mm < c.match.support_mm * options.table_snap.min_resting_support_fraction) {
     return std::nullopt;
   }
   return RestingPart{fit->cam_from_part, near->stable_pose, match.support_mm};

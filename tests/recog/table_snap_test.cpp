@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "recog/rigid_fit.h"
@@ -224,6 +225,32 @@ TEST_F(TableSnapTest, BadInputIsAPreconditionError) {
   EXPECT_THROW(TableSnapOptions{.max_tilt_rad = -0.1}.Check(), std::invalid_argument);
   EXPECT_THROW(TableSnapOptions{.max_height_mm = std::nan("")}.Check(), std::invalid_argument);
   EXPECT_THROW(TableSnapOptions{.max_rms_increase_mm = -1.0}.Check(), std::invalid_argument);
+  EXPECT_THROW(TableSnapOptions{.min_resting_support_fraction = 1.5}.Check(),
+               std::invalid_argument);
+  EXPECT_THROW(TableSnapOptions{.min_resting_support_fraction = std::nan("")}.Check(),
+               std::invalid_argument);
+  EXPECT_NO_THROW(TableSnapOptions{}.Check());
+}
+
+TEST(TableSnapPrinting, NamesEveryOptionAndTheResult) {
+  std::ostringstream options;
+  options << TableSnapOptions{.min_resting_support_fraction = 0.75};
+  EXPECT_EQ(options.str(),
+            "TableSnapOptions{max_tilt=0.07 rad, max_height=3 mm, max_rms_increase=0.5 mm, "
+            "min_resting_support=0.75}");
+  TableSnapResult result;
+  result.cam_from_part.translation() = Eigen::Vector3d(1.0, 2.0, 600.0);
+  result.stable_pose = 2;
+  result.rms_residual_mm = 0.25;
+  std::ostringstream text;
+  text << result;
+  EXPECT_EQ(text.str(), "TableSnapResult{stable_pose=2, t=(1, 2, 600) mm, rms=0.25 mm}");
+  StablePoseMatch match{
+      .stable_pose = 1,
+      .part_from_turned = Eigen::Isometry3d(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()))};
+  std::ostringstream turned;
+  turned << match;
+  EXPECT_EQ(turned.str(), "StablePoseMatch{stable_pose=1, turned 0.5 rad}");
 }
 
 }  // namespace

@@ -227,12 +227,15 @@ TEST(DetectEdges, HeldResultIsNotChangedByLaterCalls) {
   const cv::Mat offset = DetectEdges(options, image).subpixel_offset;
   const cv::Mat gradient = DetectEdges(options, image).gradient;
   const cv::Mat strength = DetectEdges(options, image).strength;
+  const cv::Rect part(10, 5, 30, 20);  // a ROI holds the whole image's memory too
+  const cv::Mat strength_part = DetectEdges(options, image).strength(part);
   DetectEdges(options, other_content);
   DetectEdges(options, other_content);
   EXPECT_EQ(Difference("strength", strength, full.strength), "");
   EXPECT_EQ(Difference("skeleton", skeleton, full.skeleton), "");
   EXPECT_EQ(Difference("subpixel_offset", offset, full.subpixel_offset), "");
   EXPECT_EQ(Difference("gradient", gradient, full.gradient), "");
+  EXPECT_EQ(Difference("strength ROI", strength_part, full.strength(part)), "");
 }
 
 // Once the caller has dropped a result, the next call on the thread writes into its memory; no

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -48,9 +49,14 @@ EdgeScratch& ThreadScratch() {
 
 // `cache` made `size` × `type`, in its old memory when nothing but `cache` holds that (the
 // caller has dropped the EdgeMap it was returned in); otherwise in new memory, so that an
-// EdgeMap the caller keeps is never overwritten. The contents are undefined.
+// EdgeMap the caller keeps is never overwritten. The contents are undefined. The count is read
+// atomically: another thread may drop the last result it was handed (OpenCV changes the count
+// with atomic adds), and the acquire load orders that thread's last use before our writes.
 cv::Mat ReusedOutput(cv::Mat& cache, cv::Size size, int type) {
-  if (cache.u != nullptr && cache.u->refcount != 1) cache.release();
+  if (cache.u != nullptr &&
+      std::atomic_ref<int>(cache.u->refcount).load(std::memory_order_acquire) != 1) {
+    cache.release();
+  }
   cache.create(size, type);
   return cache;
 }

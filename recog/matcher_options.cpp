@@ -145,7 +145,8 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
                     : "")
             << ", alpha=" << options.table_weight_below << ", beta=" << options.table_weight_above
             << ", rounds=" << options.refinement_rounds << ", symmetries=" << options.use_symmetries
-            << ", second_best=" << options.second_best_check
+            << ", second_best=" << options.second_best_check << " (margin "
+            << options.second_best_margin << ")"
             << ", coverage=" << options.min_visible_coverage
             << ", edges_on_circles=" << options.edges_on_circles << ", silhouette-only "
             << options.silhouette_only_fraction << " needs coverage "

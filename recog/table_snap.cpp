@@ -212,8 +212,10 @@ std::ostream& operator<<(std::ostream& os, const TableSnapOptions& options) {
 
 std::ostream& operator<<(std::ostream& os, const TableSnapResult& result) {
   const Eigen::Vector3d t = result.cam_from_part.translation();
+  const Eigen::AngleAxisd rotation(result.cam_from_part.rotation());
   return os << "TableSnapResult{stable_pose=" << result.stable_pose << ", t=(" << t.x() << ", "
-            << t.y() << ", " << t.z() << ") mm, rms=" << result.rms_residual_mm << " mm}";
+            << t.y() << ", " << t.z() << ") mm, rotation " << rotation.angle()
+            << " rad, rms=" << result.rms_residual_mm << " mm}";
 }
 
 std::ostream& operator<<(std::ostream& os, const StablePoseMatch& match) {

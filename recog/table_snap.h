@@ -34,8 +34,9 @@ struct TableSnapOptions {
   double max_rms_increase_mm = 0.5;
   // ... and when its re-test keeps at least this fraction of the free pose's support: putting a
   // part on the table moves it by a fraction of a millimetre, which loses no matched feature
-  // unless the part was not lying there. Default 0.9 (a lying pin seen on one limb, put on the
-  // table 2-5 mm off radially, kept 150 of its 286 mm).
+  // unless the part was not lying there. Default 0.9: it rejects, for instance, the resting pose
+  // of a lying pin seen on one limb whose free pose is 2–5 mm off radially (150 of its 286 mm
+  // kept).
   double min_resting_support_fraction = 0.9;
 
   void Check() const;  // throws std::invalid_argument naming the field

@@ -252,27 +252,42 @@ TEST(DetectEdges, ReusedMemoryCarriesNothingOver) {
   ASSERT_GT(CountSetNotIn(want.skeleton, other_want.skeleton), 20);
 
   const uchar* memory = nullptr;
+  const uchar* strength_memory = nullptr;
+  const uchar* skeleton_memory = nullptr;
+  const uchar* gradient_memory = nullptr;
   {
     const EdgeMap first = DetectEdges(options, image);
     ExpectIdentical(first, want);
     memory = first.subpixel_offset.data;
+    strength_memory = first.strength.data;
+    skeleton_memory = first.skeleton.data;
+    gradient_memory = first.gradient.data;
   }
   for (int round = 0; round < 2; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     {
       const EdgeMap between = DetectEdges(options, other);
-      ASSERT_EQ(between.subpixel_offset.data, memory);  // reused: else this tests nothing
+      // Reused (the thread's cached outputs keep their blocks at an unchanged size, whatever the
+      // allocator): else this tests nothing.
+      ASSERT_EQ(between.subpixel_offset.data, memory);
+      ASSERT_EQ(between.strength.data, strength_memory);
+      ASSERT_EQ(between.skeleton.data, skeleton_memory);
+      ASSERT_EQ(between.gradient.data, gradient_memory);
       ExpectIdentical(between, other_want);
     }
     const EdgeMap again = DetectEdges(options, image);
     ASSERT_EQ(again.subpixel_offset.data, memory);
+    ASSERT_EQ(again.strength.data, strength_memory);
+    ASSERT_EQ(again.skeleton.data, skeleton_memory);
+    ASSERT_EQ(again.gradient.data, gradient_memory);
     ExpectIdentical(again, want);
   }
 }
 
-// The same across sizes: the memory of a larger result is not kept for a smaller image
-// (cv::Mat::create), but the heap may hand the same block back.
-TEST(DetectEdges, ReusedMemoryCarriesNothingOverAcrossSizes) {
+// Results at changing sizes equal fresh ones. Each change of size frees and allocates the
+// outputs (cv::Mat::create); whether the heap hands the same block back depends on the allocator
+// (never under AddressSanitizer's quarantine), so no reuse is asserted here.
+TEST(DetectEdges, EqualsFreshResultsAcrossSizes) {
   const EdgeOptions options;
   const std::array<cv::Mat, 3> images = {
       ShapesImage(96, 80, 5.0, 4), ShapesImage(64, 48, 0.0, 1), ShapesImage(40, 36, 2.0, 5)};
@@ -287,7 +302,9 @@ TEST(DetectEdges, ReusedMemoryCarriesNothingOverAcrossSizes) {
 }
 
 // A result stays valid after the thread that computed it has ended (its scratch memory is
-// freed), and threads that run DetectEdges at the same time do not disturb each other.
+// freed), and threads that run DetectEdges at the same time do not disturb each other. Not
+// covered: a result dropped on one thread while the thread that made it calls again (the atomic
+// reference-count read in ReusedOutput); a race there would need ThreadSanitizer to show.
 TEST(DetectEdges, ResultsMayBePassedBetweenThreads) {
   const EdgeOptions options;
   constexpr int kThreads = 3;

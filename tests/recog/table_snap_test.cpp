@@ -227,6 +227,8 @@ TEST_F(TableSnapTest, BadInputIsAPreconditionError) {
   EXPECT_THROW(TableSnapOptions{.max_rms_increase_mm = -1.0}.Check(), std::invalid_argument);
   EXPECT_THROW(TableSnapOptions{.min_resting_support_fraction = 1.5}.Check(),
                std::invalid_argument);
+  EXPECT_THROW(TableSnapOptions{.min_resting_support_fraction = -0.1}.Check(),
+               std::invalid_argument);
   EXPECT_THROW(TableSnapOptions{.min_resting_support_fraction = std::nan("")}.Check(),
                std::invalid_argument);
   EXPECT_NO_THROW(TableSnapOptions{}.Check());
@@ -244,7 +246,8 @@ TEST(TableSnapPrinting, NamesEveryOptionAndTheResult) {
   result.rms_residual_mm = 0.25;
   std::ostringstream text;
   text << result;
-  EXPECT_EQ(text.str(), "TableSnapResult{stable_pose=2, t=(1, 2, 600) mm, rms=0.25 mm}");
+  EXPECT_EQ(text.str(),
+            "TableSnapResult{stable_pose=2, t=(1, 2, 600) mm, rotation 0 rad, rms=0.25 mm}");
   StablePoseMatch match{
       .stable_pose = 1,
       .part_from_turned = Eigen::Isometry3d(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()))};

@@ -29,8 +29,9 @@ add_subdirectory(tools)
 if(NOT PALLETLAB_SANITIZE)
   add_test(NAME lint/clang_format COMMAND ${PROJECT_SOURCE_DIR}/tools/lint.sh format)
   add_test(NAME lint/clang_tidy COMMAND ${PROJECT_SOURCE_DIR}/tools/lint.sh tidy)
-  # clang-tidy over every source takes 1450-1600 s on CI's 2 cores (1582 s on 2026-12-14) and
-  # grows with the tree; 2700 s still leaves the whole CI run well inside its 90 minutes.
+  # clang-tidy over every source took 1582 s on 2 cores before two costly checks were dropped and
+  # tests lost performance-* (.clang-tidy, tests/.clang-tidy), 1222 s after (2026-12-14); it grows
+  # with the tree, and 2700 s still leaves the whole CI run inside its 90 minutes.
   set_tests_properties(lint/clang_tidy PROPERTIES LABELS slow TIMEOUT 2700
                        ENVIRONMENT PALLETLAB_BUILD_DIR=${PROJECT_BINARY_DIR})
 endif()

@@ -81,10 +81,8 @@ double EstimateNoiseGrey(const cv::Mat& image);
 //   for the size of its last image: 41 bytes per pixel, 10 747 904 bytes (10.25 MiB) for a
 //   512 × 512 image (five CV_32F working images 5 MiB; outputs 5.25 MiB: strength 1 MiB,
 //   skeleton 0.25 MiB, subpixel_offset and gradient 2 MiB each), plus the thinning's buffers
-//   (ThinToSkeleton, recog/skeleton.cpp), which grow with the number of zero crossings. Measured
-//   with glibc's mallinfo2 over one call on a fresh thread, 512 × 512, default options: 11 099 088
-//   bytes kept after a drawn image with noise s.d. 2, 13 375 296 with noise s.d. 12. Each result
-//   the caller still holds at a later call adds its outputs, 21 bytes per pixel.
+//   (ThinToSkeleton, recog/skeleton.cpp), which grow with the number of zero crossings. Each
+//   result the caller still holds at a later call adds its outputs, 21 bytes per pixel.
 // - Calls on different threads are independent, and a result may be passed to, used and dropped
 //   on another thread, also after the thread that computed it has ended.
 EdgeMap DetectEdges(const EdgeOptions& options, const cv::Mat& image);

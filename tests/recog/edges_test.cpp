@@ -173,6 +173,12 @@ EdgeMap DeepCopy(const EdgeMap& edges) {
   return copy;
 }
 
+// Where the four output images' pixels are: strength, skeleton, subpixel_offset, gradient.
+std::array<const uchar*, 4> MemoryOf(const EdgeMap& edges) {
+  return {
+      edges.strength.data, edges.skeleton.data, edges.subpixel_offset.data, edges.gradient.data};
+}
+
 // DetectEdges on a thread of its own, which starts with no scratch memory: the result is
 // computed in fresh buffers, whatever the calling thread ran before.
 EdgeMap DetectOnNewThread(const EdgeOptions& options, const cv::Mat& image) {
@@ -213,10 +219,7 @@ TEST(DetectEdges, HeldResultIsNotChangedByLaterCalls) {
     const EdgeMap copy = DeepCopy(held);
     const EdgeMap second = DetectEdges(options, next);
     ExpectIdentical(held, copy);
-    EXPECT_NE(second.strength.data, held.strength.data);
-    EXPECT_NE(second.skeleton.data, held.skeleton.data);
-    EXPECT_NE(second.subpixel_offset.data, held.subpixel_offset.data);
-    EXPECT_NE(second.gradient.data, held.gradient.data);
+    for (int k = 0; k < 4; ++k) EXPECT_NE(MemoryOf(second)[k], MemoryOf(held)[k]) << "output " << k;
     // A third call, while both earlier results are held.
     { const EdgeMap third = DetectEdges(options, other_content); }
     ExpectIdentical(held, copy);
@@ -251,17 +254,11 @@ TEST(DetectEdges, ReusedMemoryCarriesNothingOver) {
   ASSERT_GT(CountSetNotIn(other_want.skeleton, want.skeleton), 20);
   ASSERT_GT(CountSetNotIn(want.skeleton, other_want.skeleton), 20);
 
-  const uchar* memory = nullptr;
-  const uchar* strength_memory = nullptr;
-  const uchar* skeleton_memory = nullptr;
-  const uchar* gradient_memory = nullptr;
+  std::array<const uchar*, 4> memory{};
   {
     const EdgeMap first = DetectEdges(options, image);
     ExpectIdentical(first, want);
-    memory = first.subpixel_offset.data;
-    strength_memory = first.strength.data;
-    skeleton_memory = first.skeleton.data;
-    gradient_memory = first.gradient.data;
+    memory = MemoryOf(first);
   }
   for (int round = 0; round < 2; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
@@ -269,17 +266,11 @@ TEST(DetectEdges, ReusedMemoryCarriesNothingOver) {
       const EdgeMap between = DetectEdges(options, other);
       // Reused (the thread's cached outputs keep their blocks at an unchanged size, whatever the
       // allocator): else this tests nothing.
-      ASSERT_EQ(between.subpixel_offset.data, memory);
-      ASSERT_EQ(between.strength.data, strength_memory);
-      ASSERT_EQ(between.skeleton.data, skeleton_memory);
-      ASSERT_EQ(between.gradient.data, gradient_memory);
+      ASSERT_EQ(MemoryOf(between), memory);
       ExpectIdentical(between, other_want);
     }
     const EdgeMap again = DetectEdges(options, image);
-    ASSERT_EQ(again.subpixel_offset.data, memory);
-    ASSERT_EQ(again.strength.data, strength_memory);
-    ASSERT_EQ(again.skeleton.data, skeleton_memory);
-    ASSERT_EQ(again.gradient.data, gradient_memory);
+    ASSERT_EQ(MemoryOf(again), memory);
     ExpectIdentical(again, want);
   }
 }

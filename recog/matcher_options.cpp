@@ -125,6 +125,10 @@ void MatcherOptions::Check() const {
           "min_distinctive_observed_r",
           ">= 0 and finite",
           min_distinctive_observed_r);
+  Require(min_distinctive_evidence_fraction >= 0.0 && min_distinctive_evidence_fraction <= 1.0,
+          "min_distinctive_evidence_fraction",
+          "in [0, 1]",
+          min_distinctive_evidence_fraction);
   Require(num_threads >= 0, "num_threads", ">= 0", num_threads);
 }
 
@@ -151,7 +155,9 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << ", edges_on_circles=" << options.edges_on_circles << ", silhouette-only "
             << options.silhouette_only_fraction << " needs coverage "
             << options.min_silhouette_coverage << ", reject_ambiguous=" << options.reject_ambiguous
-            << " (distinctive " << options.min_distinctive_observed_r << " r), "
+            << " (distinctive " << options.min_distinctive_observed_r
+            << " r), distinctive_evidence_decides=" << options.distinctive_evidence_decides
+            << " (fraction " << options.min_distinctive_evidence_fraction << "), "
             << options.table_snap << ", threads=" << options.num_threads << "}";
 }
 

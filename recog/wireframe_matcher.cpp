@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -71,6 +72,22 @@ bool PoorSilhouetteOnly(const MatcherOptions& options,
   return (limb_coverage ? *limb_coverage
                         : ComputeLimbCoverage(options, observation, model, cam_from_part))
              .Fraction() < options.min_silhouette_coverage;
+}
+
+// MatcherOptions::distinctive_evidence_decides: whether the challenger wins a conflict on the
+// features each of the two models predicts and the other does not (`challenger`, `holder`: their
+// ComputeDistinctiveCoverage), or nothing when those leave it open: observed lengths within
+// `resolution_mm` of each other, or the one with more covering less than `min_fraction` of what
+// it predicts.
+std::optional<bool> ChallengerWinsOnDistinctiveEvidence(const VisibleCoverage& challenger,
+                                                        const VisibleCoverage& holder,
+                                                        double resolution_mm,
+                                                        double min_fraction) {
+  if (std::abs(challenger.observed_mm - holder.observed_mm) <= resolution_mm) return std::nullopt;
+  const bool challenger_has_more = challenger.observed_mm > holder.observed_mm;
+  const VisibleCoverage& more = challenger_has_more ? challenger : holder;
+  if (more.Fraction() < min_fraction) return std::nullopt;
+  return challenger_has_more;
 }
 
 // The state of one hypothesis through the testing stages.
@@ -293,9 +310,12 @@ class Removal {
       // Not in the thesis (MatcherOptions::reject_ambiguous): two models on the same observed
       // edges, neither with observed features of its own (those the other model does not
       // predict there), are told apart by nothing observed; the whole coverage then favours the
-      // model that predicts less unobserved, which need not be the right one.
+      // model that predicts less unobserved, which need not be the right one. When one has
+      // clearly more of its own observed, that decides instead
+      // (MatcherOptions::distinctive_evidence_decides).
       Verdict verdict{.challenger_wins = *challenger.coverage > *holder.coverage};
-      if (options_.reject_ambiguous && challenger.hypothesis.model != holder.hypothesis.model) {
+      if ((options_.reject_ambiguous || options_.distinctive_evidence_decides) &&
+          challenger.hypothesis.model != holder.hypothesis.model) {
         const MatcherModel& mc = models_[challenger.hypothesis.model];
         const MatcherModel& mh = models_[holder.hypothesis.model];
         const VisibleCoverage own_c =
@@ -318,9 +338,16 @@ class Removal {
           spdlog::info("matcher: distinctive '{}' against '{}': {}", mc.name, mh.name, text.str());
         }
         const double resolution = options_.min_distinctive_observed_r * options_.scale_mm;
-        verdict.ambiguous = own_c.observed_mm < resolution && own_h.observed_mm < resolution &&
+        verdict.ambiguous = options_.reject_ambiguous && own_c.observed_mm < resolution &&
+                            own_h.observed_mm < resolution &&
                             own_c.predicted_visible_mm >= resolution &&
                             own_h.predicted_visible_mm >= resolution;
+        if (options_.distinctive_evidence_decides) {
+          if (const std::optional<bool> wins = ChallengerWinsOnDistinctiveEvidence(
+                  own_c, own_h, resolution, options_.min_distinctive_evidence_fraction)) {
+            verdict.challenger_wins = *wins;
+          }
+        }
       }
       return verdict;
     }

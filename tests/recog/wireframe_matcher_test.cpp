@@ -351,6 +351,8 @@ TEST(MatcherOptions, CheckNamesTheBadField) {
               HasSubstr("MatcherOptions.min_visible_coverage"));
   EXPECT_THAT(message({.min_distinctive_observed_r = -1.0}),
               HasSubstr("MatcherOptions.min_distinctive_observed_r"));
+  EXPECT_THAT(message({.min_distinctive_evidence_fraction = 1.5}),
+              HasSubstr("MatcherOptions.min_distinctive_evidence_fraction"));
   EXPECT_THAT(message({.num_threads = -1}), HasSubstr("MatcherOptions.num_threads"));
   EXPECT_THROW(WireframeMatcher(MatcherOptions{.refinement_rounds = -1}, {}),
                std::invalid_argument);
@@ -538,10 +540,10 @@ namespace {
 
 // A 40 × 30 × 20 box wireframe (no mesh: every feature counts as visible) with one more edge
 // across its top face, from `a` to `b`.
-MatcherModel BoxWithTopLine(const std::string& name,
-                            int obj_id,
-                            const Eigen::Vector3d& a,
-                            const Eigen::Vector3d& b) {
+MatcherModel BoxWithTopLines(
+    const std::string& name,
+    int obj_id,
+    const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& lines) {
   cad::WireframeModel wire;
   for (int k = 0; k < 8; ++k) {
     wire.vertices_mm.emplace_back(k & 1 ? 20.0 : -20.0, k & 2 ? 15.0 : -15.0, k & 4 ? 20.0 : 0.0);
@@ -551,10 +553,20 @@ MatcherModel BoxWithTopLine(const std::string& name,
       if (!(k & bit)) wire.edges.push_back({k, k | bit});
     }
   }
-  wire.vertices_mm.push_back(a);
-  wire.vertices_mm.push_back(b);
-  wire.edges.push_back({8, 9});
+  for (const auto& [a, b] : lines) {
+    const int first = static_cast<int>(wire.vertices_mm.size());
+    wire.vertices_mm.push_back(a);
+    wire.vertices_mm.push_back(b);
+    wire.edges.push_back({first, first + 1});
+  }
   return PrepareModel(name, obj_id, wire);
+}
+
+MatcherModel BoxWithTopLine(const std::string& name,
+                            int obj_id,
+                            const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b) {
+  return BoxWithTopLines(name, obj_id, {{a, b}});
 }
 
 // The twelve box edges of BoxWithTopLine at `cam_from_part`, without the top line.
@@ -611,6 +623,51 @@ TEST(WireframeMatcher, FindsTheModelWhoseDistinctiveFeatureIsObserved) {
   ASSERT_EQ(result.parts.size(), 1u) << result.stats;
   EXPECT_EQ(result.parts.front().name, "box_x") << result.parts.front();
   EXPECT_EQ(result.stats.rejected_ambiguous, 0) << result.stats;
+}
+
+// box_two has three lines of its own on the top face, of which one (12 mm) is observed: 24 % of
+// what box_two alone predicts visible; box_one has one (30 mm), unobserved. The supports differ by
+// less than δ3, so the tie-breaks decide: the whole coverage favours box_one (it predicts less
+// unobserved), the observed distinctive line box_two
+// (MatcherOptions::distinctive_evidence_decides).
+TEST(WireframeMatcher, ObservedDistinctiveFeaturesDecideBeforeTheWholeCoverage) {
+  const Eigen::Vector3d seen_a(-18.0, 8.0, 20.0), seen_b(-6.0, 8.0, 20.0);
+  const std::vector<MatcherModel> models = {
+      BoxWithTopLine("box_one", 1, {0.0, -15.0, 20.0}, {0.0, 15.0, 20.0}),
+      BoxWithTopLines("box_two",
+                      2,
+                      {{seen_a, seen_b},
+                       {{10.0, -15.0, 20.0}, {10.0, 15.0, 20.0}},
+                       {{14.0, -8.0, 20.0}, {14.0, 2.0, 20.0}}})};
+  const Eigen::Isometry3d pose = ObliqueBoxPose();
+  ObservedWireframe observed = BoxEdges(models[1], pose);
+  observed.vertices_mm.push_back(pose * seen_a);
+  observed.vertices_mm.push_back(pose * seen_b);
+  observed.edges.push_back({8, 9});
+
+  // The ambiguity reject off as well: box_one's conflicts with box_two at the box's flipped
+  // poses (its own lines unobserved there) would otherwise reject box_one.
+  MatcherOptions coverage_decides;
+  coverage_decides.distinctive_evidence_decides = false;
+  coverage_decides.reject_ambiguous = false;
+  const MatcherResult by_coverage = WireframeMatcher(coverage_decides, models).Match(observed);
+  ASSERT_EQ(by_coverage.parts.size(), 1u) << by_coverage.stats;  // the case the option is for
+  EXPECT_EQ(by_coverage.parts.front().name, "box_one") << by_coverage.parts.front();
+
+  const MatcherResult by_evidence = WireframeMatcher(MatcherOptions{}, models).Match(observed);
+  ASSERT_EQ(by_evidence.parts.size(), 1u) << by_evidence.stats;
+  EXPECT_EQ(by_evidence.parts.front().name, "box_two") << by_evidence.parts.front();
+  EXPECT_LT((by_evidence.parts.front().cam_from_part.translation() - pose.translation()).norm(),
+            1e-6);
+
+  // With min_distinctive_evidence_fraction 0.9, box_two's 24 % is too little: the coverage
+  // decides again.
+  MatcherOptions strict = coverage_decides;
+  strict.distinctive_evidence_decides = true;
+  strict.min_distinctive_evidence_fraction = 0.9;
+  const MatcherResult stray = WireframeMatcher(strict, models).Match(observed);
+  ASSERT_EQ(stray.parts.size(), 1u) << stray.stats;
+  EXPECT_EQ(stray.parts.front().name, "box_one") << stray.parts.front();
 }
 
 }  // namespace

@@ -83,6 +83,10 @@ void MatcherOptions::Check() const {
           "in [0, 1)",
           close_support_fraction);
   Require(table_below_factor >= 0.0, "table_below_factor", ">= 0", table_below_factor);
+  Require(final_table_below_factor >= 0.0 && std::isfinite(final_table_below_factor),
+          "final_table_below_factor",
+          ">= 0 and finite",
+          final_table_below_factor);
   Require(table_above_factor >= 0.0, "table_above_factor", ">= 0", table_above_factor);
   Require(table_weight_below >= 0.0, "table_weight_below", ">= 0", table_weight_below);
   Require(table_weight_above >= 0.0, "table_weight_above", ">= 0", table_weight_above);
@@ -147,6 +151,7 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << (options.table_limits_in_generation
                     ? std::to_string(options.max_start_features_outside_table) + " start features)"
                     : "")
+            << ", final below " << options.final_table_below_factor << " r"
             << ", alpha=" << options.table_weight_below << ", beta=" << options.table_weight_above
             << ", rounds=" << options.refinement_rounds << ", symmetries=" << options.use_symmetries
             << ", second_best=" << options.second_best_check << " (margin "

@@ -90,6 +90,13 @@ std::optional<bool> ChallengerWinsOnDistinctiveEvidence(const VisibleCoverage& c
   return challenger_has_more;
 }
 
+// MatcherOptions::final_table_below_factor: whether an accepted part's lowest point lies deeper
+// below the table than a part resting on it can.
+bool SunkIntoTable(const MatcherOptions& options, const HypothesisMatch& match) {
+  return options.final_table_below_factor > 0.0 && match.lowest_height_mm &&
+         *match.lowest_height_mm < -options.final_table_below_factor * options.scale_mm;
+}
+
 // The state of one hypothesis through the testing stages.
 struct Candidate {
   Hypothesis hypothesis;
@@ -906,6 +913,9 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     } else if (coverage.Fraction() < options_.min_visible_coverage) {
       c.alive = false;
       ++stats.rejected_coverage;
+    } else if (SunkIntoTable(options_, c.match)) {
+      c.alive = false;
+      ++stats.rejected_table;
     }
   }
   removal.Rigidity(accepted);

@@ -198,6 +198,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.table_snap.max_tilt_rad = 0.0;
     matcher_options.reject_ambiguous = false;
     matcher_options.distinctive_evidence_decides = false;
+    matcher_options.final_table_below_factor = 0.0;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -481,8 +482,8 @@ Command AddRecognizeCommand(CLI::App& parent) {
       "Switch off the matcher's additions to the thesis (rotation sweep for single circles, "
       "conflicts after the first refinement, passes on unexplained features, vertex pairs, "
       "visible-feature coverage, silhouette lines, single-limb hypotheses, straight edges as "
-      "chords of circles, the ambiguity reject, distinctive evidence deciding conflicts, resting "
-      "parts put on the table)");
+      "chords of circles, the ambiguity reject, distinctive evidence deciding conflicts, the final "
+      "table limit, resting parts put on the table)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

@@ -292,6 +292,29 @@ TEST(WireframeMatcher, UsesTheTableToRejectPosesBelowIt) {
   EXPECT_EQ(tested.stats.generation.outside_table, 0);
 }
 
+// The block 10 mm into the table: within the thesis's limits for hypotheses (5 r = 20 mm), but
+// not where a refined part can lie (MatcherOptions::final_table_below_factor, 2 r = 8 mm).
+TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
+  const auto block = cad::FindCataloguePart({}, "stepped_block");
+  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
+  Eigen::Isometry3d sunk = BlockOnItsBase();
+  sunk.translation().z() -= 10.0;
+  std::mt19937 rng(2);
+  ObservedWireframe observed;
+  AddObservation(*block, cam_from_world * sunk, {}, rng, observed);
+  const TablePlane table = TableInCamera(cam_from_world);
+
+  MatcherOptions thesis_limits;
+  thesis_limits.final_table_below_factor = 0.0;
+  const MatcherResult loose = WireframeMatcher(thesis_limits, Models()).Match(observed, table);
+  ASSERT_EQ(loose.parts.size(), 1u) << loose.stats;  // the case the option is for
+  EXPECT_EQ(loose.parts.front().name, "stepped_block");
+
+  const MatcherResult checked = WireframeMatcher(MatcherOptions{}, Models()).Match(observed, table);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_GT(checked.stats.rejected_table, 0) << checked.stats;
+}
+
 // Stereo puts its error along the lines of sight: a block lying on the table, seen from straight
 // above with its vertices' depths noisy, comes out tilted from a free fit; put back on the table
 // (MatcherOptions::table_snap) it rests flat, and its rotation error is far smaller.
@@ -351,6 +374,8 @@ TEST(MatcherOptions, CheckNamesTheBadField) {
               HasSubstr("MatcherOptions.min_visible_coverage"));
   EXPECT_THAT(message({.min_distinctive_observed_r = -1.0}),
               HasSubstr("MatcherOptions.min_distinctive_observed_r"));
+  EXPECT_THAT(message({.final_table_below_factor = -1.0}),
+              HasSubstr("MatcherOptions.final_table_below_factor"));
   EXPECT_THAT(message({.min_distinctive_evidence_fraction = 1.5}),
               HasSubstr("MatcherOptions.min_distinctive_evidence_fraction"));
   EXPECT_THAT(message({.num_threads = -1}), HasSubstr("MatcherOptions.num_threads"));

@@ -112,16 +112,18 @@ struct MatcherOptions {
   double table_below_factor = 5.0;
   double table_above_factor = 10.0;
   // Not in the thesis: an accepted part (refined, at the end) whose lowest point lies more than
-  // final_table_below_factor · r below the table is rejected. The limits above are the thesis's
-  // for every hypothesis, whose pose comes from one feature pair and is rough; a refined pose is
-  // good to a fraction of a millimetre (median 0.2 mm here), and a part resting on the table
-  // cannot sink into it, so a wrong part whose refined pose does (a small block fitted to a lying
-  // pin's silhouette lines, 11 mm below the table) is gone. 0: off. Default 2 (8 mm at r = 4).
-  // Measured (correct/incorrect/none): default dataset 47/0/9 and its 64-spp render 50/2/4
-  // unchanged; 224-pair thesis_protocol 198/7/20 → 199/5/21 (two small blocks gone, one stepped
-  // pin found in their place). At 1 the 64-spp render loses a right part (49/2/5); at 3 one of
-  // the two small blocks stays; the thesis's limit of 5 tightened to 2 gives the same as this.
-  double final_table_below_factor = 2.0;
+  // final_table_below_factor · r below the table, and that the table snap (table_snap) cannot
+  // put on it, is rejected. The limits above are the thesis's for every hypothesis, whose pose
+  // comes from one feature pair and is rough; a part resting on the table cannot sink into it,
+  // so a wrong part whose refined pose does (a small block fitted to a lying pin's silhouette
+  // lines, 11 mm below the table) is gone. 0: off. Default 2.5 (10 mm at r = 4), in the middle of
+  // the gap measured on the 224-pair thesis_protocol set, the default dataset and its 64-spp
+  // render: right parts not put on the table reach 7.9 mm below it (a long shaft), the wrong
+  // ones lay 11.4 and 12.4 mm below. Measured (correct/incorrect/none): default dataset 47/0/9
+  // and its 64-spp render 50/2/4 unchanged; 224-pair thesis_protocol 198/7/20 → 199/5/21 (both
+  // small blocks gone, a stepped pin found in the place of one). At 1 both other sets lose a
+  // right part; 2 gives the same as 2.5, 3 keeps one small block.
+  double final_table_below_factor = 2.5;
   // α and β of the table score (eq. 87): weights of a lowest point below resp. above the table.
   // Defaults 0.1 and 0.01.
   double table_weight_below = 0.1;

@@ -91,7 +91,7 @@ std::optional<bool> ChallengerWinsOnDistinctiveEvidence(const VisibleCoverage& c
 }
 
 // MatcherOptions::final_table_below_factor: whether an accepted part's lowest point lies deeper
-// below the table than a part resting on it can.
+// below the table than a part resting on it can (before the table snap).
 bool SunkIntoTable(const MatcherOptions& options, const HypothesisMatch& match) {
   return options.final_table_below_factor > 0.0 && match.lowest_height_mm &&
          *match.lowest_height_mm < -options.final_table_below_factor * options.scale_mm;
@@ -913,7 +913,16 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     } else if (coverage.Fraction() < options_.min_visible_coverage) {
       c.alive = false;
       ++stats.rejected_coverage;
-    } else if (SunkIntoTable(options_, c.match)) {
+    } else if (table_in_cam && SunkIntoTable(options_, c.match) &&
+               !RestOnTable(options_,
+                            observation,
+                            model,
+                            stable_poses_[c.hypothesis.model],
+                            *table_in_cam,
+                            c)) {
+      // Sunk, and the table snap cannot put it on the table either (a right part's refined
+      // pose may sink several millimetres where stereo's depth error tilts it; resting, it
+      // lies on the table).
       c.alive = false;
       ++stats.rejected_table;
     }

@@ -292,13 +292,14 @@ TEST(WireframeMatcher, UsesTheTableToRejectPosesBelowIt) {
   EXPECT_EQ(tested.stats.generation.outside_table, 0);
 }
 
-// The block 10 mm into the table: within the thesis's limits for hypotheses (5 r = 20 mm), but
-// not where a refined part can lie (MatcherOptions::final_table_below_factor, 2 r = 8 mm).
+// The block 14 mm into the table: within the thesis's limits for hypotheses (5 r = 20 mm), but
+// not where a refined part can lie (MatcherOptions::final_table_below_factor, 2.5 r = 10 mm),
+// and too far for the table snap to put it on the table.
 TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
   const auto block = cad::FindCataloguePart({}, "stepped_block");
   const Eigen::Isometry3d cam_from_world = CameraAboveTable();
   Eigen::Isometry3d sunk = BlockOnItsBase();
-  sunk.translation().z() -= 10.0;
+  sunk.translation().z() -= 14.0;
   std::mt19937 rng(2);
   ObservedWireframe observed;
   AddObservation(*block, cam_from_world * sunk, {}, rng, observed);

@@ -122,7 +122,9 @@ struct MatcherOptions {
   // ones lay 11.4 and 12.4 mm below. Measured (correct/incorrect/none): default dataset 47/0/9
   // and its 64-spp render 50/2/4 unchanged; 224-pair thesis_protocol 198/7/20 → 199/5/21 (both
   // small blocks gone, a stepped pin found in the place of one). At 1 both other sets lose a
-  // right part; 2 gives the same as 2.5, 3 keeps one small block.
+  // right part; 2 gives the same as 2.5, 3 keeps one small block. With the table snap off
+  // (table_snap.max_tilt_rad 0) no part is spared by it; at table_below_factor or more the limit
+  // has no effect (such hypotheses are gone already).
   double final_table_below_factor = 2.5;
   // α and β of the table score (eq. 87): weights of a lowest point below resp. above the table.
   // Defaults 0.1 and 0.01.

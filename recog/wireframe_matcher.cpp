@@ -90,13 +90,6 @@ std::optional<bool> ChallengerWinsOnDistinctiveEvidence(const VisibleCoverage& c
   return challenger_has_more;
 }
 
-// MatcherOptions::final_table_below_factor: whether an accepted part's lowest point lies deeper
-// below the table than a part resting on it can (before the table snap).
-bool SunkIntoTable(const MatcherOptions& options, const HypothesisMatch& match) {
-  return options.final_table_below_factor > 0.0 && match.lowest_height_mm &&
-         *match.lowest_height_mm < -options.final_table_below_factor * options.scale_mm;
-}
-
 // The state of one hypothesis through the testing stages.
 struct Candidate {
   Hypothesis hypothesis;
@@ -113,6 +106,16 @@ struct Candidate {
   // having observed distinctive features (MatcherOptions::reject_ambiguous).
   bool ambiguous = false;
 };
+
+// MatcherOptions::final_table_below_factor: whether an accepted part's lowest point lies deeper
+// below the table than a part resting on it can (before the table snap). Not for a part seen by
+// a single circle (rotation_unresolved): its turn about the circle's axis, and with it its lowest
+// point, is arbitrary.
+bool SunkIntoTable(const MatcherOptions& options, const Candidate& c) {
+  return options.final_table_below_factor > 0.0 && !c.hypothesis.rotation_unresolved &&
+         c.match.lowest_height_mm &&
+         *c.match.lowest_height_mm < -options.final_table_below_factor * options.scale_mm;
+}
 
 class Removal {
  public:
@@ -886,7 +889,8 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
 
   const Clock::time_point stage = Clock::now();
   const Removal removal(options_, models_, observation, table_in_cam.has_value(), stats);
-  // Negative evidence before rigidity, so that a wrong part does not push out a right one.
+  // Negative evidence, and the final table limit, before rigidity, so that a wrong part does not
+  // push out a right one.
   // The two checks in the order of Removal::Run (silhouette first); the limb coverage is
   // computed once, for the check or the debug log.
   for (Candidate& c : accepted) {
@@ -913,7 +917,7 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     } else if (coverage.Fraction() < options_.min_visible_coverage) {
       c.alive = false;
       ++stats.rejected_coverage;
-    } else if (table_in_cam && SunkIntoTable(options_, c.match) &&
+    } else if (table_in_cam && SunkIntoTable(options_, c) &&
                !RestOnTable(options_,
                             observation,
                             model,
@@ -924,7 +928,7 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
       // pose may sink several millimetres where stereo's depth error tilts it; resting, it
       // lies on the table).
       c.alive = false;
-      ++stats.rejected_table;
+      ++stats.rejected_sunk;
     }
   }
   removal.Rigidity(accepted);
@@ -992,12 +996,13 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << stats.rejected_conflict << ", refinement " << stats.rejected_refinement
             << ", rigidity " << stats.rejected_rigidity << ", second best "
             << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
-            << ", silhouette only " << stats.rejected_silhouette << ", ambiguous "
-            << stats.rejected_ambiguous << ", merged single-limb " << stats.merged_single_limb
-            << "; accepted " << stats.accepted << " (" << stats.rested_on_table
-            << " put on the table); times generation " << stats.generation_s << " s, testing "
-            << stats.testing_s << " s, refinement " << stats.refinement_s << " s, removal "
-            << stats.removal_s << " s, total " << stats.total_s << " s}";
+            << ", silhouette only " << stats.rejected_silhouette << ", sunk " << stats.rejected_sunk
+            << ", ambiguous " << stats.rejected_ambiguous << ", merged single-limb "
+            << stats.merged_single_limb << "; accepted " << stats.accepted << " ("
+            << stats.rested_on_table << " put on the table); times generation "
+            << stats.generation_s << " s, testing " << stats.testing_s << " s, refinement "
+            << stats.refinement_s << " s, removal " << stats.removal_s << " s, total "
+            << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

@@ -51,6 +51,7 @@ struct MatcherStats {
   int rejected_coverage = 0;     // too little of the predicted visible model observed
   int rejected_silhouette = 0;   // seen by silhouette lines alone, too little of them observed
   int rejected_ambiguous = 0;    // MatcherOptions::reject_ambiguous
+  int rejected_sunk = 0;         // MatcherOptions::final_table_below_factor
   // Single-limb hypotheses slid together with another on the same axis line (one kept).
   int merged_single_limb = 0;
   int accepted = 0;

@@ -313,7 +313,36 @@ TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
 
   const MatcherResult checked = WireframeMatcher(MatcherOptions{}, Models()).Match(observed, table);
   EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
-  EXPECT_GT(checked.stats.rejected_table, 0) << checked.stats;
+  EXPECT_EQ(checked.stats.rejected_sunk, 1) << checked.stats;
+  EXPECT_EQ(loose.stats.rejected_sunk, 0) << loose.stats;
+}
+
+// The block tilted by 1° about its long side's normal, so that a bottom corner lies 0.5 mm below
+// the table, with the limit at 0.1 r (0.4 mm): the table snap puts it on the table, so it stays;
+// with the snap off nothing spares it.
+TEST(WireframeMatcher, TheFinalTableLimitSparesAPartTheTableSnapPutsOnTheTable) {
+  const auto block = cad::FindCataloguePart({}, "stepped_block");
+  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
+  Eigen::Isometry3d tilted = BlockOnItsBase();
+  tilted.linear() = Eigen::AngleAxisd(std::numbers::pi / 180.0, Eigen::Vector3d::UnitY()).matrix();
+  std::mt19937 rng(2);
+  ObservedWireframe observed;
+  AddObservation(*block, cam_from_world * tilted, {}, rng, observed);
+  const TablePlane table = TableInCamera(cam_from_world);
+
+  MatcherOptions tight;
+  tight.final_table_below_factor = 0.1;
+  const MatcherResult snapped = WireframeMatcher(tight, Models()).Match(observed, table);
+  ASSERT_EQ(snapped.parts.size(), 1u) << snapped.stats;
+  EXPECT_EQ(snapped.parts.front().name, "stepped_block");
+  EXPECT_GE(snapped.parts.front().stable_pose, 0) << snapped.parts.front();
+  EXPECT_EQ(snapped.stats.rejected_sunk, 0) << snapped.stats;
+
+  MatcherOptions no_snap = tight;
+  no_snap.table_snap.max_tilt_rad = 0.0;
+  const MatcherResult sunk = WireframeMatcher(no_snap, Models()).Match(observed, table);
+  EXPECT_TRUE(sunk.parts.empty()) << sunk.parts.front();
+  EXPECT_EQ(sunk.stats.rejected_sunk, 1) << sunk.stats;
 }
 
 // Stereo puts its error along the lines of sight: a block lying on the table, seen from straight
@@ -686,11 +715,11 @@ TEST(WireframeMatcher, ObservedDistinctiveFeaturesDecideBeforeTheWholeCoverage) 
   EXPECT_LT((by_evidence.parts.front().cam_from_part.translation() - pose.translation()).norm(),
             1e-6);
 
-  // With min_distinctive_evidence_fraction 0.9, box_two's 24 % is too little: the coverage
+  // With min_distinctive_evidence_fraction 0.3, box_two's 24 % is too little: the coverage
   // decides again.
   MatcherOptions strict = coverage_decides;
   strict.distinctive_evidence_decides = true;
-  strict.min_distinctive_evidence_fraction = 0.9;
+  strict.min_distinctive_evidence_fraction = 0.3;
   const MatcherResult stray = WireframeMatcher(strict, models).Match(observed);
   ASSERT_EQ(stray.parts.size(), 1u) << stray.stats;
   EXPECT_EQ(stray.parts.front().name, "box_one") << stray.parts.front();

@@ -125,6 +125,10 @@ void MatcherOptions::Check() const {
           "min_silhouette_coverage",
           "in [0, 1]",
           min_silhouette_coverage);
+  Require(max_silhouette_only_float_r >= 0.0 && std::isfinite(max_silhouette_only_float_r),
+          "max_silhouette_only_float_r",
+          ">= 0 and finite",
+          max_silhouette_only_float_r);
   Require(min_distinctive_observed_r >= 0.0 && std::isfinite(min_distinctive_observed_r),
           "min_distinctive_observed_r",
           ">= 0 and finite",
@@ -159,8 +163,10 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << ", coverage=" << options.min_visible_coverage
             << ", edges_on_circles=" << options.edges_on_circles << ", silhouette-only "
             << options.silhouette_only_fraction << " needs coverage "
-            << options.min_silhouette_coverage << ", reject_ambiguous=" << options.reject_ambiguous
-            << " (distinctive " << options.min_distinctive_observed_r
+            << options.min_silhouette_coverage << " and rests within "
+            << options.max_silhouette_only_float_r
+            << " r, reject_ambiguous=" << options.reject_ambiguous << " (distinctive "
+            << options.min_distinctive_observed_r
             << " r), distinctive_evidence_decides=" << options.distinctive_evidence_decides
             << " (fraction " << options.min_distinctive_evidence_fraction << "), "
             << options.table_snap << ", threads=" << options.num_threads << "}";

@@ -117,6 +117,14 @@ bool SunkIntoTable(const MatcherOptions& options, const Candidate& c) {
          *c.match.lowest_height_mm < -options.final_table_below_factor * options.scale_mm;
 }
 
+// MatcherOptions::max_silhouette_only_float_r: whether an accepted part seen by its silhouette
+// lines alone lies higher above the table than one resting on it (before the table snap).
+bool FloatsOnSilhouettes(const MatcherOptions& options, const Candidate& c) {
+  return options.max_silhouette_only_float_r > 0.0 && SilhouetteOnly(options, c.match) &&
+         c.match.lowest_height_mm &&
+         *c.match.lowest_height_mm > options.max_silhouette_only_float_r * options.scale_mm;
+}
+
 class Removal {
  public:
   Removal(const MatcherOptions& options,
@@ -917,18 +925,19 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     } else if (coverage.Fraction() < options_.min_visible_coverage) {
       c.alive = false;
       ++stats.rejected_coverage;
-    } else if (table_in_cam && SunkIntoTable(options_, c) &&
+    } else if (const bool sunk = SunkIntoTable(options_, c);
+               table_in_cam && (sunk || FloatsOnSilhouettes(options_, c)) &&
                !RestOnTable(options_,
                             observation,
                             model,
                             stable_poses_[c.hypothesis.model],
                             *table_in_cam,
                             c)) {
-      // Sunk, and the table snap cannot put it on the table either (a right part's refined
-      // pose may sink several millimetres where stereo's depth error tilts it; resting, it
-      // lies on the table).
+      // Sunk or floating, and the table snap cannot put it on the table either (a right part's
+      // refined pose may sink several millimetres where stereo's depth error tilts it; resting,
+      // it lies on the table).
       c.alive = false;
-      ++stats.rejected_sunk;
+      ++(sunk ? stats.rejected_sunk : stats.rejected_floating);
     }
   }
   removal.Rigidity(accepted);
@@ -997,12 +1006,12 @@ std::ostream& operator<<(std::ostream& os, const MatcherStats& stats) {
             << ", rigidity " << stats.rejected_rigidity << ", second best "
             << stats.rejected_second_best << ", coverage " << stats.rejected_coverage
             << ", silhouette only " << stats.rejected_silhouette << ", sunk " << stats.rejected_sunk
-            << ", ambiguous " << stats.rejected_ambiguous << ", merged single-limb "
-            << stats.merged_single_limb << "; accepted " << stats.accepted << " ("
-            << stats.rested_on_table << " put on the table); times generation "
-            << stats.generation_s << " s, testing " << stats.testing_s << " s, refinement "
-            << stats.refinement_s << " s, removal " << stats.removal_s << " s, total "
-            << stats.total_s << " s}";
+            << ", floating " << stats.rejected_floating << ", ambiguous "
+            << stats.rejected_ambiguous << ", merged single-limb " << stats.merged_single_limb
+            << "; accepted " << stats.accepted << " (" << stats.rested_on_table
+            << " put on the table); times generation " << stats.generation_s << " s, testing "
+            << stats.testing_s << " s, refinement " << stats.refinement_s << " s, removal "
+            << stats.removal_s << " s, total " << stats.total_s << " s}";
 }
 
 }  // namespace palletlab::recog

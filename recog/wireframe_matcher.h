@@ -52,6 +52,7 @@ struct MatcherStats {
   int rejected_silhouette = 0;   // seen by silhouette lines alone, too little of them observed
   int rejected_ambiguous = 0;    // MatcherOptions::reject_ambiguous
   int rejected_sunk = 0;         // MatcherOptions::final_table_below_factor
+  int rejected_floating = 0;     // MatcherOptions::max_silhouette_only_float_r
   // Single-limb hypotheses slid together with another on the same axis line (one kept).
   int merged_single_limb = 0;
   int accepted = 0;

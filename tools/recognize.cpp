@@ -199,6 +199,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.reject_ambiguous = false;
     matcher_options.distinctive_evidence_decides = false;
     matcher_options.final_table_below_factor = 0.0;
+    matcher_options.max_silhouette_only_float_r = 0.0;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -343,6 +344,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                         {"silhouette", stats.rejected_silhouette},
                         {"ambiguous", stats.rejected_ambiguous},
                         {"sunk", stats.rejected_sunk},
+                        {"floating", stats.rejected_floating},
                         {"merged_single_limb", stats.merged_single_limb}}},
                       {"accepted", stats.accepted},
                       {"rested_on_table", stats.rested_on_table},
@@ -484,7 +486,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
       "conflicts after the first refinement, passes on unexplained features, vertex pairs, "
       "visible-feature coverage, silhouette lines, single-limb hypotheses, straight edges as "
       "chords of circles, the ambiguity reject, distinctive evidence deciding conflicts, the final "
-      "table limit, resting parts put on the table)");
+      "table limits, resting parts put on the table)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

@@ -404,6 +404,8 @@ TEST(MatcherOptions, CheckNamesTheBadField) {
               HasSubstr("MatcherOptions.min_visible_coverage"));
   EXPECT_THAT(message({.min_distinctive_observed_r = -1.0}),
               HasSubstr("MatcherOptions.min_distinctive_observed_r"));
+  EXPECT_THAT(message({.max_silhouette_only_float_r = -1.0}),
+              HasSubstr("MatcherOptions.max_silhouette_only_float_r"));
   EXPECT_THAT(message({.final_table_below_factor = -1.0}),
               HasSubstr("MatcherOptions.final_table_below_factor"));
   EXPECT_THAT(message({.min_distinctive_evidence_fraction = 1.5}),
@@ -569,6 +571,37 @@ TEST(Silhouettes, ARodWithAChordOfItsEndIsNotTakenForALongerRodOfTheSameRadius) 
           .Match(observed);
   EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
   EXPECT_GT(checked.stats.rejected_silhouette, 0) << checked.stats;
+}
+
+// The short rod lying across the camera's view on the table, seen by its silhouette lines
+// alone; the same lines 8 mm higher are a rod held up by nothing (as a pin laid on a stepped
+// pin's thin end), which MatcherOptions::max_silhouette_only_float_r rejects.
+TEST(Silhouettes, ARodSeenByItsOutlineMustRestOnTheTable) {
+  const std::vector<MatcherModel> models = {Rod("short_rod", 1, 30.0)};
+  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
+  const TablePlane table = TableInCamera(cam_from_world);
+  const auto lying_at = [](double axis_height_mm) {
+    Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
+    world_from_part.linear() =
+        Eigen::AngleAxisd(0.5 * std::numbers::pi, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    world_from_part.translation() = Eigen::Vector3d(-15.0, 10.0, axis_height_mm);
+    return world_from_part;
+  };
+  const MatcherOptions options = OutlineOnly(MatcherOptions{}.min_silhouette_coverage);
+
+  const ObservedWireframe resting = RodOutline(models[0], cam_from_world * lying_at(6.0));
+  const MatcherResult on_table = WireframeMatcher(options, models).Match(resting, table);
+  ASSERT_EQ(on_table.parts.size(), 1u) << on_table.stats;
+  EXPECT_EQ(on_table.stats.rejected_floating, 0) << on_table.stats;
+
+  const ObservedWireframe raised = RodOutline(models[0], cam_from_world * lying_at(14.0));
+  MatcherOptions unchecked = options;
+  unchecked.max_silhouette_only_float_r = 0.0;
+  const MatcherResult floating = WireframeMatcher(unchecked, models).Match(raised, table);
+  ASSERT_EQ(floating.parts.size(), 1u) << floating.stats;  // the case the check is for
+  const MatcherResult checked = WireframeMatcher(options, models).Match(raised, table);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_EQ(checked.stats.rejected_floating, 1) << checked.stats;
 }
 
 TEST(Silhouettes, OfTwoRodsOfTheSameRadiusTheObservedOneIsFound) {

@@ -292,18 +292,23 @@ TEST(WireframeMatcher, UsesTheTableToRejectPosesBelowIt) {
   EXPECT_EQ(tested.stats.generation.outside_table, 0);
 }
 
+// The stepped block's whole wireframe at `world_from_part`, noise-free, seen by CameraAboveTable.
+ObservedWireframe BlockSeenFromAbove(const Eigen::Isometry3d& world_from_part) {
+  const auto block = cad::FindCataloguePart({}, "stepped_block");
+  std::mt19937 rng(2);
+  ObservedWireframe observed;
+  AddObservation(*block, CameraAboveTable() * world_from_part, {}, rng, observed);
+  return observed;
+}
+
 // The block 14 mm into the table: within the thesis's limits for hypotheses (5 r = 20 mm), but
 // not where a refined part can lie (MatcherOptions::final_table_below_factor, 2.5 r = 10 mm),
 // and too far for the table snap to put it on the table.
 TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
-  const auto block = cad::FindCataloguePart({}, "stepped_block");
-  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
   Eigen::Isometry3d sunk = BlockOnItsBase();
   sunk.translation().z() -= 14.0;
-  std::mt19937 rng(2);
-  ObservedWireframe observed;
-  AddObservation(*block, cam_from_world * sunk, {}, rng, observed);
-  const TablePlane table = TableInCamera(cam_from_world);
+  const ObservedWireframe observed = BlockSeenFromAbove(sunk);
+  const TablePlane table = TableInCamera(CameraAboveTable());
 
   MatcherOptions thesis_limits;
   thesis_limits.final_table_below_factor = 0.0;
@@ -321,14 +326,10 @@ TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
 // the table, with the limit at 0.1 r (0.4 mm): the table snap puts it on the table, so it stays;
 // with the snap off nothing spares it.
 TEST(WireframeMatcher, TheFinalTableLimitSparesAPartTheTableSnapPutsOnTheTable) {
-  const auto block = cad::FindCataloguePart({}, "stepped_block");
-  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
   Eigen::Isometry3d tilted = BlockOnItsBase();
   tilted.linear() = Eigen::AngleAxisd(std::numbers::pi / 180.0, Eigen::Vector3d::UnitY()).matrix();
-  std::mt19937 rng(2);
-  ObservedWireframe observed;
-  AddObservation(*block, cam_from_world * tilted, {}, rng, observed);
-  const TablePlane table = TableInCamera(cam_from_world);
+  const ObservedWireframe observed = BlockSeenFromAbove(tilted);
+  const TablePlane table = TableInCamera(CameraAboveTable());
 
   MatcherOptions tight;
   tight.final_table_below_factor = 0.1;

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <functional>
+#include <time.h>  // clock_gettime, CLOCK_THREAD_CPUTIME_ID (POSIX)
 #include <stdexcept>
 #include <vector>
 
@@ -29,7 +29,23 @@ struct SurfacePoint {
   Eigen::Vector3d normal;  // facing the camera
 };
 
-// Traces `count` rays made by `make(index, ray)` in chunks; only the traversal is timed.
+// CPU time of the calling thread, seconds.
+double ThreadCpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+struct HitsAndCpu {
+  std::int64_t hits = 0;
+  double cpu_seconds = 0.0;
+};
+
+// Traces `count` rays made by `make(index, ray)` in chunks; only the traversal is timed. The CPU
+// time is each task's own thread time around its traversal call, summed: the process CPU clock
+// around the whole parallel call also counts TBB's workers spinning for work at its start and
+// end, which on these short calls (a chunk takes about a millisecond) swung the rate by 2× from
+// run to run.
 double TraceChunks(const EmbreeScene& scene,
                    std::int64_t count,
                    bool occlusion,
@@ -46,19 +62,24 @@ double TraceChunks(const EmbreeScene& scene,
       for (std::int64_t i = range.begin(); i != range.end(); ++i) make(first + i, chunk[i]);
     });
     const auto start = std::chrono::steady_clock::now();
-    const std::clock_t cpu_start = std::clock();
-    hits += tbb::parallel_reduce(
+    const HitsAndCpu traced = tbb::parallel_reduce(
         tbb::blocked_range<std::int64_t>(0, n, 1024),
-        std::int64_t{0},
-        [&](const auto& range, std::int64_t sum) {
-          return sum + scene.CountHits(std::span<const Ray>(chunk.data() + range.begin(),
-                                                            range.end() - range.begin()),
-                                       occlusion,
-                                       coherent_batch);
+        HitsAndCpu{},
+        [&](const auto& range, HitsAndCpu sum) {
+          const double cpu_start = ThreadCpuSeconds();
+          sum.hits += scene.CountHits(
+              std::span<const Ray>(chunk.data() + range.begin(), range.end() - range.begin()),
+              occlusion,
+              coherent_batch);
+          sum.cpu_seconds += ThreadCpuSeconds() - cpu_start;
+          return sum;
         },
-        std::plus<>());
+        [](const HitsAndCpu& a, const HitsAndCpu& b) {
+          return HitsAndCpu{a.hits + b.hits, a.cpu_seconds + b.cpu_seconds};
+        });
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    cpu_seconds += static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+    hits += traced.hits;
+    cpu_seconds += traced.cpu_seconds;
   }
   return seconds;
 }

@@ -31,7 +31,7 @@ struct TraversalTiming {
   std::int64_t rays = 0;     // traced: the sum of the workload's counts
   std::int64_t hits = 0;     // of those, rays that hit (closest hit) or were blocked (occlusion)
   double seconds = 0.0;      // wall-clock time inside the traversal calls, all threads together
-  double cpu_seconds = 0.0;  // process CPU time inside them (std::clock), all threads summed
+  double cpu_seconds = 0.0;  // CPU time of the threads inside them, all threads summed
   double camera_seconds = 0.0;
   double bounce_seconds = 0.0;
   double shadow_seconds = 0.0;

@@ -1,6 +1,7 @@
 #include "sim/traversal_benchmark.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <optional>
 #include <random>
@@ -34,6 +35,12 @@ TEST(TimeBareTraversal, TracesExactlyTheWorkloadOnTheDefaultScene) {
   EXPECT_GE(timing.seconds, 0.0);
   EXPECT_NEAR(
       timing.seconds, timing.camera_seconds + timing.bounce_seconds + timing.shadow_seconds, 1e-9);
+  // The CPU time is the tasks' own thread time: some, and no more than the threads could spend
+  // in the timed wall time (the process clock also counted workers spinning for work).
+  const int threads = static_cast<int>(
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  EXPECT_GT(timing.cpu_seconds, 0.0);
+  EXPECT_LE(timing.cpu_seconds, threads * timing.seconds + 1e-3);
 }
 
 TEST(TimeBareTraversal, RejectsNegativeCounts) {

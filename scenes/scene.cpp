@@ -119,6 +119,7 @@ void CheckFields(const Scene& scene) {
   Require(r.samples_per_pixel >= 1 && r.samples_per_pixel <= 65536,
           "render.samples_per_pixel must lie in [1, 65536]");
   Require(r.max_depth >= 1 && r.max_depth <= 64, "render.max_depth must lie in [1, 64]");
+  Require(r.roulette_start_depth >= 0, "render.roulette_start_depth must be >= 0");
   Require(r.regularise_roughness >= 0.0 && r.regularise_roughness <= 1.0,
           "render.regularise_roughness must lie in [0, 1]");
   Require(r.indirect_clamp >= 0.0 && std::isfinite(r.indirect_clamp),

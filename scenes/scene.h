@@ -126,8 +126,9 @@ struct Sensor {
 
 struct RenderSettings {
   int samples_per_pixel = 16;
-  int max_depth = 5;       // path length in bounces
-  std::uint64_t seed = 1;  // with the frame index, the only source of randomness
+  int max_depth = 5;             // path length in bounces
+  int roulette_start_depth = 3;  // Russian roulette from this many bounces on
+  std::uint64_t seed = 1;        // with the frame index, the only source of randomness
   // Path regularisation against caustic fireflies (white speckles on the floor around metal:
   // diffuse floor → glossy metal → light paths, which few of 16 samples find and then with a
   // huge weight). After a path's first diffuse (or rough: GGX α ≥ this) vertex, every later
@@ -144,6 +145,16 @@ struct RenderSettings {
   // unbiased reference) 191 → 0 and 419 → 54 per 128² crop, RMS noise 8.8 → 5.4 and
   // 13.7 → 9.5 grey levels, mean grey level 1.3–2.0 % darker than the unbiased reference.
   double indirect_clamp = 1.0;
+  // Light through smooth glass. A path tracer lights what lies under glass only through paths
+  // that refract through every wall and then happen to reach a light (caustic paths): light
+  // sampling cannot aim through a refracting surface, so 16 samples leave the pallet under a
+  // glass tube, and with it the tube's whole inside, black but for speckles. With this on,
+  // shadow rays, and paths after their first diffuse or glossy vertex, pass straight through
+  // smooth glass, attenuated by each wall's Fresnel transmittance (as renderers' "transparent
+  // shadows" / "caustics off"): what the camera sees through glass is still refracted, and a thin
+  // wall displaces light by a fraction of its thickness, but the focusing of light by thick
+  // glass (caustics) is lost. Off: unbiased, but dark and speckled at 16 spp.
+  bool straight_through_glass = true;
 };
 
 struct Scene {

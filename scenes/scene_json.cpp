@@ -291,9 +291,11 @@ RenderSettings ReadRender(const json& value, const JsonLocation& at) {
   JsonObjectReader(value, at)
       .Optional("samples_per_pixel", r.samples_per_pixel)
       .Optional("max_depth", r.max_depth)
+      .Optional("roulette_start_depth", r.roulette_start_depth)
       .Optional("seed", r.seed)
       .Optional("regularise_roughness", r.regularise_roughness)
       .Optional("indirect_clamp", r.indirect_clamp)
+      .Optional("straight_through_glass", r.straight_through_glass)
       .Finish();
   return r;
 }
@@ -301,9 +303,11 @@ RenderSettings ReadRender(const json& value, const JsonLocation& at) {
 json RenderToJson(const RenderSettings& r) {
   return {{"samples_per_pixel", r.samples_per_pixel},
           {"max_depth", r.max_depth},
+          {"roulette_start_depth", r.roulette_start_depth},
           {"seed", r.seed},
           {"regularise_roughness", r.regularise_roughness},
-          {"indirect_clamp", r.indirect_clamp}};
+          {"indirect_clamp", r.indirect_clamp},
+          {"straight_through_glass", r.straight_through_glass}};
 }
 
 }  // namespace

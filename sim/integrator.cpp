@@ -27,6 +27,22 @@ Ray SpawnRay(const Eigen::Vector3d& point_mm,
   return ray;
 }
 
+// Walls of straight-through glass (PathTracerOptions::straight_through_glass) one ray crosses
+// at most; beyond, the glass counts as opaque (bounds the loop).
+constexpr int kMaxStraightThroughWalls = 8;
+
+// Fresnel transmittance 1 − F of one wall of smooth glass crossed straight along `direction`.
+// F is taken at the angle outside the glass on both walls: a ray refracted into a wall meets the
+// far side at the refracted angle, whose reflectance equals that of the outside angle (Stokes),
+// while the unrefracted straight ray would meet it at the outside angle and find total
+// internal reflection beyond 42°.
+float GlassWallTransmittance(const Bsdf& glass,
+                             const RayHit& hit,
+                             const Eigen::Vector3d& direction) {
+  const double cos_outside = std::abs(hit.normal_world.dot(direction)) / direction.norm();
+  return 1.0f - FresnelDielectric(static_cast<float>(cos_outside), glass.Ior());
+}
+
 }  // namespace
 
 ShadingFrame ShadingFrameAt(const ShadingObject& object,
@@ -92,6 +108,31 @@ PathTracer::PathTracer(const EmbreeScene& scene,
                        const PathTracerOptions& options)
     : scene_(scene), objects_(objects), lights_(lights), options_(options) {
   options.Check();
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    any_straight_through_ = any_straight_through_ || StraightThrough(static_cast<int>(i));
+  }
+}
+
+bool PathTracer::StraightThrough(int instance) const {
+  const ShadingObject& object = objects_[instance];
+  return options_.straight_through_glass && object.bsdf.IsDelta() && !object.pattern;
+}
+
+float PathTracer::ShadowTransmittance(Ray shadow, PathStats& stats) const {
+  ++stats.shadow_rays;
+  if (!any_straight_through_) return scene_.Occluded(shadow) ? 0.0f : 1.0f;
+  float transmittance = 1.0f;
+  // A few walls at most (a tube has four along a line); more is treated as opaque.
+  for (int wall = 0; wall < kMaxStraightThroughWalls; ++wall) {
+    if (wall > 0) ++stats.shadow_rays;
+    const std::optional<RayHit> hit = scene_.IntersectUnrefined(shadow);
+    if (!hit) return transmittance;
+    if (!StraightThrough(hit->instance)) return 0.0f;
+    transmittance *= GlassWallTransmittance(objects_[hit->instance].bsdf, *hit, shadow.direction);
+    shadow.t_near = hit->t + options_.ray_offset_mm / shadow.direction.norm();
+    if (!(shadow.t_near < shadow.t_far)) return transmittance;
+  }
+  return 0.0f;
 }
 
 Rgb PathTracer::Radiance(const Ray& camera_ray,
@@ -129,8 +170,17 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     radiance += contribution;
   };
 
-  for (int depth = 0;; ++depth) {
-    const std::optional<RayHit> hit = depth == 0 ? first_hit : scene_.IntersectUnrefined(ray);
+  // Straight-through glass (PathTracerOptions::straight_through_glass): once the path has
+  // scattered at a non-delta vertex, whose light sample's shadow ray passes straight through
+  // smooth glass, its BSDF-sampled continuation does too, so that both strategies of MIS see
+  // the same light transport. Before that (what the camera sees through glass and in its
+  // reflections), glass refracts and reflects.
+  bool scattered = false;
+  int walls_crossed = 0;
+  float eta_scale = 1.0f;  // product of the squared index ratios of the refractions so far
+  for (int depth = 0;;) {
+    const std::optional<RayHit> hit =
+        depth == 0 && walls_crossed == 0 ? first_hit : scene_.IntersectUnrefined(ray);
     ++stats.scene_rays;
     const double t_hit = hit ? hit->t : std::numeric_limits<double>::infinity();
 
@@ -157,6 +207,14 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
       break;
     }
     if (depth >= options_.max_depth) break;
+    if (scattered && StraightThrough(hit->instance)) {
+      // The ray keeps its origin and direction (the MIS density of an emitter it reaches
+      // depends on the distance from the last vertex) and resumes past the wall.
+      if (++walls_crossed > kMaxStraightThroughWalls) break;
+      throughput *= GlassWallTransmittance(objects_[hit->instance].bsdf, *hit, ray.direction);
+      ray.t_near = hit->t + options_.ray_offset_mm / ray.direction.norm();
+      continue;
+    }
 
     const ShadingObject& object = objects_[hit->instance];
     const Eigen::Vector3d point = ray.origin_mm + hit->t * ray.direction;
@@ -188,7 +246,12 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     if (!bsdf.IsDelta() && !lights_.Empty()) {
       float pick_pdf = 0.0f;
       const float u_pick = sampler.Next1D();
-      const bool stratified = depth == 0 && first.light >= 0.0f && first.light < 1.0f;
+      // The first vertex that samples a light takes the pixel's stratified numbers: under glass
+      // that is the floor seen through the walls, several delta vertices deep, not the glass at
+      // depth 0 (measured on a glass tube at 16 spp, `palletlab bench render --frame 217`: RMS
+      // noise over the part 32.9 → 32.4 grey levels; the Fresnel choice between reflection and
+      // refraction at each wall, not the light pick, makes most of it).
+      const bool stratified = !scattered && first.light >= 0.0f && first.light < 1.0f;
       const int light = lights_.Pick(stratified ? first.light : u_pick, pick_pdf);
       Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
       if (stratified) u.x() = lights_.RemapPick(light, first.light);
@@ -211,11 +274,11 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     const Rgb vertex_throughput = throughput;
     const auto trace_shadow = [&] {
       if (!shadow_pending) return;
-      ++stats.shadow_rays;
-      if (scene_.Occluded(shadow)) return;
+      const float transmittance = ShadowTransmittance(shadow, stats);
+      if (!(transmittance > 0.0f)) return;
       const float weight = PowerHeuristic(shadow_light_pdf, bsdf.Pdf(wo, shadow_wi));
       const Rgb contribution = vertex_throughput * shadow_f * shadow_radiance *
-                               (shadow_cos_i * weight / shadow_light_pdf);
+                               (transmittance * shadow_cos_i * weight / shadow_light_pdf);
       if (depth >= 1) {
         add_indirect(contribution);
       } else {
@@ -226,8 +289,10 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     // Continue the path by sampling the BSDF.
     const float u_lobe = sampler.Next1D();
     Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
-    if (depth == 0 && (first.bsdf.array() >= 0.0f).all() && (first.bsdf.array() < 1.0f).all())
+    if (!scattered && !bsdf.IsDelta() && (first.bsdf.array() >= 0.0f).all() &&
+        (first.bsdf.array() < 1.0f).all()) {
       u = first.bsdf;
+    }
     const std::optional<BsdfSample> sample = bsdf.Sample(wo, u_lobe, u);
     if (!sample) {
       trace_shadow();
@@ -248,13 +313,26 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     previous_normal = normal;
     ray = SpawnRay(point, normal_geometric, wi_world, options_.ray_offset_mm);
     trace_shadow();
+    scattered = scattered || !bsdf.IsDelta();  // this vertex sampled a light
+    walls_crossed = 0;
 
+    // Refraction scales radiance by the squared index ratio, and the throughput with it; the
+    // roulette must not read that as lost energy (pbrt's etaScale): inside a glass wall the
+    // throughput is 1 / 1.5² of what it will be once out, and a roulette on it killed 56 % of
+    // the paths through a glass tube's far walls and weighted the rest 2.25 × (on a glass tube at
+    // 16 spp, `palletlab bench render --frame 217`: fireflies, crop pixels 32 grey levels above
+    // the 256-spp reference, 433 → 4; RMS noise over the part 32.4 → 27.8 grey levels).
+    if (bsdf.IsTransmissive() && wo.z() * sample->wi.z() < 0.0f) {
+      const float ior2 = bsdf.Ior() * bsdf.Ior();
+      eta_scale *= wo.z() > 0.0f ? ior2 : 1.0f / ior2;
+    }
     // Russian roulette: continue with probability max(throughput), at least 5 %.
     if (depth + 1 >= options_.roulette_start_depth) {
-      const float survive = std::clamp(throughput.maxCoeff(), 0.05f, 1.0f);
+      const float survive = std::clamp((throughput * eta_scale).maxCoeff(), 0.05f, 1.0f);
       if (sampler.Next1D() >= survive) break;
       throughput /= survive;
     }
+    ++depth;
   }
   return radiance;
 }

@@ -3,7 +3,9 @@
 // BSDF sampling, Russian roulette, and a maximum path length. Emitters are analytic (sim/lights.h):
 // a BSDF-sampled ray is tested against them up to its first scene hit, and one that hits an
 // emitter ends there (emitters are opaque and do not reflect); a ray that escapes sees the
-// ambient environment. All randomness comes from the caller's PixelSampler.
+// ambient environment. Smooth glass refracts and reflects what the camera sees; light reaches
+// what lies under it straight through its walls (PathTracerOptions::straight_through_glass).
+// All randomness comes from the caller's PixelSampler.
 #pragma once
 
 #include <Eigen/Core>
@@ -37,6 +39,12 @@ struct PathTracerOptions {
   // Largest colour component of one indirect contribution (light reached after the first
   // scattering vertex), radiance; larger ones are scaled down to it. 0 = off.
   float indirect_clamp = 1.0f;
+  // Light through smooth glass (as scenes::RenderSettings::straight_through_glass, which
+  // documents the model): shadow rays, and paths after their first non-delta vertex, pass
+  // straight through smooth glass, attenuated by its Fresnel transmittance. Off: glass is opaque
+  // to shadow rays and refracts every path (exact, but what lies under glass is lit only by the
+  // rare refracted paths that reach a light).
+  bool straight_through_glass = true;
 
   // Throws std::invalid_argument naming the field: negative depths, a non-positive offset, a
   // regularisation roughness outside [0, 1] or a negative clamp.
@@ -85,7 +93,7 @@ std::vector<Eigen::Vector3f> ShadingTangentsOfMesh(const cad::TriangleMesh& mesh
 // Ray counts of one or more paths (integers, so sums are independent of thread order).
 struct PathStats {
   std::int64_t scene_rays = 0;   // closest-hit queries
-  std::int64_t shadow_rays = 0;  // occlusion queries
+  std::int64_t shadow_rays = 0;  // occlusion queries (and shadow rays' queries through glass)
 };
 
 // Numbers in [0, 1) that replace the sampler's at a path's first vertex, so that a pixel's
@@ -124,10 +132,17 @@ class PathTracer {
                const FirstVertexNumbers& first = {}) const;
 
  private:
+  // Whether instance `instance` is smooth glass that light passes straight through.
+  bool StraightThrough(int instance) const;
+  // The fraction of light that reaches the end of `shadow` (0 or 1, or through glass the
+  // product of its Fresnel transmittances).
+  float ShadowTransmittance(Ray shadow, PathStats& stats) const;
+
   const EmbreeScene& scene_;
   const std::vector<ShadingObject>& objects_;
   const LightSet& lights_;
   PathTracerOptions options_;
+  bool any_straight_through_ = false;  // any instance is StraightThrough
 };
 
 }  // namespace palletlab::sim

@@ -110,6 +110,7 @@ class Bsdf {
   // True for glass, which lets light through and is therefore two-sided in a different way.
   bool IsTransmissive() const { return model_ == scenes::MaterialModel::kGlass; }
   scenes::MaterialModel Model() const { return model_; }
+  float Ior() const { return ior_; }  // glass's index of refraction (meaningless for others)
 
  private:
   scenes::MaterialModel model_;

@@ -236,8 +236,10 @@ Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
   impl_->lights = std::make_unique<LightSet>(input.lights);
   PathTracerOptions tracer_options;
   tracer_options.max_depth = input.render.max_depth;
+  tracer_options.roulette_start_depth = input.render.roulette_start_depth;
   tracer_options.regularise_roughness = static_cast<float>(input.render.regularise_roughness);
   tracer_options.indirect_clamp = static_cast<float>(input.render.indirect_clamp);
+  tracer_options.straight_through_glass = input.render.straight_through_glass;
   impl_->tracer =
       std::make_unique<PathTracer>(impl_->scene, impl_->shading, *impl_->lights, tracer_options);
 }

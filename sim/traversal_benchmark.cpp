@@ -3,12 +3,12 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <time.h>  // clock_gettime, CLOCK_THREAD_CPUTIME_ID (POSIX)
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
-#include <time.h>  // clock_gettime, CLOCK_THREAD_CPUTIME_ID (POSIX)
 #include <stdexcept>
 #include <vector>
 

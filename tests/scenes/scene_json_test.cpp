@@ -39,6 +39,8 @@ Scene RichScene() {
   scene.sensor.rgb = true;
   scene.render.seed = 18446744073709551615ull;
   scene.render.regularise_roughness = 0.3;
+  scene.render.roulette_start_depth = 2;
+  scene.render.straight_through_glass = false;
   scene.render.indirect_clamp = 2.5;
   Material polished = *MaterialPreset("steel");
   polished.roughness = 0.05;
@@ -61,6 +63,8 @@ TEST(SceneJson, WriteThenReadIsExact) {
   EXPECT_EQ(back.parts[1].world_from_part->matrix(), scene.parts[1].world_from_part->matrix());
   EXPECT_EQ(back.render.seed, scene.render.seed);
   EXPECT_EQ(back.render.regularise_roughness, 0.3);
+  EXPECT_EQ(back.render.roulette_start_depth, 2);
+  EXPECT_FALSE(back.render.straight_through_glass);
   EXPECT_EQ(back.render.indirect_clamp, 2.5);
   EXPECT_EQ(back.materials.at("polished"), scene.materials.at("polished"));
   EXPECT_EQ(back.rig.left.world_from_cam.matrix(), scene.rig.left.world_from_cam.matrix());
@@ -104,6 +108,10 @@ TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
               HasSubstr("render.samples_per_pixel"));
   EXPECT_THAT(ErrorOf(R"({"render": {"regularise_roughness": 1.5}})"),
               HasSubstr("bad.json: render.regularise_roughness must lie in [0, 1]"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"roulette_start_depth": -1}})"),
+              HasSubstr("bad.json: render.roulette_start_depth must be >= 0"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"straight_through_glass": 1}})"),
+              HasSubstr("bad.json: /render/straight_through_glass: expected"));
   EXPECT_THAT(ErrorOf(R"({"render": {"indirect_clamp": -1}})"),
               HasSubstr("bad.json: render.indirect_clamp must be finite and >= 0"));
   EXPECT_THAT(ErrorOf(R"({"render": {"indirect_clamp": "off"}})"),

@@ -173,5 +173,92 @@ TEST(Glass, BallLetsLightThroughAndInvertsTheFloorBehindIt) {
   EXPECT_GT(ball_right, 0.4 * floor_left);
 }
 
+// Glass slabs (2 mm thick, glass preset, index 1.5) stacked 10 mm apart above the half x < 0 of a
+// grey floor, lit by a small sphere light above and beside the camera (its reflection in the
+// slabs is not in view); no ambient light. Compares the floor seen through the slabs with the
+// bare floor at x > 0, both away from the slabs' edge.
+struct FloorThroughGlass {
+  double mean_ratio = 0.0;      // mean radiance through the slabs / mean of the bare floor
+  double dark_fraction = 0.0;   // of the pixels through the slabs, those below half that mean
+  double black_fraction = 0.0;  // ... and those that are exactly black
+};
+
+FloorThroughGlass RenderFloorThroughGlass(int slabs,
+                                          bool straight_through,
+                                          int roulette_start_depth,
+                                          int spp) {
+  RenderInput input;
+  input.meshes.push_back(Rectangle(-400, 400, -400, 400));
+  input.meshes.push_back(cad::test_meshes::Box(Eigen::Vector3d(300, 300, 2)));
+  scenes::Material grey;
+  grey.albedo = Eigen::Vector3d::Constant(0.5);
+  input.objects.push_back({0, Eigen::Isometry3d::Identity(), grey, 0});
+  for (int k = 0; k < slabs; ++k) {
+    Eigen::Isometry3d world_from_slab = Eigen::Isometry3d::Identity();
+    world_from_slab.translation() = Eigen::Vector3d(-150, 0, 20 + 10 * k);
+    input.objects.push_back({1, world_from_slab, *scenes::MaterialPreset("glass"), 1 + k});
+  }
+  scenes::Light bulb;
+  bulb.type = scenes::LightType::kPoint;
+  bulb.position_mm = Eigen::Vector3d(0, 300, 600);
+  bulb.radius_mm = 5.0;
+  bulb.radiance = Eigen::Vector3d::Constant(3000.0);
+  input.lights.push_back(bulb);
+  input.render.samples_per_pixel = spp;
+  input.render.max_depth = 2 * slabs + 3;
+  input.render.roulette_start_depth = roulette_start_depth;
+  input.render.regularise_roughness = 0.0;
+  input.render.indirect_clamp = 0.0;
+  input.render.straight_through_glass = straight_through;
+  constexpr int kSide = 64;
+  const RenderedImage image = RenderImage(input, TopCamera(kSide, 100.0), 0);
+  const std::vector<double> value = Luminances(image);
+  // The camera sees x in about ±200 mm at the slabs: columns 4–23 lie over the slabs, 40–59
+  // over the bare floor.
+  std::vector<double> under;
+  double bare = 0;
+  int n_bare = 0;
+  for (int y = 12; y < kSide - 12; ++y) {
+    for (int x = 4; x < 24; ++x) under.push_back(value[static_cast<size_t>(y) * kSide + x]);
+    for (int x = 40; x < 60; ++x, ++n_bare) bare += value[static_cast<size_t>(y) * kSide + x];
+  }
+  bare /= n_bare;
+  FloorThroughGlass result;
+  for (const double v : under) {
+    result.mean_ratio += v / bare / under.size();
+    result.dark_fraction += (v < 0.5 * bare) / static_cast<double>(under.size());
+    result.black_fraction += (v == 0.0) / static_cast<double>(under.size());
+  }
+  return result;
+}
+
+// Straight-through glass (RenderSettings::straight_through_glass): the floor under a slab is
+// lit through it, and seen through it, each way losing the two walls' Fresnel reflectance,
+// about 4 % each near normal incidence: 0.96⁴ ≈ 0.85 of the bare floor. Without it, light
+// sampling cannot see the bulb through the slab and the floor under it is lit only by the rare
+// BSDF-sampled paths that hit the bulb (the bulb subtends a hundred-thousandth of the
+// hemisphere): nearly every pixel is dark, a few are fireflies.
+TEST(Glass, ThinSlabPassesLightToTheFloorUnderIt) {
+  const FloorThroughGlass through = RenderFloorThroughGlass(1, true, 3, 64);
+  const FloorThroughGlass exact = RenderFloorThroughGlass(1, false, 3, 64);
+  std::cout << "floor under a glass slab / bare floor: straight through " << through.mean_ratio
+            << " (dark pixels " << through.dark_fraction << "), refracted paths only "
+            << exact.mean_ratio << " (dark pixels " << exact.dark_fraction << ")\n";
+  EXPECT_NEAR(through.mean_ratio, std::pow(0.96, 4), 0.04);
+  EXPECT_EQ(through.dark_fraction, 0.0);
+  EXPECT_GT(exact.dark_fraction, 0.9);
+}
+
+// Inside glass the throughput is 1 / 1.5² of what it will be outside (refraction scales
+// radiance); Russian roulette must not read that as lost energy. With the roulette from the
+// first vertex, one sample per pixel, through two slabs: a path is lost only where a wall
+// reflects it (four walls, a few % each), not killed inside the glass 56 % of the time.
+TEST(Glass, RouletteDoesNotKillPathsInsideGlass) {
+  const FloorThroughGlass image = RenderFloorThroughGlass(2, true, 0, 1);
+  std::cout << "two slabs, roulette from depth 0, 1 spp: floor through glass / bare floor "
+            << image.mean_ratio << ", black pixels " << image.black_fraction << "\n";
+  EXPECT_LT(image.black_fraction, 0.3);
+}
+
 }  // namespace
 }  // namespace palletlab::sim

@@ -135,6 +135,23 @@ float PathTracer::ShadowTransmittance(Ray shadow, PathStats& stats) const {
   return 0.0f;
 }
 
+PathTracer::MirrorRay PathTracer::TraceMirror(const Eigen::Vector3d& point,
+                                              const Eigen::Vector3d& normal_geometric,
+                                              const Eigen::Vector3f& direction,
+                                              PathStats& stats) const {
+  MirrorRay mirror;
+  mirror.ray = SpawnRay(point, normal_geometric, direction.cast<double>(), options_.ray_offset_mm);
+  mirror.hit = scene_.IntersectUnrefined(mirror.ray);
+  ++stats.scene_rays;
+  const double t_hit = mirror.hit ? mirror.hit->t : std::numeric_limits<double>::infinity();
+  if (const std::optional<EmitterHit> emitter = lights_.IntersectEmitters(mirror.ray, t_hit)) {
+    mirror.emission = emitter->radiance;
+  } else if (!mirror.hit && lights_.Environment() >= 0) {
+    mirror.emission = lights_.EnvironmentRadiance();
+  }
+  return mirror;
+}
+
 Rgb PathTracer::Radiance(const Ray& camera_ray,
                          PixelSampler& sampler,
                          PathStats& stats,
@@ -178,17 +195,25 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
   bool scattered = false;
   int walls_crossed = 0;
   float eta_scale = 1.0f;  // product of the squared index ratios of the refractions so far
+  // Highlights in smooth glass (at the glass vertex below): the mirror ray of a glass vertex is
+  // traced there; when the path then reflects, it is the path's next ray, whose emission is
+  // already counted.
+  std::optional<RayHit> mirror_hit;
+  bool reuse_mirror_hit = false;
   for (int depth = 0;;) {
-    const std::optional<RayHit> hit =
-        depth == 0 && walls_crossed == 0 ? first_hit : scene_.IntersectUnrefined(ray);
-    ++stats.scene_rays;
+    const std::optional<RayHit> hit = depth == 0 && walls_crossed == 0 ? first_hit
+                                      : reuse_mirror_hit               ? mirror_hit
+                                                         : scene_.IntersectUnrefined(ray);
+    if (!reuse_mirror_hit) ++stats.scene_rays;  // the camera ray's hit is counted here
+    const bool emission_counted = reuse_mirror_hit;
+    reuse_mirror_hit = false;
     const double t_hit = hit ? hit->t : std::numeric_limits<double>::infinity();
 
     // Emission reached by this ray: an emitter in front of the first surface, or the environment.
     const std::optional<EmitterHit> emitter = lights_.IntersectEmitters(ray, t_hit);
     if (emitter || !hit) {
       const int light = emitter ? emitter->light : lights_.Environment();
-      if (light >= 0) {
+      if (light >= 0 && !emission_counted) {
         const Rgb le = emitter ? emitter->radiance : lights_.EnvironmentRadiance();
         float weight = 1.0f;
         if (!previous_delta) {
@@ -286,6 +311,26 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
       }
     };
 
+    // A smooth glass vertex reflects a light (or the environment) along its mirror direction
+    // with probability F and refracts otherwise; sampled, a highlight of a fluorescent tube,
+    // a hundred times the floor's radiance, lights 4 % of the samples: a streak of speckles
+    // (on a glass tube at 16 spp, 89 % of the squared error against a 256-spp reference lay in
+    // its highlights). So the mirror ray is traced here and its emission added with weight F,
+    // whichever way the path goes on; a path that reflects continues along it without counting
+    // that emission again (unbiased: the expectation of the sampled branch, taken exactly).
+    std::optional<MirrorRay> mirror;
+    if (bsdf.IsDelta()) {
+      mirror = TraceMirror(
+          point, normal_geometric, frame.ToWorld(Eigen::Vector3f(-wo.x(), -wo.y(), wo.z())), stats);
+      const Rgb contribution =
+          throughput * mirror->emission * FresnelDielectric(wo.z(), bsdf.Ior());
+      if (depth + 1 >= 2) {
+        add_indirect(contribution);
+      } else {
+        radiance += contribution;
+      }
+    }
+
     // Continue the path by sampling the BSDF.
     const float u_lobe = sampler.Next1D();
     Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
@@ -312,6 +357,11 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     previous_point = point;
     previous_normal = normal;
     ray = SpawnRay(point, normal_geometric, wi_world, options_.ray_offset_mm);
+    if (mirror && sample->wi.z() * wo.z() > 0.0f) {
+      ray = mirror->ray;
+      mirror_hit = mirror->hit;
+      reuse_mirror_hit = true;
+    }
     trace_shadow();
     scattered = scattered || !bsdf.IsDelta();  // this vertex sampled a light
     walls_crossed = 0;

@@ -132,6 +132,18 @@ class PathTracer {
                const FirstVertexNumbers& first = {}) const;
 
  private:
+  // The mirror ray of a smooth glass vertex at `point` along `direction` (world, unit), its
+  // closest hit, and the emission it reaches there (an emitter's or the environment's; zero
+  // when it hits the scene first).
+  struct MirrorRay {
+    Ray ray;
+    std::optional<RayHit> hit;
+    Rgb emission = Rgb::Zero();
+  };
+  MirrorRay TraceMirror(const Eigen::Vector3d& point,
+                        const Eigen::Vector3d& normal_geometric,
+                        const Eigen::Vector3f& direction,
+                        PathStats& stats) const;
   // Whether instance `instance` is smooth glass that light passes straight through.
   bool StraightThrough(int instance) const;
   // The fraction of light that reaches the end of `shadow` (0 or 1, or through glass the

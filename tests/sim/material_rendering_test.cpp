@@ -260,5 +260,49 @@ TEST(Glass, RouletteDoesNotKillPathsInsideGlass) {
   EXPECT_LT(image.black_fraction, 0.3);
 }
 
+// One glass interface (a rectangle: what lies below is glass) over a black floor seen from
+// above, under a large panel light above the camera: the panel's reflection fills the image
+// with F L, F ≈ 4 % at normal incidence. Sampled, a reflection is picked by 4 % of the samples,
+// and 4 samples leave most pixels black; the mirror ray traced at every glass vertex gives each
+// pixel the expectation.
+TEST(Glass, HighlightsAreSmoothAtFewSamples) {
+  RenderInput input;
+  input.meshes.push_back(Rectangle(-400, 400, -400, 400));
+  input.meshes.push_back(Rectangle(-300, 300, -300, 300));
+  scenes::Material black;
+  black.albedo = Eigen::Vector3d::Zero();
+  input.objects.push_back({0, Eigen::Isometry3d::Identity(), black, 0});
+  Eigen::Isometry3d world_from_slab = Eigen::Isometry3d::Identity();
+  world_from_slab.translation() = Eigen::Vector3d(0, 0, 20);
+  input.objects.push_back({1, world_from_slab, *scenes::MaterialPreset("glass"), 1});
+  scenes::Light panel;
+  panel.type = scenes::LightType::kRectangle;
+  panel.position_mm = Eigen::Vector3d(0, 0, 1000);
+  panel.normal = Eigen::Vector3d(0, 0, -1);
+  panel.size_mm = Eigen::Vector2d(2000, 2000);
+  panel.radiance = Eigen::Vector3d::Constant(1.0);
+  input.lights.push_back(panel);
+  input.render.samples_per_pixel = 4;
+  input.render.max_depth = 6;
+  constexpr int kSide = 32;
+  const RenderedImage image = RenderImage(input, TopCamera(kSide, 100.0), 0);
+  const std::vector<double> value = Luminances(image);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (int y = 8; y < kSide - 8; ++y) {
+    for (int x = 8; x < kSide - 8; ++x, ++n) {
+      const double v = value[static_cast<size_t>(y) * kSide + x];
+      sum += v;
+      sum2 += v * v;
+    }
+  }
+  const double mean = sum / n;
+  const double spread = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+  std::cout << "highlight in glass at 4 spp: mean " << mean << " (F at normal incidence 0.04), "
+            << "relative spread " << spread / mean << "\n";
+  EXPECT_NEAR(mean, 0.04, 0.002);
+  EXPECT_LT(spread, 0.02 * mean);
+}
+
 }  // namespace
 }  // namespace palletlab::sim

@@ -41,12 +41,13 @@ struct BenchRenderOptions {
   int samples_per_pixel = 0;             // 0 = as the spec says
   double regularise_roughness = -1.0;    // render.regularise_roughness; < 0 = as the spec says
   double indirect_clamp = -1.0;          // render.indirect_clamp; < 0 = as the spec says
-  int threads = 0;                       // 0 = all cores
-  int reference_spp = 256;               // of the noise reference; 0 = no noise measurement
-  int crop_px = 128;                     // side of the noise crop
-  int dataset_pairs = 200;               // of the projection
-  int cores = 2;                         // of the projection
-  std::string images_dir;                // when set: left.png and the noise crops are written
+  std::string straight_through_glass = "spec";  // render.straight_through_glass: spec, on, off
+  int threads = 0;                              // 0 = all cores
+  int reference_spp = 256;                      // of the noise reference; 0 = no noise measurement
+  int crop_px = 128;                            // side of the noise crop
+  int dataset_pairs = 200;                      // of the projection
+  int cores = 2;                                // of the projection
+  std::string images_dir;  // when set: left.png and the noise crops are written
 };
 
 // Wall-clock and process CPU time of a piece of work.
@@ -108,6 +109,8 @@ void Run(const BenchRenderOptions& options) {
   if (options.regularise_roughness >= 0.0)
     scene.render.regularise_roughness = options.regularise_roughness;
   if (options.indirect_clamp >= 0.0) scene.render.indirect_clamp = options.indirect_clamp;
+  if (options.straight_through_glass != "spec")
+    scene.render.straight_through_glass = options.straight_through_glass == "on";
   const scenes::ResolvedScene resolved = scenes::ResolveScene(scenes::ResolveOptions{}, scene);
   std::vector<sim::PlacedMesh> placed;
   for (const scenes::ResolvedPart& part : resolved.parts) {
@@ -119,7 +122,7 @@ void Run(const BenchRenderOptions& options) {
   const int spp = input.render.samples_per_pixel;
   std::cout << fmt::format(
       "palletlab bench render: {} frame {} ({} parts), {} × {} stereo pair, {} spp, max depth {}, "
-      "regularise roughness {}, indirect clamp {}, {} threads\n",
+      "regularise roughness {}, indirect clamp {}, straight-through glass {}, {} threads\n",
       options.spec,
       options.frame,
       resolved.parts.size(),
@@ -129,6 +132,7 @@ void Run(const BenchRenderOptions& options) {
       input.render.max_depth,
       input.render.regularise_roughness,
       input.render.indirect_clamp,
+      input.render.straight_through_glass ? "on" : "off",
       threads);
 
   // The renderer: both cameras of the pair.
@@ -218,7 +222,8 @@ void Run(const BenchRenderOptions& options) {
   quiet.sensor.read_noise_electrons = 0.0;
   const sim::RenderedImage test = sim::Renderer(quiet).Render(crop, 0);
   // The reference is unbiased: no path regularisation, no clamp, so that the noise figure
-  // includes their bias and the mean grey levels below show it.
+  // includes their bias and the mean grey levels below show it. Straight-through glass stays as
+  // the test render has it: it is the light transport the image models, not noise reduction.
   sim::RenderInput reference_input = quiet;
   reference_input.render.samples_per_pixel = options.reference_spp;
   reference_input.render.regularise_roughness = 0.0;
@@ -305,6 +310,13 @@ Command AddBenchCommand(CLI::App& parent) {
       ->add_option("--indirect-clamp",
                    options->indirect_clamp,
                    "render.indirect_clamp of the scene; < 0 = as the spec says")
+      ->capture_default_str();
+  render
+      ->add_option(
+          "--straight-through-glass",
+          options->straight_through_glass,
+          "render.straight_through_glass of the scene: on, off, or spec (as the spec says)")
+      ->check(CLI::IsMember({"spec", "on", "off"}))
       ->capture_default_str();
   render->add_option("--threads", options->threads, "Worker threads; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

@@ -118,9 +118,9 @@ bool PathTracer::StraightThrough(int instance) const {
   return options_.straight_through_glass && object.bsdf.IsDelta() && !object.pattern;
 }
 
-float PathTracer::ShadowTransmittance(Ray shadow, PathStats& stats) const {
+// Out of line, as TraceMirror below.
+[[gnu::noinline]] float PathTracer::ShadowTransmittance(Ray shadow, PathStats& stats) const {
   ++stats.shadow_rays;
-  if (!any_straight_through_) return scene_.Occluded(shadow) ? 0.0f : 1.0f;
   float transmittance = 1.0f;
   // A few walls at most (a tube has four along a line); more is treated as opaque.
   for (int wall = 0; wall < kMaxStraightThroughWalls; ++wall) {
@@ -135,21 +135,28 @@ float PathTracer::ShadowTransmittance(Ray shadow, PathStats& stats) const {
   return 0.0f;
 }
 
-PathTracer::MirrorRay PathTracer::TraceMirror(const Eigen::Vector3d& point,
+// Out of line: glass is rare, and Radiance's loop, inlining the glass code, cost scenes without
+// glass up to 8 % of their time (interleaved `palletlab bench render` runs, 2.00 → 2.16 CPU-s
+// per pair); now 2.00 → 2.04–2.05.
+[[gnu::noinline]] Rgb PathTracer::TraceMirror(const Eigen::Vector3d& point,
                                               const Eigen::Vector3d& normal_geometric,
-                                              const Eigen::Vector3f& direction,
+                                              const ShadingFrame& frame,
+                                              const Eigen::Vector3f& wo,
+                                              float ior,
+                                              Ray& mirror,
+                                              std::optional<RayHit>& mirror_hit,
                                               PathStats& stats) const {
-  MirrorRay mirror;
-  mirror.ray = SpawnRay(point, normal_geometric, direction.cast<double>(), options_.ray_offset_mm);
-  mirror.hit = scene_.IntersectUnrefined(mirror.ray);
+  const Eigen::Vector3f direction = frame.ToWorld(Eigen::Vector3f(-wo.x(), -wo.y(), wo.z()));
+  const float reflectance = FresnelDielectric(wo.z(), ior);
+  mirror = SpawnRay(point, normal_geometric, direction.cast<double>(), options_.ray_offset_mm);
+  mirror_hit = scene_.IntersectUnrefined(mirror);
   ++stats.scene_rays;
-  const double t_hit = mirror.hit ? mirror.hit->t : std::numeric_limits<double>::infinity();
-  if (const std::optional<EmitterHit> emitter = lights_.IntersectEmitters(mirror.ray, t_hit)) {
-    mirror.emission = emitter->radiance;
-  } else if (!mirror.hit && lights_.Environment() >= 0) {
-    mirror.emission = lights_.EnvironmentRadiance();
+  const double t_hit = mirror_hit ? mirror_hit->t : std::numeric_limits<double>::infinity();
+  if (const std::optional<EmitterHit> emitter = lights_.IntersectEmitters(mirror, t_hit)) {
+    return reflectance * emitter->radiance;
   }
-  return mirror;
+  if (!mirror_hit && lights_.Environment() >= 0) return reflectance * lights_.EnvironmentRadiance();
+  return Rgb::Zero();
 }
 
 Rgb PathTracer::Radiance(const Ray& camera_ray,
@@ -198,6 +205,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
   // Highlights in smooth glass (at the glass vertex below): the mirror ray of a glass vertex is
   // traced there; when the path then reflects, it is the path's next ray, whose emission is
   // already counted.
+  Ray mirror_ray;
   std::optional<RayHit> mirror_hit;
   bool reuse_mirror_hit = false;
   for (int depth = 0;;) {
@@ -232,7 +240,7 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
       break;
     }
     if (depth >= options_.max_depth) break;
-    if (scattered && StraightThrough(hit->instance)) {
+    if (any_straight_through_ && scattered && StraightThrough(hit->instance)) {
       // The ray keeps its origin and direction (the MIS density of an emitter it reaches
       // depends on the distance from the last vertex) and resumes past the wall.
       if (++walls_crossed > kMaxStraightThroughWalls) break;
@@ -299,7 +307,14 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     const Rgb vertex_throughput = throughput;
     const auto trace_shadow = [&] {
       if (!shadow_pending) return;
-      const float transmittance = ShadowTransmittance(shadow, stats);
+      // Without straight-through glass in the scene, the one occlusion query inline.
+      float transmittance = 1.0f;
+      if (any_straight_through_) {
+        transmittance = ShadowTransmittance(shadow, stats);
+      } else {
+        ++stats.shadow_rays;
+        if (scene_.Occluded(shadow)) transmittance = 0.0f;
+      }
       if (!(transmittance > 0.0f)) return;
       const float weight = PowerHeuristic(shadow_light_pdf, bsdf.Pdf(wo, shadow_wi));
       const Rgb contribution = vertex_throughput * shadow_f * shadow_radiance *
@@ -318,16 +333,14 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     // its highlights). So the mirror ray is traced here and its emission added with weight F,
     // whichever way the path goes on; a path that reflects continues along it without counting
     // that emission again (unbiased: the expectation of the sampled branch, taken exactly).
-    std::optional<MirrorRay> mirror;
-    if (bsdf.IsDelta()) {
-      mirror = TraceMirror(
-          point, normal_geometric, frame.ToWorld(Eigen::Vector3f(-wo.x(), -wo.y(), wo.z())), stats);
-      const Rgb contribution =
-          throughput * mirror->emission * FresnelDielectric(wo.z(), bsdf.Ior());
+    const bool glass_vertex = bsdf.IsDelta();
+    if (glass_vertex) {
+      const Rgb reflected = TraceMirror(
+          point, normal_geometric, frame, wo, bsdf.Ior(), mirror_ray, mirror_hit, stats);
       if (depth + 1 >= 2) {
-        add_indirect(contribution);
+        add_indirect(throughput * reflected);
       } else {
-        radiance += contribution;
+        radiance += throughput * reflected;
       }
     }
 
@@ -357,9 +370,8 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     previous_point = point;
     previous_normal = normal;
     ray = SpawnRay(point, normal_geometric, wi_world, options_.ray_offset_mm);
-    if (mirror && sample->wi.z() * wo.z() > 0.0f) {
-      ray = mirror->ray;
-      mirror_hit = mirror->hit;
+    if (glass_vertex && sample->wi.z() * wo.z() > 0.0f) {
+      ray = mirror_ray;
       reuse_mirror_hit = true;
     }
     trace_shadow();

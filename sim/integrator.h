@@ -132,22 +132,22 @@ class PathTracer {
                const FirstVertexNumbers& first = {}) const;
 
  private:
-  // The mirror ray of a smooth glass vertex at `point` along `direction` (world, unit), its
-  // closest hit, and the emission it reaches there (an emitter's or the environment's; zero
-  // when it hits the scene first).
-  struct MirrorRay {
-    Ray ray;
-    std::optional<RayHit> hit;
-    Rgb emission = Rgb::Zero();
-  };
-  MirrorRay TraceMirror(const Eigen::Vector3d& point,
-                        const Eigen::Vector3d& normal_geometric,
-                        const Eigen::Vector3f& direction,
-                        PathStats& stats) const;
+  // The mirror ray of a smooth glass vertex (index of refraction `ior`) at `point`, seen along
+  // `wo` (local to `frame`), and its closest hit, written to `mirror` and `mirror_hit`; returns
+  // the emission the ray reaches there (an emitter's or the environment's; zero when it hits the
+  // scene first) times the Fresnel reflectance.
+  Rgb TraceMirror(const Eigen::Vector3d& point,
+                  const Eigen::Vector3d& normal_geometric,
+                  const ShadingFrame& frame,
+                  const Eigen::Vector3f& wo,
+                  float ior,
+                  Ray& mirror,
+                  std::optional<RayHit>& mirror_hit,
+                  PathStats& stats) const;
   // Whether instance `instance` is smooth glass that light passes straight through.
   bool StraightThrough(int instance) const;
-  // The fraction of light that reaches the end of `shadow` (0 or 1, or through glass the
-  // product of its Fresnel transmittances).
+  // The fraction of light that reaches the end of `shadow` through straight-through glass: 0
+  // when something else blocks it, else the product of the walls' Fresnel transmittances.
   float ShadowTransmittance(Ray shadow, PathStats& stats) const;
 
   const EmbreeScene& scene_;

@@ -96,10 +96,11 @@ struct PathStats {
   std::int64_t shadow_rays = 0;  // occlusion queries (and shadow rays' queries through glass)
 };
 
-// Numbers in [0, 1) that replace the sampler's at a path's first vertex, so that a pixel's
-// samples can spread them over strata (the renderer passes per-pixel permutations of strata);
-// a negative value means: draw from the sampler. The sampler's dimensions are consumed alike
-// either way.
+// Numbers in [0, 1) that replace the sampler's at a path's first non-delta vertex (the first
+// surface that is not smooth glass: what the camera sees, directly or through glass), so that a
+// pixel's samples can spread them over strata (the renderer passes per-pixel permutations of
+// strata); a negative value means: draw from the sampler. The sampler's dimensions are consumed
+// alike either way.
 struct FirstVertexNumbers {
   // Picks the light of the light sample; remapped (LightSet::RemapPick), the first number of
   // the point on that light, so every light is sampled in proportion and evenly along u.x.
@@ -118,7 +119,7 @@ class PathTracer {
              const PathTracerOptions& options);
 
   // Radiance arriving at the ray's origin along −ray.direction (ray.direction unit, world frame).
-  // `first`: stratified numbers for the first vertex (see FirstVertexNumbers).
+  // `first`: stratified numbers for the first non-delta vertex (see FirstVertexNumbers).
   Rgb Radiance(const Ray& ray,
                PixelSampler& sampler,
                PathStats& stats,

@@ -1,7 +1,9 @@
 // Issue 5 validation of materials in whole renders (the BSDFs alone are tested in
 // materials_test.cpp): the highlight of an anisotropic rough conductor stretches across its grain
-// and turns with the part, and a glass ball lets light through and refracts it (it inverts the
-// scene behind it like a ball lens).
+// and turns with the part; a glass ball lets light through and refracts it (it inverts the
+// scene behind it like a ball lens); light reaches a floor under glass slabs straight through
+// them, Russian roulette spares paths inside glass, and highlights in glass are smooth at few
+// samples.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -124,6 +124,10 @@ void CheckFields(const Scene& scene) {
           "render.regularise_roughness must lie in [0, 1]");
   Require(r.indirect_clamp >= 0.0 && std::isfinite(r.indirect_clamp),
           "render.indirect_clamp must be finite and >= 0");
+  Require(r.adaptive_max_samples_per_pixel >= 0 && r.adaptive_max_samples_per_pixel <= 65536,
+          "render.adaptive_max_samples_per_pixel must lie in [0, 65536]");
+  Require(r.adaptive_noise_grey > 0.0 && std::isfinite(r.adaptive_noise_grey),
+          "render.adaptive_noise_grey must be finite and positive");
   for (const auto& [name, material] : scene.materials) {
     try {
       material.Check();

@@ -296,6 +296,8 @@ RenderSettings ReadRender(const json& value, const JsonLocation& at) {
       .Optional("regularise_roughness", r.regularise_roughness)
       .Optional("indirect_clamp", r.indirect_clamp)
       .Optional("straight_through_glass", r.straight_through_glass)
+      .Optional("adaptive_max_samples_per_pixel", r.adaptive_max_samples_per_pixel)
+      .Optional("adaptive_noise_grey", r.adaptive_noise_grey)
       .Finish();
   return r;
 }
@@ -307,7 +309,9 @@ json RenderToJson(const RenderSettings& r) {
           {"seed", r.seed},
           {"regularise_roughness", r.regularise_roughness},
           {"indirect_clamp", r.indirect_clamp},
-          {"straight_through_glass", r.straight_through_glass}};
+          {"straight_through_glass", r.straight_through_glass},
+          {"adaptive_max_samples_per_pixel", r.adaptive_max_samples_per_pixel},
+          {"adaptive_noise_grey", r.adaptive_noise_grey}};
 }
 
 }  // namespace

@@ -253,14 +253,14 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   const int width = camera.width_px;
   const int height = camera.height_px;
   const int spp = input.render.samples_per_pixel;
+  const int max_spp = input.render.adaptive_max_samples_per_pixel;
+  const bool adaptive = max_spp > spp;
   // Stratify the pixel area on a k × k grid when spp is a square, else plain random positions.
   const int strata = static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
-  const bool stratified = strata * strata == spp;
   // Column and row of each stratum index s in the strata × strata grid, so that the loops below
   // look them up instead of dividing twice per use.
   std::vector<std::array<int, 2>> cell_of(static_cast<size_t>(spp));
   for (int s = 0; s < spp; ++s) cell_of[s] = {s % strata, s / strata};
-  const DivideBy by_strata(strata);
   const DivideBy by_spp(spp);
   const Eigen::Isometry3d cam_from_world = scenes::CamFromWorld(camera);
 
@@ -270,6 +270,12 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   image.radiance_rgb.assign(static_cast<size_t>(width) * height * 3, 0.0f);
   image.depth_mm.assign(static_cast<size_t>(width) * height, 0.0f);
   image.instance_id.assign(static_cast<size_t>(width) * height, -1);
+  // Adaptive sampling: the first pass's per-pixel sums of grey value and of its square.
+  std::vector<double> grey_sum, grey_sum_sq;
+  if (adaptive) {
+    grey_sum.assign(static_cast<size_t>(width) * height, 0.0);
+    grey_sum_sq.assign(static_cast<size_t>(width) * height, 0.0);
+  }
 
   const int tile = impl_->options.tile_size_px;
   const int tiles_x = (width + tile - 1) / tile;
@@ -278,6 +284,118 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   std::vector<std::int64_t> tile_camera_rays(tile_stats.size(), 0);
   std::vector<std::int64_t> tile_truth_rays(tile_stats.size(), 0);
 
+  // The strata of a set of a pixel's samples: the first spp, and the adaptive pass's further
+  // ones, are each stratified on their own (so that either is as good as a render of that many
+  // samples). For the first set the cells come from cell_of, for the other by division.
+  struct SampleStrata {
+    int count;  // samples of the set
+    int side;   // the pixel area and the first BSDF sample on side × side cells, if square
+    bool square;
+    DivideBy by_count;
+    DivideBy by_side;
+    explicit SampleStrata(int n)
+        : count(n),
+          side(static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))))),
+          square(side * side == n),
+          by_count(n),
+          by_side(side) {}
+  };
+  const SampleStrata first_strata(spp);
+  // Samples [first_sample, first_sample + strata.count) of pixel (x, y), added to `sum` (and
+  // their grey values to the adaptive sums).
+  const auto trace_samples = [&](int x,
+                                 int y,
+                                 int first_sample,
+                                 const SampleStrata& strata,
+                                 Rgb& sum,
+                                 double& sum_grey,
+                                 double& sum_grey_sq,
+                                 PathStats& stats,
+                                 std::int64_t& camera_rays) {
+    const std::int64_t pixel = static_cast<std::int64_t>(y) * width + x;
+    const int end_sample = first_sample + strata.count;
+    const bool table = first_sample == 0;  // cell_of holds the first set's cells
+    const auto cell = [&](int k) {
+      return table ? cell_of[k] : std::array<int, 2>{k % strata.side, k / strata.side};
+    };
+    // The first vertex's light choice is stratified over the set's samples: its k-th sample
+    // takes stratum (a k + b) mod count, a permutation (a coprime to count) drawn per pixel and
+    // set, so that it does not follow the pixel-area strata. The light choice matters most:
+    // without its strata, the further samples of a metal block's top face lit by two tubes were
+    // 4 times as noisy per sample as the first ones.
+    // Likewise the first BSDF sample's direction over the side × side grid (square counts).
+    PixelSampler strata_sampler(
+        input.render.seed, camera_index, pixel, first_sample, RandomPurpose::kStratification);
+    const StratumPermutation light_strata(strata_sampler, strata.count);
+    const StratumPermutation bsdf_strata(strata_sampler, strata.count);
+    // The camera rays of a batch. Only their origins and directions are written per sample:
+    // t_near and t_far stay as Ray initialises them, as for every camera ray (GCC builds that
+    // pair on the stack with two 8-byte stores and copies it as one 16-byte word, which cannot
+    // be store-forwarded: a stall per camera ray).
+    std::array<Ray, kCameraRayBatch> batch_rays;
+    // The pixel's camera rays are traced together in batches (coherent: they share most of the
+    // traversal), then each path continues on its own. The batching depends only on the sample
+    // set, so the image does not depend on threads or tiles.
+    // The pixel's part of the samples' stream keys, hashed once per pixel.
+    const std::uint64_t pixel_key =
+        PixelStreamKey(input.render.seed, camera_index, pixel, RandomPurpose::kPathTracing);
+    for (int first = first_sample; first < end_sample; first += kCameraRayBatch) {
+      const int end = std::min(end_sample, first + kCameraRayBatch);
+      std::array<int, kCameraRayBatch> batch_sample;
+      std::array<std::optional<RayHit>, kCameraRayBatch> batch_hits;
+      int n = 0;
+      for (int s = first; s < end; ++s) {
+        PixelSampler sampler(pixel_key, s);
+        const float u = sampler.Next1D();
+        const float v = sampler.Next1D();
+        // The k-th sample of the set jitters within cell (column, row) of the side x side grid.
+        Eigen::Vector2d offset(u, v);
+        if (strata.square) {
+          const auto [column, row] = cell(s - first_sample);
+          offset = Eigen::Vector2d(strata.by_side(column + u), strata.by_side(row + v));
+        }
+        const auto ray =
+            rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
+        if (!ray) continue;
+        batch_rays[n].origin_mm = ray->origin_mm;
+        batch_rays[n].direction = ray->direction;
+        batch_sample[n] = s;
+        ++n;
+      }
+      impl_->scene.IntersectCoherent(std::span<const Ray>(batch_rays.data(), n),
+                                     std::span<std::optional<RayHit>>(batch_hits.data(), n),
+                                     /*refine_t=*/false);
+      for (int i = 0; i < n; ++i) {
+        const int s = batch_sample[i];
+        const int k = s - first_sample;
+        // The sample's stream again, past the two numbers of its pixel position.
+        PixelSampler sampler(pixel_key, s);
+        sampler.Next1D();
+        sampler.Next1D();
+        FirstVertexNumbers numbers;
+        numbers.light = Below1(strata.by_count(light_strata(k) + sampler.Next1D()));
+        const float bu = sampler.Next1D(), bv = sampler.Next1D();
+        if (strata.square) {
+          // Column and row of the cell in the side × side grid.
+          const auto [column, row] = cell(bsdf_strata(k));
+          numbers.bsdf = Eigen::Vector2f(Below1(strata.by_side(static_cast<float>(column) + bu)),
+                                         Below1(strata.by_side(static_cast<float>(row) + bv)));
+        }
+        ++camera_rays;
+        const Rgb radiance =
+            impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, numbers);
+        sum += radiance;
+        if (adaptive) {
+          const double grey = Luminance(radiance[0], radiance[1], radiance[2]);
+          sum_grey += grey;
+          sum_grey_sq += grey * grey;
+        }
+      }
+    }
+  };
+
+  // First pass: spp samples in every pixel, and the ground truth.
+  std::vector<Rgb> pixel_sum(static_cast<size_t>(width) * height, Rgb::Zero());
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
     SetFlushToZero();
     for (int t = range.begin(); t != range.end(); ++t) {
@@ -285,11 +403,6 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
       PathStats stats;
       std::int64_t camera_rays = 0;
       std::int64_t truth_rays = 0;
-      // The camera rays of a batch. Only their origins and directions are written per sample:
-      // t_near and t_far stay as Ray initialises them, as for every camera ray (GCC builds that
-      // pair on the stack with two 8-byte stores and copies it as one 16-byte word, which
-      // cannot be store-forwarded: a stall per camera ray).
-      std::array<Ray, kCameraRayBatch> batch_rays;
       const int x0 = (t % tiles_x) * tile;
       const int y0 = (t / tiles_x) * tile;
       for (int y = y0; y < std::min(y0 + tile, height); ++y) {
@@ -306,67 +419,13 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
                   input.objects[impl_->instance_object[hit->instance]].instance_id;
             }
           }
-          // The first vertex's light choice is stratified over the pixel's samples: sample s
-          // takes stratum (a s + b) mod spp, a permutation (a coprime to spp) drawn per pixel, so
-          // that it does not follow the pixel-area strata.
-          // Likewise the first BSDF sample's direction over the strata × strata grid (square spp).
-          PixelSampler strata_sampler(
-              input.render.seed, camera_index, pixel, 0, RandomPurpose::kStratification);
-          const StratumPermutation light_strata(strata_sampler, spp);
-          const StratumPermutation bsdf_strata(strata_sampler, spp);
-          // The pixel's camera rays are traced together in batches (coherent: they share most
-          // of the traversal), then each path continues on its own. The batching depends only
-          // on spp, so the image does not depend on threads or tiles.
-          // The pixel's part of the samples' stream keys, hashed once per pixel.
-          const std::uint64_t pixel_key =
-              PixelStreamKey(input.render.seed, camera_index, pixel, RandomPurpose::kPathTracing);
-          Rgb sum = Rgb::Zero();
-          for (int first = 0; first < spp; first += kCameraRayBatch) {
-            const int end = std::min(spp, first + kCameraRayBatch);
-            std::array<int, kCameraRayBatch> batch_sample;
-            std::array<std::optional<RayHit>, kCameraRayBatch> batch_hits;
-            int n = 0;
-            for (int s = first; s < end; ++s) {
-              PixelSampler sampler(pixel_key, s);
-              const float u = sampler.Next1D();
-              const float v = sampler.Next1D();
-              // Sample s jitters within stratum (column, row) of the strata x strata grid.
-              const auto [column, row] = cell_of[s];
-              const Eigen::Vector2d offset =
-                  stratified ? Eigen::Vector2d(by_strata(column + u), by_strata(row + v))
-                             : Eigen::Vector2d(u, v);
-              const auto ray =
-                  rays.RayThrough(Eigen::Vector2d(x - 0.5 + offset.x(), y - 0.5 + offset.y()));
-              if (!ray) continue;
-              batch_rays[n].origin_mm = ray->origin_mm;
-              batch_rays[n].direction = ray->direction;
-              batch_sample[n] = s;
-              ++n;
-            }
-            impl_->scene.IntersectCoherent(std::span<const Ray>(batch_rays.data(), n),
-                                           std::span<std::optional<RayHit>>(batch_hits.data(), n),
-                                           /*refine_t=*/false);
-            for (int i = 0; i < n; ++i) {
-              const int s = batch_sample[i];
-              // The sample's stream again, past the two numbers of its pixel position.
-              PixelSampler sampler(pixel_key, s);
-              sampler.Next1D();
-              sampler.Next1D();
-              FirstVertexNumbers numbers;
-              numbers.light = Below1(by_spp(light_strata(s) + sampler.Next1D()));
-              const int cell = bsdf_strata(s);
-              const float bu = sampler.Next1D(), bv = sampler.Next1D();
-              if (stratified) {
-                // Column and row of the cell in the strata × strata grid.
-                const auto [column, row] = cell_of[cell];
-                numbers.bsdf = Eigen::Vector2f(Below1(by_strata(static_cast<float>(column) + bu)),
-                                               Below1(by_strata(static_cast<float>(row) + bv)));
-              }
-              ++camera_rays;
-              sum += impl_->tracer->Radiance(batch_rays[i], batch_hits[i], sampler, stats, numbers);
-            }
+          double sum_grey = 0.0, sum_grey_sq = 0.0;
+          trace_samples(
+              x, y, 0, first_strata, pixel_sum[pixel], sum_grey, sum_grey_sq, stats, camera_rays);
+          if (adaptive) {
+            grey_sum[pixel] = sum_grey;
+            grey_sum_sq[pixel] = sum_grey_sq;
           }
-          for (int c = 0; c < 3; ++c) image.radiance_rgb[pixel * 3 + c] = by_spp(sum[c]);
         }
       }
       tile_stats[t] = stats;
@@ -374,6 +433,48 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
       tile_truth_rays[t] = truth_rays;
     }
   });
+
+  std::vector<int> pixel_samples(static_cast<size_t>(width) * height, spp);
+  if (adaptive) {
+    pixel_samples =
+        AdaptiveSampleCounts(input.render, input.sensor, width, height, grey_sum, grey_sum_sq);
+    // Second pass: the further samples, in the same tiles.
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
+      SetFlushToZero();
+      for (int t = range.begin(); t != range.end(); ++t) {
+        PathStats stats;
+        std::int64_t camera_rays = 0;
+        const int x0 = (t % tiles_x) * tile;
+        const int y0 = (t / tiles_x) * tile;
+        for (int y = y0; y < std::min(y0 + tile, height); ++y) {
+          for (int x = x0; x < std::min(x0 + tile, width); ++x) {
+            const std::int64_t pixel = static_cast<std::int64_t>(y) * width + x;
+            if (pixel_samples[pixel] <= spp) continue;
+            double unused_sum = 0.0, unused_sum_sq = 0.0;
+            trace_samples(x,
+                          y,
+                          spp,
+                          SampleStrata(pixel_samples[pixel] - spp),
+                          pixel_sum[pixel],
+                          unused_sum,
+                          unused_sum_sq,
+                          stats,
+                          camera_rays);
+          }
+        }
+        tile_stats[t].scene_rays += stats.scene_rays;
+        tile_stats[t].shadow_rays += stats.shadow_rays;
+        tile_camera_rays[t] += camera_rays;
+      }
+    });
+  }
+  for (size_t pixel = 0; pixel < pixel_sum.size(); ++pixel) {
+    const int n = pixel_samples[pixel];
+    for (int c = 0; c < 3; ++c) {
+      image.radiance_rgb[pixel * 3 + c] =
+          n == spp ? by_spp(pixel_sum[pixel][c]) : pixel_sum[pixel][c] / static_cast<float>(n);
+    }
+  }
 
   for (size_t t = 0; t < tile_stats.size(); ++t) {
     image.stats.camera_rays += tile_camera_rays[t];
@@ -387,6 +488,56 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   image.stats.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return image;
+}
+
+std::vector<int> AdaptiveSampleCounts(const scenes::RenderSettings& render,
+                                      const scenes::Sensor& sensor,
+                                      int width,
+                                      int height,
+                                      const std::vector<double>& grey_sum,
+                                      const std::vector<double>& grey_sum_sq) {
+  const int spp = render.samples_per_pixel;
+  const size_t count = static_cast<size_t>(width) * height;
+  if (grey_sum.size() != count || grey_sum_sq.size() != count)
+    throw std::invalid_argument("AdaptiveSampleCounts: sums of the wrong size");
+  // Grey levels per unit of radiance: the sensor's digital value is gain × exposure × radiance ×
+  // (2^bits − 1), stored rescaled to 8 bits (sim/sensor.h); vignetting ignored (it only darkens).
+  const double grey_per_radiance = sensor.gain * sensor.exposure * 255.0;
+  // Each pixel's per-sample variance of its grey level (grey levels²), estimated from its first
+  // samples.
+  std::vector<double> variance(count, 0.0);
+  if (spp > 1) {
+    for (size_t pixel = 0; pixel < count; ++pixel) {
+      const double mean = grey_sum[pixel] / spp;
+      variance[pixel] = std::max(0.0, (grey_sum_sq[pixel] - spp * mean * mean) / (spp - 1)) *
+                        grey_per_radiance * grey_per_radiance;
+    }
+  }
+  // The variance averaged over the 3 × 3 neighbourhood: from 16 samples of a heavy-tailed
+  // distribution one pixel's estimate is itself noisy, and a count decided by the pixel's own
+  // samples alone would favour (bias the pixel towards) the samples that made it ask.
+  // n samples bring the standard error σ / √n to the target: n = σ² / target², rounded up to a
+  // multiple of spp (each further set of spp samples is stratified as the first).
+  const double target2 = render.adaptive_noise_grey * render.adaptive_noise_grey;
+  std::vector<int> counts(count, spp);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      double sum = 0.0;
+      int n = 0;
+      for (int yy = std::max(0, y - 1); yy <= std::min(height - 1, y + 1); ++yy) {
+        for (int xx = std::max(0, x - 1); xx <= std::min(width - 1, x + 1); ++xx) {
+          sum += variance[static_cast<size_t>(yy) * width + xx];
+          ++n;
+        }
+      }
+      const double wanted = spp * std::ceil(sum / n / target2 / spp);
+      counts[static_cast<size_t>(y) * width + x] =
+          static_cast<int>(std::clamp(wanted,
+                                      static_cast<double>(spp),
+                                      static_cast<double>(render.adaptive_max_samples_per_pixel)));
+    }
+  }
+  return counts;
 }
 
 RenderedImage RenderImage(const RenderInput& input,

@@ -116,6 +116,18 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
+// Adaptive sampling (scenes::RenderSettings::adaptive_max_samples_per_pixel): each pixel's
+// number of samples in all, from the sums of its first samples_per_pixel samples' grey values
+// (linear radiance, Luminance) and of their squares, width × height, row-major: the count that
+// brings the standard error of its grey level to adaptive_noise_grey, within
+// [samples_per_pixel, adaptive_max_samples_per_pixel], the largest over its 3 × 3 neighbourhood.
+std::vector<int> AdaptiveSampleCounts(const scenes::RenderSettings& render,
+                                      const scenes::Sensor& sensor,
+                                      int width,
+                                      int height,
+                                      const std::vector<double>& grey_sum,
+                                      const std::vector<double>& grey_sum_sq);
+
 // Renderer(input).Render(camera, camera_index).
 RenderedImage RenderImage(const RenderInput& input,
                           const scenes::PinholeCamera& camera,

@@ -42,12 +42,14 @@ struct BenchRenderOptions {
   double regularise_roughness = -1.0;    // render.regularise_roughness; < 0 = as the spec says
   double indirect_clamp = -1.0;          // render.indirect_clamp; < 0 = as the spec says
   std::string straight_through_glass = "spec";  // render.straight_through_glass: spec, on, off
-  int threads = 0;                              // 0 = all cores
-  int reference_spp = 256;                      // of the noise reference; 0 = no noise measurement
-  int crop_px = 128;                            // side of the noise crop
-  int dataset_pairs = 200;                      // of the projection
-  int cores = 2;                                // of the projection
-  std::string images_dir;  // when set: left.png and the noise crops are written
+  int adaptive_max_spp = -1;          // render.adaptive_max_samples_per_pixel; < 0 = as the spec
+  double adaptive_noise_grey = -1.0;  // render.adaptive_noise_grey; <= 0 = as the spec says
+  int threads = 0;                    // 0 = all cores
+  int reference_spp = 256;            // of the noise reference; 0 = no noise measurement
+  int crop_px = 128;                  // side of the noise crop
+  int dataset_pairs = 200;            // of the projection
+  int cores = 2;                      // of the projection
+  std::string images_dir;             // when set: left.png and the noise crops are written
 };
 
 // Wall-clock and process CPU time of a piece of work.
@@ -111,6 +113,10 @@ void Run(const BenchRenderOptions& options) {
   if (options.indirect_clamp >= 0.0) scene.render.indirect_clamp = options.indirect_clamp;
   if (options.straight_through_glass != "spec")
     scene.render.straight_through_glass = options.straight_through_glass == "on";
+  if (options.adaptive_max_spp >= 0)
+    scene.render.adaptive_max_samples_per_pixel = options.adaptive_max_spp;
+  if (options.adaptive_noise_grey > 0.0)
+    scene.render.adaptive_noise_grey = options.adaptive_noise_grey;
   const scenes::ResolvedScene resolved = scenes::ResolveScene(scenes::ResolveOptions{}, scene);
   std::vector<sim::PlacedMesh> placed;
   for (const scenes::ResolvedPart& part : resolved.parts) {
@@ -122,7 +128,8 @@ void Run(const BenchRenderOptions& options) {
   const int spp = input.render.samples_per_pixel;
   std::cout << fmt::format(
       "palletlab bench render: {} frame {} ({} parts), {} × {} stereo pair, {} spp, max depth {}, "
-      "regularise roughness {}, indirect clamp {}, straight-through glass {}, {} threads\n",
+      "regularise roughness {}, indirect clamp {}, straight-through glass {}, adaptive sampling "
+      "{}, {} threads\n",
       options.spec,
       options.frame,
       resolved.parts.size(),
@@ -133,6 +140,11 @@ void Run(const BenchRenderOptions& options) {
       input.render.regularise_roughness,
       input.render.indirect_clamp,
       input.render.straight_through_glass ? "on" : "off",
+      input.render.adaptive_max_samples_per_pixel > spp
+          ? fmt::format("up to {} spp where the noise exceeds {} grey levels",
+                        input.render.adaptive_max_samples_per_pixel,
+                        input.render.adaptive_noise_grey)
+          : std::string("off"),
       threads);
 
   // The renderer: both cameras of the pair.
@@ -173,8 +185,9 @@ void Run(const BenchRenderOptions& options) {
   std::cout << fmt::format(
       "renderer:   {:.2f} s per pair (wall; {:.2f} CPU-s), {:.3g} rays per CPU-s ({:.3g} per "
       "wall-s): "
-      "{} camera + {} bounce + {} shadow rays ({:.2f} rays per sample; {} ground-truth rays not "
-      "counted)\n",
+      "{} camera + {} bounce + {} shadow rays ({:.2f} rays per sample, {:.1f} samples per pixel; "
+      "{} "
+      "ground-truth rays not counted)\n",
       render_wall_s,
       render_cpu_s,
       render_rate,
@@ -184,6 +197,8 @@ void Run(const BenchRenderOptions& options) {
       stats.shadow_rays,
       static_cast<double>(traced) /
           static_cast<double>(std::max<std::int64_t>(1, stats.camera_rays)),
+      static_cast<double>(stats.camera_rays) /
+          (2.0 * scene.rig.left.width_px * scene.rig.left.height_px),
       stats.ground_truth_rays);
   std::cout << fmt::format(
       "bare Embree: {:.3g} rays per CPU-s ({:.3g} per wall-s) for the same counts (rtcIntersect1M "
@@ -228,6 +243,7 @@ void Run(const BenchRenderOptions& options) {
   reference_input.render.samples_per_pixel = options.reference_spp;
   reference_input.render.regularise_roughness = 0.0;
   reference_input.render.indirect_clamp = 0.0;
+  reference_input.render.adaptive_max_samples_per_pixel = 0;
   const Timer reference_timer;
   const sim::RenderedImage reference = sim::Renderer(reference_input).Render(crop, 0);
   const double reference_s = reference_timer.WallSeconds();
@@ -317,6 +333,19 @@ Command AddBenchCommand(CLI::App& parent) {
           options->straight_through_glass,
           "render.straight_through_glass of the scene: on, off, or spec (as the spec says)")
       ->check(CLI::IsMember({"spec", "on", "off"}))
+      ->capture_default_str();
+  render
+      ->add_option("--adaptive-max-spp",
+                   options->adaptive_max_spp,
+                   "render.adaptive_max_samples_per_pixel of the scene (adaptive sampling up to "
+                   "this many samples per pixel; <= --spp: off); < 0 = as the spec says")
+      ->check(CLI::Range(-1, 65536))
+      ->capture_default_str();
+  render
+      ->add_option("--adaptive-noise-grey",
+                   options->adaptive_noise_grey,
+                   "render.adaptive_noise_grey of the scene (the noise, grey levels, above which a "
+                   "pixel gets more samples); <= 0 = as the spec says")
       ->capture_default_str();
   render->add_option("--threads", options->threads, "Worker threads; 0 = all cores")
       ->check(CLI::NonNegativeNumber)

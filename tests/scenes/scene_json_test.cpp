@@ -42,6 +42,8 @@ Scene RichScene() {
   scene.render.roulette_start_depth = 2;
   scene.render.straight_through_glass = false;
   scene.render.indirect_clamp = 2.5;
+  scene.render.adaptive_max_samples_per_pixel = 64;
+  scene.render.adaptive_noise_grey = 6.5;
   Material polished = *MaterialPreset("steel");
   polished.roughness = 0.05;
   polished.anisotropy = 0.5;
@@ -66,6 +68,8 @@ TEST(SceneJson, WriteThenReadIsExact) {
   EXPECT_EQ(back.render.roulette_start_depth, 2);
   EXPECT_FALSE(back.render.straight_through_glass);
   EXPECT_EQ(back.render.indirect_clamp, 2.5);
+  EXPECT_EQ(back.render.adaptive_max_samples_per_pixel, 64);
+  EXPECT_EQ(back.render.adaptive_noise_grey, 6.5);
   EXPECT_EQ(back.materials.at("polished"), scene.materials.at("polished"));
   EXPECT_EQ(back.rig.left.world_from_cam.matrix(), scene.rig.left.world_from_cam.matrix());
 }
@@ -112,6 +116,11 @@ TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
               HasSubstr("bad.json: render.roulette_start_depth must be >= 0"));
   EXPECT_THAT(ErrorOf(R"({"render": {"straight_through_glass": 1}})"),
               HasSubstr("bad.json: /render/straight_through_glass: expected"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"adaptive_max_samples_per_pixel": -1}})"),
+              HasSubstr("bad.json: render.adaptive_max_samples_per_pixel must lie in [0, 65536]"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"adaptive_noise_grey": 0}})"),
+              HasSubstr("bad.json: render.adaptive_noise_grey must be finite and positive"));
+  EXPECT_THAT(ErrorOf(R"({"render": {"adaptive_noise": 3}})"), HasSubstr("adaptive_noise"));
   EXPECT_THAT(ErrorOf(R"({"render": {"indirect_clamp": -1}})"),
               HasSubstr("bad.json: render.indirect_clamp must be finite and >= 0"));
   EXPECT_THAT(ErrorOf(R"({"render": {"indirect_clamp": "off"}})"),

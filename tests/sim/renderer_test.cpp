@@ -331,6 +331,109 @@ TEST(Renderer, IndirectClampRemovesEnergyAndRegularisationKeepsMostOfIt) {
   EXPECT_NEAR(regularised, unbiased, 0.05 * unbiased);
 }
 
+// Adaptive sampling (RenderSettings::adaptive_max_samples_per_pixel).
+std::vector<int> CountsOfOneNoisyPixel(int spp, double sigma_grey, int max_spp) {
+  scenes::RenderSettings render;
+  render.samples_per_pixel = spp;
+  render.adaptive_max_samples_per_pixel = max_spp;
+  render.adaptive_noise_grey = 2.0;
+  scenes::Sensor sensor;  // 255 grey levels per unit radiance
+  // Samples of grey 0.5 everywhere; pixel (3, 2) of a 6 × 5 image has half its samples at
+  // 0.5 ± d, a per-sample standard deviation of d (in radiance) about their mean 0.5.
+  std::vector<double> sum(30, 0.5 * spp), sum_sq(30, 0.25 * spp);
+  const double d = sigma_grey / 255.0;
+  sum_sq[2 * 6 + 3] = 0.5 * spp * ((0.5 + d) * (0.5 + d) + (0.5 - d) * (0.5 - d));
+  return AdaptiveSampleCounts(render, sensor, 6, 5, sum, sum_sq);
+}
+
+TEST(AdaptiveSampleCounts, GiveTheNoisyPixelAndItsNeighboursWholeSetsOfFurtherSamples) {
+  // An unbiased variance of 864 grey levels² (d² · 16 / 15), averaged over the 9 pixels whose
+  // neighbourhood holds the noisy one: 96, which asks for 96 / 2² = 24 samples, one and a half
+  // sets of 16: rounded up to two sets, 32 samples. The other pixels keep their 16.
+  const std::vector<int> counts = CountsOfOneNoisyPixel(16, std::sqrt(864.0 * 15.0 / 16.0), 128);
+  for (int y = 0; y < 5; ++y) {
+    for (int x = 0; x < 6; ++x) {
+      const bool near = std::abs(x - 3) <= 1 && std::abs(y - 2) <= 1;
+      EXPECT_EQ(counts[y * 6 + x], near ? 32 : 16) << x << ", " << y;
+    }
+  }
+  // σ = 96: 9830 / 9 / 2² = 273 samples, 18 sets (288), held to the cap of 128.
+  const std::vector<int> capped = CountsOfOneNoisyPixel(16, 96.0, 128);
+  const std::vector<int> uncapped = CountsOfOneNoisyPixel(16, 96.0, 1024);
+  for (int y = 0; y < 5; ++y) {
+    for (int x = 0; x < 6; ++x) {
+      const bool near = std::abs(x - 3) <= 1 && std::abs(y - 2) <= 1;
+      EXPECT_EQ(capped[y * 6 + x], near ? 128 : 16) << x << ", " << y;
+      EXPECT_EQ(uncapped[y * 6 + x], near ? 288 : 16) << x << ", " << y;
+    }
+  }
+}
+
+TEST(AdaptiveSampleCounts, RejectsSumsOfTheWrongSize) {
+  scenes::RenderSettings render;
+  EXPECT_THROW(
+      AdaptiveSampleCounts(
+          render, scenes::Sensor{}, 6, 5, std::vector<double>(29), std::vector<double>(30)),
+      std::invalid_argument);
+}
+
+// The mean absolute difference of two renders' radiance over the pixels of instance `id`.
+double MeanDifferenceOver(const RenderedImage& a, const RenderedImage& b, int id) {
+  double sum = 0.0;
+  int n = 0;
+  for (size_t k = 0; k < b.instance_id.size(); ++k) {
+    if (b.instance_id[k] != id) continue;
+    for (int c = 0; c < 3; ++c)
+      sum += std::abs(a.radiance_rgb[3 * k + c] - b.radiance_rgb[3 * k + c]);
+    n += 3;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+TEST(Renderer, AdaptiveSamplingSpendsItsSamplesOnTheMetalAndLowersItsNoise) {
+  RenderInput input = SteelBlockOnPallet(16);
+  input.render.adaptive_max_samples_per_pixel = 0;
+  const scenes::PinholeCamera camera = SmallDefaultCamera();
+  const RenderedImage plain = Renderer(input).Render(camera, 0);
+  input.render.adaptive_max_samples_per_pixel = 128;
+  input.render.adaptive_noise_grey = 10.0;
+  const Renderer adaptive_renderer(input);
+  const RenderedImage adaptive = adaptive_renderer.Render(camera, 0);
+  input.render.samples_per_pixel = 1024;
+  input.render.adaptive_max_samples_per_pixel = 0;
+  const RenderedImage reference = Renderer(input).Render(camera, 0);
+  const double plain_error = MeanDifferenceOver(plain, reference, 1);
+  const double adaptive_error = MeanDifferenceOver(adaptive, reference, 1);
+  const double pallet_change = MeanDifferenceOver(adaptive, plain, 0);
+  // The steel block (instance 1) is far noisier at 16 spp than the pallet; adaptive sampling
+  // halves its error against the reference (measured 0.034 -> 0.011) with fewer than 3 times
+  // the samples (2.2: the two blocks fill most of this small view), and the pallet, which needs
+  // none, hardly changes.
+  EXPECT_LT(adaptive_error, 0.5 * plain_error);
+  EXPECT_GT(adaptive.stats.camera_rays, plain.stats.camera_rays);
+  EXPECT_LT(adaptive.stats.camera_rays, 3 * plain.stats.camera_rays);
+  EXPECT_LT(pallet_change, 0.2 * plain_error);
+  // And the image does not depend on the number of threads.
+  RenderedImage one;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = adaptive_renderer.Render(camera, 0);
+  }
+  EXPECT_EQ(one.radiance_rgb, adaptive.radiance_rgb);
+  EXPECT_EQ(one.stats.camera_rays, adaptive.stats.camera_rays);
+}
+
+TEST(Renderer, AdaptiveSamplingIsOffAtOrBelowTheBaseSampleCount) {
+  RenderInput input = SteelBlockOnPallet(4);
+  input.render.adaptive_max_samples_per_pixel = 0;
+  const RenderedImage off = Renderer(input).Render(SmallDefaultCamera(), 0);
+  input.render.adaptive_max_samples_per_pixel = 4;
+  input.render.adaptive_noise_grey = 1e-3;
+  const RenderedImage at_base = Renderer(input).Render(SmallDefaultCamera(), 0);
+  EXPECT_EQ(off.radiance_rgb, at_base.radiance_rgb);
+  EXPECT_EQ(off.stats.camera_rays, 4 * 48 * 48);
+}
+
 TEST(PathTracerOptions, CheckNamesBadRegularisationAndClamp) {
   PathTracerOptions options;
   options.regularise_roughness = 1.5f;

@@ -256,11 +256,11 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   const int max_spp = input.render.adaptive_max_samples_per_pixel;
   const bool adaptive = max_spp > spp;
   // Stratify the pixel area on a k × k grid when spp is a square, else plain random positions.
-  const int strata = static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
-  // Column and row of each stratum index s in the strata × strata grid, so that the loops below
+  const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
+  // Column and row of each stratum index s in the side × side grid, so that the loops below
   // look them up instead of dividing twice per use.
   std::vector<std::array<int, 2>> cell_of(static_cast<size_t>(spp));
-  for (int s = 0; s < spp; ++s) cell_of[s] = {s % strata, s / strata};
+  for (int s = 0; s < spp; ++s) cell_of[s] = {s % side, s / side};
   const DivideBy by_spp(spp);
   const Eigen::Isometry3d cam_from_world = scenes::CamFromWorld(camera);
 

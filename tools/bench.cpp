@@ -255,10 +255,15 @@ void Run(const BenchRenderOptions& options) {
                                                            input.render.seed,
                                                            0);
   std::cout << fmt::format(
-      "noise:      {} spp vs {} spp ({:.1f} s) on a {} × {} crop around part 1, sensor noise off: "
+      "noise:      {} spp{} vs {} spp ({:.1f} s) on a {} × {} crop around part 1, sensor noise off: "
       "RMS {:.2f} grey levels over the crop, {:.2f} over the part's pixels; the sensor's own "
       "noise: RMS {:.2f} over the crop, {:.2f} over the part\n",
       spp,
+      input.render.adaptive_max_samples_per_pixel > spp
+          ? fmt::format(" (adaptive: {:.1f} on average)",
+                        static_cast<double>(test.stats.camera_rays) /
+                            (static_cast<double>(crop.width_px) * crop.height_px))
+          : std::string(),
       options.reference_spp,
       reference_s,
       crop.width_px,

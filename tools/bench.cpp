@@ -255,7 +255,8 @@ void Run(const BenchRenderOptions& options) {
                                                            input.render.seed,
                                                            0);
   std::cout << fmt::format(
-      "noise:      {} spp{} vs {} spp ({:.1f} s) on a {} × {} crop around part 1, sensor noise off: "
+      "noise:      {} spp{} vs {} spp ({:.1f} s) on a {} × {} crop around part 1, sensor noise "
+      "off: "
       "RMS {:.2f} grey levels over the crop, {:.2f} over the part's pixels; the sensor's own "
       "noise: RMS {:.2f} over the crop, {:.2f} over the part\n",
       spp,

@@ -32,6 +32,9 @@ void DatasetGenerationOptions::Check() const {
         "DatasetGenerationOptions::frames must be [first, end), 0 <= first <= end");
   if (samples_per_pixel < 0)
     throw std::invalid_argument("DatasetGenerationOptions::samples_per_pixel must be >= 0");
+  if (adaptive_max_samples_per_pixel > 65536)
+    throw std::invalid_argument(
+        "DatasetGenerationOptions::adaptive_max_samples_per_pixel must be <= 65536");
   ground_truth.Check();
   features.Check();
   renderer.Check();
@@ -126,11 +129,16 @@ DatasetGenerationResult GenerateDataset(const DatasetGenerationOptions& options,
   const auto start = std::chrono::steady_clock::now();
   options.Check();
   scenes::DatasetSpec spec = spec_in;
-  if (options.samples_per_pixel > 0) spec.base.render.samples_per_pixel = options.samples_per_pixel;
+  const auto override_render = [&](scenes::RenderSettings& render) {
+    if (options.samples_per_pixel > 0) render.samples_per_pixel = options.samples_per_pixel;
+    if (options.adaptive_max_samples_per_pixel >= 0)
+      render.adaptive_max_samples_per_pixel = options.adaptive_max_samples_per_pixel;
+  };
+  override_render(spec.base.render);
   const int frame_count = scenes::FrameCount(spec);
   const auto frame_scene = [&](int k) {
     scenes::Scene scene = scenes::GenerateFrame(spec, k).scene;
-    if (options.samples_per_pixel > 0) scene.render.samples_per_pixel = options.samples_per_pixel;
+    override_render(scene.render);
     return scene;
   };
 
@@ -234,6 +242,7 @@ std::ostream& operator<<(std::ostream& os, const DatasetGenerationOptions& optio
      << options.shard_count << ", resume=" << options.resume;
   if (options.frames) os << ", frames=" << options.frames->first << ":" << options.frames->second;
   return os << ", samples_per_pixel=" << options.samples_per_pixel
+            << ", adaptive_max_samples_per_pixel=" << options.adaptive_max_samples_per_pixel
             << ", generator_version=" << options.generator_version << ", " << options.ground_truth
             << ", " << options.features << "}";
 }

@@ -36,6 +36,9 @@ struct DatasetGenerationOptions {
   std::optional<std::pair<int, int>> frames;
   // Samples per pixel for every frame, overriding the spec's; 0 = as the spec says.
   int samples_per_pixel = 0;
+  // Adaptive sampling's cap (scenes::RenderSettings::adaptive_max_samples_per_pixel) for every
+  // frame, overriding the spec's; < 0 = as the spec says, 0 = off.
+  int adaptive_max_samples_per_pixel = -1;
   // DatasetInfo::generator_version.
   std::string generator_version = "palletlab";
   scenes::DatasetWriterOptions writer;

@@ -26,6 +26,7 @@ struct DatasetCommandOptions {
   std::string shard = "0/1";
   int threads = 0;
   int samples_per_pixel = 0;
+  int adaptive_max_samples_per_pixel = -1;  // < 0: as the spec or scene says
   std::string frames;
 };
 
@@ -56,6 +57,7 @@ void Run(const DatasetCommandOptions& options) {
   generation.resume = options.resume;
   generation.threads = options.threads;
   generation.samples_per_pixel = options.samples_per_pixel;
+  generation.adaptive_max_samples_per_pixel = options.adaptive_max_samples_per_pixel;
   std::tie(generation.shard_index, generation.shard_count) = ParseShard(options.shard);
   if (!options.frames.empty()) generation.frames = ParseFrameRange(options.frames);
   generation.generator_version = std::string("palletlab ") + PALLETLAB_VERSION;
@@ -124,6 +126,13 @@ Command AddDatasetCommand(CLI::App& parent) {
                   options->samples_per_pixel,
                   "Samples per pixel for every frame; 0 = as the spec says")
       ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+  app->add_option(
+         "--adaptive-max-spp",
+         options->adaptive_max_samples_per_pixel,
+         "Adaptive sampling: at most this many samples per pixel where the noise is high "
+         "(render.adaptive_max_samples_per_pixel of every frame; < 0 = as the spec says; 0 = off)")
+      ->check(CLI::Range(-1, 65536))
       ->capture_default_str();
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   return {app, [options] { Run(*options); }};

@@ -26,6 +26,7 @@ struct RenderCommandOptions {
   std::string scene_file;
   std::string out_dir;
   int samples_per_pixel = 0;
+  int adaptive_max_samples_per_pixel = -1;  // < 0: as the spec or scene says
 };
 
 // The grey image of one view with its visible features drawn in colour.
@@ -90,6 +91,7 @@ void Run(const RenderCommandOptions& options) {
   sim::DatasetGenerationOptions generation;
   generation.out_folder = out.string();
   generation.samples_per_pixel = options.samples_per_pixel;
+  generation.adaptive_max_samples_per_pixel = options.adaptive_max_samples_per_pixel;
   generation.generator_version = std::string("palletlab ") + PALLETLAB_VERSION;
   const sim::DatasetGenerationResult result = sim::GenerateDataset(generation, spec);
 
@@ -135,6 +137,13 @@ Command AddRenderCommand(CLI::App& parent) {
   app->add_option("--out", options->out_dir, "Output folder (created; must be empty)")->required();
   app->add_option("--spp", options->samples_per_pixel, "Samples per pixel; 0 = as the scene says")
       ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+  app->add_option(
+         "--adaptive-max-spp",
+         options->adaptive_max_samples_per_pixel,
+         "Adaptive sampling: at most this many samples per pixel where the noise is high "
+         "(render.adaptive_max_samples_per_pixel of the scene; < 0 = as the scene says; 0 = off)")
+      ->check(CLI::Range(-1, 65536))
       ->capture_default_str();
   return {app, [options] { Run(*options); }};
 }

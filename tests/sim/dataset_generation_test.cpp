@@ -7,6 +7,7 @@
 
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -166,6 +167,22 @@ TEST(DatasetGeneration, FramesSubsetAndBadOptions) {
   options.shard_index = 2;
   options.shard_count = 2;
   EXPECT_THROW(options.Check(), std::invalid_argument);
+  options = Options(folder.Path(), 1);
+  options.adaptive_max_samples_per_pixel = 65537;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+}
+
+TEST(DatasetGeneration, SamplingOverridesReachTheRecordedSpec) {
+  const TempFolder folder("dsgen_sampling");
+  DatasetGenerationOptions options = Options(folder.Path(), 1);
+  options.frames = std::make_pair(0, 1);
+  options.samples_per_pixel = 2;
+  options.adaptive_max_samples_per_pixel = 0;
+  GenerateDataset(options, TinySpec());
+  const nlohmann::json spec =
+      nlohmann::json::parse(scenes::DatasetReader(folder.Path()).Info().spec_json);
+  EXPECT_EQ(spec["base"]["render"]["samples_per_pixel"], 2);
+  EXPECT_EQ(spec["base"]["render"]["adaptive_max_samples_per_pixel"], 0);
 }
 
 }  // namespace

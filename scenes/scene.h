@@ -156,13 +156,15 @@ struct RenderSettings {
   // glass (caustics) is lost. Off: unbiased, but dark and speckled at 16 spp.
   bool straight_through_glass = true;
   // Adaptive sampling: after samples_per_pixel samples everywhere, a pixel whose Monte Carlo
-  // noise is high gets further sets of samples_per_pixel samples, each stratified as the first,
-  // up to adaptive_max_samples_per_pixel in all: as many as bring σ / √n to adaptive_noise_grey,
-  // σ the per-sample standard deviation of the grey level (grey levels of the sensor at its
-  // exposure and gain) estimated from the first samples and averaged (as a variance) over the
-  // pixel's 3 × 3 neighbourhood. That estimate ignores the stratification, which makes the
-  // first 16 samples' mean several times better than σ / 4 on the diffuse pallet: hence the
-  // high default target, which only the highlights and glossy reflections of metal exceed.
+  // noise is high gets further samples, a whole multiple of samples_per_pixel stratified as a set
+  // of their own (as the first are: light choice, and pixel area and first BSDF sample when their
+  // number is a square), up to adaptive_max_samples_per_pixel in all: as many as bring σ / √n to
+  // adaptive_noise_grey, σ the per-sample standard deviation of the grey level (grey levels of
+  // the sensor at its exposure and gain) estimated from the first samples and averaged (as a
+  // variance) over the pixel's 3 × 3 neighbourhood. That estimate ignores the stratification,
+  // which makes the first 16 samples' mean several times better than σ / 4 on the diffuse
+  // pallet: hence the high default target, which only the highlights and glossy reflections of
+  // metal exceed.
   // Measured with `palletlab bench render` (thesis_protocol frame 0, a metal block, 16 spp):
   // off, RMS noise 10.17 grey levels over the part and 4.44 over the crop around it, 2.05 CPU-s
   // per pair; with these defaults 3.90 and 2.32, 2.31 CPU-s (16.9 samples per pixel on

@@ -517,7 +517,7 @@ std::vector<int> AdaptiveSampleCounts(const scenes::RenderSettings& render,
   // distribution one pixel's estimate is itself noisy, and a count decided by the pixel's own
   // samples alone would favour (bias the pixel towards) the samples that made it ask.
   // n samples bring the standard error σ / √n to the target: n = σ² / target², rounded up to a
-  // multiple of spp (each further set of spp samples is stratified as the first).
+  // multiple of spp (a few count levels; the further samples are stratified as one set).
   const double target2 = render.adaptive_noise_grey * render.adaptive_noise_grey;
   std::vector<int> counts(count, spp);
   for (int y = 0; y < height; ++y) {

@@ -394,6 +394,17 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
     }
   };
 
+  // Calls visit(x, y, pixel index) for every pixel of tile t, row by row.
+  const auto for_each_pixel_of_tile = [&](int t, const auto& visit) {
+    const int x0 = (t % tiles_x) * tile;
+    const int y0 = (t / tiles_x) * tile;
+    for (int y = y0; y < std::min(y0 + tile, height); ++y) {
+      for (int x = x0; x < std::min(x0 + tile, width); ++x) {
+        visit(x, y, static_cast<std::int64_t>(y) * width + x);
+      }
+    }
+  };
+
   // First pass: spp samples in every pixel, and the ground truth.
   std::vector<Rgb> pixel_sum(static_cast<size_t>(width) * height, Rgb::Zero());
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
@@ -403,31 +414,26 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
       PathStats stats;
       std::int64_t camera_rays = 0;
       std::int64_t truth_rays = 0;
-      const int x0 = (t % tiles_x) * tile;
-      const int y0 = (t / tiles_x) * tile;
-      for (int y = y0; y < std::min(y0 + tile, height); ++y) {
-        for (int x = x0; x < std::min(x0 + tile, width); ++x) {
-          const std::int64_t pixel = static_cast<std::int64_t>(y) * width + x;
-          // Ground truth through the pixel centre.
-          if (const auto centre_ray = rays.RayThrough(Eigen::Vector2d(x, y))) {
-            ++stats.scene_rays;
-            ++truth_rays;
-            if (const auto hit = impl_->scene.Intersect(*centre_ray)) {
-              const Eigen::Vector3d point = centre_ray->origin_mm + hit->t * centre_ray->direction;
-              image.depth_mm[pixel] = static_cast<float>((cam_from_world * point).z());
-              image.instance_id[pixel] =
-                  input.objects[impl_->instance_object[hit->instance]].instance_id;
-            }
-          }
-          double sum_grey = 0.0, sum_grey_sq = 0.0;
-          trace_samples(
-              x, y, 0, first_strata, pixel_sum[pixel], sum_grey, sum_grey_sq, stats, camera_rays);
-          if (adaptive) {
-            grey_sum[pixel] = sum_grey;
-            grey_sum_sq[pixel] = sum_grey_sq;
+      for_each_pixel_of_tile(t, [&](int x, int y, std::int64_t pixel) {
+        // Ground truth through the pixel centre.
+        if (const auto centre_ray = rays.RayThrough(Eigen::Vector2d(x, y))) {
+          ++stats.scene_rays;
+          ++truth_rays;
+          if (const auto hit = impl_->scene.Intersect(*centre_ray)) {
+            const Eigen::Vector3d point = centre_ray->origin_mm + hit->t * centre_ray->direction;
+            image.depth_mm[pixel] = static_cast<float>((cam_from_world * point).z());
+            image.instance_id[pixel] =
+                input.objects[impl_->instance_object[hit->instance]].instance_id;
           }
         }
-      }
+        double sum_grey = 0.0, sum_grey_sq = 0.0;
+        trace_samples(
+            x, y, 0, first_strata, pixel_sum[pixel], sum_grey, sum_grey_sq, stats, camera_rays);
+        if (adaptive) {
+          grey_sum[pixel] = sum_grey;
+          grey_sum_sq[pixel] = sum_grey_sq;
+        }
+      });
       tile_stats[t] = stats;
       tile_camera_rays[t] = camera_rays;
       tile_truth_rays[t] = truth_rays;
@@ -438,30 +444,25 @@ RenderedImage Renderer::Render(const scenes::PinholeCamera& camera, int camera_i
   if (adaptive) {
     pixel_samples =
         AdaptiveSampleCounts(input.render, input.sensor, width, height, grey_sum, grey_sum_sq);
-    // Second pass: the further samples, in the same tiles.
+    // Second pass: the further samples, in the same tiles (their grey sums are not needed).
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const auto& range) {
       SetFlushToZero();
       for (int t = range.begin(); t != range.end(); ++t) {
         PathStats stats;
         std::int64_t camera_rays = 0;
-        const int x0 = (t % tiles_x) * tile;
-        const int y0 = (t / tiles_x) * tile;
-        for (int y = y0; y < std::min(y0 + tile, height); ++y) {
-          for (int x = x0; x < std::min(x0 + tile, width); ++x) {
-            const std::int64_t pixel = static_cast<std::int64_t>(y) * width + x;
-            if (pixel_samples[pixel] <= spp) continue;
-            double unused_sum = 0.0, unused_sum_sq = 0.0;
-            trace_samples(x,
-                          y,
-                          spp,
-                          SampleStrata(pixel_samples[pixel] - spp),
-                          pixel_sum[pixel],
-                          unused_sum,
-                          unused_sum_sq,
-                          stats,
-                          camera_rays);
-          }
-        }
+        for_each_pixel_of_tile(t, [&](int x, int y, std::int64_t pixel) {
+          if (pixel_samples[pixel] <= spp) return;
+          double unused_sum = 0.0, unused_sum_sq = 0.0;
+          trace_samples(x,
+                        y,
+                        spp,
+                        SampleStrata(pixel_samples[pixel] - spp),
+                        pixel_sum[pixel],
+                        unused_sum,
+                        unused_sum_sq,
+                        stats,
+                        camera_rays);
+        });
         tile_stats[t].scene_rays += stats.scene_rays;
         tile_stats[t].shadow_rays += stats.shadow_rays;
         tile_camera_rays[t] += camera_rays;
@@ -531,10 +532,10 @@ std::vector<int> AdaptiveSampleCounts(const scenes::RenderSettings& render,
         }
       }
       const double wanted = spp * std::ceil(sum / n / target2 / spp);
-      counts[static_cast<size_t>(y) * width + x] =
-          static_cast<int>(std::clamp(wanted,
-                                      static_cast<double>(spp),
-                                      static_cast<double>(render.adaptive_max_samples_per_pixel)));
+      counts[static_cast<size_t>(y) * width + x] = static_cast<int>(
+          std::clamp(wanted,
+                     static_cast<double>(spp),
+                     static_cast<double>(std::max(spp, render.adaptive_max_samples_per_pixel))));
     }
   }
   return counts;

@@ -120,7 +120,8 @@ class Renderer {
 // number of samples in all, from the sums of its first samples_per_pixel samples' grey values
 // (linear radiance, Luminance) and of their squares, width × height, row-major: the count that
 // brings the standard error of its grey level to adaptive_noise_grey, within
-// [samples_per_pixel, adaptive_max_samples_per_pixel], the largest over its 3 × 3 neighbourhood.
+// [samples_per_pixel, adaptive_max_samples_per_pixel] (a cap below samples_per_pixel asks for
+// nothing more), from the variance averaged over its 3 × 3 neighbourhood.
 std::vector<int> AdaptiveSampleCounts(const scenes::RenderSettings& render,
                                       const scenes::Sensor& sensor,
                                       int width,

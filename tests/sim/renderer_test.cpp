@@ -423,15 +423,26 @@ TEST(Renderer, AdaptiveSamplingSpendsItsSamplesOnTheMetalAndLowersItsNoise) {
   EXPECT_EQ(one.stats.camera_rays, adaptive.stats.camera_rays);
 }
 
-TEST(Renderer, AdaptiveSamplingIsOffAtOrBelowTheBaseSampleCount) {
+TEST(Renderer, AdaptiveSamplingChangesNothingWhereNoPixelAsksForMore) {
   RenderInput input = SteelBlockOnPallet(4);
   input.render.adaptive_max_samples_per_pixel = 0;
   const RenderedImage off = Renderer(input).Render(SmallDefaultCamera(), 0);
-  input.render.adaptive_max_samples_per_pixel = 4;
-  input.render.adaptive_noise_grey = 1e-3;
-  const RenderedImage at_base = Renderer(input).Render(SmallDefaultCamera(), 0);
-  EXPECT_EQ(off.radiance_rgb, at_base.radiance_rgb);
   EXPECT_EQ(off.stats.camera_rays, 4 * 48 * 48);
+  // On, but with a target no pixel misses: both passes run, and the image is the plain one.
+  input.render.adaptive_max_samples_per_pixel = 64;
+  input.render.adaptive_noise_grey = 1e6;
+  const RenderedImage satisfied = Renderer(input).Render(SmallDefaultCamera(), 0);
+  EXPECT_EQ(satisfied.radiance_rgb, off.radiance_rgb);
+  EXPECT_EQ(satisfied.stats.camera_rays, off.stats.camera_rays);
+  // A cap below the base count asks for nothing either (and is no error).
+  scenes::RenderSettings render = input.render;
+  render.adaptive_max_samples_per_pixel = 2;
+  render.adaptive_noise_grey = 1e-3;
+  std::vector<double> sum(30, 2.0), sum_sq(30, 4.0);
+  sum_sq[7] = 9.0;
+  for (const int n : AdaptiveSampleCounts(render, scenes::Sensor{}, 6, 5, sum, sum_sq)) {
+    EXPECT_EQ(n, 4);
+  }
 }
 
 TEST(PathTracerOptions, CheckNamesBadRegularisationAndClamp) {

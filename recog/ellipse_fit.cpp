@@ -276,6 +276,70 @@ bool AxesInRange(const EllipseOptions& options, const Ellipse2d& ellipse) {
          ellipse.semi_axes_px.x() <= options.max_semi_major_px;
 }
 
+// The point of a chain pixel that the fits use: its sub-pixel edge location when use_subpixel.
+Eigen::Vector2d ChainPoint(const EllipseOptions& options,
+                           const EdgeMap& edges,
+                           const cv::Point& pixel) {
+  Eigen::Vector2d point(pixel.x, pixel.y);
+  if (options.use_subpixel) {
+    const cv::Vec2f offset = edges.subpixel_offset.at<cv::Vec2f>(pixel);
+    point += Eigen::Vector2d(offset[0], offset[1]);
+  }
+  return point;
+}
+
+// Fits of one ellipse from different points: centres and semi-axes within 2 px (looser than
+// DetectEllipses' `same`, since a seed is only a prediction).
+bool SimilarEllipses(const Ellipse2d& a, const Ellipse2d& b) {
+  return (a.centre_px - b.centre_px).norm() <= 2.0 &&
+         (a.semi_axes_px - b.semi_axes_px).cwiseAbs().maxCoeff() <= 2.0;
+}
+
+// A window of a chain whose fit seeds the guided completion (EllipseOptions::grow_chain_windows).
+struct WindowSeed {
+  Ellipse2d fit;
+  std::vector<Eigen::Vector2d> points;
+  int chain = 0;
+};
+
+// Windows of window_lengths points, half a window apart, along every strong chain, whatever the
+// grammar and the corner cuts made of it: those that are not straight and whose fit is
+// `plausible`, one per distinct fit (SimilarEllipses), at most window_max_seeds, in chain order.
+// Why: the corner cut splits a thin ellipse at its tips (the direction turns by nearly 180°
+// within a few pixels there), and the piece on either side is too short or too flat to fit an
+// ellipse alone; a window across the tip holds the curvature of both.
+template <typename Plausible>
+std::vector<WindowSeed> ChainWindowSeeds(const EllipseOptions& options,
+                                         const std::vector<Chain>& chains,
+                                         const EdgeMap& edges,
+                                         const Plausible& plausible) {
+  std::vector<WindowSeed> seeds;
+  for (int c = 0; c < static_cast<int>(chains.size()); ++c) {
+    if (chains[c].weak) continue;
+    std::vector<Eigen::Vector2d> points;
+    for (const cv::Point& pixel : chains[c].pixels)
+      points.push_back(ChainPoint(options, edges, pixel));
+    const int n = static_cast<int>(points.size());
+    for (const int length : options.window_lengths) {
+      for (int first = 0; first + length <= n; first += std::max(1, length / 2)) {
+        std::vector<Eigen::Vector2d> window(points.begin() + first,
+                                            points.begin() + first + length);
+        if (LineDeviation(window) < options.min_line_deviation_px) continue;
+        std::optional<Ellipse2d> fit = FitByMethod(options, window);
+        if (!fit || !plausible(*fit) ||
+            std::any_of(seeds.begin(), seeds.end(), [&](const WindowSeed& seed) {
+              return SimilarEllipses(seed.fit, *fit);
+            })) {
+          continue;
+        }
+        seeds.push_back({*std::move(fit), std::move(window), c});
+        if (static_cast<int>(seeds.size()) >= options.window_max_seeds) return seeds;
+      }
+    }
+  }
+  return seeds;
+}
+
 }  // namespace
 
 void EllipseOptions::Check() const {
@@ -315,6 +379,12 @@ void EllipseOptions::Check() const {
       !(grow_inlier_px > 0.0) || !(grow_max_rms_px > 0.0)) {
     throw std::invalid_argument(
         "EllipseOptions.grow_*: band > 0, angle in (0, pi/2), iterations >= 1");
+  }
+  if (window_max_seeds < 0 || std::any_of(window_lengths.begin(),
+                                          window_lengths.end(),
+                                          [&](int length) { return length < min_points; })) {
+    throw std::invalid_argument(
+        "EllipseOptions.window_lengths must each be >= min_points and window_max_seeds >= 0");
   }
   if (!(run_inlier_px > 0.0))
     throw std::invalid_argument("EllipseOptions.run_inlier_px must be > 0");
@@ -516,15 +586,8 @@ std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& optio
       const int first = piece_first + trim, last = piece_last - trim;
       if (last - first + 1 < options.min_segment_points) continue;
       std::vector<Eigen::Vector2d> points;
-      for (int i = first; i <= last; ++i) {
-        const cv::Point& pixel = chain.pixels[i];
-        Eigen::Vector2d point(pixel.x, pixel.y);
-        if (options.use_subpixel) {
-          const cv::Vec2f offset = edges.subpixel_offset.at<cv::Vec2f>(pixel);
-          point += Eigen::Vector2d(offset[0], offset[1]);
-        }
-        points.push_back(point);
-      }
+      for (int i = first; i <= last; ++i)
+        points.push_back(ChainPoint(options, edges, chain.pixels[i]));
       const std::vector<std::pair<int, int>> parts =
           options.split_straight_ends
               ? SplitStraightEnds(
@@ -726,19 +789,32 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   }
   // Guided completion of the arcs too short to be accepted, largest first, then of the search's
   // loose groups.
-  for (Arc& arc : search_seeds) to_grow.push_back(&arc);
-  for (Arc* arc : to_grow) {
-    std::optional<Ellipse2d> grown = GrowEllipse(options, edges, *arc->ellipse, arc->points);
+  // ... and last, of the chain windows (fits the ones above already explain are not grown).
+  const auto grow = [&](const Ellipse2d& seed,
+                        const std::vector<Eigen::Vector2d>& points,
+                        std::vector<int> seed_chains) {
+    std::optional<Ellipse2d> grown = GrowEllipse(options, edges, seed, points);
     if (!grown || !accepted(*grown) || grown->arc_coverage < options.grow_min_arc_coverage ||
         std::any_of(ellipses.begin(), ellipses.end(), [&](const Ellipse2d& e) {
           return same(e, *grown);
         })) {
-      continue;
+      return;
     }
-    std::sort(arc->chains.begin(), arc->chains.end());
-    arc->chains.erase(std::unique(arc->chains.begin(), arc->chains.end()), arc->chains.end());
-    grown->chains = arc->chains;
-    ellipses.push_back(*grown);
+    std::sort(seed_chains.begin(), seed_chains.end());
+    seed_chains.erase(std::unique(seed_chains.begin(), seed_chains.end()), seed_chains.end());
+    grown->chains = std::move(seed_chains);
+    ellipses.push_back(*std::move(grown));
+  };
+  for (Arc& arc : search_seeds) to_grow.push_back(&arc);
+  for (Arc* arc : to_grow) grow(*arc->ellipse, arc->points, arc->chains);
+  if (options.grow && options.grow_chain_windows) {
+    for (const WindowSeed& seed : ChainWindowSeeds(options, chains, edges, plausible)) {
+      if (std::none_of(ellipses.begin(), ellipses.end(), [&](const Ellipse2d& e) {
+            return SimilarEllipses(e, seed.fit);
+          })) {
+        grow(seed.fit, seed.points, {seed.chain});
+      }
+    }
   }
   return ellipses;
 }

@@ -123,6 +123,17 @@ struct EllipseOptions {
   // min_arc_coverage and min_support_fraction).
   double grow_min_arc_coverage = 0.7;
   int grow_max_seeds = 100;  // loose search groups grown at most (bounds the time)
+  // Chain windows (ours, issue 6): windows of window_lengths points slid half a window at a
+  // time along every strong chain, across the grammar's and the corners' cuts, seed the guided
+  // completion as well, when their fit is plausible and no accepted ellipse explains it. The
+  // corner cut splits a thin ellipse (a tube's end seen from the side) at its tips into pieces
+  // that fit no ellipse alone, so nothing else seeds it. At most window_max_seeds distinct fits
+  // are grown per image (bounds the time). Measured with the rendered-image options: ellipse
+  // recall on the main job's 56 pairs 37.8 → 40.5 %, precision 71.6 → 72.7 %; on thesis224
+  // 37.8 → 38.7 %, 74.5 → 73.9 %; 0.4–0.7 ms more per image; recognition unchanged on both.
+  bool grow_chain_windows = true;
+  std::vector<int> window_lengths = {24, 48};
+  int window_max_seeds = 300;
   // Elliptic runs (ours, issue 6 ellipse9; FindEllipticRun): a piece whose own fit fails
   // (no ellipse, semi-axes out of range or RMS above max_rms_px) is cut to its longest run of
   // consecutive points within run_inlier_px of an ellipse fitted to a window of it, when that run

@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "recog/primitives.h"
 #include "tests/recog/drawn_images.h"
 
 namespace palletlab::recog {
@@ -234,6 +235,73 @@ TEST(SplitStraightEnds, CutsATangentLineOffAnArc) {
   EXPECT_EQ(SplitStraightEnds(line, 0.5, 10).size(), 1u);
   const std::vector<Eigen::Vector2d> arc(points.begin() + 30, points.end());
   EXPECT_EQ(SplitStraightEnds(arc, 0.5, 10).size(), 1u);
+}
+
+// The edge map of an ellipse traced exactly: skeleton pixels along the whole outline with their
+// sub-pixel offsets and the outline's normal as gradient, and one chain of the pixels between
+// the eccentric angles `from` and `to` (the rest of the outline is on the skeleton only, as a
+// low-contrast rim that forms no chain of its own).
+std::pair<EdgeMap, Chain> TracedEllipse(const cv::Size& size,
+                                        const Eigen::Vector2d& centre,
+                                        const Eigen::Vector2d& axes,
+                                        double angle,
+                                        double from,
+                                        double to) {
+  EdgeMap edges;
+  edges.skeleton = cv::Mat::zeros(size, CV_8U);
+  edges.strength = cv::Mat::zeros(size, CV_32F);
+  edges.subpixel_offset = cv::Mat::zeros(size, CV_32FC2);
+  edges.gradient = cv::Mat::zeros(size, CV_32FC2);
+  const Eigen::Vector2d u(std::cos(angle), std::sin(angle)), v(-u.y(), u.x());
+  Chain chain;
+  for (double t = -M_PI; t < M_PI; t += 0.002) {
+    const Eigen::Vector2d p = centre + axes.x() * std::cos(t) * u + axes.y() * std::sin(t) * v;
+    const Eigen::Vector2d n =
+        (std::cos(t) / axes.x() * u + std::sin(t) / axes.y() * v).normalized();
+    const cv::Point pixel(static_cast<int>(std::lround(p.x())),
+                          static_cast<int>(std::lround(p.y())));
+    const Eigen::Vector2d offset = p - Eigen::Vector2d(pixel.x, pixel.y);
+    cv::Vec2f& stored = edges.subpixel_offset.at<cv::Vec2f>(pixel);
+    if (edges.skeleton.at<std::uint8_t>(pixel) == 0 ||
+        offset.norm() < std::hypot(stored[0], stored[1])) {
+      stored = cv::Vec2f(static_cast<float>(offset.x()), static_cast<float>(offset.y()));
+    }
+    edges.skeleton.at<std::uint8_t>(pixel) = 255;
+    edges.strength.at<float>(pixel) = 20.0F;
+    edges.gradient.at<cv::Vec2f>(pixel) =
+        cv::Vec2f(static_cast<float>(20 * n.x()), static_cast<float>(20 * n.y()));
+    if (t >= from && t <= to && (chain.pixels.empty() || chain.pixels.back() != pixel)) {
+      chain.pixels.push_back(pixel);
+    }
+  }
+  chain.freeman = FreemanString(chain.pixels);
+  chain.strength_sum = 20.0 * static_cast<double>(chain.pixels.size());
+  return {edges, chain};
+}
+
+TEST(DetectEllipses, ChainWindowsFindAThinEllipseTheGrammarCutsAtItsTips) {
+  // A chain over 150° of a thin ellipse (27 × 6 px) across its tip at t = 0, the rest of the
+  // outline on the skeleton only. The corner cut splits the chain at the tip, and neither side
+  // fits an ellipse alone; a window across the tip does, and its guided completion finds the
+  // whole outline. Measured with the options for rendered images; b = 4 and 8 and other arcs
+  // behave alike (b = 8 over 2.8 rad is found either way).
+  const Eigen::Vector2d centre(60.3, 40.6);
+  const auto [edges, chain] = TracedEllipse({128, 96}, centre, {27.0, 6.0}, 0.4, -2.0, 0.6);
+  EllipseOptions on = RenderedImagePrimitiveOptions(EdgeMethod::kThesis).ellipses;
+  ASSERT_TRUE(on.grow_chain_windows);
+  EllipseOptions off = on;
+  off.grow_chain_windows = false;
+  const std::vector<Ellipse2d> without = DetectEllipses(off, {chain}, edges);
+  EXPECT_TRUE(without.empty()) << without.front();
+  const std::vector<Ellipse2d> with = DetectEllipses(on, {chain}, edges);
+  ASSERT_EQ(with.size(), 1u);
+  EXPECT_LE((with[0].centre_px - centre).norm(), 0.1) << with[0];
+  EXPECT_NEAR(with[0].semi_axes_px.x(), 27.0, 0.1) << with[0];
+  EXPECT_NEAR(with[0].semi_axes_px.y(), 6.0, 0.1) << with[0];
+  EXPECT_GE(with[0].arc_coverage, 0.9) << with[0];
+  // Windows shorter than min_points could not be fitted.
+  on.window_lengths = {8};
+  EXPECT_THROW(on.Check(), std::invalid_argument);
 }
 
 }  // namespace

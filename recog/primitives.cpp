@@ -51,15 +51,15 @@ PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
     options.chains.t2 = 300.0;
     options.chains.weak_t1 = 5.0;  // weak chains extend strong lines only
     options.chains.weak_t2 = 100.0;
-    // Noise-adaptive smoothing (EdgeOptions::sigma_per_noise_grey, issue 6 weak) stays off.
-    // 0.1 px per grey level (σ = clamp(0.1 × noise, 1.0, 1.5): σ 1.5 on thesis56's noisier
-    // renders, noise estimate about 16, σ 1.0 on run_s6's, about 2) raises the line recall in the
-    // image on run_s6 80.5 → 82.4 % (weak-contrast pieces 35 → 43 %), precision 28.6 → 30.3 %,
-    // end error 0.31 → 0.28 px, thesis56 unchanged; but recognition (single-limb hypotheses off)
-    // run_s6 45/5/6 → 46/6/4, run_final 48/2/6 → 45/4/8 (correct/incorrect/none), thesis56
-    // unchanged 32/3/21. Not yet measured with single-limb hypotheses on.
-    // LineFitOptions::weak_min_length_px stays off: 20 px raises the line recall on run_final
-    // (see the header) but costs recognition one instance (44/3/9 → 43/3/10).
+    // Noise-adaptive smoothing (EdgeOptions::sigma_per_noise_grey): σ = clamp(0.4 × noise, 0.8,
+    // 1.5). The renders with adaptive sampling (issue 5) measure about 2 grey levels of noise
+    // (EstimateNoiseGrey: the sensor's, on the pallet) and get σ 0.8; renders as noisy as the
+    // 16-spp ones before it (about 16) keep the 1.5 they were tuned with. See the header for the
+    // figures.
+    options.edges.sigma_per_noise_grey = 0.3;
+    options.edges.min_sigma_px = 0.8;
+    // Long straight weak lines kept alone (see the header).
+    options.lines.weak_min_length_px = 20.0;
   } else {
     options.edges.canny_low_threshold = 4.0;
     options.edges.canny_high_threshold = 8.0;

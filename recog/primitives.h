@@ -51,8 +51,23 @@ struct ImagePrimitives {
 // ellipse recall 28.8 → 30.6 % (counted circles, thin ones excluded), precision 70.8 → 70.4 %.
 // Long straight weak lines kept alone (LineFitOptions::weak_min_length_px 20, issue 6 prim7): on
 // run_final line recall 61.1 → 62.8 % (weak-contrast pieces 35 → 44 %), precision 28.3 → 28.0 %,
-// but recognition 44/3/9 → 43/3/10 correct/incorrect/none, so it is off here (primitives
-// --weak-min-length-px turns it on).
+// but recognition 44/3/9 → 43/3/10 correct/incorrect/none, so it was off. On the cleaner renders
+// of adaptive sampling it is on, with noise-adaptive smoothing (σ 0.8 on them, 1.5 on renders as
+// noisy as before; the sweep below was run with σ fixed).
+// Re-tuned on the adaptive-sampling renders (issue 6, session 13), with chain windows on; lines
+// recall (in the image), ellipses recall / precision, recognition correct/incorrect/none:
+//   main job (56)     σ 1.5, weak off: 61.9 (76.8) %, 40.5 / 72.7 %, 51/0/5
+//                     σ 1.5, weak on:  63.9 (79.4) %, 40.5 / 72.7 %, 51/0/5
+//                     σ 0.8, weak on:  66.3 (81.3) %, 41.4 / 74.0 %, 51/1/4
+//   thesis224         σ 1.5, weak off: 66.0 (81.8) %, 38.7 / 73.9 %, 204/3/17
+//                     σ 1.5, weak on:  67.9 (84.0) %, 38.7 / 73.9 %, 205/3/16
+//                     σ 0.8, weak on:  70.2 (86.5) %, 41.2 / 71.5 %, 208/5/12
+//   random_pallet (20 frames, 148 parts)
+//                     σ 1.5, weak off: 62.5 (78.6) %, 34.8 / 78.0 %, 93/7/50
+//                     σ 1.5, weak on:  65.5 (82.0) %, 34.8 / 78.0 %, 95/8/48
+//                     σ 0.8, weak on:  68.2 (85.0) %, 36.0 / 72.9 %, 98/3/47
+// σ 1.2 and 1.0 lie between for the lines; over the three sets their recognition gave 356 and
+// 352 correct with 12 and 8 incorrect, against 357 and 9 for σ 0.8 and 351 and 11 for σ 1.5.
 // Elliptic runs (EllipseOptions::split_elliptic_runs, issue 6 ellipse9), on by default: a piece
 // whose fit fails is cut to its longest run that fits (a spool's flange rim running into the
 // shadow below it). run_final ellipse recall 30.6 → 33.3 %, precision 70.4 → 69.8 %; thesis56

@@ -664,9 +664,9 @@ Command AddPrimitivesCommand(CLI::App& parent) {
   app->add_option("--sigma-per-noise-grey",
                   options->sigma_per_noise_grey,
                   "Ours: noise-adaptive smoothing, sigma = clamp(K x the image's noise, "
-                  "min_sigma_px, sigma_px) (recog::EdgeOptions::sigma_per_noise_grey; 0 off, "
-                  "0.1 measured; only with --preset render, whose sigma_px is 1.5: the thesis "
-                  "preset's 1.0 equals min_sigma_px); default: the preset's (off)")
+                  "min_sigma_px, sigma_px) (recog::EdgeOptions::sigma_per_noise_grey; 0 off: "
+                  "sigma = sigma_px); default: the preset's (render: 0.3, sigma from 0.8 to 1.5; "
+                  "thesis: off, and its min_sigma_px equals its sigma_px, 1.0)")
       ->check(CLI::NonNegativeNumber);
   return {app, [options] { Run(*options); }};
 }

@@ -213,9 +213,10 @@ double LengthAlong(const std::vector<LineSegment2d>& segments,
 
 TEST(FitLines, NoiseAdaptiveSmoothingKeepsBothEdgesOfANarrowGapOnACleanImage) {
   // A dark gap 3 px wide and 40 grey levels deep (or 4 px and 30) across a face, 64 px long,
-  // under noise of s.d. 2: with the rendered-image preset (fixed σ 1.5) the two edges blur
-  // into each other and no line lies within 0.5 px of either; the noise-adaptive σ (1.0 here)
-  // finds both (the 4 px gap: its upper edge, which the fixed σ misses).
+  // under noise of s.d. 2: with the rendered-image preset's σ fixed at its sigma_px (1.5) the
+  // two edges blur into each other and no line lies within 0.5 px of either; the preset's
+  // noise-adaptive σ (min_sigma_px, 0.8, at this noise) finds both (the 4 px gap: its upper
+  // edge at least, which the fixed σ misses).
   for (const auto& [width_px, depth_grey, both] :
        std::vector<std::tuple<double, double, bool>>{{3.0, 40.0, true}, {4.0, 30.0, false}}) {
     DrawnImage drawn(96, 96, 110);
@@ -224,10 +225,12 @@ TEST(FitLines, NoiseAdaptiveSmoothingKeepsBothEdgesOfANarrowGapOnACleanImage) {
     const cv::Mat image = drawn.Finish(0.7, 2.0, 7);
     const Eigen::Vector2d u = (b - a).normalized();
     PrimitiveOptions options = RenderedImagePrimitiveOptions(EdgeMethod::kThesis);
+    const double per_noise_grey = options.edges.sigma_per_noise_grey;
+    ASSERT_GT(per_noise_grey, 0.0);
     for (const bool adaptive : {false, true}) {
-      options.edges.sigma_per_noise_grey = adaptive ? 0.1 : 0.0;
+      options.edges.sigma_per_noise_grey = adaptive ? per_noise_grey : 0.0;
       const EdgeMap edges = DetectEdges(options.edges, image);
-      EXPECT_NEAR(edges.sigma_px, adaptive ? 1.0 : 1.5, 1e-12);
+      EXPECT_NEAR(edges.sigma_px, adaptive ? 0.8 : 1.5, 1e-12);
       const std::vector<LineSegment2d> segments =
           FitLines(options.lines, ExtractChains(options.chains, edges), edges);
       const double upper = LengthAlong(segments, a, u, 0.5);

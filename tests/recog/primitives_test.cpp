@@ -42,7 +42,8 @@ TEST(DetectPrimitives, FindsTheSquareAndTheDiscOfADrawnImage) {
 
 // An edge of a drawn image whose right half has a contrast below the chain threshold T1 of the
 // render preset: hysteresis keeps that half as the continuation of the strong left half, while a
-// rectangle of the same weak contrast on its own gives no line.
+// rectangle of the same weak contrast on its own gives no line unless long straight weak lines
+// are kept alone (LineFitOptions::weak_min_length_px).
 cv::Mat HalfWeakEdgeImage(double weak_contrast) {
   testing::DrawnImage drawn(240, 220, 100);
   // Below y = 60.3: grey 160 left of x = 110.4 (contrast 60), 100 + weak_contrast right of it.
@@ -93,6 +94,16 @@ TEST(FitLines, HysteresisExtendsAStrongLineIntoItsWeakHalfOnly) {
   const auto fit = [&] {
     return FitLines(options.lines, ExtractChains(options.chains, edges), edges);
   };
+  // The preset keeps long straight weak lines alone too (weak_min_length_px): the weak
+  // rectangle's four edges, 40 and 140 px long.
+  ASSERT_GT(options.lines.weak_min_length_px, 0.0);
+  int rectangle_lines = 0;
+  for (const LineSegment2d& s : fit()) {
+    rectangle_lines += std::min(s.start_px.y(), s.end_px.y()) > 150.0 && s.LengthPx() > 30.0;
+  }
+  EXPECT_EQ(rectangle_lines, 4);
+  // Hysteresis alone keeps weak chains only where they extend a strong line.
+  options.lines.weak_min_length_px = -1.0;
   const std::vector<LineSegment2d> lines = fit();
   const Eigen::Vector2d with = TopEdgeExtent(lines);
   EXPECT_LT(with[0], 24.0);

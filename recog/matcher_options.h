@@ -231,6 +231,15 @@ struct MatcherOptions {
   // 47/0/9 and its 64-spp render 50/2/4 unchanged; 224-pair thesis_protocol 199/5/21 → 199/3/22
   // (the three floating pins gone). 0.5 gives the same, 2 keeps one of them.
   double max_silhouette_only_float_r = 1.0;
+  // The floating check above applies to a part with no circle matched and at least this
+  // fraction of its support from silhouette lines (not only silhouette_only_fraction): a
+  // stepped pin or pin laid on a spool's axle, held up by nothing, also matches a few short
+  // edges off its limbs (the flanges' rims, seen as lines), 67–92 % of its support on limbs.
+  // Measured on the adaptive-sampling renders (correct/incorrect/none): 0.8 (the former rule)
+  // 51/1/4, 208/5/12, 95/5/49 on the default dataset, the 224-pair thesis_protocol and the
+  // 20-frame random_pallet; 0.6, 0.5 and 0.3 all 51/1/4, 208/4/13, 95/5/49 (a stepped pin
+  // 11 mm above the table on a spool's axle gone, no right part lost).
+  double floating_limb_fraction = 0.5;
 
   // Not in the thesis: reject a hypothesis that won a conflict against one of another model on
   // the last tie-break of eq. 84 (alike supports, table scores and fits; the whole visible

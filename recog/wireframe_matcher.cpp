@@ -117,10 +117,12 @@ bool SunkIntoTable(const MatcherOptions& options, const Candidate& c) {
          *c.match.lowest_height_mm < -options.final_table_below_factor * options.scale_mm;
 }
 
-// MatcherOptions::max_silhouette_only_float_r: whether an accepted part seen by its silhouette
-// lines alone lies higher above the table than one resting on it (before the table snap).
+// MatcherOptions::max_silhouette_only_float_r: whether an accepted part seen mostly by its
+// silhouette lines (floating_limb_fraction) lies higher above the table than one resting on it
+// (before the table snap).
 bool FloatsOnSilhouettes(const MatcherOptions& options, const Candidate& c) {
-  return options.max_silhouette_only_float_r > 0.0 && SilhouetteOnly(options, c.match) &&
+  return options.max_silhouette_only_float_r > 0.0 && c.match.matched_circles == 0 &&
+         c.match.limb_support_mm >= options.floating_limb_fraction * c.match.support_mm &&
          c.match.lowest_height_mm &&
          *c.match.lowest_height_mm > options.max_silhouette_only_float_r * options.scale_mm;
 }

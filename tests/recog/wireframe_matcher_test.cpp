@@ -407,6 +407,8 @@ TEST(MatcherOptions, CheckNamesTheBadField) {
               HasSubstr("MatcherOptions.min_distinctive_observed_r"));
   EXPECT_THAT(message({.max_silhouette_only_float_r = -1.0}),
               HasSubstr("MatcherOptions.max_silhouette_only_float_r"));
+  EXPECT_THAT(message({.floating_limb_fraction = 0.0}),
+              HasSubstr("MatcherOptions.floating_limb_fraction"));
   EXPECT_THAT(message({.final_table_below_factor = -1.0}),
               HasSubstr("MatcherOptions.final_table_below_factor"));
   EXPECT_THAT(message({.min_distinctive_evidence_fraction = 1.5}),
@@ -600,6 +602,46 @@ TEST(Silhouettes, ARodSeenByItsOutlineMustRestOnTheTable) {
   unchecked.max_silhouette_only_float_r = 0.0;
   const MatcherResult floating = WireframeMatcher(unchecked, models).Match(raised, table);
   ASSERT_EQ(floating.parts.size(), 1u) << floating.stats;  // the case the check is for
+  const MatcherResult checked = WireframeMatcher(options, models).Match(raised, table);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_EQ(checked.stats.rejected_floating, 1) << checked.stats;
+}
+
+// The same rod with a chord of each end circle observed (its limbs 78 % of its support): a rod
+// held up by nothing is rejected too (MatcherOptions::floating_limb_fraction), where the former
+// rule, which checked only parts with 80 % of their support on limbs, kept it. A stepped pin
+// laid on a spool's axle, with the flanges' rims seen as short lines, is such a case.
+TEST(Silhouettes, ARodSeenMostlyByItsOutlineMustRestOnTheTable) {
+  const std::vector<MatcherModel> models = {Rod("short_rod", 1, 30.0)};
+  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
+  const TablePlane table = TableInCamera(cam_from_world);
+  const auto observed_at = [&](double axis_height_mm) {
+    Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
+    world_from_part.linear() =
+        Eigen::AngleAxisd(0.5 * std::numbers::pi, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    world_from_part.translation() = Eigen::Vector3d(-15.0, 10.0, axis_height_mm);
+    const Eigen::Isometry3d cam_from_part = cam_from_world * world_from_part;
+    ObservedWireframe observed = RodOutline(models[0], cam_from_part);
+    for (const double z : {0.0, 30.0}) {  // a chord of each end circle, as in the test above
+      const int first = static_cast<int>(observed.vertices_mm.size());
+      observed.vertices_mm.push_back(cam_from_part * Eigen::Vector3d(6.0, 0.0, z));
+      observed.vertices_mm.push_back(cam_from_part * Eigen::Vector3d(0.0, 6.0, z));
+      observed.edges.push_back({first, first + 1});
+    }
+    return observed;
+  };
+  const MatcherOptions options = OutlineOnly(MatcherOptions{}.min_silhouette_coverage);
+
+  const MatcherResult on_table = WireframeMatcher(options, models).Match(observed_at(6.0), table);
+  ASSERT_EQ(on_table.parts.size(), 1u) << on_table.stats;
+  EXPECT_EQ(on_table.stats.rejected_floating, 0) << on_table.stats;
+
+  const ObservedWireframe raised = observed_at(14.0);
+  MatcherOptions former = options;
+  former.floating_limb_fraction = former.silhouette_only_fraction;
+  const MatcherResult kept = WireframeMatcher(former, models).Match(raised, table);
+  ASSERT_EQ(kept.parts.size(), 1u) << kept.stats;  // the case the check is for
+  EXPECT_EQ(kept.stats.rejected_floating, 0) << kept.stats;
   const MatcherResult checked = WireframeMatcher(options, models).Match(raised, table);
   EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
   EXPECT_EQ(checked.stats.rejected_floating, 1) << checked.stats;

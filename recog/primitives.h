@@ -68,6 +68,9 @@ struct ImagePrimitives {
 //                     σ 0.8, weak on:  68.2 (85.0) %, 36.0 / 72.9 %, 98/3/47
 // σ 1.2 and 1.0 lie between for the lines; over the three sets their recognition gave 356 and
 // 352 correct with 12 and 8 incorrect, against 357 and 9 for σ 0.8 and 351 and 11 for σ 1.5.
+// With the noise-adaptive σ as set here, the first two sets are as with σ 0.8 (noise estimate
+// 1.98 on every image); random_pallet's estimates of 2.2–2.7 give σ 0.80–0.82 and 68.1 (84.9) %,
+// 35.6 / 72.9 %, 95/5/49: recognition moves by a few parts on such small changes.
 // Elliptic runs (EllipseOptions::split_elliptic_runs, issue 6 ellipse9), on by default: a piece
 // whose fit fails is cut to its longest run that fits (a spool's flange rim running into the
 // shadow below it). run_final ellipse recall 30.6 → 33.3 %, precision 70.4 → 69.8 %; thesis56

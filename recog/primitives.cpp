@@ -51,11 +51,11 @@ PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
     options.chains.t2 = 300.0;
     options.chains.weak_t1 = 5.0;  // weak chains extend strong lines only
     options.chains.weak_t2 = 100.0;
-    // Noise-adaptive smoothing (EdgeOptions::sigma_per_noise_grey): σ = clamp(0.4 × noise, 0.8,
-    // 1.5). The renders with adaptive sampling (issue 5) measure about 2 grey levels of noise
-    // (EstimateNoiseGrey: the sensor's, on the pallet) and get σ 0.8; renders as noisy as the
-    // 16-spp ones before it (about 16) keep the 1.5 they were tuned with. See the header for the
-    // figures.
+    // Noise-adaptive smoothing (EdgeOptions::sigma_per_noise_grey): σ = clamp(0.3 × noise, 0.8,
+    // 1.5), so σ 0.8 up to a noise of 2.7 grey levels and 1.5 from 5. The renders with adaptive
+    // sampling (issue 5) measure 1.98 (EstimateNoiseGrey: the sensor's noise, on the pallet;
+    // 2.2–2.7 on random_pallet) and get σ 0.8–0.82; renders as noisy as the 16-spp ones before
+    // it (about 16) keep the 1.5 they were tuned with. See the header for the figures.
     options.edges.sigma_per_noise_grey = 0.3;
     options.edges.min_sigma_px = 0.8;
     // Long straight weak lines kept alone (see the header).

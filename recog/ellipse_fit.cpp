@@ -305,9 +305,9 @@ struct WindowSeed {
 // Windows of window_lengths points, half a window apart, along every strong chain, whatever the
 // grammar and the corner cuts made of it: those that are not straight and whose fit is
 // `plausible`, one per distinct fit (SimilarEllipses), at most window_max_seeds, in chain order.
-// Why: the corner cut splits a thin ellipse at its tips (the direction turns by nearly 180°
-// within a few pixels there), and the piece on either side is too short or too flat to fit an
-// ellipse alone; a window across the tip holds the curvature of both.
+// Why: near the tips of a thin ellipse the direction turns by nearly 180° within a few pixels,
+// and the direction grammar and the corner cut break the chain there into pieces too short or
+// too flat to fit an ellipse alone; a window across a tip holds the curvature of both sides.
 template <typename Plausible>
 std::vector<WindowSeed> ChainWindowSeeds(const EllipseOptions& options,
                                          const std::vector<Chain>& chains,

@@ -126,10 +126,10 @@ struct EllipseOptions {
   // Chain windows (ours, issue 6): windows of window_lengths points slid half a window at a
   // time along every strong chain, across the grammar's and the corners' cuts, seed the guided
   // completion as well, when their fit is plausible and no accepted ellipse explains it. The
-  // corner cut splits a thin ellipse (a tube's end seen from the side) at its tips into pieces
-  // that fit no ellipse alone, so nothing else seeds it. At most window_max_seeds distinct fits
-  // are grown per image (bounds the time). Measured with the rendered-image options: ellipse
-  // recall on the main job's 56 pairs 37.8 → 40.5 %, precision 71.6 → 72.7 %; on thesis224
+  // grammar and the corner cut break a thin ellipse (a tube's end seen from the side) near its
+  // tips into pieces that fit no ellipse alone, so nothing else seeds it. At most window_max_seeds
+  // distinct fits are grown per image (bounds the time). Measured with the rendered-image options:
+  // ellipse recall on the main job's 56 pairs 37.8 → 40.5 %, precision 71.6 → 72.7 %; on thesis224
   // 37.8 → 38.7 %, 74.5 → 73.9 %; 0.4–0.7 ms more per image; recognition unchanged on both.
   bool grow_chain_windows = true;
   std::vector<int> window_lengths = {24, 48};

@@ -279,12 +279,13 @@ std::pair<EdgeMap, Chain> TracedEllipse(const cv::Size& size,
   return {edges, chain};
 }
 
-TEST(DetectEllipses, ChainWindowsFindAThinEllipseTheGrammarCutsAtItsTips) {
+TEST(DetectEllipses, ChainWindowsFindAThinEllipseTheGrammarBreaksUp) {
   // A chain over 150° of a thin ellipse (27 × 6 px) across its tip at t = 0, the rest of the
-  // outline on the skeleton only. The corner cut splits the chain at the tip, and neither side
-  // fits an ellipse alone; a window across the tip does, and its guided completion finds the
-  // whole outline. Measured with the options for rendered images; b = 4 and 8 and other arcs
-  // behave alike (b = 8 over 2.8 rad is found either way).
+  // outline on the skeleton only. The direction grammar breaks this chain of 59 pixels into 34
+  // pieces (its codes step back and forth where the outline turns fast), the longest of 6
+  // points, so no piece seeds anything; a window across the tip does, and its guided completion
+  // finds the whole outline. Measured with the options for rendered images; b = 4 and 8 and
+  // other arcs behave alike (b = 8 over 2.8 rad is found either way).
   const Eigen::Vector2d centre(60.3, 40.6);
   const auto [edges, chain] = TracedEllipse({128, 96}, centre, {27.0, 6.0}, 0.4, -2.0, 0.6);
   EllipseOptions on = RenderedImagePrimitiveOptions(EdgeMethod::kThesis).ellipses;

@@ -288,12 +288,15 @@ Eigen::Vector2d ChainPoint(const EllipseOptions& options,
   return point;
 }
 
-// Fits of one ellipse from different points: centres and semi-axes within 2 px (looser than
-// DetectEllipses' `same`, since a seed is only a prediction).
-bool SimilarEllipses(const Ellipse2d& a, const Ellipse2d& b) {
-  return (a.centre_px - b.centre_px).norm() <= 2.0 &&
-         (a.semi_axes_px - b.semi_axes_px).cwiseAbs().maxCoeff() <= 2.0;
+// Whether two ellipses' centres and both semi-axes agree within tolerance_px.
+bool SimilarEllipses(const Ellipse2d& a, const Ellipse2d& b, double tolerance_px) {
+  return (a.centre_px - b.centre_px).norm() <= tolerance_px &&
+         (a.semi_axes_px - b.semi_axes_px).cwiseAbs().maxCoeff() <= tolerance_px;
 }
+
+// Seeds are predictions: two whose ellipses agree within this are one (DetectEllipses' results
+// must agree within 1 px to be one, so that concentric ellipses a few pixels apart stay apart).
+constexpr double kSeedTolerancePx = 2.0;
 
 // A window of a chain whose fit seeds the guided completion (EllipseOptions::grow_chain_windows).
 struct WindowSeed {
@@ -304,7 +307,7 @@ struct WindowSeed {
 
 // Windows of window_lengths points, half a window apart, along every strong chain, whatever the
 // grammar and the corner cuts made of it: those that are not straight and whose fit is
-// `plausible`, one per distinct fit (SimilarEllipses), at most window_max_seeds, in chain order.
+// `plausible`, one per distinct fit (kSeedTolerancePx), at most window_max_seeds, in chain order.
 // Why: near the tips of a thin ellipse the direction turns by nearly 180° within a few pixels,
 // and the direction grammar and the corner cut break the chain there into pieces too short or
 // too flat to fit an ellipse alone; a window across a tip holds the curvature of both sides.
@@ -328,7 +331,7 @@ std::vector<WindowSeed> ChainWindowSeeds(const EllipseOptions& options,
         std::optional<Ellipse2d> fit = FitByMethod(options, window);
         if (!fit || !plausible(*fit) ||
             std::any_of(seeds.begin(), seeds.end(), [&](const WindowSeed& seed) {
-              return SimilarEllipses(seed.fit, *fit);
+              return SimilarEllipses(seed.fit, *fit, kSeedTolerancePx);
             })) {
           continue;
         }
@@ -771,8 +774,7 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   // Two ellipses are the same when centres and both semi-axes agree within a pixel (concentric
   // ellipses a few pixels apart stay apart).
   const auto same = [](const Ellipse2d& a, const Ellipse2d& b) {
-    return (a.centre_px - b.centre_px).norm() <= 1.0 &&
-           (a.semi_axes_px - b.semi_axes_px).cwiseAbs().maxCoeff() <= 1.0;
+    return SimilarEllipses(a, b, 1.0);
   };
   std::vector<Ellipse2d> ellipses;
   std::vector<Arc*> to_grow;
@@ -810,7 +812,7 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
   if (options.grow && options.grow_chain_windows) {
     for (const WindowSeed& seed : ChainWindowSeeds(options, chains, edges, plausible)) {
       if (std::none_of(ellipses.begin(), ellipses.end(), [&](const Ellipse2d& e) {
-            return SimilarEllipses(e, seed.fit);
+            return SimilarEllipses(e, seed.fit, kSeedTolerancePx);
           })) {
         grow(seed.fit, seed.points, {seed.chain});
       }

@@ -238,7 +238,8 @@ struct MatcherOptions {
   // Measured on the adaptive-sampling renders (correct/incorrect/none): 0.8 (the former rule)
   // 51/1/4, 208/5/12, 95/5/49 on the default dataset, the 224-pair thesis_protocol and the
   // 20-frame random_pallet; 0.6, 0.5 and 0.3 all 51/1/4, 208/4/13, 95/5/49 (a stepped pin
-  // 11 mm above the table on a spool's axle gone, no right part lost).
+  // 11 mm above the table on a spool's axle gone, no right part lost; measured with a temporary
+  // build, as `palletlab recognize` does not expose this option).
   double floating_limb_fraction = 0.5;
 
   // Not in the thesis: reject a hypothesis that won a conflict against one of another model on

@@ -71,6 +71,10 @@ struct ImagePrimitives {
 // With the noise-adaptive σ as set here, the first two sets are as with σ 0.8 (noise estimate
 // 1.98 on every image); random_pallet's estimates of 2.2–2.7 give σ 0.80–0.82 and 68.1 (84.9) %,
 // 35.6 / 72.9 %, 95/5/49: recognition moves by a few parts on such small changes.
+// Reproducing: the 2-D columns with `palletlab primitives --dataset D` (σ 1.5:
+// --sigma-per-noise-grey 0; weak off: --weak-min-length-px -1). The recognition columns and
+// σ 1.2 / 1.0 were measured with a temporary build, since `palletlab recognize` takes no 2-D
+// options.
 // Elliptic runs (EllipseOptions::split_elliptic_runs, issue 6 ellipse9), on by default: a piece
 // whose fit fails is cut to its longest run that fits (a spool's flange rim running into the
 // shadow below it). run_final ellipse recall 30.6 → 33.3 %, precision 70.4 → 69.8 %; thesis56

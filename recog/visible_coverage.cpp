@@ -28,32 +28,42 @@ constexpr double kLimbLiftMm = 0.5;
 // face (the bins are conservative: each face goes to every cell its projected bounding box,
 // slightly enlarged, touches), at a small fraction of the cost when the mesh has many faces
 // (the ray tests were nearly all of the coverage's time, itself most of the removal's).
+//
+// Written by hand rather than with Embree: recog may not use the renderer's ray tracer (DESIGN
+// §1, the recogniser runs on real images without sim's dependencies), and every ray here starts
+// at one point, which a general ray tracer cannot exploit. With the origin fixed, the parts of
+// the Möller–Trumbore test that depend only on the origin and the face are computed once per
+// face (OccluderFace), and each ray costs three dot products and a division per face, not two
+// cross products and three dot products (the test was a quarter of `palletlab recognize`).
 class Occluders {
  public:
   Occluders(const MatcherModel& model, const Eigen::Vector3d& camera_in_part)
       : camera_(camera_in_part) {
+    std::vector<cad::Triangle3d> triangles;  // the kept faces' corners, for the binning
+    triangles.reserve(model.mesh.triangles.size());
     faces_.reserve(model.mesh.triangles.size());
     for (const Eigen::Vector3i& triangle : model.mesh.triangles) {
       const cad::Triangle3d face = {model.mesh.vertices_mm[triangle[0]],
                                     model.mesh.vertices_mm[triangle[1]],
                                     model.mesh.vertices_mm[triangle[2]]};
-      const Eigen::Vector3d normal = (face[1] - face[0]).cross(face[2] - face[0]);
-      if (model.mesh_closed_outward && normal.dot(camera_in_part - face[0]) < 0.0) continue;
-      faces_.push_back(face);
+      const OccluderFace occluder = OccluderFace::Seen(face, camera_in_part);
+      // occluder.numerator is (e1 × e2)·s, the outward normal (unnormalised) times the
+      // vector to the camera.
+      if (model.mesh_closed_outward && occluder.numerator < 0.0) continue;
+      faces_.push_back(occluder);
+      triangles.push_back(face);
     }
-    Bin();
+    Bin(triangles);
   }
 
   bool Hidden(const Eigen::Vector3d& point_in_part) const {
     const Eigen::Vector3d ray = point_in_part - camera_;
     const double distance = ray.norm();
     if (distance <= kSurfaceMarginMm) return false;
-    const Eigen::Vector3d direction = ray / distance;
-    const double t_max = distance - kSurfaceMarginMm;
-    const auto hits = [&](const cad::Triangle3d& face) {
-      const std::optional<double> t = cad::RayTriangleHit(camera_, direction, face);
-      return t && *t < t_max;
-    };
+    // Hits are found as fractions of `ray`; those within kSurfaceMarginMm of the point do not
+    // hide it.
+    const double max_fraction = 1.0 - kSurfaceMarginMm / distance;
+    const auto hits = [&](const OccluderFace& face) { return face.Hit(ray, max_fraction); };
     if (cells_ == 0) return std::any_of(faces_.begin(), faces_.end(), hits);
     // Every face lies in front of the camera: a ray going the other way meets none.
     const double depth = ray.dot(axis_);
@@ -72,6 +82,42 @@ class Occluders {
   // Fewer faces than this are tested one by one (binning would cost more than it saves).
   static constexpr size_t kMinFacesToBin = 32;
 
+  // One face's Möller–Trumbore test for rays from a fixed origin O. With e1 = v1 − v0,
+  // e2 = v2 − v0, s = O − v0 and a ray d, the test's quantities are det = d·(e2 × e1),
+  // u·det = d·(e2 × s), v·det = d·(s × e1) and t·det = e2·(s × e1): three vectors and a number
+  // that do not depend on d. Its verdicts are cad::RayTriangleHit's, tolerances included.
+  struct OccluderFace {
+    Eigen::Vector3d det_axis;  // e2 × e1
+    Eigen::Vector3d u_axis;    // e2 × s
+    Eigen::Vector3d v_axis;    // s × e1
+    double numerator = 0.0;    // e2·(s × e1), the distance to the face's plane times det / |d|
+
+    static OccluderFace Seen(const cad::Triangle3d& face, const Eigen::Vector3d& origin) {
+      const Eigen::Vector3d e1 = face[1] - face[0];
+      const Eigen::Vector3d e2 = face[2] - face[0];
+      const Eigen::Vector3d s = origin - face[0];
+      OccluderFace seen;
+      seen.det_axis = e2.cross(e1);
+      seen.u_axis = e2.cross(s);
+      seen.v_axis = s.cross(e1);
+      seen.numerator = e2.dot(seen.v_axis);
+      return seen;
+    }
+
+    // Whether the ray origin + λ·ray meets the face at some 0 < λ < max_fraction.
+    bool Hit(const Eigen::Vector3d& ray, double max_fraction) const {
+      const double det = ray.dot(det_axis);
+      if (std::abs(det) < 1e-300) return false;
+      const double inv_det = 1.0 / det;
+      const double u = ray.dot(u_axis) * inv_det;
+      if (u < -1e-12 || u > 1.0 + 1e-12) return false;
+      const double v = ray.dot(v_axis) * inv_det;
+      if (v < -1e-12 || u + v > 1.0 + 1e-12) return false;
+      const double fraction = numerator * inv_det;
+      return fraction > 0.0 && fraction < max_fraction;
+    }
+  };
+
   // The cell index of a projected coordinate in cell units; −1 outside the grid.
   int Cell(double coordinate) const {
     if (!(coordinate >= 0.0)) return -1;
@@ -79,11 +125,11 @@ class Occluders {
     return cell < cells_ ? static_cast<int>(cell) : -1;
   }
 
-  void Bin() {
-    if (faces_.size() < kMinFacesToBin) return;
+  void Bin(const std::vector<cad::Triangle3d>& triangles) {
+    if (triangles.size() < kMinFacesToBin) return;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    for (const cad::Triangle3d& face : faces_) centre += face[0] + face[1] + face[2];
-    centre /= 3.0 * static_cast<double>(faces_.size());
+    for (const cad::Triangle3d& face : triangles) centre += face[0] + face[1] + face[2];
+    centre /= 3.0 * static_cast<double>(triangles.size());
     axis_ = centre - camera_;
     const double centre_distance = axis_.norm();
     if (!(centre_distance > 0.0)) return;
@@ -94,11 +140,11 @@ class Occluders {
     // to or inside the part) leaves every face to be tested.
     const double min_depth = 1e-3 * centre_distance;
     std::vector<Eigen::Vector4d> boxes;  // x_min, y_min, x_max, y_max
-    boxes.reserve(faces_.size());
+    boxes.reserve(triangles.size());
     x_min_ = y_min_ = std::numeric_limits<double>::infinity();
     double x_max = -x_min_;
     double y_max = -y_min_;
-    for (const cad::Triangle3d& face : faces_) {
+    for (const cad::Triangle3d& face : triangles) {
       Eigen::Vector4d box(x_min_, x_min_, -x_min_, -x_min_);
       for (const Eigen::Vector3d& vertex : face) {
         const Eigen::Vector3d offset = vertex - camera_;
@@ -120,7 +166,7 @@ class Occluders {
     x_min_ -= 2.0 * margin;
     y_min_ -= 2.0 * margin;
     cells_ =
-        std::clamp(static_cast<int>(std::sqrt(0.5 * static_cast<double>(faces_.size()))), 1, 64);
+        std::clamp(static_cast<int>(std::sqrt(0.5 * static_cast<double>(triangles.size()))), 1, 64);
     cell_x_ = (x_max - x_min_ + 2.0 * margin) / cells_;
     cell_y_ = (y_max - y_min_ + 2.0 * margin) / cells_;
     const auto cell_range = [&](double low, double high, double origin, double size) {
@@ -151,7 +197,7 @@ class Occluders {
   }
 
   Eigen::Vector3d camera_;
-  std::vector<cad::Triangle3d> faces_;
+  std::vector<OccluderFace> faces_;
   int cells_ = 0;  // per side; 0: not binned
   Eigen::Vector3d axis_ = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d u_ = Eigen::Vector3d::UnitX();

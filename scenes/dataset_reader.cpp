@@ -134,6 +134,19 @@ FrameTruth DatasetReader::ReadFrameTruth(int im_id) const {
   return frame_truth_.at(im_id);
 }
 
+FrameTruth DatasetReader::ReadFrameGray(int im_id) const {
+  FrameTruth frame = ReadFrameTruth(im_id);
+  const fs::path scene_folder = folder_ / SceneFolder(SceneIdOf(im_id));
+  frame.left.gray = ReadGrayPngFile(scene_folder / GrayFile(Side::kLeft, im_id), png_limits_);
+  frame.right.gray = ReadGrayPngFile(scene_folder / GrayFile(Side::kRight, im_id), png_limits_);
+  if (frame.left.gray.width_px != frame.right.gray.width_px ||
+      frame.left.gray.height_px != frame.right.gray.height_px) {
+    throw std::runtime_error(scene_folder.string() + ": im_id " + std::to_string(im_id) +
+                             ": the left and right grey images differ in size");
+  }
+  return frame;
+}
+
 FrameTruth DatasetReader::ReadFrame(int im_id) const {
   FrameTruth frame = ReadFrameTruth(im_id);
   const fs::path scene_folder = folder_ / SceneFolder(SceneIdOf(im_id));

@@ -31,6 +31,11 @@ class DatasetReader {
   FrameTruth ReadFrame(int im_id) const;
   // The same without reading any image (image fields stay empty) and without the scene spec.
   FrameTruth ReadFrameTruth(int im_id) const;
+  // ReadFrameTruth with the two grey images read: what a recogniser needs of a frame (depth,
+  // masks, RGB and the scene spec stay unread; decoding them was most of the time
+  // `palletlab recognize` spent reading). Throws as ReadFrame for a missing or malformed image,
+  // or when the two differ in size.
+  FrameTruth ReadFrameGray(int im_id) const;
 
   std::vector<cad::Part> ReadModels() const;
   std::map<int, ModelInfo> ReadModelsInfo() const;

@@ -377,7 +377,7 @@ void Run(const PrimitivesCommandOptions& options) {
   ProgressBar bar("primitives", static_cast<long>(frames.size()), "frames");
   long done = 0;
   for (const int im_id : frames) {
-    const scenes::FrameTruth frame = reader.ReadFrame(im_id);
+    const scenes::FrameTruth frame = reader.ReadFrameGray(im_id);
     for (const scenes::Side side : {scenes::Side::kLeft, scenes::Side::kRight}) {
       const scenes::ViewTruth& view = side == scenes::Side::kLeft ? frame.left : frame.right;
       const cv::Mat grey(view.gray.height_px,

@@ -43,7 +43,8 @@ namespace {
 
 // Makes the observation of one frame. A new source is one more case in MakeSource.
 struct ObservationSource {
-  bool needs_images = false;  // the frame must be read with its images (DatasetReader::ReadFrame)
+  bool needs_images =
+      false;  // the frame must be read with its images (DatasetReader::ReadFrameGray)
   std::function<FrameObservation(const scenes::FrameTruth&)> observe;
 };
 
@@ -145,7 +146,7 @@ std::vector<FrameObservation> ObserveDataset(const RecognizeCommandOptions& opti
         std::make_unique<ProgressBar>("observe", static_cast<long>(frame_ids.size()), "pairs");
   for (const int im_id : frame_ids) {
     if (progress) progress->Update(static_cast<long>(observations.size()));
-    observations.push_back(source.observe(source.needs_images ? reader.ReadFrame(im_id)
+    observations.push_back(source.observe(source.needs_images ? reader.ReadFrameGray(im_id)
                                                               : reader.ReadFrameTruth(im_id)));
   }
   if (progress) progress->Finish();
@@ -232,7 +233,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     if (progress) progress->Update(static_cast<long>(images.size()));
     const bool needs_images = source && source->needs_images;
     const scenes::FrameTruth frame =
-        needs_images ? reader.ReadFrame(im_id) : reader.ReadFrameTruth(im_id);
+        needs_images ? reader.ReadFrameGray(im_id) : reader.ReadFrameTruth(im_id);
     const FrameObservation observation =
         source ? source->observe(frame) : (*observations)[images.size()];
     const recog::ObservedWireframe& observed = observation.wireframe;

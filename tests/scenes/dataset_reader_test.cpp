@@ -118,5 +118,32 @@ TEST(DatasetReader, TruthWithoutImagesMatchesTheWrittenFrame) {
   EXPECT_EQ(reader.ReadCalibration().rig.left.width_px, DefaultRig().left.width_px);
 }
 
+TEST(DatasetReader, GrayFrameHasTheGreyImagesAndNothingElseRead) {
+  const TempFolder folder("reader_gray");
+  WriteSmallDataset(folder.Path());
+  // A broken mask and depth image do not stop a recogniser, which reads neither.
+  fs::resize_file(folder.Path() / "test/000000/mask_right/000001_000001.png", 10);
+  fs::resize_file(folder.Path() / "test/000000/depth_left/000001.png", 10);
+  const DatasetReader reader(folder.Path());
+  const FrameTruth gray = reader.ReadFrameGray(1);
+  const FrameTruth expected = testing::MakeFrame(1);
+  EXPECT_EQ(gray.left.gray.pixels, expected.left.gray.pixels);
+  EXPECT_EQ(gray.right.gray.pixels, expected.right.gray.pixels);
+  EXPECT_EQ(gray.left.gt, expected.left.gt);
+  EXPECT_TRUE(gray.left.depth.pixels.empty());
+  EXPECT_TRUE(gray.right.masks.empty());
+  EXPECT_THROW(reader.ReadFrame(1), std::runtime_error);
+}
+
+TEST(DatasetReader, GrayFrameNamesAMissingOrBrokenGreyImage) {
+  const TempFolder folder("reader_gray_missing");
+  WriteSmallDataset(folder.Path());
+  fs::remove(folder.Path() / "test/000000/gray_right/000000.png");
+  fs::resize_file(folder.Path() / "test/000000/gray_left/000001.png", 30);
+  const DatasetReader reader(folder.Path());
+  EXPECT_THAT(ErrorOf([&] { reader.ReadFrameGray(0); }), HasSubstr("gray_right/000000.png"));
+  EXPECT_THAT(ErrorOf([&] { reader.ReadFrameGray(1); }), HasSubstr("gray_left/000001.png"));
+}
+
 }  // namespace
 }  // namespace palletlab::scenes

@@ -460,7 +460,7 @@ void Run(const StereoCommandOptions& options) {
   PrecisionAccumulator precision;
   scenes::PartResolver resolver(scenes::ResolveOptions{});
   for (const int im_id : frame_ids) {
-    const scenes::FrameTruth frame = reader.ReadFrameGray(im_id);
+    const scenes::FrameTruth frame = reader.ReadFrame(im_id);
     const auto as_mat = [](const scenes::GrayImage& image) {
       return cv::Mat(
           image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));

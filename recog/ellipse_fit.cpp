@@ -288,12 +288,6 @@ Eigen::Vector2d ChainPoint(const EllipseOptions& options,
   return point;
 }
 
-// Whether two ellipses' centres and both semi-axes agree within tolerance_px.
-bool SimilarEllipses(const Ellipse2d& a, const Ellipse2d& b, double tolerance_px) {
-  return (a.centre_px - b.centre_px).norm() <= tolerance_px &&
-         (a.semi_axes_px - b.semi_axes_px).cwiseAbs().maxCoeff() <= tolerance_px;
-}
-
 // Seeds are predictions: two whose ellipses agree within this are one (DetectEllipses' results
 // must agree within 1 px to be one, so that concentric ellipses a few pixels apart stay apart).
 constexpr double kSeedTolerancePx = 2.0;
@@ -609,6 +603,17 @@ std::vector<EllipseSegment> SegmentChainsForEllipses(const EllipseOptions& optio
   return segments;
 }
 
+bool SimilarEllipses(const Ellipse2d& a, const Ellipse2d& b, double tolerance_px) {
+  return (a.centre_px - b.centre_px).norm() <= tolerance_px &&
+         (a.semi_axes_px - b.semi_axes_px).cwiseAbs().maxCoeff() <= tolerance_px;
+}
+
+bool AcceptsGrownEllipse(const EllipseOptions& options, const Ellipse2d& ellipse) {
+  return ellipse.arc_coverage >=
+             std::max(options.min_arc_coverage, options.grow_min_arc_coverage) &&
+         ellipse.point_count >= options.min_support_fraction * Perimeter(ellipse);
+}
+
 std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
                                       const std::vector<Chain>& chains,
                                       const EdgeMap& edges) {
@@ -796,7 +801,7 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
                         const std::vector<Eigen::Vector2d>& points,
                         std::vector<int> seed_chains) {
     std::optional<Ellipse2d> grown = GrowEllipse(options, edges, seed, points);
-    if (!grown || !accepted(*grown) || grown->arc_coverage < options.grow_min_arc_coverage ||
+    if (!grown || !AcceptsGrownEllipse(options, *grown) ||
         std::any_of(ellipses.begin(), ellipses.end(), [&](const Ellipse2d& e) {
           return same(e, *grown);
         })) {

@@ -184,6 +184,14 @@ std::optional<Ellipse2d> GrowEllipse(const EllipseOptions& options,
                                      const Ellipse2d& seed,
                                      const std::vector<Eigen::Vector2d>& seed_points_px);
 
+// Whether two ellipses' centres and both semi-axes agree within tolerance_px.
+bool SimilarEllipses(const Ellipse2d& a, const Ellipse2d& b, double tolerance_px);
+
+// The acceptance tests of a grown ellipse (see EllipseOptions::grow): arc coverage at least
+// min_arc_coverage and grow_min_arc_coverage, and at least min_support_fraction points per pixel
+// of its perimeter.
+bool AcceptsGrownEllipse(const EllipseOptions& options, const Ellipse2d& ellipse);
+
 // Finds ellipses in chains (see the file comment).
 std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
                                       const std::vector<Chain>& chains,

@@ -73,7 +73,8 @@ ImagePrimitives DetectPrimitives(const PrimitiveOptions& options, const cv::Mat&
   options.Check();
   ImagePrimitives result;
   auto start = Clock::now();
-  const EdgeMap edges = DetectEdges(options.edges, grey);
+  result.edges = DetectEdges(options.edges, grey);
+  const EdgeMap& edges = result.edges;
   result.times.edges_s = SecondsSince(start);
 
   start = Clock::now();

@@ -35,6 +35,9 @@ struct StageTimes {
 struct ImagePrimitives {
   LineGraph2d lines;  // fitted segments and their junctions
   std::vector<Ellipse2d> ellipses;
+  // The edge map they were found in (distorted pixels, as the image): the guided completion of
+  // ellipses from the other view searches it (recog/guided_ellipses.h).
+  EdgeMap edges;
   StageTimes times;  // wall-clock seconds of each step (single thread)
 };
 

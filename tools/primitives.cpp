@@ -30,8 +30,11 @@
 #endif
 
 #include "cad/file_io.h"
+#include "recog/guided_ellipses.h"
 #include "recog/primitive_scoring.h"
 #include "recog/primitives.h"
+#include "recog/stereo.h"
+#include "scenes/calibration_file.h"
 #include "scenes/dataset_reader.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
@@ -53,13 +56,19 @@ struct PrimitivesCommandOptions {
   double min_minor_axis_px = recog::PrimitiveScoringOptions{}.min_minor_axis_px;
   std::optional<double> weak_min_length_px;    // overrides the preset's LineFitOptions field
   std::optional<double> sigma_per_noise_grey;  // overrides the preset's EdgeOptions field
+  bool guided_ellipses = true;                 // recog::GuidedEllipseOptions::enabled
 };
 
-// One detector run on one grey image.
+// The two grey images of a stereo pair, left first.
+using ImagePair = std::array<cv::Mat, 2>;
+using PairPrimitives = std::array<recog::DetectedPrimitives, 2>;
+
+// One detector run on the two images of a pair: ours completes each image's ellipses from the
+// other's (recog/guided_ellipses.h); the peers see each image alone.
 struct Detector {
   std::string name;   // key in the JSON summary
   std::string label;  // in the table
-  std::function<recog::DetectedPrimitives(const cv::Mat&)> detect;
+  std::function<PairPrimitives(const ImagePair&)> detect;
 };
 
 // CPU seconds of the calling thread: on a shared machine wall-clock time says more about the
@@ -77,24 +86,70 @@ recog::LineSegment2d Segment(double x0, double y0, double x1, double y1) {
   return line;
 }
 
-// `our_stage_sums` receives the sum over images of our detector's stage times (wall-clock, as
-// DetectPrimitives measures them), so that the summary can say where the time goes.
-std::vector<Detector> Detectors(const recog::PrimitiveOptions& ours,
-                                const std::string& our_label,
-                                bool peers,
-                                const std::shared_ptr<recog::StageTimes>& our_stage_sums) {
+// A detector of single images run on both images of a pair, each timed on its own.
+std::function<PairPrimitives(const ImagePair&)> EachImage(
+    std::function<recog::DetectedPrimitives(const cv::Mat&)> detect) {
+  return [detect = std::move(detect)](const ImagePair& pair) {
+    PairPrimitives found;
+    for (size_t side = 0; side < 2; ++side) {
+      const double start_s = ThreadCpuSeconds();
+      found[side] = detect(pair[side]);
+      found[side].seconds = ThreadCpuSeconds() - start_s;
+    }
+    return found;
+  };
+}
+
+// Our 2-D stage on both images, then, with `guided` enabled, the guided completion of each
+// image's ellipses from the other's. Each image's time is its own DetectPrimitives plus half
+// the completion's. `our_stage_sums` receives the sum over images of the stage times
+// (wall-clock, as DetectPrimitives measures them; the completion's under guided_ellipses_s),
+// so that the summary can say where the time goes.
+struct OurStageSums {
+  recog::StageTimes detector;
+  double guided_ellipses_s = 0.0;
+};
+
+Detector Ours(const recog::PrimitiveOptions& ours,
+              const std::string& label,
+              const recog::GuidedEllipseOptions& guided,
+              const std::optional<recog::StereoCameras>& cameras,
+              const recog::StereoOptions& stereo,
+              const std::shared_ptr<OurStageSums>& sums) {
+  return {"ours", label, [=](const ImagePair& pair) {
+            std::array<recog::ImagePrimitives, 2> found;
+            std::array<double, 2> seconds{};
+            for (size_t side = 0; side < 2; ++side) {
+              const double start_s = ThreadCpuSeconds();
+              found[side] = recog::DetectPrimitives(ours, pair[side]);
+              seconds[side] = ThreadCpuSeconds() - start_s;
+              sums->detector.edges_s += found[side].times.edges_s;
+              sums->detector.chains_s += found[side].times.chains_s;
+              sums->detector.lines_s += found[side].times.lines_s;
+              sums->detector.ellipses_s += found[side].times.ellipses_s;
+            }
+            if (guided.enabled && cameras) {
+              const double start_s = ThreadCpuSeconds();
+              recog::CompleteEllipsesAcrossViews(
+                  guided, ours.ellipses, stereo, *cameras, found[0], found[1]);
+              const double guided_s = ThreadCpuSeconds() - start_s;
+              sums->guided_ellipses_s += guided_s;
+              for (double& s : seconds) s += 0.5 * guided_s;
+            }
+            PairPrimitives detected;
+            for (size_t side = 0; side < 2; ++side) {
+              detected[side] = recog::DetectedPrimitives{
+                  found[side].lines.segments, found[side].ellipses, seconds[side]};
+            }
+            return detected;
+          }};
+}
+
+std::vector<Detector> Detectors(Detector ours, bool peers) {
   std::vector<Detector> detectors;
-  detectors.push_back({"ours", our_label, [ours, our_stage_sums](const cv::Mat& grey) {
-                         const recog::ImagePrimitives found = recog::DetectPrimitives(ours, grey);
-                         our_stage_sums->edges_s += found.times.edges_s;
-                         our_stage_sums->chains_s += found.times.chains_s;
-                         our_stage_sums->lines_s += found.times.lines_s;
-                         our_stage_sums->ellipses_s += found.times.ellipses_s;
-                         return recog::DetectedPrimitives{
-                             found.lines.segments, found.ellipses, found.times.TotalSeconds()};
-                       }});
+  detectors.push_back(std::move(ours));
   if (!peers) return detectors;
-  detectors.push_back({"lsd", "OpenCV LSD", [](const cv::Mat& grey) {
+  detectors.push_back({"lsd", "OpenCV LSD", EachImage([](const cv::Mat& grey) {
                          const cv::Ptr<cv::LineSegmentDetector> lsd =
                              cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
                          std::vector<cv::Vec4f> lines;
@@ -107,9 +162,9 @@ std::vector<Detector> Detectors(const recog::PrimitiveOptions& ours,
                            found.lines.push_back(Segment(l[0], l[1], l[2], l[3]));
                          }
                          return found;
-                       }});
+                       })});
 #if PALLETLAB_HAVE_XIMGPROC
-  detectors.push_back({"edge_drawing", "OpenCV EdgeDrawing", [](const cv::Mat& grey) {
+  detectors.push_back({"edge_drawing", "OpenCV EdgeDrawing", EachImage([](const cv::Mat& grey) {
                          const cv::Ptr<cv::ximgproc::EdgeDrawing> ed =
                              cv::ximgproc::createEdgeDrawing();
                          ed->detectEdges(grey);
@@ -137,7 +192,7 @@ std::vector<Detector> Detectors(const recog::PrimitiveOptions& ours,
                            found.ellipses.push_back(ellipse);
                          }
                          return found;
-                       }});
+                       })});
 #endif
   return detectors;
 }
@@ -364,9 +419,21 @@ void Run(const PrimitivesCommandOptions& options) {
   if (!options.out_dir.empty()) std::filesystem::create_directories(out / "overlays");
 
   cv::setNumThreads(1);  // every detector on one core (the timing target)
-  const auto our_stage_sums = std::make_shared<recog::StageTimes>();
-  const std::vector<Detector> detectors =
-      Detectors(ours, "ours (" + options.method + ")", options.peers, our_stage_sums);
+  recog::GuidedEllipseOptions guided;
+  guided.enabled = options.guided_ellipses;
+  guided.Check();
+  // The completion needs the rig; a dataset without calibration is scored without it.
+  std::optional<recog::StereoCameras> cameras;
+  recog::StereoOptions stereo;
+  if (guided.enabled) {
+    const scenes::StereoCalibration calibration = reader.ReadCalibration();
+    cameras = recog::StereoCamerasFromRig(calibration.rig);
+    stereo = recog::RecognitionStereoOptions(calibration.rig);
+  }
+  const auto our_stage_sums = std::make_shared<OurStageSums>();
+  const std::vector<Detector> detectors = Detectors(
+      Ours(ours, "ours (" + options.method + ")", guided, cameras, stereo, our_stage_sums),
+      options.peers);
   std::map<int, std::string> part_names;
   for (const scenes::DatasetModelEntry& model : reader.Info().models)
     part_names[model.obj_id] = model.name;
@@ -378,20 +445,23 @@ void Run(const PrimitivesCommandOptions& options) {
   long done = 0;
   for (const int im_id : frames) {
     const scenes::FrameTruth frame = reader.ReadFrameGray(im_id);
+    const auto as_mat = [](const scenes::GrayImage& image) {
+      return cv::Mat(
+          image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+    };
+    const ImagePair pair = {as_mat(frame.left.gray), as_mat(frame.right.gray)};
+    std::vector<PairPrimitives> found;
+    for (const Detector& detector : detectors) found.push_back(detector.detect(pair));
     for (const scenes::Side side : {scenes::Side::kLeft, scenes::Side::kRight}) {
+      const size_t side_index = side == scenes::Side::kLeft ? 0 : 1;
       const scenes::ViewTruth& view = side == scenes::Side::kLeft ? frame.left : frame.right;
-      const cv::Mat grey(view.gray.height_px,
-                         view.gray.width_px,
-                         CV_8UC1,
-                         const_cast<std::uint8_t*>(view.gray.pixels.data()));
+      const cv::Mat& grey = pair[side_index];
       std::vector<int> obj_ids;
       for (const scenes::GtPose& gt : view.gt) obj_ids.push_back(gt.obj_id);
       nlohmann::json image = {{"im_id", im_id}, {"side", std::string(scenes::SideSuffix(side))}};
       std::vector<cv::Mat> panels;
       for (size_t d = 0; d < detectors.size(); ++d) {
-        const double start_s = ThreadCpuSeconds();
-        recog::DetectedPrimitives detected = detectors[d].detect(grey);
-        detected.seconds = ThreadCpuSeconds() - start_s;
+        const recog::DetectedPrimitives& detected = found[d][side_index];
         const recog::PrimitiveScore score =
             recog::ScorePrimitives(scoring, view.features, obj_ids, detected, grey);
         overall[d].Add(score.overall);
@@ -471,12 +541,14 @@ void Run(const PrimitivesCommandOptions& options) {
   const auto stage_ms = [&](double sum_s) { return 1e3 * sum_s / our_images; };
   std::cout << fmt::format(
       "{} stages, ms per image (wall-clock): edges {:.2f}, chains {:.2f}, lines {:.2f}, "
-      "ellipses {:.2f}\n",
+      "ellipses {:.2f}; guided ellipses from the other image {:.2f} (CPU){}\n",
       detectors[0].label,
-      stage_ms(our_stage_sums->edges_s),
-      stage_ms(our_stage_sums->chains_s),
-      stage_ms(our_stage_sums->lines_s),
-      stage_ms(our_stage_sums->ellipses_s));
+      stage_ms(our_stage_sums->detector.edges_s),
+      stage_ms(our_stage_sums->detector.chains_s),
+      stage_ms(our_stage_sums->detector.lines_s),
+      stage_ms(our_stage_sums->detector.ellipses_s),
+      stage_ms(our_stage_sums->guided_ellipses_s),
+      guided.enabled ? "" : " (off)");
   std::cout << fmt::format(
       "{} per part: obj_id name, lines found/counted (recall, median end "
       "error px), ellipses found/counted (recall, median centre error px)\n",
@@ -608,10 +680,12 @@ void Run(const PrimitivesCommandOptions& options) {
         {"label", detectors[d].label}, {"overall", CountsJson(overall[d])}, {"by_obj_id", parts}};
   }
   summary["methods"]["ours"]["stage_ms_per_image"] = {
-      {"edges", stage_ms(our_stage_sums->edges_s)},
-      {"chains", stage_ms(our_stage_sums->chains_s)},
-      {"lines", stage_ms(our_stage_sums->lines_s)},
-      {"ellipses", stage_ms(our_stage_sums->ellipses_s)}};
+      {"edges", stage_ms(our_stage_sums->detector.edges_s)},
+      {"chains", stage_ms(our_stage_sums->detector.chains_s)},
+      {"lines", stage_ms(our_stage_sums->detector.lines_s)},
+      {"ellipses", stage_ms(our_stage_sums->detector.ellipses_s)},
+      {"guided_ellipses", stage_ms(our_stage_sums->guided_ellipses_s)}};
+  summary["guided_ellipses"] = guided.enabled;
   cad::WriteFileAtomically(out / "primitives.json", summary.dump(2) + "\n");
   std::cout << "summary in " << (out / "primitives.json").string() << ", overlays in "
             << (out / "overlays").string() << "\n";
@@ -640,6 +714,10 @@ Command AddPrimitivesCommand(CLI::App& parent) {
       ->check(CLI::IsMember({"render", "thesis"}))
       ->capture_default_str();
   app->add_flag("!--no-peers", options->peers, "Skip OpenCV's LSD and EdgeDrawing");
+  app->add_flag("--guided-ellipses,!--no-guided-ellipses",
+                options->guided_ellipses,
+                "Complete each image's ellipses from the other image's with the dataset's "
+                "calibration, as recognize does (recog/guided_ellipses.h; default on)");
   app->add_option("--max-line-distance-px",
                   options->max_line_distance_px,
                   "Line matching: largest distance of a detection from a ground-truth piece")

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "cad/file_io.h"
+#include "recog/guided_ellipses.h"
 #include "recog/primitives.h"
 #include "recog/stereo.h"
 #include "recog/symmetric_pose.h"
@@ -79,22 +80,27 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     // The 2-D stage tuned for rendered images (`palletlab primitives --preset render`).
     const recog::PrimitiveOptions primitives =
         recog::RenderedImagePrimitiveOptions(recog::EdgeMethod::kThesis);
-    return {true, [cameras, stereo, primitives](const scenes::FrameTruth& frame) {
-              const auto start = std::chrono::steady_clock::now();
-              const recog::ImagePrimitives left =
-                  recog::DetectPrimitives(primitives, AsMat(frame.left.gray));
-              const recog::ImagePrimitives right =
-                  recog::DetectPrimitives(primitives, AsMat(frame.right.gray));
-              const auto stereo_start = std::chrono::steady_clock::now();
-              FrameObservation observation;
-              observation.im_id = frame.im_id;
-              observation.wireframe = recog::ReconstructWireframe(stereo, cameras, left, right);
-              const auto end = std::chrono::steady_clock::now();
-              observation.primitives_s =
-                  std::chrono::duration<double>(stereo_start - start).count();
-              observation.stereo_s = std::chrono::duration<double>(end - stereo_start).count();
-              return observation;
-            }};
+    recog::GuidedEllipseOptions guided;
+    guided.enabled = options.guided_ellipses;
+    guided.Check();
+    return {
+        true, [cameras, stereo, primitives, guided](const scenes::FrameTruth& frame) {
+          const auto start = std::chrono::steady_clock::now();
+          recog::ImagePrimitives left = recog::DetectPrimitives(primitives, AsMat(frame.left.gray));
+          recog::ImagePrimitives right =
+              recog::DetectPrimitives(primitives, AsMat(frame.right.gray));
+          const auto stereo_start = std::chrono::steady_clock::now();
+          // Counted as stereo: it needs the calibration.
+          recog::CompleteEllipsesAcrossViews(
+              guided, primitives.ellipses, stereo, cameras, left, right);
+          FrameObservation observation;
+          observation.im_id = frame.im_id;
+          observation.wireframe = recog::ReconstructWireframe(stereo, cameras, left, right);
+          const auto end = std::chrono::steady_clock::now();
+          observation.primitives_s = std::chrono::duration<double>(stereo_start - start).count();
+          observation.stereo_s = std::chrono::duration<double>(end - stereo_start).count();
+          return observation;
+        }};
   }
   throw std::runtime_error("unknown observation source '" + options.observations +
                            "' (truth or stereo)");
@@ -372,6 +378,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                                   {"noise_mm", options.noise_mm},
                                   {"s5", options.s5},
                                   {"single_limb", options.single_limb && !options.thesis_only},
+                                  {"guided_ellipses", options.guided_ellipses},
                                   {"second_best", options.second_best},
                                   {"table", !options.no_table},
                                   {"thesis_only", options.thesis_only},
@@ -472,6 +479,10 @@ Command AddRecognizeCommand(CLI::App& parent) {
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   app->add_flag("--s5", options->s5, "Use start preference function s5 (line + circle)");
   // On by default; --single-limb is kept so that earlier command lines still run.
+  app->add_flag("--guided-ellipses,!--no-guided-ellipses",
+                options->guided_ellipses,
+                "stereo: complete in each image the ellipses the other image's ellipses predict "
+                "(recog/guided_ellipses.h; default on; --no-guided-ellipses switches it off)");
   app->add_flag("--single-limb,!--no-single-limb",
                 options->single_limb,
                 "Hypotheses of lying solids of revolution from one silhouette line and the table "

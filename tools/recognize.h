@@ -23,7 +23,8 @@ struct RecognizeCommandOptions {
   double min_visible_fraction = 0.5;
   std::string frames;  // "a:b", empty = all
   bool s5 = false;
-  bool single_limb = true;  // MatcherOptions::single_limb_hypotheses
+  bool single_limb = true;      // MatcherOptions::single_limb_hypotheses
+  bool guided_ellipses = true;  // stereo: recog::GuidedEllipseOptions::enabled
   bool second_best = false;
   bool no_table = false;
   bool thesis_only = false;

@@ -116,16 +116,18 @@ struct MatcherOptions {
   // put on it, is rejected. The limits above are the thesis's for every hypothesis, whose pose
   // comes from one feature pair and is rough; a part resting on the table cannot sink into it,
   // so a wrong part whose refined pose does (a small block fitted to a lying pin's silhouette
-  // lines, 11 mm below the table) is gone. 0: off. Default 2.5 (10 mm at r = 4), in the middle of
-  // the gap measured on the 224-pair thesis_protocol set, the default dataset and its 64-spp
-  // render: right parts not put on the table reach 7.9 mm below it (a long shaft), the wrong
-  // ones lay 11.4 and 12.4 mm below. Measured (correct/incorrect/none): default dataset 47/0/9
-  // and its 64-spp render 50/2/4 unchanged; 224-pair thesis_protocol 198/7/20 → 199/5/21 (both
-  // small blocks gone, a stepped pin found in the place of one). At 1 both other sets lose a
-  // right part; 2 gives the same as 2.5, 3 keeps one small block. With the table snap off
+  // lines, 11 mm below the table) is gone. 0: off.
+  // Default 1.5 (6 mm at r = 4). Session 14, on the adaptive-sampling renders (thesis224, the
+  // main job, random_pallet): the right parts not put on the table reach 4.0 mm below it (two
+  // pins), the wrong ones 4.8, 4.9 and 7.5 mm (a sleeve on a spool's flange face, thesis224
+  // frame 204). Measured (correct/incorrect/none, thesis224, random_pallet, main job): 2.5 →
+  // 210/4/11, 95/7/47, 51/1/4; 1.5 → 210/3/12, 95/7/47, 51/1/4; 1.1 → 210/3/12, 95/6/48, 51/1/4,
+  // 0.4 mm from the right pins, too close. `palletlab recognize --final-below-r X` reproduces it.
+  // (2.5, until session 13, sat in the gap on the old 16-spp renders, where a right long shaft
+  // reached 7.9 mm below; their stereo depth was noisier.) With the table snap off
   // (table_snap.max_tilt_rad 0) no part is spared by it; at table_below_factor or more the limit
   // has no effect (such hypotheses are gone already).
-  double final_table_below_factor = 2.5;
+  double final_table_below_factor = 1.5;
   // α and β of the table score (eq. 87): weights of a lowest point below resp. above the table.
   // Defaults 0.1 and 0.01.
   double table_weight_below = 0.1;

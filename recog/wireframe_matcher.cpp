@@ -109,8 +109,8 @@ struct Candidate {
 
 // MatcherOptions::final_table_below_factor: whether an accepted part's lowest point lies deeper
 // below the table than a part resting on it can (before the table snap). Not for a part seen by
-// a single circle (rotation_unresolved): its turn about the circle's axis, and with it its lowest
-// point, is arbitrary.
+// a single circle whose rotation about it is unresolved: that turn, and with it the lowest point,
+// is arbitrary. (A solid of revolution about that circle's axis is resolved: TestCandidate.)
 bool SunkIntoTable(const MatcherOptions& options, const Candidate& c) {
   return options.final_table_below_factor > 0.0 && !c.hypothesis.rotation_unresolved &&
          c.match.lowest_height_mm &&
@@ -435,10 +435,14 @@ int TestCandidate(const MatcherOptions& options,
                   bool resolve_rotation,
                   Candidate& c) {
   c.match = TestHypothesis(options, observation, model, c.hypothesis.cam_from_part, table_in_cam);
-  if (!resolve_rotation || !c.hypothesis.rotation_unresolved ||
-      options.unresolved_rotation_steps < 2 || RevolvesAbout(model, c.hypothesis.model_circle)) {
+  if (!resolve_rotation || !c.hypothesis.rotation_unresolved) return 1;
+  if (RevolvesAbout(model, c.hypothesis.model_circle)) {
+    // Every turn about the axis is the same pose up to the model's symmetry: nothing is left
+    // unresolved, and the pose may be put on the table or judged sunk like any other.
+    c.hypothesis.rotation_unresolved = false;
     return 1;
   }
+  if (options.unresolved_rotation_steps < 2) return 1;
   const cad::Circle3d& circle = model.wireframe.circles[c.hypothesis.model_circle];
   const Eigen::Isometry3d generated = c.hypothesis.cam_from_part;
   double lowest_support = c.match.support_mm;

@@ -184,6 +184,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   matcher_options.vertex_pair_distance_mm = 0.5 * options.scale_mm;
   matcher_options.min_support_fraction = options.reject_threshold;
   matcher_options.min_visible_coverage = options.min_visible_coverage;
+  matcher_options.final_table_below_factor = options.final_table_below_r;
   matcher_options.use_symmetries = !options.no_symmetries;
   matcher_options.use_s5 = options.s5;
   matcher_options.single_limb_hypotheses = options.single_limb;
@@ -513,6 +514,13 @@ Command AddRecognizeCommand(CLI::App& parent) {
                   options->min_visible_coverage,
                   "Least visible-feature coverage of an accepted part; 0 = off")
       ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app->add_option("--final-below-r",
+                  options->final_table_below_r,
+                  "Reject an accepted part whose lowest point lies more than this many r below "
+                  "the table and that cannot be put on it (MatcherOptions::"
+                  "final_table_below_factor); 0 = off")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app->add_flag("--no-symmetries",
                 options->no_symmetries,

@@ -37,6 +37,8 @@ struct RecognizeCommandOptions {
   double reject_threshold = 0.01;  // δ1 (MatcherOptions::min_support_fraction)
   // MatcherOptions::min_visible_coverage (0 switches the check off; 0 with thesis_only).
   double min_visible_coverage = recog::MatcherOptions{}.min_visible_coverage;
+  // MatcherOptions::final_table_below_factor (0 with thesis_only).
+  double final_table_below_r = recog::MatcherOptions{}.final_table_below_factor;
   bool no_symmetries = false;  // MatcherOptions::use_symmetries = false (§6.4)
   bool quiet = false;          // no progress bar and no summary on stdout
 };

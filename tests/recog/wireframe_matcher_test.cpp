@@ -302,7 +302,7 @@ ObservedWireframe BlockSeenFromAbove(const Eigen::Isometry3d& world_from_part) {
 }
 
 // The block 14 mm into the table: within the thesis's limits for hypotheses (5 r = 20 mm), but
-// not where a refined part can lie (MatcherOptions::final_table_below_factor, 2.5 r = 10 mm),
+// not where a refined part can lie (MatcherOptions::final_table_below_factor, 1.5 r = 6 mm),
 // and too far for the table snap to put it on the table.
 TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
   Eigen::Isometry3d sunk = BlockOnItsBase();
@@ -320,6 +320,60 @@ TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
   EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
   EXPECT_EQ(checked.stats.rejected_sunk, 1) << checked.stats;
   EXPECT_EQ(loose.stats.rejected_sunk, 0) << loose.stats;
+}
+
+// A sleeve standing on the table seen by its two top circles alone: each hypothesis comes from
+// one circle, whose turn about its axis is arbitrary for most models but not for a solid of
+// revolution about it. Such a hypothesis is resolved, so 8 mm into the table (below 1.5 r = 6 mm)
+// it is judged sunk like any other part; it was spared as unresolved before (thesis224 frame
+// 204: a sleeve 7.5 mm into the table on a spool's flange face).
+TEST(WireframeMatcher, ASolidOfRevolutionSeenByOneCircleIsResolvedAndMayBeSunk) {
+  const auto sleeve = cad::FindCataloguePart({}, "sleeve");
+  ASSERT_TRUE(sleeve.has_value());
+  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
+  const TablePlane table = TableInCamera(cam_from_world);
+  // Its axis is the part's z axis; `bottom_mm` the part z of its base.
+  double bottom_mm = 1e9;
+  for (const cad::Circle3d& circle : sleeve->wireframe.circles) {
+    bottom_mm = std::min(bottom_mm, circle.centre_mm.z());
+  }
+  // The sleeve upright with its base `height_mm` above the table, seen by its top circles.
+  const auto top_circles = [&](double height_mm) {
+    Eigen::Isometry3d world_from_part = Eigen::Isometry3d::Identity();
+    world_from_part.translation() = Eigen::Vector3d(10.0, -5.0, height_mm - bottom_mm);
+    std::mt19937 rng(3);
+    ObservedWireframe full;
+    AddObservation(*sleeve, cam_from_world * world_from_part, {}, rng, full);
+    ObservedWireframe observed;
+    const Eigen::Vector3d up_in_cam = cam_from_world.linear() * Eigen::Vector3d::UnitZ();
+    double top = -1e9;  // the highest circles' height along up_in_cam
+    for (const ObservedCircle& circle : full.circles) {
+      top = std::max(top, circle.circle.centre_mm.dot(up_in_cam));
+    }
+    for (const ObservedCircle& circle : full.circles) {
+      if (circle.circle.centre_mm.dot(up_in_cam) > top - 1e-6) observed.circles.push_back(circle);
+    }
+    return observed;
+  };
+  const std::vector<MatcherModel> models = PrepareModels({*sleeve});
+
+  // Two features of the few visible: the negative evidence of the coverage check is off here.
+  MatcherOptions options;
+  options.min_visible_coverage = 0.0;
+  const ObservedWireframe standing = top_circles(0.0);
+  ASSERT_EQ(standing.circles.size(), 2u);
+  const MatcherResult on_table = WireframeMatcher(options, models).Match(standing, table);
+  ASSERT_EQ(on_table.parts.size(), 1u) << on_table.stats;
+  EXPECT_FALSE(on_table.parts.front().rotation_unresolved) << on_table.parts.front();
+
+  const ObservedWireframe sunk = top_circles(-8.0);
+  MatcherOptions unchecked = options;
+  unchecked.final_table_below_factor = 0.0;
+  const MatcherResult kept = WireframeMatcher(unchecked, models).Match(sunk, table);
+  ASSERT_EQ(kept.parts.size(), 1u) << kept.stats;  // the case the check is for
+  const MatcherResult checked = WireframeMatcher(options, models).Match(sunk, table);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_EQ(checked.stats.rejected_sunk, 1) << checked.stats;
 }
 
 // The block tilted by 1° about its long side's normal, so that a bottom corner lies 0.5 mm below

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "cad/file_io.h"
+#include "recog/guided_ellipses.h"
 #include "recog/primitives.h"
 #include "scenes/calibration_file.h"
 #include "scenes/dataset_reader.h"
@@ -44,6 +45,7 @@ struct StereoCommandOptions {
   double near_epipolar_deg = 8.0;
   double max_plane_e = recog::LineStereoOptions{}.max_plane_e;
   bool no_polarity = false;
+  bool guided_ellipses = true;  // recog::GuidedEllipseOptions::enabled
   bool near_epipolar_anywhere = false;
   double min_line_px = recog::LineStereoOptions{}.min_length_px;
   std::string line_end_points = "average";
@@ -266,6 +268,8 @@ void PrecisionOfFrame(const StereoCommandOptions& options,
                       const std::vector<TruthSegment>& truth,
                       const std::vector<TruthCircle>& truth_circles,
                       PrecisionAccumulator& total) {
+  recog::GuidedEllipseOptions guided;
+  guided.enabled = options.guided_ellipses;
   auto start = std::chrono::steady_clock::now();
   const scenes::ResolvedScene resolved = scenes::ResolveScene(resolver, frame.scene);
   const sim::StereoRadiance radiance = sim::RenderStereoRadiance(frame.scene, resolved);
@@ -290,11 +294,11 @@ void PrecisionOfFrame(const StereoCommandOptions& options,
       return cv::Mat(
           image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
     };
-    const recog::StereoResult result =
-        recog::ReconstructStereo(stereo,
-                                 cameras,
-                                 recog::DetectPrimitives(primitive_options, as_mat(left_gray)),
-                                 recog::DetectPrimitives(primitive_options, as_mat(right_gray)));
+    recog::ImagePrimitives left = recog::DetectPrimitives(primitive_options, as_mat(left_gray));
+    recog::ImagePrimitives right = recog::DetectPrimitives(primitive_options, as_mat(right_gray));
+    recog::CompleteEllipsesAcrossViews(
+        guided, primitive_options.ellipses, stereo, cameras, left, right);
+    const recog::StereoResult result = recog::ReconstructStereo(stereo, cameras, left, right);
     total.recognise_s += SecondsSince(start);
     const recog::ObservedWireframe& wireframe = result.wireframe;
     std::vector<std::array<Eigen::Vector3d, 2>> ends;
@@ -448,6 +452,8 @@ void Run(const StereoCommandOptions& options) {
                                 : recog::LineStereoOptions::Uniqueness::kMutualBest;
   stereo.lines.unique_tie_confidence = options.unique_tie_confidence;
   stereo.Check();
+  recog::GuidedEllipseOptions guided;
+  guided.enabled = options.guided_ellipses;
 
   std::vector<int> frame_ids = SelectFrames(reader.FrameIds(), options.frames, options.dataset);
   std::map<int, const cad::Part*> parts;
@@ -467,14 +473,17 @@ void Run(const StereoCommandOptions& options) {
     };
     auto start = std::chrono::steady_clock::now();
     const bool truth_input = options.input == "truth";
-    const recog::ImagePrimitives left =
+    recog::ImagePrimitives left =
         truth_input ? TruthPrimitives(frame.left)
                     : recog::DetectPrimitives(primitive_options, as_mat(frame.left.gray));
-    const recog::ImagePrimitives right =
+    recog::ImagePrimitives right =
         truth_input ? TruthPrimitives(frame.right)
                     : recog::DetectPrimitives(primitive_options, as_mat(frame.right.gray));
     total.primitives_s += SecondsSince(start);
     start = std::chrono::steady_clock::now();
+    // As recognize does; the truth primitives have no edge map, so nothing is added to them.
+    recog::CompleteEllipsesAcrossViews(
+        guided, primitive_options.ellipses, stereo, cameras, left, right);
     const recog::StereoResult result = recog::ReconstructStereo(stereo, cameras, left, right);
     total.stereo_s += SecondsSince(start);
     total.lines_s += result.times.lines_s;
@@ -829,6 +838,10 @@ Command AddStereoCommand(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app->add_flag("--no-polarity", options->no_polarity, "Do not use the polarity constraint");
+  app->add_flag("--guided-ellipses,!--no-guided-ellipses",
+                options->guided_ellipses,
+                "Complete each image's ellipses from the other image's before circle stereo, as "
+                "recognize does (recog/guided_ellipses.h; default on)");
   app->add_flag("--near-epipolar-anywhere",
                 options->near_epipolar_anywhere,
                 "Keep near-epipolar lines whose ends are not at corners seen alike in both views "

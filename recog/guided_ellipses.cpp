@@ -154,8 +154,9 @@ std::optional<Prediction> BestPrediction(const CircleSweep& sweep,
       }
     }
     const double speed = sweep.CentreSpeedPx(s);
-    // A centre that barely moves (a ray along the baseline) is stepped by 1 % of its distance.
-    s *= 1.0 + (speed > 0.0 ? std::clamp(step_px / speed, 1e-5, 0.01) : 0.01);
+    // A centre that barely moves (a ray along the baseline) is stepped by 1 % of its distance;
+    // one racing across view B (a point next to camera B) by 0.01 %, which bounds the steps.
+    s *= 1.0 + (speed > 0.0 ? std::clamp(step_px / speed, 1e-4, 0.01) : 0.01);
   }
   return best;
 }

@@ -129,6 +129,10 @@ void MatcherOptions::Check() const {
           "max_silhouette_only_float_r",
           ">= 0 and finite",
           max_silhouette_only_float_r);
+  Require(max_float_r >= 0.0 && std::isfinite(max_float_r),
+          "max_float_r",
+          ">= 0 and finite",
+          max_float_r);
   Require(floating_limb_fraction > 0.0 && floating_limb_fraction <= 1.0,
           "floating_limb_fraction",
           "in (0, 1]",
@@ -169,7 +173,8 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << options.silhouette_only_fraction << " needs coverage "
             << options.min_silhouette_coverage << " and rests within "
             << options.max_silhouette_only_float_r << " r (at a limb fraction of "
-            << options.floating_limb_fraction << ")"
+            << options.floating_limb_fraction << "), any part within " << options.max_float_r
+            << " r"
             << ", reject_ambiguous=" << options.reject_ambiguous << " (distinctive "
             << options.min_distinctive_observed_r
             << " r), distinctive_evidence_decides=" << options.distinctive_evidence_decides

@@ -243,6 +243,22 @@ struct MatcherOptions {
   // 11 mm above the table on a spool's axle gone, no right part lost; measured with a temporary
   // build, as `palletlab recognize` does not expose this option).
   double floating_limb_fraction = 0.5;
+  // Not in the thesis: any accepted part (refined, at the end) whose lowest point lies more than
+  // max_float_r · r above the table, and that the table snap cannot put on it, is rejected: the
+  // simulator's parts rest on the pallet in a stable pose, and one held up by nothing is a wrong
+  // fit to a few edges (thesis224 frame 197: a long shaft 26 mm above the table with 6 mm of
+  // support beside the right spool). As with the silhouette check above, a part lying on
+  // another part is lost too: 0 switches it off for such scenes. Not for a part seen by a single
+  // circle whose rotation about it is unresolved (its lowest point is arbitrary).
+  // Default 1.5 (6 mm at r = 4). Session 14, on the adaptive-sampling renders (thesis224, the
+  // main job, random_pallet): the right parts not put on the table reach 3.2 mm above it (a
+  // spool), the wrong ones 4.6, 19.6 and 26.3 mm. Measured (correct/incorrect/none, off → on):
+  // thesis224 210/3/12 → 210/2/12 (frame 197's long shaft gone); main job 51/1/4 unchanged;
+  // random_pallet 95/7/47 → 94/7/47: the part gone there is a hexagonal prism taken for a small
+  // block 20 mm above the table, which the thesis's identity count calls correct because a small
+  // block lies elsewhere in the image (140 mm away); its BOP AR is unchanged.
+  // `palletlab recognize --max-float-r X` reproduces it.
+  double max_float_r = 1.5;
 
   // Not in the thesis: reject a hypothesis that won a conflict against one of another model on
   // the last tie-break of eq. 84 (alike supports, table scores and fits; the whole visible

@@ -127,6 +127,15 @@ bool FloatsOnSilhouettes(const MatcherOptions& options, const Candidate& c) {
          *c.match.lowest_height_mm > options.max_silhouette_only_float_r * options.scale_mm;
 }
 
+// MatcherOptions::max_float_r: whether an accepted part's lowest point lies higher above the
+// table than a part resting on it can (before the table snap). Not for a part whose rotation
+// about its one circle is unresolved, as SunkIntoTable.
+bool FloatsAboveTable(const MatcherOptions& options, const Candidate& c) {
+  return options.max_float_r > 0.0 && !c.hypothesis.rotation_unresolved &&
+         c.match.lowest_height_mm &&
+         *c.match.lowest_height_mm > options.max_float_r * options.scale_mm;
+}
+
 class Removal {
  public:
   Removal(const MatcherOptions& options,
@@ -932,7 +941,8 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
       c.alive = false;
       ++stats.rejected_coverage;
     } else if (const bool sunk = SunkIntoTable(options_, c);
-               table_in_cam && (sunk || FloatsOnSilhouettes(options_, c)) &&
+               table_in_cam &&
+               (sunk || FloatsOnSilhouettes(options_, c) || FloatsAboveTable(options_, c)) &&
                !RestOnTable(options_,
                             observation,
                             model,

@@ -185,6 +185,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   matcher_options.min_support_fraction = options.reject_threshold;
   matcher_options.min_visible_coverage = options.min_visible_coverage;
   matcher_options.final_table_below_factor = options.final_table_below_r;
+  matcher_options.max_float_r = options.max_float_r;
   matcher_options.use_symmetries = !options.no_symmetries;
   matcher_options.use_s5 = options.s5;
   matcher_options.single_limb_hypotheses = options.single_limb;
@@ -208,6 +209,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.distinctive_evidence_decides = false;
     matcher_options.final_table_below_factor = 0.0;
     matcher_options.max_silhouette_only_float_r = 0.0;
+    matcher_options.max_float_r = 0.0;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -520,6 +522,13 @@ Command AddRecognizeCommand(CLI::App& parent) {
                   "Reject an accepted part whose lowest point lies more than this many r below "
                   "the table and that cannot be put on it (MatcherOptions::"
                   "final_table_below_factor); 0 = off")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_option("--max-float-r",
+                  options->max_float_r,
+                  "Reject an accepted part whose lowest point lies more than this many r above "
+                  "the table and that cannot be put on it (MatcherOptions::max_float_r; a part "
+                  "lying on another is lost too); 0 = off")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app->add_flag("--no-symmetries",

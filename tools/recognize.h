@@ -39,6 +39,8 @@ struct RecognizeCommandOptions {
   double min_visible_coverage = recog::MatcherOptions{}.min_visible_coverage;
   // MatcherOptions::final_table_below_factor (0 with thesis_only).
   double final_table_below_r = recog::MatcherOptions{}.final_table_below_factor;
+  // MatcherOptions::max_float_r (0 with thesis_only).
+  double max_float_r = recog::MatcherOptions{}.max_float_r;
   bool no_symmetries = false;  // MatcherOptions::use_symmetries = false (§6.4)
   bool quiet = false;          // no progress bar and no summary on stdout
 };

@@ -322,6 +322,31 @@ TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
   EXPECT_EQ(loose.stats.rejected_sunk, 0) << loose.stats;
 }
 
+// The block 14 mm above the table, all of it observed: within the thesis's limits (10 r =
+// 40 mm above), but held up by nothing (MatcherOptions::max_float_r, 1.5 r = 6 mm), and too far
+// for the table snap to put it on the table.
+TEST(WireframeMatcher, RejectsARefinedPartFloatingAboveTheTable) {
+  Eigen::Isometry3d raised = BlockOnItsBase();
+  raised.translation().z() += 14.0;
+  const ObservedWireframe observed = BlockSeenFromAbove(raised);
+  const TablePlane table = TableInCamera(CameraAboveTable());
+
+  MatcherOptions unchecked;
+  unchecked.max_float_r = 0.0;
+  const MatcherResult kept = WireframeMatcher(unchecked, Models()).Match(observed, table);
+  ASSERT_EQ(kept.parts.size(), 1u) << kept.stats;  // the case the option is for
+  EXPECT_EQ(kept.parts.front().name, "stepped_block");
+
+  const MatcherResult checked = WireframeMatcher(MatcherOptions{}, Models()).Match(observed, table);
+  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
+  EXPECT_EQ(checked.stats.rejected_floating, 1) << checked.stats;
+
+  const MatcherResult resting = WireframeMatcher(MatcherOptions{}, Models())
+                                    .Match(BlockSeenFromAbove(BlockOnItsBase()), table);
+  ASSERT_EQ(resting.parts.size(), 1u) << resting.stats;
+  EXPECT_EQ(resting.stats.rejected_floating, 0) << resting.stats;
+}
+
 // A sleeve standing on the table seen by its two top circles alone: each hypothesis comes from
 // one circle, whose turn about its axis is arbitrary for most models but not for a solid of
 // revolution about it. Such a hypothesis is resolved, so 8 mm into the table (below 1.5 r = 6 mm)
@@ -574,11 +599,14 @@ Eigen::Isometry3d LyingRodPose() {
   return pose;
 }
 
-// The outline check alone: the feature coverage (its end circles are not observed) is off.
+// The silhouette checks alone: the feature coverage (its end circles are not observed) and the
+// general floating check (MatcherOptions::max_float_r, RejectsARefinedPartFloatingAboveTheTable)
+// are off.
 MatcherOptions OutlineOnly(double min_silhouette_coverage) {
   MatcherOptions options;
   options.min_visible_coverage = 0.0;
   options.min_silhouette_coverage = min_silhouette_coverage;
+  options.max_float_r = 0.0;
   return options;
 }
 

@@ -174,7 +174,7 @@ std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
             << options.min_silhouette_coverage << " and rests within "
             << options.max_silhouette_only_float_r << " r (at a limb fraction of "
             << options.floating_limb_fraction << "), any part within " << options.max_float_r
-            << " r"
+            << " r (also in refinement: " << options.rest_checks_in_refinement << ")"
             << ", reject_ambiguous=" << options.reject_ambiguous << " (distinctive "
             << options.min_distinctive_observed_r
             << " r), distinctive_evidence_decides=" << options.distinctive_evidence_decides

@@ -259,6 +259,15 @@ struct MatcherOptions {
   // block lies elsewhere in the image (140 mm away); its BOP AR is unchanged.
   // `palletlab recognize --max-float-r X` reproduces it.
   double max_float_r = 1.5;
+  // Not in the thesis: the three checks above (final_table_below_factor, the floating checks)
+  // also after each refinement round, before its conflicts, not only on the accepted parts at
+  // the end. A wrong part sunk into the table, or floating, with more support than the right
+  // one (a sleeve 7.5 mm into the table on a spool's flange face, thesis224 frame 204) otherwise
+  // wins the conflict against it and is rejected only at the end, leaving nothing.
+  // Measured (correct/incorrect/none, off → on): thesis224 210/2/12 → 213/1/10 (frames 175,
+  // 198 and 204 found; 207's stepped pin gone, the spool not found); main job 51/1/4 unchanged;
+  // random_pallet 94/7/47 → 94/6/48. `palletlab recognize --no-rest-checks-in-refinement`.
+  bool rest_checks_in_refinement = true;
 
   // Not in the thesis: reject a hypothesis that won a conflict against one of another model on
   // the last tie-break of eq. 84 (alike supports, table scores and fits; the whole visible

@@ -620,10 +620,104 @@ std::vector<SlideGroup> SlideGroups(const std::vector<Candidate>& candidates,
   return groups;
 }
 
+// The pose of `c` resting on the table in its nearest stable pose (recog/table_snap.h): fitted to
+// its point pairs, re-tested for the pairs at the resting pose and fitted again (the pairs are
+// projections onto the model lines at the pose they were found at). Nothing when no stable pose
+// is near, for a pose whose rotation about a circle's axis is unresolved (nothing fixes its yaw),
+// or when the resting pose fits the pairs worse than options.table_snap allows or loses support.
+struct RestingPart {
+  // The pose of the turned frame when the part was turned about its continuous symmetry axis
+  // (StablePoseMatch): the same part, and the scores compare poses over the symmetries.
+  Eigen::Isometry3d cam_from_part;
+  int stable_pose = -1;
+  double support_mm = 0.0;  // of the re-test at that pose
+};
+
+std::optional<RestingPart> RestOnTable(const MatcherOptions& options,
+                                       const PreparedObservation& observation,
+                                       const MatcherModel& model,
+                                       const std::vector<cad::StablePose>& stable_poses,
+                                       const TablePlane& table_in_cam,
+                                       const Candidate& c) {
+  if (c.hypothesis.rotation_unresolved || stable_poses.empty()) return std::nullopt;
+  std::optional<cad::ContinuousSymmetry> symmetry;
+  if (!model.wireframe.symmetries.continuous.empty())
+    symmetry = model.wireframe.symmetries.continuous.front();
+  const std::optional<StablePoseMatch> near = NearestStablePose(
+      options.table_snap, stable_poses, table_in_cam, c.hypothesis.cam_from_part, symmetry);
+  if (!near) return std::nullopt;
+  const double free_rms = WeightedRmsResidual(c.hypothesis.cam_from_part,
+                                              c.match.model_points_mm,
+                                              c.match.observed_points_mm,
+                                              c.match.weights);
+  // The pairs of the turned pose (the same part): its model points are the turn's inverse of
+  // the hypothesis's.
+  HypothesisMatch match = c.match;
+  const Eigen::Isometry3d turned_from_part = near->part_from_turned.inverse();
+  for (Eigen::Vector3d& point : match.model_points_mm) point = turned_from_part * point;
+  std::optional<TableSnapResult> fit;
+  for (int round = 0; round < 2; ++round) {
+    fit = FitOnTable(stable_poses[near->stable_pose],
+                     table_in_cam,
+                     match.model_points_mm,
+                     match.observed_points_mm,
+                     match.weights);
+    if (!fit) return std::nullopt;
+    match = TestHypothesis(options, observation, model, fit->cam_from_part, table_in_cam);
+  }
+  // Both residuals over the pairs each pose finds itself.
+  const double resting_rms = WeightedRmsResidual(
+      fit->cam_from_part, match.model_points_mm, match.observed_points_mm, match.weights);
+  if (resting_rms > free_rms + options.table_snap.max_rms_increase_mm ||
+      match.support_mm < c.match.support_mm * options.table_snap.min_resting_support_fraction) {
+    return std::nullopt;
+  }
+  return RestingPart{fit->cam_from_part, near->stable_pose, match.support_mm};
+}
+
+// Whether `c` lies sunk into the table or floats above it (SunkIntoTable, FloatsOnSilhouettes,
+// FloatsAboveTable) where the table snap cannot put it on the table. A right part's refined
+// pose may sink or float several millimetres where stereo's depth error tilts it; resting, it
+// lies on the table.
+enum class OffTable { kNo, kSunk, kFloating };
+OffTable OffTheTable(const MatcherOptions& options,
+                     const PreparedObservation& observation,
+                     const MatcherModel& model,
+                     const std::vector<cad::StablePose>& stable_poses,
+                     const TablePlane& table_in_cam,
+                     const Candidate& c) {
+  const bool sunk = SunkIntoTable(options, c);
+  if (!sunk && !FloatsOnSilhouettes(options, c) && !FloatsAboveTable(options, c)) {
+    return OffTable::kNo;
+  }
+  if (RestOnTable(options, observation, model, stable_poses, table_in_cam, c)) return OffTable::kNo;
+  return sunk ? OffTable::kSunk : OffTable::kFloating;
+}
+
+// Rejects the candidates OffTheTable finds, counting them as rejected_sunk or rejected_floating.
+void RejectOffTheTable(const MatcherOptions& options,
+                       const PreparedObservation& observation,
+                       const std::vector<MatcherModel>& models,
+                       const std::vector<std::vector<cad::StablePose>>& stable_poses,
+                       const TablePlane& table_in_cam,
+                       Candidate& c,
+                       MatcherStats& stats) {
+  const OffTable off = OffTheTable(options,
+                                   observation,
+                                   models[c.hypothesis.model],
+                                   stable_poses[c.hypothesis.model],
+                                   table_in_cam,
+                                   c);
+  if (off == OffTable::kNo) return;
+  c.alive = false;
+  ++(off == OffTable::kSunk ? stats.rejected_sunk : stats.rejected_floating);
+}
+
 // One pass of Fig. 5-3 on `observed`: generation, testing, removal, refinement with removal.
 // Returns the surviving hypotheses (evidence indexed by `observed`'s features).
 std::vector<Candidate> RunPass(const MatcherOptions& options,
                                const std::vector<MatcherModel>& models,
+                               const std::vector<std::vector<cad::StablePose>>& stable_poses,
                                const ObservedWireframe& observed,
                                const std::optional<TablePlane>& table_in_cam,
                                const Eigen::Vector3d& viewpoint_in_cam,
@@ -746,6 +840,17 @@ std::vector<Candidate> RunPass(const MatcherOptions& options,
     test_all(/*resolve_rotation=*/false);
     stats.refinement_s += SecondsSince(stage);
     stage = Clock::now();
+    // Not in the thesis (MatcherOptions::rest_checks_in_refinement): the final table checks on
+    // each refined pose too, before its conflicts, so that a wrong part sunk into the table
+    // (a sleeve on a spool's flange face) cannot win one against the right part and be rejected
+    // only at the end, leaving nothing.
+    if (options.rest_checks_in_refinement && table_in_cam) {
+      for (Candidate& c : candidates) {
+        if (c.alive) {
+          RejectOffTheTable(options, observation, models, stable_poses, *table_in_cam, c, stats);
+        }
+      }
+    }
     removal.Run(candidates);
     stats.removal_s += SecondsSince(stage);
   }
@@ -812,65 +917,6 @@ ObservedWireframe Unexplained(const ObservedWireframe& observed,
 
 }  // namespace
 
-namespace {
-
-// The pose of `c` resting on the table in its nearest stable pose (recog/table_snap.h): fitted to
-// its point pairs, re-tested for the pairs at the resting pose and fitted again (the pairs are
-// projections onto the model lines at the pose they were found at). Nothing when no stable pose
-// is near, for a pose whose rotation about a circle's axis is unresolved (nothing fixes its yaw),
-// or when the resting pose fits the pairs worse than options.table_snap allows or loses support.
-struct RestingPart {
-  // The pose of the turned frame when the part was turned about its continuous symmetry axis
-  // (StablePoseMatch): the same part, and the scores compare poses over the symmetries.
-  Eigen::Isometry3d cam_from_part;
-  int stable_pose = -1;
-  double support_mm = 0.0;  // of the re-test at that pose
-};
-
-std::optional<RestingPart> RestOnTable(const MatcherOptions& options,
-                                       const PreparedObservation& observation,
-                                       const MatcherModel& model,
-                                       const std::vector<cad::StablePose>& stable_poses,
-                                       const TablePlane& table_in_cam,
-                                       const Candidate& c) {
-  if (c.hypothesis.rotation_unresolved || stable_poses.empty()) return std::nullopt;
-  std::optional<cad::ContinuousSymmetry> symmetry;
-  if (!model.wireframe.symmetries.continuous.empty())
-    symmetry = model.wireframe.symmetries.continuous.front();
-  const std::optional<StablePoseMatch> near = NearestStablePose(
-      options.table_snap, stable_poses, table_in_cam, c.hypothesis.cam_from_part, symmetry);
-  if (!near) return std::nullopt;
-  const double free_rms = WeightedRmsResidual(c.hypothesis.cam_from_part,
-                                              c.match.model_points_mm,
-                                              c.match.observed_points_mm,
-                                              c.match.weights);
-  // The pairs of the turned pose (the same part): its model points are the turn's inverse of
-  // the hypothesis's.
-  HypothesisMatch match = c.match;
-  const Eigen::Isometry3d turned_from_part = near->part_from_turned.inverse();
-  for (Eigen::Vector3d& point : match.model_points_mm) point = turned_from_part * point;
-  std::optional<TableSnapResult> fit;
-  for (int round = 0; round < 2; ++round) {
-    fit = FitOnTable(stable_poses[near->stable_pose],
-                     table_in_cam,
-                     match.model_points_mm,
-                     match.observed_points_mm,
-                     match.weights);
-    if (!fit) return std::nullopt;
-    match = TestHypothesis(options, observation, model, fit->cam_from_part, table_in_cam);
-  }
-  // Both residuals over the pairs each pose finds itself.
-  const double resting_rms = WeightedRmsResidual(
-      fit->cam_from_part, match.model_points_mm, match.observed_points_mm, match.weights);
-  if (resting_rms > free_rms + options.table_snap.max_rms_increase_mm ||
-      match.support_mm < c.match.support_mm * options.table_snap.min_resting_support_fraction) {
-    return std::nullopt;
-  }
-  return RestingPart{fit->cam_from_part, near->stable_pose, match.support_mm};
-}
-
-}  // namespace
-
 MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
                                       const std::optional<TablePlane>& table_in_cam,
                                       const Eigen::Vector3d& viewpoint_in_cam) const {
@@ -889,7 +935,7 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     if (remaining.edges.empty() && remaining.circles.empty()) break;
     ++stats.passes;
     std::vector<Candidate> found =
-        RunPass(options_, models_, remaining, table_in_cam, viewpoint_in_cam, stats);
+        RunPass(options_, models_, stable_poses_, remaining, table_in_cam, viewpoint_in_cam, stats);
     if (found.empty()) break;
     remaining = Unexplained(remaining, found, edge_origin, circle_origin);
     for (Candidate& c : found) accepted.push_back(std::move(c));
@@ -940,20 +986,8 @@ MatcherResult WireframeMatcher::Match(const ObservedWireframe& observed,
     } else if (coverage.Fraction() < options_.min_visible_coverage) {
       c.alive = false;
       ++stats.rejected_coverage;
-    } else if (const bool sunk = SunkIntoTable(options_, c);
-               table_in_cam &&
-               (sunk || FloatsOnSilhouettes(options_, c) || FloatsAboveTable(options_, c)) &&
-               !RestOnTable(options_,
-                            observation,
-                            model,
-                            stable_poses_[c.hypothesis.model],
-                            *table_in_cam,
-                            c)) {
-      // Sunk or floating, and the table snap cannot put it on the table either (a right part's
-      // refined pose may sink several millimetres where stereo's depth error tilts it; resting,
-      // it lies on the table).
-      c.alive = false;
-      ++(sunk ? stats.rejected_sunk : stats.rejected_floating);
+    } else if (table_in_cam) {
+      RejectOffTheTable(options_, observation, models_, stable_poses_, *table_in_cam, c, stats);
     }
   }
   removal.Rigidity(accepted);

@@ -186,6 +186,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   matcher_options.min_visible_coverage = options.min_visible_coverage;
   matcher_options.final_table_below_factor = options.final_table_below_r;
   matcher_options.max_float_r = options.max_float_r;
+  matcher_options.rest_checks_in_refinement = options.rest_checks_in_refinement;
   matcher_options.use_symmetries = !options.no_symmetries;
   matcher_options.use_s5 = options.s5;
   matcher_options.single_limb_hypotheses = options.single_limb;
@@ -210,6 +211,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
     matcher_options.final_table_below_factor = 0.0;
     matcher_options.max_silhouette_only_float_r = 0.0;
     matcher_options.max_float_r = 0.0;
+    matcher_options.rest_checks_in_refinement = false;
   }
   const recog::WireframeMatcher matcher(matcher_options, recog::PrepareModels(parts));
 
@@ -531,6 +533,10 @@ Command AddRecognizeCommand(CLI::App& parent) {
                   "lying on another is lost too); 0 = off")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app->add_flag("--rest-checks-in-refinement,!--no-rest-checks-in-refinement",
+                options->rest_checks_in_refinement,
+                "The sunk and floating checks after each refinement round too, before its "
+                "conflicts (MatcherOptions::rest_checks_in_refinement; default on)");
   app->add_flag("--no-symmetries",
                 options->no_symmetries,
                 "Remove only exact duplicate hypotheses, not symmetric ones (§6.4)");

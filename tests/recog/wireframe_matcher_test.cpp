@@ -318,7 +318,8 @@ TEST(WireframeMatcher, RejectsARefinedPartSunkIntoTheTable) {
 
   const MatcherResult checked = WireframeMatcher(MatcherOptions{}, Models()).Match(observed, table);
   EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
-  EXPECT_EQ(checked.stats.rejected_sunk, 1) << checked.stats;
+  // The sunk block, and wrong hypotheses sunk after a refinement (rest_checks_in_refinement).
+  EXPECT_GE(checked.stats.rejected_sunk, 1) << checked.stats;
   EXPECT_EQ(loose.stats.rejected_sunk, 0) << loose.stats;
 }
 
@@ -339,12 +340,55 @@ TEST(WireframeMatcher, RejectsARefinedPartFloatingAboveTheTable) {
 
   const MatcherResult checked = WireframeMatcher(MatcherOptions{}, Models()).Match(observed, table);
   EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
-  EXPECT_EQ(checked.stats.rejected_floating, 1) << checked.stats;
+  EXPECT_GE(checked.stats.rejected_floating, 1) << checked.stats;
 
+  // On the table it is found (wrong hypotheses floating after a refinement are rejected too).
   const MatcherResult resting = WireframeMatcher(MatcherOptions{}, Models())
                                     .Match(BlockSeenFromAbove(BlockOnItsBase()), table);
   ASSERT_EQ(resting.parts.size(), 1u) << resting.stats;
-  EXPECT_EQ(resting.stats.rejected_floating, 0) << resting.stats;
+  EXPECT_EQ(resting.parts.front().name, "stepped_block");
+}
+
+// A puck (Ø40 × 10) on the table and a wrong model that explains more of what is seen: a Ø40 × 20
+// drum with a small boss on top, whose boss a spurious circle on the puck's top face fits. The
+// drum sharing the puck's top lies 10 mm into the table (upside down, with the boss into the
+// puck, it floats 9 mm above it) and wins their conflict on support; rejected as sunk or
+// floating only at the end, it leaves nothing (thesis224 frame 204: a sleeve on a spool's
+// flange face). With the table checks after each refinement too
+// (MatcherOptions::rest_checks_in_refinement) it is gone before the conflict.
+TEST(WireframeMatcher, APartSunkIntoTheTableDoesNotOustTheRightOneInAConflict) {
+  const auto revolved =
+      [](const std::string& name, int obj_id, std::vector<Eigen::Vector2d> profile) {
+        const cad::GeneratedSolid solid = cad::Revolve({.profile_rz_mm = std::move(profile)});
+        return PrepareModel(name, obj_id, solid.wireframe, solid.mesh);
+      };
+  const std::vector<MatcherModel> models = {
+      revolved("puck", 1, {{0, 0}, {20, 0}, {20, 10}, {0, 10}}),
+      revolved("drum", 2, {{0, 0}, {20, 0}, {20, 20}, {8, 20}, {8, 21}, {0, 21}})};
+  const Eigen::Isometry3d cam_from_world = CameraAboveTable();
+  const TablePlane table = TableInCamera(cam_from_world);
+  const Eigen::Vector3d up = cam_from_world.linear() * Eigen::Vector3d::UnitZ();
+  const auto circle_at = [&](double height_mm, double radius_mm) {
+    ObservedCircle circle;
+    circle.circle.centre_mm = cam_from_world * Eigen::Vector3d(5.0, -10.0, height_mm);
+    circle.circle.normal = up;
+    circle.circle.radius_mm = radius_mm;
+    return circle;
+  };
+  ObservedWireframe observed;
+  observed.circles = {circle_at(10.0, 20.0), circle_at(10.5, 8.0)};  // the rim; the spurious one
+  MatcherOptions options;
+  options.min_visible_coverage = 0.0;  // two circles: the negative evidence is off here
+
+  MatcherOptions at_the_end = options;
+  at_the_end.rest_checks_in_refinement = false;
+  const MatcherResult lost = WireframeMatcher(at_the_end, models).Match(observed, table);
+  EXPECT_TRUE(lost.parts.empty()) << lost.parts.front();  // the case the option is for
+  EXPECT_GE(lost.stats.rejected_sunk + lost.stats.rejected_floating, 1) << lost.stats;
+
+  const MatcherResult found = WireframeMatcher(options, models).Match(observed, table);
+  ASSERT_EQ(found.parts.size(), 1u) << found.stats;
+  EXPECT_EQ(found.parts.front().name, "puck");
 }
 
 // A sleeve standing on the table seen by its two top circles alone: each hypothesis comes from
@@ -396,9 +440,13 @@ TEST(WireframeMatcher, ASolidOfRevolutionSeenByOneCircleIsResolvedAndMayBeSunk) 
   unchecked.final_table_below_factor = 0.0;
   const MatcherResult kept = WireframeMatcher(unchecked, models).Match(sunk, table);
   ASSERT_EQ(kept.parts.size(), 1u) << kept.stats;  // the case the check is for
+  const Eigen::Vector3d sunk_at = kept.parts.front().cam_from_part.translation();
   const MatcherResult checked = WireframeMatcher(options, models).Match(sunk, table);
-  EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
-  EXPECT_EQ(checked.stats.rejected_sunk, 1) << checked.stats;
+  EXPECT_GE(checked.stats.rejected_sunk, 1) << checked.stats;
+  // Not accepted there (a hypothesis it had ousted, from the bore's circle, may be instead).
+  for (const MatchedPart& part : checked.parts) {
+    EXPECT_GT((part.cam_from_part.translation() - sunk_at).norm(), 1.0) << part;
+  }
 }
 
 // The block tilted by 1° about its long side's normal, so that a bottom corner lies 0.5 mm below
@@ -412,6 +460,10 @@ TEST(WireframeMatcher, TheFinalTableLimitSparesAPartTheTableSnapPutsOnTheTable) 
 
   MatcherOptions tight;
   tight.final_table_below_factor = 0.1;
+  // The final check alone: in refinement (rest_checks_in_refinement) a limit this tight also
+  // rejects the block's rougher hypotheses, and, with the snap off, lets a worse fit of another
+  // model that they had ousted survive.
+  tight.rest_checks_in_refinement = false;
   const MatcherResult snapped = WireframeMatcher(tight, Models()).Match(observed, table);
   ASSERT_EQ(snapped.parts.size(), 1u) << snapped.stats;
   EXPECT_EQ(snapped.parts.front().name, "stepped_block");
@@ -719,12 +771,16 @@ TEST(Silhouettes, ARodSeenMostlyByItsOutlineMustRestOnTheTable) {
   EXPECT_EQ(on_table.stats.rejected_floating, 0) << on_table.stats;
 
   const ObservedWireframe raised = observed_at(14.0);
-  MatcherOptions former = options;
+  // The final check alone: in refinement (rest_checks_in_refinement) the floating rod goes
+  // before its conflicts, and a 17 mm fit of its chords that it had ousted survives.
+  MatcherOptions final_only = options;
+  final_only.rest_checks_in_refinement = false;
+  MatcherOptions former = final_only;
   former.floating_limb_fraction = former.silhouette_only_fraction;
   const MatcherResult kept = WireframeMatcher(former, models).Match(raised, table);
   ASSERT_EQ(kept.parts.size(), 1u) << kept.stats;  // the case the check is for
   EXPECT_EQ(kept.stats.rejected_floating, 0) << kept.stats;
-  const MatcherResult checked = WireframeMatcher(options, models).Match(raised, table);
+  const MatcherResult checked = WireframeMatcher(final_only, models).Match(raised, table);
   EXPECT_TRUE(checked.parts.empty()) << checked.parts.front();
   EXPECT_EQ(checked.stats.rejected_floating, 1) << checked.stats;
 }

@@ -1,6 +1,8 @@
 #include "scenes/dataset_reader.h"
 
+#include <algorithm>
 #include <stdexcept>
+#include <vector>
 
 #include "cad/file_io.h"
 #include "scenes/bop_json.h"
@@ -19,7 +21,8 @@ std::map<int, json> ReadFrameMapFile(const fs::path& file) {
 }
 
 // Reads every folder-level file of `scene_folder` into `frames` (keyed by im_id).
-void ReadSceneFolder(const fs::path& scene_folder,
+// Returns whether the folder has ground truth.
+bool ReadSceneFolder(const fs::path& scene_folder,
                      int scene_id,
                      std::map<int, FrameTruth>& frames,
                      std::map<int, int>& scene_of_frame) {
@@ -47,6 +50,20 @@ void ReadSceneFolder(const fs::path& scene_folder,
       }
     }
   };
+  // The ground-truth files come as a set: a folder of images and cameras alone (real images, or
+  // a dataset whose truth was withheld) is read with no instances in any frame; one with only
+  // some of them is incomplete, and read_file names the first missing one.
+  const std::vector<fs::path> truth_files = {
+      scene_folder / FolderJsonFile("scene_gt", Side::kLeft),
+      scene_folder / FolderJsonFile("scene_gt", Side::kRight),
+      scene_folder / FolderJsonFile("scene_gt_info", Side::kLeft),
+      scene_folder / FolderJsonFile("scene_gt_info", Side::kRight),
+      scene_folder / FolderJsonFile("features", Side::kLeft),
+      scene_folder / FolderJsonFile("features", Side::kRight),
+      scene_folder / kSceneGtWorldFile};
+  const bool has_truth = std::any_of(truth_files.begin(),
+                                     truth_files.end(),
+                                     [](const fs::path& file) { return fs::exists(file); });
   for (const Side side : {Side::kLeft, Side::kRight}) {
     const auto view = [side](FrameTruth& frame) -> ViewTruth& {
       return side == Side::kLeft ? frame.left : frame.right;
@@ -55,6 +72,7 @@ void ReadSceneFolder(const fs::path& scene_folder,
               [&](FrameTruth& frame, const json& value, const JsonLocation& at) {
                 view(frame).camera = ReadSceneCamera(value, at);
               });
+    if (!has_truth) continue;
     read_file(scene_folder / FolderJsonFile("scene_gt", side),
               [&](FrameTruth& frame, const json& value, const JsonLocation& at) {
                 view(frame).gt = ReadJsonArray(value, at, &ReadGtPose);
@@ -68,10 +86,12 @@ void ReadSceneFolder(const fs::path& scene_folder,
                 view(frame).features = ReadJsonArray(value, at, &ReadInstanceFeatures);
               });
   }
-  read_file(scene_folder / kSceneGtWorldFile,
-            [&](FrameTruth& frame, const json& value, const JsonLocation& at) {
-              frame.world = ReadJsonArray(value, at, &ReadGtWorld);
-            });
+  if (has_truth) {
+    read_file(scene_folder / kSceneGtWorldFile,
+              [&](FrameTruth& frame, const json& value, const JsonLocation& at) {
+                frame.world = ReadJsonArray(value, at, &ReadGtWorld);
+              });
+  }
 
   for (auto& [im_id, frame] : folder_frames) {
     const size_t n = frame.world.size();
@@ -89,6 +109,7 @@ void ReadSceneFolder(const fs::path& scene_folder,
     }
     frames.emplace(im_id, std::move(frame));
   }
+  return has_truth;
 }
 
 }  // namespace
@@ -110,7 +131,7 @@ DatasetReader::DatasetReader(const fs::path& folder, const PngLimits& png_limits
   }
   std::sort(scene_folders.begin(), scene_folders.end());
   for (const fs::path& scene_folder : scene_folders) {
-    ReadSceneFolder(
+    has_ground_truth_ |= ReadSceneFolder(
         scene_folder, std::stoi(scene_folder.filename().string()), frame_truth_, scene_of_frame_);
   }
 }

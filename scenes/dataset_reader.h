@@ -18,14 +18,18 @@ namespace palletlab::scenes {
 
 class DatasetReader {
  public:
-  // Reads dataset.json and the folder-level JSON files of every scene folder. Throws
+  // Reads dataset.json and the folder-level JSON files of every scene folder; a folder without
+  // any ground-truth file (scene_gt, scene_gt_info, features, scene_gt_world) is read with no
+  // instances in its frames (images and cameras only: what a recogniser needs). Throws
   // std::runtime_error naming the file (and JSON path) for a missing or malformed file, or when
   // the files of a folder disagree (an im_id missing from one, different instance counts).
   explicit DatasetReader(const std::filesystem::path& folder, const PngLimits& png_limits = {});
 
   const DatasetInfo& Info() const { return info_; }
   std::vector<int> FrameIds() const;  // increasing
-  int SceneIdOf(int im_id) const;     // throws std::invalid_argument for an unknown im_id
+  // Whether any scene folder has its ground-truth files (see the constructor).
+  bool HasGroundTruth() const { return has_ground_truth_; }
+  int SceneIdOf(int im_id) const;  // throws std::invalid_argument for an unknown im_id
 
   // The frame's ground truth with images, masks and scene spec read from their files.
   FrameTruth ReadFrame(int im_id) const;
@@ -43,6 +47,7 @@ class DatasetReader {
 
  private:
   std::filesystem::path folder_;
+  bool has_ground_truth_ = false;
   PngLimits png_limits_;
   DatasetInfo info_;
   std::map<int, int> scene_of_frame_;      // im_id → scene_id

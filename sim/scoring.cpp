@@ -168,6 +168,11 @@ ScoreReport ScoreResults(const ScoringOptions& options,
   options.Check();
   const auto start = std::chrono::steady_clock::now();
   const scenes::DatasetReader dataset(dataset_folder);
+  if (!dataset.FrameIds().empty() && !dataset.HasGroundTruth()) {
+    throw std::runtime_error(dataset_folder.string() +
+                             ": the dataset has no ground truth (no scene_gt_left.json in its "
+                             "scene folders): nothing to score against");
+  }
   ScoreReport report;
   report.options = options;
   report.results_total = static_cast<int>(results.size());

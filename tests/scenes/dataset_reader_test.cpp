@@ -145,5 +145,44 @@ TEST(DatasetReader, GrayFrameNamesAMissingOrBrokenGreyImage) {
   EXPECT_THAT(ErrorOf([&] { reader.ReadFrameGray(1); }), HasSubstr("gray_left/000001.png"));
 }
 
+// Images and cameras alone (real images, or a dataset whose truth is withheld): the frames are
+// read with no instances, and a recogniser reads their grey images.
+TEST(DatasetReader, ADatasetWithoutGroundTruthIsReadWithNoInstances) {
+  const TempFolder folder("reader_no_truth");
+  WriteSmallDataset(folder.Path());
+  const fs::path scene = folder.Path() / "test/000000";
+  for (const char* file : {"scene_gt_left.json",
+                           "scene_gt_right.json",
+                           "scene_gt_info_left.json",
+                           "scene_gt_info_right.json",
+                           "features_left.json",
+                           "features_right.json",
+                           "scene_gt_world.json"}) {
+    ASSERT_TRUE(fs::remove(scene / file)) << file;
+  }
+  fs::remove_all(scene / "mask_left");
+  fs::remove_all(scene / "depth_right");
+  const DatasetReader reader(folder.Path());
+  EXPECT_FALSE(reader.HasGroundTruth());
+  EXPECT_EQ(reader.FrameIds(), (std::vector<int>{0, 1}));
+  const FrameTruth frame = reader.ReadFrameGray(1);
+  EXPECT_TRUE(frame.world.empty());
+  EXPECT_TRUE(frame.left.gt.empty());
+  EXPECT_EQ(frame.left.gray.pixels, testing::MakeFrame(1).left.gray.pixels);
+  EXPECT_EQ(frame.right.camera.cam_t_w2c_mm, testing::MakeFrame(1).right.camera.cam_t_w2c_mm);
+  const TempFolder whole("reader_with_truth");
+  WriteSmallDataset(whole.Path());
+  EXPECT_TRUE(DatasetReader(whole.Path()).HasGroundTruth());
+}
+
+// Some of the truth files but not all: an incomplete dataset, and the missing file is named.
+TEST(DatasetReader, PartOfTheGroundTruthMissingIsAnError) {
+  const TempFolder folder("reader_part_truth");
+  WriteSmallDataset(folder.Path());
+  fs::remove(folder.Path() / "test/000000/scene_gt_info_right.json");
+  EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.Path()); }),
+              HasSubstr("scene_gt_info_right.json"));
+}
+
 }  // namespace
 }  // namespace palletlab::scenes

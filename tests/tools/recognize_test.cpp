@@ -20,10 +20,10 @@ class RecognizeCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     std::filesystem::remove_all(Folder());
-    // Frame 0 of the thesis protocol (the small block), one sample per pixel: only the ground
-    // truth is used.
+    // Frame 0 of the thesis protocol (the small block) at 4 samples per pixel (adaptive sampling
+    // adds more on the metal), which stereo recognises (RunsOnADatasetWithoutGroundTruth).
     const auto made =
-        RunPalletlab("dataset thesis_protocol --frames 0:1 --spp 1 --threads 1 --out " +
+        RunPalletlab("dataset thesis_protocol --frames 0:1 --spp 4 --threads 1 --out " +
                      (Folder() / "dataset").string());
     ASSERT_EQ(made.exit_code, 0) << made.err;
   }
@@ -51,10 +51,48 @@ TEST_F(RecognizeCommand, StereoSourceRunsTheWholePipelineOnTheImages) {
   const auto result = RunPalletlab("recognize --dataset " + (Folder() / "dataset").string() +
                                    " --observations stereo --out " + csv.string());
   ASSERT_EQ(result.exit_code, 0) << result.err;
-  // One sample per pixel is too noisy to promise a detection; the run must still be complete.
+  // The run must be complete (RunsOnADatasetWithoutGroundTruth checks what it finds).
   EXPECT_THAT(result.out, HasSubstr("palletlab recognize: 1 images"));
   EXPECT_NO_THROW(scenes::ReadResultsCsv(csv));
   EXPECT_TRUE(std::filesystem::exists(Folder() / "stereo.json"));
+}
+
+// The issue asks for any dataset with images and calibration: the same frame with its ground
+// truth (poses, features, masks, depth) taken away gives the same poses, and no §6.1 counts.
+TEST_F(RecognizeCommand, RunsOnADatasetWithoutGroundTruth) {
+  const std::filesystem::path bare = Folder() / "bare";
+  std::filesystem::remove_all(bare);
+  std::filesystem::copy(Folder() / "dataset", bare, std::filesystem::copy_options::recursive);
+  const std::filesystem::path scene = bare / "test/000000";
+  for (const std::filesystem::directory_entry& entry : std::filesystem::directory_iterator(scene)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("scene_gt", 0) == 0 || name.rfind("features", 0) == 0 ||
+        name.rfind("mask", 0) == 0 || name.rfind("depth", 0) == 0) {
+      std::filesystem::remove_all(entry.path());
+    }
+  }
+  const auto with_truth = RunPalletlab("recognize --dataset " + (Folder() / "dataset").string() +
+                                       " --out " + (Folder() / "with_truth.csv").string());
+  ASSERT_EQ(with_truth.exit_code, 0) << with_truth.err;
+  const auto without = RunPalletlab("recognize --dataset " + bare.string() + " --out " +
+                                    (Folder() / "without_truth.csv").string());
+  ASSERT_EQ(without.exit_code, 0) << without.err;
+  EXPECT_THAT(without.out, HasSubstr("palletlab recognize: 1 images"));
+  EXPECT_THAT(without.out, ::testing::Not(HasSubstr("correct")));
+  const std::vector<scenes::BopResult> a = scenes::ReadResultsCsv(Folder() / "with_truth.csv");
+  const std::vector<scenes::BopResult> b = scenes::ReadResultsCsv(Folder() / "without_truth.csv");
+  ASSERT_EQ(a.size(), 1u);  // the small block
+  ASSERT_EQ(b.size(), a.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].obj_id, b[i].obj_id);
+    EXPECT_TRUE(a[i].cam_t_m2c_mm.isApprox(b[i].cam_t_m2c_mm, 1e-12));
+  }
+  // Scoring it is refused, with the reason.
+  const auto score = RunPalletlab("score --dataset " + bare.string() + " --results " +
+                                  (Folder() / "without_truth.csv").string() + " --out " +
+                                  (Folder() / "score_bare").string());
+  EXPECT_NE(score.exit_code, 0);
+  EXPECT_THAT(score.err, HasSubstr("no ground truth"));
 }
 
 TEST_F(RecognizeCommand, SingleLimbHypothesesAreOnByDefaultAndNoSingleLimbSwitchesThemOff) {

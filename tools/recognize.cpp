@@ -44,8 +44,8 @@ namespace {
 
 // Makes the observation of one frame. A new source is one more case in MakeSource.
 struct ObservationSource {
-  bool needs_images =
-      false;  // the frame must be read with its images (DatasetReader::ReadFrameGray)
+  // The frame must be read with its grey images (DatasetReader::ReadFrameGray).
+  bool needs_images = false;
   std::function<FrameObservation(const scenes::FrameTruth&)> observe;
 };
 
@@ -483,11 +483,11 @@ Command AddRecognizeCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   app->add_flag("--s5", options->s5, "Use start preference function s5 (line + circle)");
-  // On by default; --single-limb is kept so that earlier command lines still run.
   app->add_flag("--guided-ellipses,!--no-guided-ellipses",
                 options->guided_ellipses,
                 "stereo: complete in each image the ellipses the other image's ellipses predict "
                 "(recog/guided_ellipses.h; default on; --no-guided-ellipses switches it off)");
+  // On by default; --single-limb is kept so that earlier command lines still run.
   app->add_flag("--single-limb,!--no-single-limb",
                 options->single_limb,
                 "Hypotheses of lying solids of revolution from one silhouette line and the table "

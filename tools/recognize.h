@@ -41,9 +41,10 @@ struct RecognizeCommandOptions {
   double final_table_below_r = recog::MatcherOptions{}.final_table_below_factor;
   // MatcherOptions::max_float_r (0 with thesis_only).
   double max_float_r = recog::MatcherOptions{}.max_float_r;
-  bool rest_checks_in_refinement = true;  // MatcherOptions:: (false with thesis_only)
-  bool no_symmetries = false;             // MatcherOptions::use_symmetries = false (§6.4)
-  bool quiet = false;                     // no progress bar and no summary on stdout
+  // MatcherOptions::rest_checks_in_refinement (false with thesis_only).
+  bool rest_checks_in_refinement = recog::MatcherOptions{}.rest_checks_in_refinement;
+  bool no_symmetries = false;  // MatcherOptions::use_symmetries = false (§6.4)
+  bool quiet = false;          // no progress bar and no summary on stdout
 };
 
 // The observation of one frame, made once so that several matcher settings can share it.

@@ -19,22 +19,11 @@ using testing::DefaultCameras;
 using testing::LeftFromWorld;
 using testing::NoisyEllipse;
 using testing::ProjectCircle;
-
-struct TrueCircle {
-  Eigen::Vector3d centre;  // left camera frame
-  Eigen::Vector3d normal;
-  double radius;
-};
+using testing::TiltedCircleOnPallet;
+using testing::TrueCircle;
 
 // A 15 mm circle 40 mm above the pallet, tilted 35° from horizontal about a skew axis.
-TrueCircle TiltedCircle() {
-  const Eigen::Isometry3d left_from_world = LeftFromWorld();
-  const Eigen::Vector3d normal_in_world =
-      Eigen::AngleAxisd(0.61, Eigen::Vector3d(1, 0.5, 0).normalized()) * Eigen::Vector3d::UnitZ();
-  return {left_from_world * Eigen::Vector3d(30, -20, 40),
-          left_from_world.linear() * normal_in_world,
-          15.0};
-}
+TrueCircle TiltedCircle() { return TiltedCircleOnPallet({30, -20, 40}, 0.61, {1, 0.5, 0}, 15.0); }
 
 double NormalAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized()))));

@@ -18,24 +18,12 @@ namespace {
 
 using testing::DefaultCameras;
 using ::testing::HasSubstr;
-using testing::LeftFromWorld;
 using testing::ProjectCircle;
 
-struct Disc {
-  Eigen::Vector3d centre;  // left camera frame
-  Eigen::Vector3d normal;
-  double radius;
-};
+using Disc = testing::TrueCircle;
 
 // A 12 mm disc 30 mm above the pallet, tilted 40° so the two views see it differently.
-Disc TiltedDisc() {
-  const Eigen::Isometry3d left_from_world = LeftFromWorld();
-  const Eigen::Vector3d normal_in_world =
-      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, 1, 0).normalized()) * Eigen::Vector3d::UnitZ();
-  return {left_from_world * Eigen::Vector3d(-20, 15, 30),
-          left_from_world.linear() * normal_in_world,
-          12.0};
-}
+Disc TiltedDisc() { return testing::TiltedCircleOnPallet({-20, 15, 30}, 0.7, {0.3, 1, 0}, 12.0); }
 
 // The disc, dark on a bright background, antialiased, with grey-level noise of s.d. 2.
 cv::Mat DrawDisc(const StereoCameras& cameras, StereoSide side, const Disc& disc, bool draw) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <optional>
 #include <random>
@@ -18,6 +19,25 @@ inline StereoCameras DefaultCameras() { return StereoCamerasFromRig(scenes::Defa
 
 // The world (pallet) frame in the left camera frame, so tests can place things on the pallet.
 inline Eigen::Isometry3d LeftFromWorld() { return scenes::CamFromWorld(scenes::DefaultRig().left); }
+
+// A 3-D circle in the left camera frame.
+struct TrueCircle {
+  Eigen::Vector3d centre;
+  Eigen::Vector3d normal;
+  double radius;
+};
+
+// A circle of `radius` centred at `centre_in_world` (pallet frame, mm), its normal turned from
+// vertical by `tilt_rad` about `axis_in_world`, in the left camera frame of the default rig.
+inline TrueCircle TiltedCircleOnPallet(const Eigen::Vector3d& centre_in_world,
+                                       double tilt_rad,
+                                       const Eigen::Vector3d& axis_in_world,
+                                       double radius) {
+  const Eigen::Isometry3d left_from_world = LeftFromWorld();
+  const Eigen::Vector3d normal_in_world =
+      Eigen::AngleAxisd(tilt_rad, axis_in_world.normalized()) * Eigen::Vector3d::UnitZ();
+  return {left_from_world * centre_in_world, left_from_world.linear() * normal_in_world, radius};
+}
 
 inline Eigen::Vector2d ProjectExact(const StereoCameras& cameras,
                                     StereoSide side,

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 namespace palletlab::recog {
 namespace {
@@ -69,6 +71,44 @@ bool MatchEdgeToCircles(const MatcherModel& model,
     }
   }
   return replaced;
+}
+
+// A ball (part frame) that holds every point an observed edge's end point may lie at to be matched
+// by `lines` (model edges and silhouette lines) or the model's circles, less r: the points of each
+// line between the end-point limits (eq. 69–70 allow the projection to run from −lower to upper
+// of the line's length) and the circles. An observed edge with an end point farther than
+// radius + r from the centre matches nothing (eq. 67–68 ask both ends within r of the line, and a
+// chord's ends lie in the torus of thickness r): skipping it changes no result, and on a
+// cluttered pallet most of a scene's edges lie elsewhere.
+struct MatchReach {
+  Eigen::Vector3d centre_mm = Eigen::Vector3d::Zero();
+  double radius_mm = 0.0;
+};
+
+template <typename ForEachLine>
+MatchReach ReachOf(const MatcherOptions& options,
+                   const MatcherModel& model,
+                   const ForEachLine& for_each_line) {
+  // Points with a radius each: extended line ends (0) and circles (their radius).
+  std::vector<std::pair<Eigen::Vector3d, double>> balls;
+  for_each_line([&](const ModelLine& line) {
+    const Eigen::Vector3d along = line.end_mm - line.start_mm;
+    balls.emplace_back(line.start_mm - options.lower_end_point_limit * along, 0.0);
+    balls.emplace_back(line.start_mm + options.upper_end_point_limit * along, 0.0);
+  });
+  for (const cad::Circle3d& circle : model.wireframe.circles)
+    balls.emplace_back(circle.centre_mm, circle.radius_mm);
+  MatchReach reach;
+  if (balls.empty()) return reach;
+  Eigen::AlignedBox3d box;
+  for (const auto& [point, radius] : balls) {
+    box.extend(point - Eigen::Vector3d::Constant(radius));
+    box.extend(point + Eigen::Vector3d::Constant(radius));
+  }
+  reach.centre_mm = box.center();
+  for (const auto& [point, radius] : balls)
+    reach.radius_mm = std::max(reach.radius_mm, (point - reach.centre_mm).norm() + radius);
+  return reach;
 }
 
 }  // namespace
@@ -146,9 +186,16 @@ HypothesisMatch TestHypothesis(const MatcherOptions& options,
   };
 
   // Straight edges (§5.5.2): the best model edge for each observed edge.
+  const MatchReach reach = ReachOf(options, model, for_each_line);
+  // The margin covers rounding (a micrometre; features are millimetres apart).
+  const double max_reach = reach.radius_mm + r + 1e-3;
   for (size_t e = 0; e < edge_count; ++e) {
     const Eigen::Vector3d a_obs = part_from_cam * observation.edge_starts_mm[e];
     const Eigen::Vector3d b_obs = part_from_cam * observation.edge_ends_mm[e];
+    if ((a_obs - reach.centre_mm).norm() >= max_reach ||
+        (b_obs - reach.centre_mm).norm() >= max_reach) {
+      continue;
+    }
     double best_overlap = 0.0;
     double best_distance = 0.0;
     Eigen::Vector3d best_a = Eigen::Vector3d::Zero();

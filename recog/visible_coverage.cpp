@@ -210,12 +210,70 @@ class Occluders {
   std::vector<int> cell_faces_;
 };
 
-// Whether an observed edge or circle passes within r of the point and, with max_angle_rad > 0,
-// runs along `tangent_in_cam` there (within that angle): an observed line crossing a predicted
-// silhouette line (a spool's disc face seen edge-on across a pin's outline) supports only the
-// few millimetres at the crossing, not the outline. 0 tests the distance alone.
+// The observed edges and circles that can pass within r of some point of a ball (centre, radius):
+// those whose distance from the centre is less than radius + r. A point of the ball is at most
+// `radius` from the centre, so by the triangle inequality no other feature comes within r of it:
+// Supported over these alone gives the verdicts of Supported over all of them. The samples of one
+// pose lie within a ball about as large as the part, and a cluttered scene's observation holds
+// hundreds of features, most of them elsewhere on the pallet (testing every feature for every
+// sample was a third of `palletlab recognize` on random_pallet).
+struct NearbyFeatures {
+  std::vector<int> edges;
+  std::vector<int> circles;
+};
+
+// Distance of `point` from the segment [a, a + ab].
+double SegmentDistance(const Eigen::Vector3d& point,
+                       const Eigen::Vector3d& a,
+                       const Eigen::Vector3d& ab) {
+  const double length_sq = ab.squaredNorm();
+  const double t = length_sq > 0.0 ? std::clamp((point - a).dot(ab) / length_sq, 0.0, 1.0) : 0.0;
+  return (point - (a + t * ab)).norm();
+}
+
+// Distance of `point` from circle c of the observation (its curve, not its disc).
+double CircleDistance(const PreparedObservation& observation,
+                      size_t c,
+                      const Eigen::Vector3d& point) {
+  const Eigen::Vector3d& n = observation.circle_normals[c];
+  const Eigen::Vector3d offset = point - observation.circle_centres_mm[c];
+  const double d1 = n.dot(offset);
+  const double d3 = (offset - d1 * n).norm() - observation.circle_radii_mm[c];
+  return std::sqrt(d1 * d1 + d3 * d3);
+}
+
+NearbyFeatures FeaturesNear(const MatcherOptions& options,
+                            const PreparedObservation& observation,
+                            const std::vector<Eigen::Vector3d>& points_in_cam) {
+  NearbyFeatures nearby;
+  if (points_in_cam.empty()) return nearby;
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3d& point : points_in_cam) box.extend(point);
+  const Eigen::Vector3d centre = box.center();
+  double radius = 0.0;
+  for (const Eigen::Vector3d& point : points_in_cam)
+    radius = std::max(radius, (point - centre).norm());
+  // The margin covers rounding in the distances (a micrometre; features are millimetres apart).
+  const double reach = radius + options.scale_mm + 1e-3;
+  for (size_t e = 0; e < observation.edge_starts_mm.size(); ++e) {
+    const Eigen::Vector3d& a = observation.edge_starts_mm[e];
+    if (SegmentDistance(centre, a, observation.edge_ends_mm[e] - a) < reach)
+      nearby.edges.push_back(static_cast<int>(e));
+  }
+  for (size_t c = 0; c < observation.circle_centres_mm.size(); ++c) {
+    if (CircleDistance(observation, c, centre) < reach)
+      nearby.circles.push_back(static_cast<int>(c));
+  }
+  return nearby;
+}
+
+// Whether an observed edge or circle of `nearby` passes within r of the point and, with
+// max_angle_rad > 0, runs along `tangent_in_cam` there (within that angle): an observed line
+// crossing a predicted silhouette line (a spool's disc face seen edge-on across a pin's outline)
+// supports only the few millimetres at the crossing, not the outline. 0 tests the distance alone.
 bool Supported(const MatcherOptions& options,
                const PreparedObservation& observation,
+               const NearbyFeatures& nearby,
                const Eigen::Vector3d& point_in_cam,
                const Eigen::Vector3d& tangent_in_cam,
                double max_angle_rad) {
@@ -225,15 +283,13 @@ bool Supported(const MatcherOptions& options,
   const auto along = [&](const Eigen::Vector3d& direction) {
     return !check_direction || std::abs(direction.normalized().dot(tangent_in_cam)) >= min_cosine;
   };
-  for (size_t e = 0; e < observation.edge_starts_mm.size(); ++e) {
+  for (const int e : nearby.edges) {
     const Eigen::Vector3d& a = observation.edge_starts_mm[e];
     const Eigen::Vector3d ab = observation.edge_ends_mm[e] - a;
-    const double length_sq = ab.squaredNorm();
-    const double t =
-        length_sq > 0.0 ? std::clamp((point_in_cam - a).dot(ab) / length_sq, 0.0, 1.0) : 0.0;
-    if ((point_in_cam - (a + t * ab)).norm() < r && (length_sq == 0.0 || along(ab))) return true;
+    if (SegmentDistance(point_in_cam, a, ab) < r && (ab.squaredNorm() == 0.0 || along(ab)))
+      return true;
   }
-  for (size_t c = 0; c < observation.circle_centres_mm.size(); ++c) {
+  for (const int c : nearby.circles) {
     const Eigen::Vector3d& n = observation.circle_normals[c];
     const Eigen::Vector3d offset = point_in_cam - observation.circle_centres_mm[c];
     const double d1 = n.dot(offset);
@@ -295,14 +351,20 @@ VisibleCoverage CoverageOfSamples(const MatcherOptions& options,
                                   const std::vector<const FeatureSample*>& samples,
                                   const Eigen::Isometry3d& cam_from_part) {
   VisibleCoverage coverage;
-  for (const FeatureSample* sample : samples) {
-    coverage.predicted_visible_mm += sample->length_mm;
+  std::vector<Eigen::Vector3d> points_in_cam;
+  points_in_cam.reserve(samples.size());
+  for (const FeatureSample* sample : samples)
+    points_in_cam.push_back(cam_from_part * sample->point_mm);
+  const NearbyFeatures nearby = FeaturesNear(options, observation, points_in_cam);
+  for (size_t k = 0; k < samples.size(); ++k) {
+    coverage.predicted_visible_mm += samples[k]->length_mm;
     if (Supported(options,
                   observation,
-                  cam_from_part * sample->point_mm,
+                  nearby,
+                  points_in_cam[k],
                   Eigen::Vector3d::Zero(),
                   /*max_angle_rad=*/0.0)) {
-      coverage.observed_mm += sample->length_mm;
+      coverage.observed_mm += samples[k]->length_mm;
     }
   }
   return coverage;
@@ -352,7 +414,15 @@ VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
   const Eigen::Isometry3d part_from_cam = cam_from_part.inverse();
   const Eigen::Vector3d viewpoint_in_part = part_from_cam * observation.viewpoint_mm;
   const Occluders occluders(model, viewpoint_in_part);
-  for (const ModelLine& limb : LimbLines(model, viewpoint_in_part)) {
+  const std::vector<ModelLine> limbs = LimbLines(model, viewpoint_in_part);
+  // Every sample lies on a limb, so within the ball of the limbs' ends (a ball is convex).
+  std::vector<Eigen::Vector3d> ends_in_cam;
+  for (const ModelLine& limb : limbs) {
+    ends_in_cam.push_back(cam_from_part * limb.start_mm);
+    ends_in_cam.push_back(cam_from_part * limb.end_mm);
+  }
+  const NearbyFeatures nearby = FeaturesNear(options, observation, ends_in_cam);
+  for (const ModelLine& limb : limbs) {
     const int count =
         std::max(1, static_cast<int>(std::ceil(limb.length_mm / kFeatureSampleSpacingMm)));
     const Eigen::Vector3d along = limb.end_mm - limb.start_mm;
@@ -368,6 +438,7 @@ VisibleCoverage ComputeLimbCoverage(const MatcherOptions& options,
       coverage.predicted_visible_mm += limb.length_mm / count;
       if (Supported(options,
                     observation,
+                    nearby,
                     cam_from_part * point,
                     cam_from_part.linear() * along.normalized(),
                     options.silhouette_max_angle_rad)) {

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include "cad/part_catalogue.h"
 #include "recog/wireframe_matcher.h"
@@ -107,6 +110,70 @@ TEST(HypothesisTesting, AnObservedChordSupportsAModelCircleWithEdgesOnCircles) {
                 options, PrepareObservation(options, off_plane), model, cam_from_part, std::nullopt)
                 .support_mm,
             0.0);
+}
+
+// Eq. 69–70 let an observed edge run past the model edge's ends, from −0.3 to 1.2 of its length
+// (Table 5-1): such an edge at the far end of a part is matched (TestHypothesis skips only the
+// observed edges that cannot reach any model feature), and hundreds of edges elsewhere on the
+// pallet change nothing.
+TEST(HypothesisTesting, AnEdgeRunningPastAModelEdgeWithinTheLimitsIsMatchedAndClutterIsNot) {
+  const cad::Part block = *cad::FindCataloguePart({}, "small_block");
+  const MatcherModel model = PrepareModel(block.name, block.obj_id, block.wireframe, block.mesh);
+  const MatcherOptions options;
+  const double r = options.scale_mm;
+  Eigen::Isometry3d cam_from_part = Eigen::Isometry3d::Identity();
+  cam_from_part.linear() =
+      Eigen::AngleAxisd(0.6, Eigen::Vector3d(1.0, 2.0, 0.5).normalized()).toRotationMatrix();
+  cam_from_part.translation() = Eigen::Vector3d(10.0, -20.0, 650.0);
+  const ModelLine longest = *std::max_element(
+      model.lines.begin(), model.lines.end(), [](const ModelLine& a, const ModelLine& b) {
+        return a.length_mm < b.length_mm;
+      });
+  Eigen::Vector3d middle = Eigen::Vector3d::Zero();
+  for (const ModelLine& line : model.lines) middle += line.start_mm + line.end_mm;
+  middle /= 2.0 * static_cast<double>(model.lines.size());
+  const Eigen::Vector3d v = (longest.end_mm - longest.start_mm) / longest.length_mm;
+  // 0.9 r off the edge, away from the part's middle.
+  const Eigen::Vector3d off_line = longest.start_mm - middle;
+  const Eigen::Vector3d out = (off_line - off_line.dot(v) * v).normalized();
+  const auto at = [&](double t) {
+    return cam_from_part * (longest.start_mm + t * longest.length_mm * v + 0.9 * r * out);
+  };
+  const auto support = [&](const ObservedWireframe& observed) {
+    return TestHypothesis(
+        options, PrepareObservation(options, observed), model, cam_from_part, std::nullopt);
+  };
+  for (const auto& [t0, t1] : {std::pair{0.6, 1.19}, std::pair{-0.29, 0.4}}) {
+    ObservedWireframe observed;
+    observed.vertices_mm = {at(t0), at(t1)};
+    observed.edges = {{0, 1}};
+    const HypothesisMatch alone = support(observed);
+    EXPECT_EQ(alone.matched_edges, 1) << t0 << " " << t1 << ": " << alone;
+    EXPECT_NEAR(alone.support_mm, (std::min(t1, 1.0) - std::max(t0, 0.0)) * longest.length_mm, 1e-9)
+        << alone;
+
+    std::mt19937 random(11);
+    std::uniform_real_distribution<double> uniform(-300.0, 300.0);
+    ObservedWireframe cluttered = observed;
+    for (int k = 0; k < 300; ++k) {
+      Eigen::Vector3d a(uniform(random), uniform(random), 650.0 + uniform(random));
+      if ((a - cam_from_part * middle).norm() < 150.0) continue;
+      cluttered.vertices_mm.push_back(a);
+      cluttered.vertices_mm.push_back(a + Eigen::Vector3d(30.0, 10.0, -5.0));
+      const int n = static_cast<int>(cluttered.vertices_mm.size());
+      cluttered.edges.push_back({n - 2, n - 1});
+    }
+    const HypothesisMatch with_clutter = support(cluttered);
+    EXPECT_EQ(with_clutter.support_mm, alone.support_mm) << with_clutter;
+    EXPECT_EQ(with_clutter.matched_edges, 1) << with_clutter;
+    EXPECT_EQ(with_clutter.model_points_mm, alone.model_points_mm);
+    EXPECT_EQ(with_clutter.mean_distance_mm, alone.mean_distance_mm);
+  }
+  // Past the limit (1.2) nothing matches, as eq. 70 says.
+  ObservedWireframe beyond;
+  beyond.vertices_mm = {at(0.6), at(1.25)};
+  beyond.edges = {{0, 1}};
+  EXPECT_EQ(support(beyond).matched_edges, 0);
 }
 
 }  // namespace

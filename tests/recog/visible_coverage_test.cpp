@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
+#include <numeric>
 #include <optional>
 #include <random>
 #include <string>
@@ -327,6 +329,105 @@ struct LyingPin {
     return observed;
   }
 };
+
+// Far clutter: the coverage counts a sample when an observed edge or circle passes within r of
+// it, wherever the sample lies on the part (CoverageOfSamples tests only the features near the
+// samples' ball), and hundreds of features elsewhere on the pallet change nothing.
+TEST(VisibleCoverage, NearFeaturesCountWhereverTheSampleLiesAndFarClutterChangesNothing) {
+  const cad::Part& part = PartNamed("hex_prism_bore");
+  const MatcherModel model = PrepareModel(part.name, part.obj_id, part.wireframe, part.mesh);
+  const MatcherOptions options;
+  const double r = options.scale_mm;
+  const Eigen::Isometry3d pose = ObliquePose();
+  const std::vector<const FeatureSample*> samples =
+      VisibleFeatureSamples(model, pose.inverse().translation());
+  ASSERT_GT(samples.size(), 20u);
+  std::vector<Eigen::Vector3d> points;
+  for (const FeatureSample* sample : samples) points.push_back(pose * sample->point_mm);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) centre += p;
+  centre /= static_cast<double>(points.size());
+  // The samples farthest from the middle of the part first: the ones a wrong ball would miss.
+  std::vector<size_t> order(points.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return (points[a] - centre).norm() > (points[b] - centre).norm();
+  });
+
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  const auto random_unit = [&]() {
+    Eigen::Vector3d v;
+    do v = Eigen::Vector3d(uniform(random), uniform(random), uniform(random));
+    while (v.norm() < 0.1 || v.norm() > 1.0);
+    return v.normalized();
+  };
+  ObservedWireframe near;
+  // A 2 mm edge 0.95 r from each of the eight outermost samples, pointing away from the part.
+  for (size_t k = 0; k < 8; ++k) {
+    const Eigen::Vector3d p = points[order[k]];
+    const Eigen::Vector3d out = (p - centre).normalized();
+    const Eigen::Vector3d a = p + 0.95 * r * out;
+    const Eigen::Vector3d along = out.cross(random_unit()).normalized();
+    near.vertices_mm.push_back(a - along);
+    near.vertices_mm.push_back(a + along);
+    near.edges.push_back({2 * static_cast<int>(k), 2 * static_cast<int>(k) + 1});
+  }
+  // A circle whose curve passes 0.9 r outside each of the next four: in the plane through the
+  // sample with the outward direction in it, centred 10 mm out, of radius 10 − 0.9 r.
+  for (size_t k = 8; k < 12; ++k) {
+    const Eigen::Vector3d p = points[order[k]];
+    const Eigen::Vector3d out = (p - centre).normalized();
+    cad::Circle3d circle;
+    circle.centre_mm = p + 10.0 * out;
+    circle.normal = out.cross(random_unit()).normalized();
+    circle.radius_mm = 10.0 - 0.9 * r;
+    near.circles.push_back({circle});
+  }
+  ObservedWireframe cluttered = near;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d a = centre + (200.0 + 200.0 * std::abs(uniform(random))) * random_unit();
+    cluttered.vertices_mm.push_back(a);
+    cluttered.vertices_mm.push_back(a + 30.0 * random_unit());
+    const int n = static_cast<int>(cluttered.vertices_mm.size());
+    cluttered.edges.push_back({n - 2, n - 1});
+    cad::Circle3d circle;
+    circle.centre_mm = centre + (200.0 + 200.0 * std::abs(uniform(random))) * random_unit();
+    circle.normal = random_unit();
+    circle.radius_mm = 5.0 + 20.0 * std::abs(uniform(random));
+    cluttered.circles.push_back({circle});
+  }
+
+  // The verdict of every sample against every feature, by hand.
+  double expected_mm = 0.0;
+  std::vector<bool> supported_by_hand(points.size(), false);
+  for (size_t i = 0; i < points.size(); ++i) {
+    bool supported = false;
+    for (const ObservedEdge& edge : near.edges) {
+      const Eigen::Vector3d a = near.vertices_mm[edge.start];
+      const Eigen::Vector3d ab = near.vertices_mm[edge.end] - a;
+      const double t = std::clamp((points[i] - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      supported |= (points[i] - (a + t * ab)).norm() < r;
+    }
+    for (const ObservedCircle& observed : near.circles) {
+      const Eigen::Vector3d offset = points[i] - observed.circle.centre_mm;
+      const double d1 = observed.circle.normal.dot(offset);
+      const double d3 = (offset - d1 * observed.circle.normal).norm() - observed.circle.radius_mm;
+      supported |= std::hypot(d1, d3) < r;
+    }
+    if (supported) expected_mm += samples[i]->length_mm;
+    supported_by_hand[i] = supported;
+  }
+  for (size_t k = 0; k < 12; ++k) ASSERT_TRUE(supported_by_hand[order[k]]) << k;
+
+  const VisibleCoverage alone =
+      CoverageOfSamples(options, PrepareObservation(options, near), samples, pose);
+  const VisibleCoverage with_clutter =
+      CoverageOfSamples(options, PrepareObservation(options, cluttered), samples, pose);
+  EXPECT_NEAR(alone.observed_mm, expected_mm, 1e-9) << alone;
+  EXPECT_EQ(with_clutter.observed_mm, alone.observed_mm) << with_clutter;
+  EXPECT_EQ(with_clutter.predicted_visible_mm, alone.predicted_visible_mm) << with_clutter;
+}
 
 TEST(VisibleCoverage, LimbCoverageIsTheOutlineObservedAlongIt) {
   const LyingPin pin;

@@ -97,6 +97,15 @@ std::vector<std::pair<int, int>> CutAtCorners(
   return pieces;
 }
 
+// EvaluateEllipse's rms_residual_px alone (the same sum), without the arc coverage: the merge's
+// cheap proximity test reads only the residual, and the coverage's angle per point (atan2) was
+// most of that test's time.
+double RmsResidual(const std::vector<Eigen::Vector2d>& points_px, const Conic& conic) {
+  double sum_sq = 0.0;
+  for (const auto& p : points_px) sum_sq += std::pow(SampsonDistance(conic, p), 2);
+  return points_px.empty() ? 0.0 : std::sqrt(sum_sq / static_cast<double>(points_px.size()));
+}
+
 // Ramanujan's approximation of the perimeter, pixels.
 double Perimeter(const Ellipse2d& ellipse) {
   const double a = ellipse.semi_axes_px.x(), b = ellipse.semi_axes_px.y();
@@ -725,13 +734,10 @@ std::vector<Ellipse2d> DetectEllipses(const EllipseOptions& options,
         for (size_t j = 0; j < arcs.size(); ++j) {
           if (j == i || arcs[j].absorbed) continue;
           // Cheap test first: the other arc's points near this ellipse, or the other way round.
-          Ellipse2d probe = *arcs[i].ellipse;
-          EvaluateEllipse(arcs[j].points, probe);
-          bool near = probe.rms_residual_px <= 3.0 * options.max_rms_px;
+          bool near =
+              RmsResidual(arcs[j].points, arcs[i].ellipse->conic) <= 3.0 * options.max_rms_px;
           if (!near && arcs[j].ellipse) {
-            Ellipse2d reverse = *arcs[j].ellipse;
-            EvaluateEllipse(arcs[i].points, reverse);
-            near = reverse.rms_residual_px <= 3.0 * options.max_rms_px;
+            near = RmsResidual(arcs[i].points, arcs[j].ellipse->conic) <= 3.0 * options.max_rms_px;
           }
           if (!near) continue;
           std::vector<Eigen::Vector2d> united = arcs[i].points;

@@ -97,9 +97,9 @@ std::vector<std::pair<int, int>> CutAtCorners(
   return pieces;
 }
 
-// EvaluateEllipse's rms_residual_px alone (the same sum), without the arc coverage: the merge's
-// cheap proximity test reads only the residual, and the coverage's angle per point (atan2) was
-// most of that test's time.
+// RMS Sampson distance of the points from the conic (EvaluateEllipse's rms_residual_px). Apart
+// from the arc coverage: the merge's cheap proximity test reads only the residual, and the
+// coverage's angle per point (atan2) was most of that test's time.
 double RmsResidual(const std::vector<Eigen::Vector2d>& points_px, const Conic& conic) {
   double sum_sq = 0.0;
   for (const auto& p : points_px) sum_sq += std::pow(SampsonDistance(conic, p), 2);
@@ -147,12 +147,10 @@ std::optional<Ellipse2d> EllipseFromConic(const Conic& conic_in) {
 }
 
 void EvaluateEllipse(const std::vector<Eigen::Vector2d>& points_px, Ellipse2d& ellipse) {
-  double sum_sq = 0.0;
   std::array<bool, 36> sector{};
   const Eigen::Vector2d u(std::cos(ellipse.angle_rad), std::sin(ellipse.angle_rad));
   const Eigen::Vector2d v(-u.y(), u.x());
   for (const auto& p : points_px) {
-    sum_sq += std::pow(SampsonDistance(ellipse.conic, p), 2);
     const Eigen::Vector2d d = p - ellipse.centre_px;
     const double phi =
         std::atan2(d.dot(v) / ellipse.semi_axes_px.y(), d.dot(u) / ellipse.semi_axes_px.x());
@@ -160,8 +158,7 @@ void EvaluateEllipse(const std::vector<Eigen::Vector2d>& points_px, Ellipse2d& e
     sector[bin] = true;
   }
   ellipse.point_count = static_cast<int>(points_px.size());
-  ellipse.rms_residual_px =
-      points_px.empty() ? 0.0 : std::sqrt(sum_sq / static_cast<double>(points_px.size()));
+  ellipse.rms_residual_px = RmsResidual(points_px, ellipse.conic);
   ellipse.arc_coverage = static_cast<double>(std::count(sector.begin(), sector.end(), true)) / 36.0;
 }
 

@@ -158,8 +158,13 @@ struct MatcherOptions {
   // Not in the thesis: after a pass of generation and testing, the whole procedure is repeated
   // on the observed features no accepted hypothesis explains, up to this many passes, so that a
   // scene may hold more parts than the used start features reach (with 3 start features, all
-  // may come from one part, §5.11.1). 1 is the thesis's single pass. Default 3.
-  int max_passes = 3;
+  // may come from one part, §5.11.1). A pass that accepts nothing ends them. 1 is the thesis's
+  // single pass. Default 10: a pallet of ten parts needs more than three (session 15,
+  // `palletlab recognize --max-passes N`, correct/incorrect/none of random_pallet's 148 parts and
+  // BOP AR: 3 → 94/6/48, 0.610; 5 → 103/6/39, 0.670; 8, 10 or 15 → 105/6/37, 0.684, the most
+  // any frame used being 8). thesis224 and the main job, one part per frame, never use more than
+  // three and give the same poses at any setting from 3 to 10.
+  int max_passes = 10;
 
   // Refinement point pairs of straight edges: the thesis pairs each observed end point with its
   // projection onto the model edge (§5.5.2), which leaves the position along the edge to the

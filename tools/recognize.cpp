@@ -186,6 +186,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   matcher_options.min_visible_coverage = options.min_visible_coverage;
   matcher_options.final_table_below_factor = options.final_table_below_r;
   matcher_options.max_float_r = options.max_float_r;
+  matcher_options.max_passes = options.max_passes;
   matcher_options.rest_checks_in_refinement = options.rest_checks_in_refinement;
   matcher_options.use_symmetries = !options.no_symmetries;
   matcher_options.use_s5 = options.s5;
@@ -525,6 +526,13 @@ Command AddRecognizeCommand(CLI::App& parent) {
                   "the table and that cannot be put on it (MatcherOptions::"
                   "final_table_below_factor); 0 = off")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_option("--max-passes",
+                  options->max_passes,
+                  "Passes of hypothesis generation and testing, each on the observed features "
+                  "the parts accepted so far leave unexplained (MatcherOptions::max_passes; "
+                  "each pass uses up to three start features)")
+      ->check(CLI::Range(1, 100))
       ->capture_default_str();
   app->add_option("--max-float-r",
                   options->max_float_r,

@@ -41,6 +41,8 @@ struct RecognizeCommandOptions {
   double final_table_below_r = recog::MatcherOptions{}.final_table_below_factor;
   // MatcherOptions::max_float_r (0 with thesis_only).
   double max_float_r = recog::MatcherOptions{}.max_float_r;
+  // MatcherOptions::max_passes (1 with thesis_only).
+  int max_passes = recog::MatcherOptions{}.max_passes;
   // MatcherOptions::rest_checks_in_refinement (false with thesis_only).
   bool rest_checks_in_refinement = recog::MatcherOptions{}.rest_checks_in_refinement;
   bool no_symmetries = false;  // MatcherOptions::use_symmetries = false (§6.4)

@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <numbers>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "cad/part_catalogue.h"
 #include "cad/revolution.h"
@@ -192,6 +195,49 @@ TEST(WireframeMatcher, FindsBothPartsOfATwoPartScene) {
   EXPECT_LT(bracket_error.translation_mm, 0.5) << bracket_error;
   EXPECT_LT(hex_error.rotation_rad, 0.02) << hex_error;
   EXPECT_LT(hex_error.translation_mm, 0.5) << hex_error;
+}
+
+// A pallet of twelve parts: each pass of generation uses a few start features and often accepts
+// one or two parts, so three passes (the default until session 15) leave some of them; the
+// passes continue while they find parts (MatcherOptions::max_passes).
+TEST(WireframeMatcher, FindsEveryPartOfATwelvePartPallet) {
+  const std::vector<std::string> names = {"small_block",
+                                          "stepped_block",
+                                          "l_bracket",
+                                          "dovetail_block",
+                                          "slotted_block",
+                                          "hex_prism_bore"};
+  std::mt19937 rng(5);
+  ObservedWireframe observed;
+  std::vector<std::pair<const cad::Part*, Eigen::Isometry3d>> truth;
+  for (int k = 0; k < 12; ++k) {
+    const cad::Part* part =
+        &*std::find_if(Catalogue().begin(), Catalogue().end(), [&](const cad::Part& p) {
+          return p.name == names[k % names.size()];
+        });
+    Eigen::Isometry3d pose = RandomPose(rng);
+    pose.translation() = Eigen::Vector3d(-135.0 + 90.0 * (k % 4), -90.0 + 90.0 * (k / 4), 650.0);
+    AddObservation(*part, pose, {.noise_mm = 0.3}, rng, observed);
+    truth.emplace_back(part, pose);
+  }
+  const auto found = [&](const MatcherOptions& options) {
+    const MatcherResult result = WireframeMatcher(options, Models()).Match(observed);
+    int right = 0;
+    for (const auto& [part, pose] : truth) {
+      for (const MatchedPart& m : result.parts) {
+        if (m.obj_id != part->obj_id) continue;
+        const PoseDifference error =
+            MinimalPoseDifference(part->wireframe.symmetries, m.cam_from_part, pose);
+        if (error.rotation_rad < 0.02 && error.translation_mm < 0.5) ++right;
+      }
+    }
+    return std::pair<int, int>(right, static_cast<int>(result.parts.size()));
+  };
+  const MatcherOptions defaults;
+  EXPECT_EQ(found(defaults), std::pair(12, 12));
+  MatcherOptions three_passes;
+  three_passes.max_passes = 3;
+  EXPECT_LT(found(three_passes).first, 12);
 }
 
 TEST(WireframeMatcher, RecognisesWithThirtyPercentOfEdgesMissingAndOneMillimetreNoise) {

@@ -155,6 +155,13 @@ struct RenderSettings {
   // wall displaces light by a fraction of its thickness, but the focusing of light by thick
   // glass (caustics) is lost. Off: unbiased, but dark and speckled at 16 spp.
   bool straight_through_glass = true;
+  // Smooth shading (sim/shading_normals.h): opaque surfaces are shaded with normals interpolated
+  // over each triangle from its corners (the mean of the faces around a vertex within 30° of the
+  // triangle's), so that a tessellated cylinder reflects a light as a curved surface does, not as
+  // a row of flat facets with a hard-edged stripe on one of them. The geometry is the facets'
+  // (depth, masks, silhouettes and shadows are unchanged), and glass keeps its facets. false
+  // shades every facet with its own normal.
+  bool smooth_shading = true;
   // Adaptive sampling: after samples_per_pixel samples everywhere, a pixel whose Monte Carlo
   // noise is high gets further samples, a whole multiple of samples_per_pixel stratified as a set
   // of their own (as the first are: light choice, and pixel area and first BSDF sample when their

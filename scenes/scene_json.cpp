@@ -296,6 +296,7 @@ RenderSettings ReadRender(const json& value, const JsonLocation& at) {
       .Optional("regularise_roughness", r.regularise_roughness)
       .Optional("indirect_clamp", r.indirect_clamp)
       .Optional("straight_through_glass", r.straight_through_glass)
+      .Optional("smooth_shading", r.smooth_shading)
       .Optional("adaptive_max_samples_per_pixel", r.adaptive_max_samples_per_pixel)
       .Optional("adaptive_noise_grey", r.adaptive_noise_grey)
       .Finish();
@@ -310,6 +311,7 @@ json RenderToJson(const RenderSettings& r) {
           {"regularise_roughness", r.regularise_roughness},
           {"indirect_clamp", r.indirect_clamp},
           {"straight_through_glass", r.straight_through_glass},
+          {"smooth_shading", r.smooth_shading},
           {"adaptive_max_samples_per_pixel", r.adaptive_max_samples_per_pixel},
           {"adaptive_noise_grey", r.adaptive_noise_grey}};
 }

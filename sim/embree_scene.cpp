@@ -279,6 +279,8 @@ std::optional<RayHit> EmbreeScene::Impl::Refine(const Ray& ray,
   hit.instance = instance;
   hit.triangle = kept_to_original[mesh_id][rayhit.hit.primID];
   hit.normal_world = world_from_part.linear() * plane.head<3>();
+  hit.u = rayhit.hit.u;
+  hit.v = rayhit.hit.v;
   if (!refine_t) {
     hit.t = static_cast<double>(rayhit.ray.tfar);
     return hit;

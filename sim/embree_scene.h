@@ -29,6 +29,10 @@ struct RayHit {
   int instance = -1;  // index returned by EmbreeScene::AddInstance
   int triangle = -1;  // triangle index in the instanced mesh
   Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  // unit geometric normal, outward
+  // Barycentric weights of the triangle's corners 1 and 2 at the hit (corner 0: 1 − u − v), as
+  // Embree reports them (float precision; for interpolated shading normals).
+  float u = 0.0f;
+  float v = 0.0f;
 };
 
 struct EmbreeSceneStats {

@@ -72,6 +72,29 @@ ShadingFrame ShadingFrameAt(const ShadingObject& object,
   return MakeShadingFrame(normal, object.tangent_world);
 }
 
+ShadingFrame SmoothShadingFrameAt(const ShadingObject& object,
+                                  int triangle,
+                                  const Eigen::Vector3d& point,
+                                  const Eigen::Vector3f& normal) {
+  // A turned grain's tangent follows the point and is made perpendicular to any normal already.
+  if (object.grain_axis_world) return ShadingFrameAt(object, triangle, point, normal);
+  Eigen::Vector3f hint = object.tangent_world;
+  if (object.tangents_object && triangle >= 0 &&
+      triangle < static_cast<int>(object.tangents_object->size())) {
+    const Eigen::Vector3f& tangent = (*object.tangents_object)[triangle];
+    if (!std::isnan(tangent.x())) hint = object.world_from_object * tangent;
+  }
+  return MakeShadingFrame(normal, hint);
+}
+
+std::optional<Eigen::Vector3f> ShadingObject::SmoothNormalAt(int triangle, float u, float v) const {
+  if (!normals_object || triangle < 0 || triangle >= static_cast<int>(normals_object->size()))
+    return std::nullopt;
+  const Eigen::Vector3f normal = InterpolatedNormal((*normals_object)[triangle], u, v);
+  if (!normal.allFinite()) return std::nullopt;
+  return world_from_object * normal;
+}
+
 std::vector<Eigen::Vector3f> ShadingTangentsOfMesh(const cad::TriangleMesh& mesh) {
   std::vector<Eigen::Vector3f> tangents(mesh.triangles.size(),
                                         Eigen::Vector3f::Constant(std::nanf("")));
@@ -262,7 +285,19 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     // normal, which tells inside from outside.
     Eigen::Vector3d normal = normal_geometric;
     if (!bsdf.IsTransmissive() && normal.dot(ray.direction) > 0.0) normal = -normal;
-    const ShadingFrame frame = ShadingFrameAt(object, hit->triangle, point, normal.cast<float>());
+    // Smooth shading (ShadingObject::normals_object), for opaque materials: glass keeps its
+    // facets, whose normals decide inside from outside. The smooth normal is turned to the
+    // viewer's side of the facet, and not used where the viewer would see its back (a grazing
+    // view just inside a smoothed silhouette).
+    std::optional<Eigen::Vector3f> smooth;
+    if (!bsdf.IsTransmissive()) smooth = object.SmoothNormalAt(hit->triangle, hit->u, hit->v);
+    if (smooth) {
+      if (smooth->cast<double>().dot(normal) < 0.0) *smooth = -*smooth;
+      if (!(smooth->cast<double>().dot(ray.direction) < 0.0)) smooth.reset();
+    }
+    const ShadingFrame frame =
+        smooth ? SmoothShadingFrameAt(object, hit->triangle, point, *smooth)
+               : ShadingFrameAt(object, hit->triangle, point, normal.cast<float>());
     const Eigen::Vector3f wo = frame.ToLocal((-ray.direction).cast<float>());
 
     // Next-event estimation: one light, chosen by power, one sample on it. Its shadow ray is
@@ -288,7 +323,9 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
       const int light = lights_.Pick(stratified ? first.light : u_pick, pick_pdf);
       Eigen::Vector2f u(sampler.Next1D(), sampler.Next1D());
       if (stratified) u.x() = lights_.RemapPick(light, first.light);
-      if (const auto sample = lights_.Sample(light, point, normal, u)) {
+      if (const auto sample = lights_.Sample(light, point, normal, u);
+          sample && (!smooth || sample->wi.dot(normal) > 0.0)) {
+        // (With a smooth normal, a light behind the facet is not seen, whatever the normal says.)
         shadow_wi = frame.ToLocal(sample->wi.cast<float>());
         shadow_f = bsdf.Eval(wo, shadow_wi);
         shadow_cos_i = std::abs(shadow_wi.z());
@@ -365,6 +402,11 @@ Rgb PathTracer::Radiance(const Ray& camera_ray,
     // BSDFs return unit local directions and the frame is orthonormal, so |wi| − 1 is a few
     // float ulps, and a square root and a division leave the vertex's dependency chain.
     const Eigen::Vector3d wi_world = frame.ToWorld(sample->wi).cast<double>();
+    if (smooth && !(wi_world.dot(normal) > 0.0)) {
+      // Above the smooth normal's hemisphere but into the facet: the path ends (absorbed).
+      trace_shadow();
+      break;
+    }
     previous_delta = sample->is_delta;
     previous_pdf = sample->pdf;
     previous_point = point;

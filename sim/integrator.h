@@ -20,6 +20,7 @@
 #include "sim/materials.h"
 #include "sim/printed_sheet.h"
 #include "sim/sampling.h"
+#include "sim/shading_normals.h"
 
 namespace palletlab::sim {
 
@@ -63,12 +64,20 @@ struct ShadingObject {
   // (nearly) parallel to the triangle's normal; with the object's rotation `world_from_object`,
   // the path tracer then rotates the tangent instead of building it at every vertex.
   std::shared_ptr<const std::vector<Eigen::Vector3f>> tangents_object = nullptr;
+  // Optional, per triangle of the instanced mesh: its corners' smooth shading normals in the
+  // object frame (sim/shading_normals.h, scenes::RenderSettings::smooth_shading). Without them,
+  // or where they are NaN, the facet's own normal shades.
+  std::shared_ptr<const std::vector<CornerNormals>> normals_object = nullptr;
   Eigen::Matrix3f world_from_object = Eigen::Matrix3f::Identity();
   // A turned part's grain (scenes::Grain::kAroundZ): circles around this axis (unit, world),
   // through `grain_axis_origin_world`; the tangent then follows the hit point, and
   // `tangents_object` is not used.
   std::optional<Eigen::Vector3f> grain_axis_world = std::nullopt;
   Eigen::Vector3d grain_axis_origin_world = Eigen::Vector3d::Zero();
+
+  // The smooth shading normal at barycentric (u, v) of `triangle` (RayHit), world frame, unit;
+  // nothing without normals_object or where they are NaN.
+  std::optional<Eigen::Vector3f> SmoothNormalAt(int triangle, float u, float v) const;
 
   const Bsdf& BsdfAt(const Eigen::Vector3d& point_world) const {
     return pattern && pattern->InkAtWorld(point_world) ? pattern->ink : bsdf;
@@ -85,6 +94,14 @@ ShadingFrame ShadingFrameAt(const ShadingObject& object,
                             int triangle,
                             const Eigen::Vector3d& point,
                             const Eigen::Vector3f& normal);
+
+// ShadingFrameAt for a shading normal that is not the facet's (smooth shading,
+// ShadingObject::normals_object): the tangent hint (the precomputed one where there is one, else
+// `tangent_world`) is made perpendicular to `normal` instead of taken as it is.
+ShadingFrame SmoothShadingFrameAt(const ShadingObject& object,
+                                  int triangle,
+                                  const Eigen::Vector3d& point,
+                                  const Eigen::Vector3f& normal);
 
 // Per triangle of `mesh` (object frame, the grain along x): ShadingTangent(n, x) of the
 // triangle's unit normal n, or NaN where there is none (or the triangle is degenerate).

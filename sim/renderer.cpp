@@ -203,12 +203,17 @@ Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
   std::vector<int> embree_mesh(input.meshes.size(), -1);
   std::vector<std::shared_ptr<const std::vector<Eigen::Vector3f>>> mesh_tangents(
       input.meshes.size());
+  std::vector<std::shared_ptr<const std::vector<CornerNormals>>> mesh_normals(input.meshes.size());
   for (size_t i = 0; i < input.objects.size(); ++i) {
     const RenderObject& object = input.objects[i];
     if (embree_mesh[object.mesh] < 0) {
       embree_mesh[object.mesh] = impl_->scene.AddMesh(input.meshes[object.mesh]);
       mesh_tangents[object.mesh] = std::make_shared<const std::vector<Eigen::Vector3f>>(
           ShadingTangentsOfMesh(input.meshes[object.mesh]));
+      if (input.render.smooth_shading) {
+        mesh_normals[object.mesh] = std::make_shared<const std::vector<CornerNormals>>(
+            SmoothCornerNormals(input.meshes[object.mesh]));
+      }
     }
     const int instance =
         impl_->scene.AddInstance(embree_mesh[object.mesh], object.world_from_object);
@@ -221,6 +226,7 @@ Renderer::Renderer(const RenderInput& input, const RendererOptions& options)
         ShadingObject{Bsdf(object.material),
                       (object.world_from_object.linear() * Eigen::Vector3d::UnitX()).cast<float>()};
     impl_->shading[instance].tangents_object = mesh_tangents[object.mesh];
+    impl_->shading[instance].normals_object = mesh_normals[object.mesh];
     impl_->shading[instance].world_from_object = object.world_from_object.linear().cast<float>();
     if (object.material.grain == scenes::Grain::kAroundZ) {
       impl_->shading[instance].grain_axis_world =

@@ -42,6 +42,7 @@ struct BenchRenderOptions {
   double regularise_roughness = -1.0;    // render.regularise_roughness; < 0 = as the spec says
   double indirect_clamp = -1.0;          // render.indirect_clamp; < 0 = as the spec says
   std::string straight_through_glass = "spec";  // render.straight_through_glass: spec, on, off
+  std::string smooth_shading = "spec";          // render.smooth_shading: spec, on, off
   int adaptive_max_spp = -1;          // render.adaptive_max_samples_per_pixel; < 0 = as the spec
   double adaptive_noise_grey = -1.0;  // render.adaptive_noise_grey; <= 0 = as the spec says
   int threads = 0;                    // 0 = all cores
@@ -113,6 +114,8 @@ void Run(const BenchRenderOptions& options) {
   if (options.indirect_clamp >= 0.0) scene.render.indirect_clamp = options.indirect_clamp;
   if (options.straight_through_glass != "spec")
     scene.render.straight_through_glass = options.straight_through_glass == "on";
+  if (options.smooth_shading != "spec")
+    scene.render.smooth_shading = options.smooth_shading == "on";
   if (options.adaptive_max_spp >= 0)
     scene.render.adaptive_max_samples_per_pixel = options.adaptive_max_spp;
   if (options.adaptive_noise_grey > 0.0)
@@ -128,8 +131,8 @@ void Run(const BenchRenderOptions& options) {
   const int spp = input.render.samples_per_pixel;
   std::cout << fmt::format(
       "palletlab bench render: {} frame {} ({} parts), {} × {} stereo pair, {} spp, max depth {}, "
-      "regularise roughness {}, indirect clamp {}, straight-through glass {}, adaptive sampling "
-      "{}, {} threads\n",
+      "regularise roughness {}, indirect clamp {}, straight-through glass {}, smooth shading {}, "
+      "adaptive sampling {}, {} threads\n",
       options.spec,
       options.frame,
       resolved.parts.size(),
@@ -140,6 +143,7 @@ void Run(const BenchRenderOptions& options) {
       input.render.regularise_roughness,
       input.render.indirect_clamp,
       input.render.straight_through_glass ? "on" : "off",
+      input.render.smooth_shading ? "on" : "off",
       input.render.adaptive_max_samples_per_pixel > spp
           ? fmt::format("up to {} spp where the noise exceeds {} grey levels",
                         input.render.adaptive_max_samples_per_pixel,
@@ -338,6 +342,13 @@ Command AddBenchCommand(CLI::App& parent) {
           "--straight-through-glass",
           options->straight_through_glass,
           "render.straight_through_glass of the scene: on, off, or spec (as the spec says)")
+      ->check(CLI::IsMember({"spec", "on", "off"}))
+      ->capture_default_str();
+  render
+      ->add_option("--smooth-shading",
+                   options->smooth_shading,
+                   "render.smooth_shading of the scene (interpolated normals on opaque surfaces): "
+                   "on, off, or spec (as the spec says)")
       ->check(CLI::IsMember({"spec", "on", "off"}))
       ->capture_default_str();
   render

@@ -131,6 +131,8 @@ TEST(Renderer, DepthOfATessellatedSphereMatchesExactIntersection) {
   EXPECT_LT(max_error_mm, 0.01);
 }
 
+// The integrator conserves energy exactly: with the facets' own normals every sample of a white
+// diffuse sphere in a uniform environment returns 1 (cosine sampling cancels the BSDF).
 TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
   scenes::Material white;
   white.albedo = Eigen::Vector3d::Constant(1.0);
@@ -138,6 +140,7 @@ TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
   input.lights = {Ambient(1.0)};
   input.render.samples_per_pixel = 4;
   input.render.max_depth = 5;
+  input.render.smooth_shading = false;
   const RenderedImage image = RenderImage(input, TopCamera(false), 0);
   double max_error = 0.0;
   int on_sphere = 0;
@@ -148,6 +151,74 @@ TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
   }
   EXPECT_GT(on_sphere, 500);
   EXPECT_LT(max_error, 0.01);
+}
+
+// With smooth shading normals (the default) a sample is no longer exactly 1 (the light sample's
+// density follows the facet, the BSDF the smooth normal), and directions inside the smooth
+// hemisphere but into the facet are lost; on a sphere of 7.5° facets the mean stays within
+// 0.5 % of 1 (measured: 0.2 % at 256 spp; the noise of single pixels falls as 1 / √spp).
+TEST(Renderer, WhiteFurnaceWithSmoothShadingKeepsTheEnergyOnAverage) {
+  scenes::Material white;
+  white.albedo = Eigen::Vector3d::Constant(1.0);
+  RenderInput input = OneObject(UvSphere(60.0, 24, 48), Eigen::Isometry3d::Identity(), white);
+  input.lights = {Ambient(1.0)};
+  input.render.samples_per_pixel = 64;
+  input.render.adaptive_max_samples_per_pixel = 0;
+  ASSERT_TRUE(input.render.smooth_shading);
+  const RenderedImage image = RenderImage(input, TopCamera(false), 0);
+  double sum = 0.0;
+  double max_error = 0.0;
+  int on_sphere = 0;
+  for (int k = 0; k < 64 * 64; ++k) {
+    if (image.instance_id[k] != 0) continue;
+    ++on_sphere;
+    sum += image.radiance_rgb[3 * k];
+    max_error = std::max(max_error, std::abs(image.radiance_rgb[3 * k] - 1.0));
+  }
+  ASSERT_GT(on_sphere, 500);
+  EXPECT_NEAR(sum / on_sphere, 1.0, 0.005);
+  EXPECT_LT(max_error, 0.1);
+}
+
+// A diffuse cylinder of 24 facets lying under a lamp: with its facets' normals each facet is one
+// flat shade and the shade jumps from facet to facet; with smooth shading it falls off
+// continuously across the cylinder, as on a turned part. (Measured over the middle 60 % of its
+// width, away from the silhouettes, where the facets crowd together in the image.)
+TEST(Renderer, SmoothShadingRemovesTheStepsBetweenACylindersFacets) {
+  Eigen::Isometry3d lying = Eigen::Isometry3d::Identity();
+  lying.linear() =
+      Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  lying.translation() = Eigen::Vector3d(0.0, 100.0, 0.0);
+  scenes::Material grey;
+  grey.albedo = Eigen::Vector3d::Constant(0.8);
+  RenderInput input = OneObject(cad::test_meshes::Cylinder(100.0, 200.0, 24), lying, grey);
+  scenes::Light lamp;
+  lamp.type = scenes::LightType::kPoint;
+  lamp.position_mm = Eigen::Vector3d(0.0, 0.0, 1500.0);
+  lamp.radius_mm = 1.0;
+  lamp.radiance = Eigen::Vector3d::Constant(1e5);
+  input.lights = {lamp};
+  input.render.samples_per_pixel = 16;
+  input.render.max_depth = 1;
+  // Largest step between neighbouring pixels along the middle row, over the shade's range.
+  const auto largest_step = [&](bool smooth) {
+    input.render.smooth_shading = smooth;
+    const RenderedImage image = RenderImage(input, TopCamera(false), 0);
+    double step = 0.0, low = 1e300, high = -1e300;
+    // The cylinder spans x = −100 … 100 mm, 140 px / 650 mm: ±21.5 px about the centre 31.5.
+    for (int x = 19; x < 44; ++x) {
+      const int k = 32 * 64 + x;
+      if (image.instance_id[k] != 0 || image.instance_id[k + 1] != 0) continue;
+      const double a = image.radiance_rgb[3 * k], b = image.radiance_rgb[3 * (k + 1)];
+      step = std::max(step, std::abs(b - a));
+      low = std::min({low, a, b});
+      high = std::max({high, a, b});
+    }
+    return step / (high - low);
+  };
+  const double flat = largest_step(false);
+  const double smooth = largest_step(true);
+  EXPECT_LT(smooth, 0.5 * flat) << "flat " << flat << ", smooth " << smooth;
 }
 
 TEST(Renderer, DiffusePlaneUnderARectangleLightMatchesTheIrradianceIntegral) {

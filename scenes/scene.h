@@ -161,7 +161,12 @@ struct RenderSettings {
   // a row of flat facets with a hard-edged stripe on one of them. The geometry is the facets'
   // (depth, masks, silhouettes and shadows are unchanged), and glass keeps its facets. false
   // shades every facet with its own normal.
-  bool smooth_shading = true;
+  // Default false, for now: the recogniser was tuned on the faceted renders, and on thesis224
+  // rendered smooth it finds 205 / 2 / 17 (correct / incorrect / none) instead of 213 / 1 / 10,
+  // six of the eight lost frames spools (session 15; the 2-D stage's own figures hardly move:
+  // line recall 70.2 % either way, ellipse recall 42.8 → 41.4 %). The example scenes of
+  // scenes/examples/ turn it on.
+  bool smooth_shading = false;
   // Adaptive sampling: after samples_per_pixel samples everywhere, a pixel whose Monte Carlo
   // noise is high gets further samples, a whole multiple of samples_per_pixel stratified as a set
   // of their own (as the first are: light choice, and pixel area and first BSDF sample when their

@@ -131,8 +131,8 @@ TEST(Renderer, DepthOfATessellatedSphereMatchesExactIntersection) {
   EXPECT_LT(max_error_mm, 0.01);
 }
 
-// The integrator conserves energy exactly: with the facets' own normals every sample of a white
-// diffuse sphere in a uniform environment returns 1 (cosine sampling cancels the BSDF).
+// The integrator conserves energy exactly: with the facets' own normals (the default) every sample
+// of a white diffuse sphere in a uniform environment returns 1 (cosine sampling cancels the BSDF).
 TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
   scenes::Material white;
   white.albedo = Eigen::Vector3d::Constant(1.0);
@@ -153,7 +153,7 @@ TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
   EXPECT_LT(max_error, 0.01);
 }
 
-// With smooth shading normals (the default) a sample is no longer exactly 1 (the light sample's
+// With smooth shading normals a sample is no longer exactly 1 (the light sample's
 // density follows the facet, the BSDF the smooth normal), and directions inside the smooth
 // hemisphere but into the facet are lost; on a sphere of 7.5° facets the mean stays within
 // 0.5 % of 1 (measured: 0.2 % at 256 spp; the noise of single pixels falls as 1 / √spp).
@@ -164,7 +164,7 @@ TEST(Renderer, WhiteFurnaceWithSmoothShadingKeepsTheEnergyOnAverage) {
   input.lights = {Ambient(1.0)};
   input.render.samples_per_pixel = 64;
   input.render.adaptive_max_samples_per_pixel = 0;
-  ASSERT_TRUE(input.render.smooth_shading);
+  input.render.smooth_shading = true;
   const RenderedImage image = RenderImage(input, TopCamera(false), 0);
   double sum = 0.0;
   double max_error = 0.0;

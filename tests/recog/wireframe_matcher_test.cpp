@@ -216,7 +216,9 @@ TEST(WireframeMatcher, FindsEveryPartOfATwelvePartPallet) {
           return p.name == names[k % names.size()];
         });
     Eigen::Isometry3d pose = RandomPose(rng);
-    pose.translation() = Eigen::Vector3d(-135.0 + 90.0 * (k % 4), -90.0 + 90.0 * (k / 4), 650.0);
+    const int column = k % 4;  // a 4 × 3 grid, 90 mm apart
+    const int row = k / 4;
+    pose.translation() = Eigen::Vector3d(-135.0 + 90.0 * column, -90.0 + 90.0 * row, 650.0);
     AddObservation(*part, pose, {.noise_mm = 0.3}, rng, observed);
     truth.emplace_back(part, pose);
   }

@@ -169,7 +169,7 @@ TEST(Renderer, WhiteFurnaceWithSmoothShadingKeepsTheEnergyOnAverage) {
   double sum = 0.0;
   double max_error = 0.0;
   int on_sphere = 0;
-  for (int k = 0; k < 64 * 64; ++k) {
+  for (size_t k = 0; k < image.instance_id.size(); ++k) {
     if (image.instance_id[k] != 0) continue;
     ++on_sphere;
     sum += image.radiance_rgb[3 * k];
@@ -207,7 +207,7 @@ TEST(Renderer, SmoothShadingRemovesTheStepsBetweenACylindersFacets) {
     double step = 0.0, low = 1e300, high = -1e300;
     // The cylinder spans x = −100 … 100 mm, 140 px / 650 mm: ±21.5 px about the centre 31.5.
     for (int x = 19; x < 44; ++x) {
-      const int k = 32 * 64 + x;
+      const size_t k = size_t{32} * 64 + static_cast<size_t>(x);
       if (image.instance_id[k] != 0 || image.instance_id[k + 1] != 0) continue;
       const double a = image.radiance_rgb[3 * k], b = image.radiance_rgb[3 * (k + 1)];
       step = std::max(step, std::abs(b - a));

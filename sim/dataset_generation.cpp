@@ -133,6 +133,7 @@ DatasetGenerationResult GenerateDataset(const DatasetGenerationOptions& options,
     if (options.samples_per_pixel > 0) render.samples_per_pixel = options.samples_per_pixel;
     if (options.adaptive_max_samples_per_pixel >= 0)
       render.adaptive_max_samples_per_pixel = options.adaptive_max_samples_per_pixel;
+    if (options.smooth_shading) render.smooth_shading = *options.smooth_shading;
   };
   override_render(spec.base.render);
   const int frame_count = scenes::FrameCount(spec);
@@ -243,6 +244,8 @@ std::ostream& operator<<(std::ostream& os, const DatasetGenerationOptions& optio
   if (options.frames) os << ", frames=" << options.frames->first << ":" << options.frames->second;
   return os << ", samples_per_pixel=" << options.samples_per_pixel
             << ", adaptive_max_samples_per_pixel=" << options.adaptive_max_samples_per_pixel
+            << ", smooth_shading="
+            << (options.smooth_shading ? (*options.smooth_shading ? "on" : "off") : "spec")
             << ", generator_version=" << options.generator_version << ", " << options.ground_truth
             << ", " << options.features << "}";
 }

@@ -39,6 +39,9 @@ struct DatasetGenerationOptions {
   // Adaptive sampling's cap (scenes::RenderSettings::adaptive_max_samples_per_pixel) for every
   // frame, overriding the spec's; < 0 = as the spec says, 0 = off.
   int adaptive_max_samples_per_pixel = -1;
+  // Smooth shading (scenes::RenderSettings::smooth_shading) for every frame, overriding the
+  // spec's; nothing = as the spec says.
+  std::optional<bool> smooth_shading;
   // DatasetInfo::generator_version.
   std::string generator_version = "palletlab";
   scenes::DatasetWriterOptions writer;

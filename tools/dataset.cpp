@@ -27,6 +27,7 @@ struct DatasetCommandOptions {
   int threads = 0;
   int samples_per_pixel = 0;
   int adaptive_max_samples_per_pixel = -1;  // < 0: as the spec or scene says
+  std::string smooth_shading = "spec";      // spec, on or off
   std::string frames;
 };
 
@@ -58,6 +59,7 @@ void Run(const DatasetCommandOptions& options) {
   generation.threads = options.threads;
   generation.samples_per_pixel = options.samples_per_pixel;
   generation.adaptive_max_samples_per_pixel = options.adaptive_max_samples_per_pixel;
+  if (options.smooth_shading != "spec") generation.smooth_shading = options.smooth_shading == "on";
   std::tie(generation.shard_index, generation.shard_count) = ParseShard(options.shard);
   if (!options.frames.empty()) generation.frames = ParseFrameRange(options.frames);
   generation.generator_version = std::string("palletlab ") + PALLETLAB_VERSION;
@@ -133,6 +135,12 @@ Command AddDatasetCommand(CLI::App& parent) {
          "Adaptive sampling: at most this many samples per pixel where the noise is high "
          "(render.adaptive_max_samples_per_pixel of every frame; < 0 = as the spec says; 0 = off)")
       ->check(CLI::Range(-1, 65536))
+      ->capture_default_str();
+  app->add_option("--smooth-shading",
+                  options->smooth_shading,
+                  "render.smooth_shading of every frame (interpolated normals on opaque "
+                  "surfaces): on, off, or spec (as the spec says)")
+      ->check(CLI::IsMember({"spec", "on", "off"}))
       ->capture_default_str();
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   return {app, [options] { Run(*options); }};

@@ -178,11 +178,13 @@ TEST(DatasetGeneration, SamplingOverridesReachTheRecordedSpec) {
   options.frames = std::make_pair(0, 1);
   options.samples_per_pixel = 2;
   options.adaptive_max_samples_per_pixel = 0;
+  options.smooth_shading = true;
   GenerateDataset(options, TinySpec());
   const nlohmann::json spec =
       nlohmann::json::parse(scenes::DatasetReader(folder.Path()).Info().spec_json);
   EXPECT_EQ(spec["base"]["render"]["samples_per_pixel"], 2);
   EXPECT_EQ(spec["base"]["render"]["adaptive_max_samples_per_pixel"], 0);
+  EXPECT_EQ(spec["base"]["render"]["smooth_shading"], true);
 }
 
 }  // namespace

@@ -43,6 +43,18 @@ float GlassWallTransmittance(const Bsdf& glass,
   return 1.0f - FresnelDielectric(static_cast<float>(cos_outside), glass.Ior());
 }
 
+// The precomputed tangent of `triangle` (ShadingObject::tangents_object) rotated into the world;
+// nothing where there is none.
+std::optional<Eigen::Vector3f> PrecomputedTangentWorld(const ShadingObject& object, int triangle) {
+  if (!object.tangents_object || triangle < 0 ||
+      triangle >= static_cast<int>(object.tangents_object->size())) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3f& tangent = (*object.tangents_object)[triangle];
+  if (std::isnan(tangent.x())) return std::nullopt;
+  return object.world_from_object * tangent;
+}
+
 }  // namespace
 
 ShadingFrame ShadingFrameAt(const ShadingObject& object,
@@ -58,16 +70,12 @@ ShadingFrame ShadingFrameAt(const ShadingObject& object,
     if (length > 0.0f) along_circle /= length;
     return MakeShadingFrame(normal, along_circle);
   }
-  if (object.tangents_object && triangle >= 0 &&
-      triangle < static_cast<int>(object.tangents_object->size())) {
-    const Eigen::Vector3f& tangent = (*object.tangents_object)[triangle];
-    if (!std::isnan(tangent.x())) {
-      ShadingFrame frame;
-      frame.n = normal;
-      frame.s = object.world_from_object * tangent;
-      frame.t = normal.cross(frame.s);
-      return frame;
-    }
+  if (const std::optional<Eigen::Vector3f> tangent = PrecomputedTangentWorld(object, triangle)) {
+    ShadingFrame frame;
+    frame.n = normal;
+    frame.s = *tangent;
+    frame.t = normal.cross(frame.s);
+    return frame;
   }
   return MakeShadingFrame(normal, object.tangent_world);
 }
@@ -78,13 +86,8 @@ ShadingFrame SmoothShadingFrameAt(const ShadingObject& object,
                                   const Eigen::Vector3f& normal) {
   // A turned grain's tangent follows the point and is made perpendicular to any normal already.
   if (object.grain_axis_world) return ShadingFrameAt(object, triangle, point, normal);
-  Eigen::Vector3f hint = object.tangent_world;
-  if (object.tangents_object && triangle >= 0 &&
-      triangle < static_cast<int>(object.tangents_object->size())) {
-    const Eigen::Vector3f& tangent = (*object.tangents_object)[triangle];
-    if (!std::isnan(tangent.x())) hint = object.world_from_object * tangent;
-  }
-  return MakeShadingFrame(normal, hint);
+  return MakeShadingFrame(normal,
+                          PrecomputedTangentWorld(object, triangle).value_or(object.tangent_world));
 }
 
 std::optional<Eigen::Vector3f> ShadingObject::SmoothNormalAt(int triangle, float u, float v) const {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <stdexcept>
 
 namespace palletlab::sim {
@@ -39,7 +40,7 @@ Face FaceOf(const cad::TriangleMesh& mesh, const Eigen::Vector3i& triangle) {
 
 std::vector<CornerNormals> SmoothCornerNormals(const cad::TriangleMesh& mesh,
                                                double crease_angle_rad) {
-  if (!(crease_angle_rad >= 0.0 && crease_angle_rad <= 3.14159265358979323846)) {
+  if (!(crease_angle_rad >= 0.0 && crease_angle_rad <= std::numbers::pi)) {
     throw std::invalid_argument("SmoothCornerNormals: crease angle must lie in [0, pi]");
   }
   const double min_cos = std::cos(crease_angle_rad);

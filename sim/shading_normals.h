@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <numbers>
 #include <vector>
 
 #include "cad/triangle_mesh.h"
@@ -20,7 +21,7 @@ namespace palletlab::sim {
 // The smoothing's crease angle: faces meeting at more than this keep a sharp edge between them.
 // 30° (as the usual "auto smooth" default) lies well above the catalogue's facet angles and below
 // its chamfers (45°) and corners (90°).
-inline constexpr double kShadingCreaseAngleRad = 30.0 * 3.14159265358979323846 / 180.0;
+inline constexpr double kShadingCreaseAngleRad = 30.0 * std::numbers::pi / 180.0;
 
 // Unit normals of a triangle's three corners, in the mesh's frame.
 using CornerNormals = std::array<Eigen::Vector3f, 3>;

@@ -133,11 +133,17 @@ TEST(Renderer, DepthOfATessellatedSphereMatchesExactIntersection) {
 
 // The integrator conserves energy exactly: with the facets' own normals (the default) every sample
 // of a white diffuse sphere in a uniform environment returns 1 (cosine sampling cancels the BSDF).
-TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
+// A white diffuse sphere of 7.5° facets in a uniform environment of radiance 1.
+RenderInput WhiteFurnace() {
   scenes::Material white;
   white.albedo = Eigen::Vector3d::Constant(1.0);
   RenderInput input = OneObject(UvSphere(60.0, 24, 48), Eigen::Isometry3d::Identity(), white);
   input.lights = {Ambient(1.0)};
+  return input;
+}
+
+TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
+  RenderInput input = WhiteFurnace();
   input.render.samples_per_pixel = 4;
   input.render.max_depth = 5;
   input.render.smooth_shading = false;
@@ -158,10 +164,7 @@ TEST(Renderer, WhiteFurnaceDiffuseSphereHasRadianceOne) {
 // hemisphere but into the facet are lost; on a sphere of 7.5° facets the mean stays within
 // 0.5 % of 1 (measured: 0.2 % at 256 spp; the noise of single pixels falls as 1 / √spp).
 TEST(Renderer, WhiteFurnaceWithSmoothShadingKeepsTheEnergyOnAverage) {
-  scenes::Material white;
-  white.albedo = Eigen::Vector3d::Constant(1.0);
-  RenderInput input = OneObject(UvSphere(60.0, 24, 48), Eigen::Isometry3d::Identity(), white);
-  input.lights = {Ambient(1.0)};
+  RenderInput input = WhiteFurnace();
   input.render.samples_per_pixel = 64;
   input.render.adaptive_max_samples_per_pixel = 0;
   input.render.smooth_shading = true;

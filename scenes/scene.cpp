@@ -108,12 +108,14 @@ void CheckFields(const Scene& scene) {
   scene.rig.left.Check();
   scene.rig.right.Check();
   const Sensor& s = scene.sensor;
-  Require(s.exposure > 0.0, "sensor.exposure must be positive");
-  Require(s.full_well_electrons >= 1.0, "sensor.full_well_electrons must be >= 1");
+  Require(s.exposure > 0.0 && std::isfinite(s.exposure), "sensor.exposure must be positive");
+  Require(s.full_well_electrons >= 1.0 && s.full_well_electrons <= Sensor::kMaxFullWellElectrons,
+          "sensor.full_well_electrons must lie in [1, 1e9]");
   Require(s.read_noise_electrons >= 0.0, "sensor.read_noise_electrons must be >= 0");
   Require(s.gain > 0.0, "sensor.gain must be positive");
   Require(s.bits >= 1 && s.bits <= 16, "sensor.bits must lie in [1, 16]");
-  Require(s.defocus_blur_px >= 0.0, "sensor.defocus_blur_px must be >= 0");
+  Require(s.defocus_blur_px >= 0.0 && s.defocus_blur_px <= Sensor::kMaxDefocusBlurPx,
+          "sensor.defocus_blur_px must lie in [0, 100]");
   Require(s.vignetting >= 0.0 && s.vignetting < 1.0, "sensor.vignetting must lie in [0, 1)");
   const RenderSettings& r = scene.render;
   Require(r.samples_per_pixel >= 1 && r.samples_per_pixel <= 65536,

@@ -113,6 +113,13 @@ struct Light {
 
 // The camera sensor (DESIGN §4.2): photons to 8-bit grey (or RGB) values.
 struct Sensor {
+  // Upper limits of the checks (scenes::CheckScene): far beyond any camera (full wells hold up to
+  // some 10⁶ electrons; a defocus of 100 px blurs a 512-pixel image to nothing), and low enough
+  // that the Poisson draw of the shot noise stays within its 64-bit integer range and the blur's
+  // kernel within memory.
+  static constexpr double kMaxFullWellElectrons = 1e9;
+  static constexpr double kMaxDefocusBlurPx = 100.0;
+
   double exposure = 1.0;  // scales scene radiance to expected electrons / full_well
   double full_well_electrons = 10000.0;
   bool shot_noise = true;             // Poisson photon noise

@@ -16,15 +16,16 @@ namespace {
 void CheckSensor(const scenes::Sensor& s) {
   if (!(s.exposure >= 0.0 && std::isfinite(s.exposure)))
     throw std::invalid_argument("sensor.exposure must be finite and >= 0");
-  if (!(s.full_well_electrons > 0.0))
-    throw std::invalid_argument("sensor.full_well_electrons must be > 0");
+  if (!(s.full_well_electrons > 0.0 &&
+        s.full_well_electrons <= scenes::Sensor::kMaxFullWellElectrons))
+    throw std::invalid_argument("sensor.full_well_electrons must lie in (0, 1e9]");
   if (!(s.read_noise_electrons >= 0.0))
     throw std::invalid_argument("sensor.read_noise_electrons must be >= 0");
   if (!(s.gain >= 0.0 && std::isfinite(s.gain)))
     throw std::invalid_argument("sensor.gain must be finite and >= 0");
   if (s.bits < 1 || s.bits > 16) throw std::invalid_argument("sensor.bits must lie in [1, 16]");
-  if (!(s.defocus_blur_px >= 0.0))
-    throw std::invalid_argument("sensor.defocus_blur_px must be >= 0");
+  if (!(s.defocus_blur_px >= 0.0 && s.defocus_blur_px <= scenes::Sensor::kMaxDefocusBlurPx))
+    throw std::invalid_argument("sensor.defocus_blur_px must lie in [0, 100]");
   if (!(s.vignetting >= 0.0 && s.vignetting < 1.0))
     throw std::invalid_argument("sensor.vignetting must lie in [0, 1)");
 }
@@ -77,7 +78,13 @@ std::vector<std::uint8_t> ApplySensor(const scenes::Sensor& sensor,
         const double mean_electrons = std::max(
             0.0, sensor.exposure * row[channels * x + c] * fall_off * sensor.full_well_electrons);
         double electrons = mean_electrons;
-        if (sensor.shot_noise && mean_electrons > 0.0) {
+        // A mean this far above the full well saturates whatever the draw, and would make the
+        // Poisson draw loop without end once beyond its 64-bit range (a huge exposure).
+        const bool saturated = mean_electrons > sensor.full_well_electrons +
+                                                    10.0 * (std::sqrt(sensor.full_well_electrons) +
+                                                            sensor.read_noise_electrons) +
+                                                    100.0;
+        if (sensor.shot_noise && mean_electrons > 0.0 && !saturated) {
           std::poisson_distribution<std::int64_t> poisson(mean_electrons);
           electrons = static_cast<double>(poisson(noise));
         }

@@ -98,6 +98,11 @@ TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
               HasSubstr("bad.json: /lights/0/type: unknown value 'laser'"));
   EXPECT_THAT(ErrorOf(R"({"pallet": {"size_mm": [-1, 300]}})"),
               HasSubstr("bad.json: pallet.size_mm must be positive"));
+  // Beyond any camera, and beyond what the shot noise's draw and the blur's kernel can take.
+  EXPECT_THAT(ErrorOf(R"({"sensor": {"full_well_electrons": 1e25}})"),
+              HasSubstr("bad.json: sensor.full_well_electrons must lie in [1, 1e9]"));
+  EXPECT_THAT(ErrorOf(R"({"sensor": {"defocus_blur_px": 1e9}})"),
+              HasSubstr("bad.json: sensor.defocus_blur_px must lie in [0, 100]"));
   EXPECT_THAT(ErrorOf(R"({"rig": {"left": {"fx": -5}}})"), HasSubstr("bad.json: /rig/left"));
   EXPECT_THAT(ErrorOf(R"({"rig": {"left": {"distortion": [0, 0]}}})"),
               HasSubstr("/rig/left/distortion: expected 5 numbers"));

@@ -203,6 +203,29 @@ TEST(ApplySensor, RejectsBadInput) {
   EXPECT_THROW(ApplySensor(bad, 1, 1, std::vector<float>(3), 1, 0), std::invalid_argument);
 }
 
+TEST(ApplySensor, AnExposureFarBeyondTheFullWellSaturatesAtOnce) {
+  // A mean of 10²⁰ electrons lies beyond the Poisson draw's 64-bit range, where it loops
+  // without end; the pixel saturates whatever the draw.
+  scenes::Sensor sensor;
+  sensor.exposure = 1e16;
+  const std::vector<std::uint8_t> pixels =
+      ApplySensor(sensor, 2, 1, Constant(2, 1, 1.0f, 1.0f, 1.0f), 1, 0);
+  EXPECT_EQ(pixels, std::vector<std::uint8_t>({255, 255}));
+  // Just above the full well the shot noise still draws, and the pixel still saturates.
+  sensor.exposure = 1.05;
+  EXPECT_EQ(ApplySensor(sensor, 2, 1, Constant(2, 1, 1.0f, 1.0f, 1.0f), 1, 0),
+            std::vector<std::uint8_t>({255, 255}));
+}
+
+TEST(ApplySensor, RejectsAFullWellOrADefocusBeyondAnyCamera) {
+  scenes::Sensor well;
+  well.full_well_electrons = 1e25;
+  EXPECT_THROW(ApplySensor(well, 1, 1, std::vector<float>(3), 1, 0), std::invalid_argument);
+  scenes::Sensor blur;
+  blur.defocus_blur_px = 1e4;
+  EXPECT_THROW(ApplySensor(blur, 1, 1, std::vector<float>(3), 1, 0), std::invalid_argument);
+}
+
 TEST(GrayOfSensorPixels, KeepsGreyAndTakesRec601LumaOfRgb) {
   const std::vector<std::uint8_t> grey = {0, 17, 255, 128};
   EXPECT_EQ(GrayOfSensorPixels(2, 2, 1, grey).pixels, grey);

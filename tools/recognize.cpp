@@ -135,6 +135,25 @@ std::vector<int> SelectedFrames(const RecognizeCommandOptions& options,
   return SelectFrames(reader.FrameIds(), options.frames, options.dataset_dir);
 }
 
+// The per-image details JSON: --details, else --out with the extension .json. Checked before any
+// work, so that the one file cannot overwrite the other.
+std::filesystem::path DetailsPath(const RecognizeCommandOptions& options) {
+  std::filesystem::path details = options.details_json;
+  if (details.empty()) details = std::filesystem::path(options.out_csv).replace_extension(".json");
+  const auto same_file = [](const std::filesystem::path& a, const std::filesystem::path& b) {
+    return std::filesystem::weakly_canonical(a) == std::filesystem::weakly_canonical(b);
+  };
+  if (same_file(details, options.out_csv)) {
+    throw std::invalid_argument(
+        options.details_json.empty()
+            ? "--out " + options.out_csv +
+                  ": the details JSON would take the same name (--out with the extension .json); "
+                  "name the results CSV *.csv or give --details"
+            : "--details " + options.details_json + " is the results CSV (--out); choose another");
+  }
+  return details;
+}
+
 }  // namespace
 
 std::vector<FrameObservation> ObserveDataset(const RecognizeCommandOptions& options) {
@@ -161,6 +180,7 @@ std::vector<FrameObservation> ObserveDataset(const RecognizeCommandOptions& opti
 
 RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                                   const std::vector<FrameObservation>* observations) {
+  const std::filesystem::path details = DetailsPath(options);
   const scenes::DatasetReader reader(options.dataset_dir);
   const std::vector<cad::Part> parts =
       options.models_dir.empty() ? reader.ReadModels() : scenes::ReadModelFiles(options.models_dir);
@@ -400,8 +420,6 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
                                   {"median_translation_error_mm", Median(translation_errors_mm)},
                                   {"mean_time_s", mean_s},
                                   {"max_time_s", max_s}};
-  std::filesystem::path details = options.details_json;
-  if (details.empty()) details = std::filesystem::path(options.out_csv).replace_extension(".json");
   cad::WriteFileAtomically(details,
                            nlohmann::json{{"summary", summary}, {"images", images}}.dump(1) + "\n");
 

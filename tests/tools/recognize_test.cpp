@@ -118,6 +118,24 @@ TEST_F(RecognizeCommand, MissingCalibrationFileIsNamed) {
   EXPECT_THAT(result.err, HasSubstr("/nonexistent/calibration.yml"));
 }
 
+TEST_F(RecognizeCommand, RefusesToWriteTheDetailsOverTheResults) {
+  const std::string dataset = (Folder() / "dataset").string();
+  const std::filesystem::path csv = Folder() / "kept.csv";
+  const auto kept = RunPalletlab("recognize --dataset " + dataset + " --observations truth --out " +
+                                 csv.string());
+  ASSERT_EQ(kept.exit_code, 0) << kept.err;
+  const auto same = RunPalletlab("recognize --dataset " + dataset + " --observations truth --out " +
+                                 csv.string() + " --details " + csv.string());
+  EXPECT_EQ(same.exit_code, 1);
+  EXPECT_THAT(same.err, HasSubstr("is the results CSV (--out)"));
+  EXPECT_EQ(scenes::ReadResultsCsv(csv).size(), 1u);  // still the results of the first run
+  const auto json_out =
+      RunPalletlab("recognize --dataset " + dataset + " --observations truth --out " +
+                   (Folder() / "results.json").string());
+  EXPECT_EQ(json_out.exit_code, 1);
+  EXPECT_THAT(json_out.err, HasSubstr("the details JSON would take the same name"));
+}
+
 TEST_F(RecognizeCommand, MissingDatasetIsAnError) {
   const auto result = RunPalletlab("recognize --dataset /nonexistent/palletlab --out " +
                                    (Folder() / "none.csv").string());

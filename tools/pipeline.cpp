@@ -27,31 +27,38 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Expands the spec, validates every frame and writes its scene file into scenes/.
+// Expands the spec and validates every frame.
 std::vector<scenes::GeneratedFrame> GenerateScenes(const GenerateRenderOptions& options,
-                                                   const scenes::DatasetSpec& spec,
-                                                   const std::filesystem::path& out) {
+                                                   const scenes::DatasetSpec& spec) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<scenes::GeneratedFrame> frames = scenes::ExpandDatasetSpec(spec);
   scenes::PartResolver resolver({});
-  std::filesystem::create_directories(out / "scenes");
   int problems = 0;
   for (const scenes::GeneratedFrame& frame : frames) {
     problems += static_cast<int>(
         scenes::FindSceneProblems({}, frame.scene, scenes::ResolveScene(resolver, frame.scene))
             .size());
-    cad::WriteFileAtomically(out / "scenes" / fmt::format("{:06}.json", frame.frame_index),
-                             scenes::SceneToJson(frame.scene));
   }
   if (problems > 0)
     throw std::runtime_error(fmt::format("{} problems in the generated scenes", problems));
-  std::cout << fmt::format(
-      "  generate   {} frames of {} ({}), all valid, scene files in scenes/ ({:.1f} s)\n",
-      frames.size(),
-      options.spec,
-      spec.generator,
-      SecondsSince(start));
+  std::cout << fmt::format("  generate   {} frames of {} ({}), all valid ({:.1f} s)\n",
+                           frames.size(),
+                           options.spec,
+                           spec.generator,
+                           SecondsSince(start));
   return frames;
+}
+
+// Writes every frame's scene file into scenes/: after the render, whose dataset writer refuses a
+// dataset/ made from another spec, so that such a refusal leaves the old scene files alone.
+void WriteScenes(const std::vector<scenes::GeneratedFrame>& frames,
+                 const std::filesystem::path& out) {
+  std::filesystem::create_directories(out / "scenes");
+  for (const scenes::GeneratedFrame& frame : frames) {
+    cad::WriteFileAtomically(out / "scenes" / fmt::format("{:06}.json", frame.frame_index),
+                             scenes::SceneToJson(frame.scene));
+  }
+  std::cout << fmt::format("  scenes     {} scene files in scenes/\n", frames.size());
 }
 
 void Render(const GenerateRenderOptions& options,
@@ -91,9 +98,10 @@ std::filesystem::path GenerateAndRender(const GenerateRenderOptions& options) {
   const scenes::DatasetSpec spec = std::filesystem::exists(options.spec)
                                        ? scenes::ReadDatasetSpecFile(options.spec)
                                        : scenes::BuiltInDatasetSpec(options.spec);
-  GenerateScenes(options, spec, out);
+  const std::vector<scenes::GeneratedFrame> frames = GenerateScenes(options, spec);
   std::filesystem::path dataset = out / "dataset";
   Render(options, spec, dataset);
+  WriteScenes(frames, out);
   return dataset;
 }
 

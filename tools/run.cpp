@@ -78,7 +78,8 @@ void DrawOverlays(const RunOptions& options,
 void Run(const RunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const std::filesystem::path out(options.out_dir);
-  std::filesystem::create_directories(out);
+  // Created once the spec has been read (GenerateAndRender reads it first): a bad spec leaves
+  // no empty folder behind.
   std::cout << "palletlab run: everything goes to " << std::filesystem::absolute(out).string()
             << "\n";
 
@@ -91,6 +92,7 @@ void Run(const RunOptions& options) {
     generate.samples_per_pixel = options.samples_per_pixel;
     dataset = GenerateAndRender(generate);
   }
+  std::filesystem::create_directories(out);
   const scenes::DatasetReader reader(dataset);
   const std::vector<int> frame_ids =
       SelectFrames(reader.FrameIds(), options.frames, dataset.string());

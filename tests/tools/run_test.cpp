@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "cad/file_io.h"
 #include "tests/testing/run_command.h"
 #include "tests/testing/temp_folder.h"
 
@@ -49,6 +50,15 @@ TEST(RunCommand, RunsTheWholeLoopAndWritesTheReport) {
   const auto again = RunPalletlab(command);
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_THAT(again.out, HasSubstr("0 rendered now, 1 already there"));
+
+  // Another spec into the same folder is refused, and the scene files stay those of the dataset.
+  const std::string scene_before = cad::ReadFileCapped(out / "scenes" / "000000.json", 1 << 24);
+  const auto other =
+      RunPalletlab("run --out " + out.string() + " --spec random_pallet --frames 0:1 --spp 1");
+  EXPECT_EQ(other.exit_code, 1);
+  EXPECT_THAT(other.err, HasSubstr("refusing to resume into it"));
+  EXPECT_EQ(cad::ReadFileCapped(out / "scenes" / "000000.json", 1 << 24), scene_before);
+  EXPECT_TRUE(std::filesystem::exists(out / "scenes" / "000055.json"));
 }
 
 TEST(RunCommand, ExistingDatasetIsRecognisedWithoutRendering) {
@@ -65,11 +75,14 @@ TEST(RunCommand, ExistingDatasetIsRecognisedWithoutRendering) {
   EXPECT_TRUE(std::filesystem::exists(temp.Path() / "out" / "report" / "report.html"));
 }
 
-TEST(RunCommand, UnknownSpecIsAnError) {
-  const auto result = RunPalletlab("run --out /tmp/palletlab_run_test_bad --spec no_such_spec");
+TEST(RunCommand, UnknownSpecIsAnErrorAndLeavesNoFolder) {
+  const testing::TempFolder temp("run_command_bad_spec");
+  const std::filesystem::path out = temp.Path() / "out";
+  const auto result = RunPalletlab("run --out " + out.string() + " --spec no_such_spec");
   EXPECT_EQ(result.exit_code, 1);
   EXPECT_THAT(result.err, HasSubstr("palletlab run: "));
   EXPECT_THAT(result.err, HasSubstr("no_such_spec"));
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // part or mesh file in detail (features, symmetries, stable poses), builds a model from any mesh
 // file, and draws a line drawing to PNG so a person can look at a model.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
@@ -9,10 +10,14 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
+#include <set>
 #include <string>
 
 #include "cad/feature_extraction.h"
+#include "cad/file_io.h"
 #include "cad/line_drawing.h"
 #include "cad/mesh_import.h"
 #include "cad/part_catalogue.h"
@@ -214,8 +219,35 @@ void ShowPart(const ModelsOptions& options, const cad::Part& part) {
   }
 }
 
+// The object ids of an existing models_info.json (its keys), or nothing when it cannot be read as
+// one.
+std::optional<std::set<std::string>> ExistingModelIds(const std::filesystem::path& info_file) {
+  const nlohmann::json info =
+      nlohmann::json::parse(cad::ReadFileCapped(info_file, 1 << 26), nullptr, false);
+  if (!info.is_object()) return std::nullopt;
+  std::set<std::string> ids;
+  for (const auto& [key, value] : info.items()) ids.insert(key);
+  return ids;
+}
+
 // Writes the BOP models folder: obj_NNNNNN.ply (mm), obj_NNNNNN.wire.json, models_info.json.
+// Refuses a folder whose models_info.json lists other objects: rewriting it would drop them.
 void ExportModels(const ModelsOptions& options, const std::vector<cad::Part>& parts) {
+  const std::filesystem::path info_file =
+      std::filesystem::path(options.export_dir) / "models_info.json";
+  if (std::filesystem::exists(info_file)) {
+    std::set<std::string> ids;
+    for (const cad::Part& part : parts) ids.insert(std::to_string(part.obj_id));
+    const std::optional<std::set<std::string>> existing = ExistingModelIds(info_file);
+    if (existing != ids) {
+      throw std::runtime_error(fmt::format(
+          "--export {}: its models_info.json lists {} other than the {} to write; choose an "
+          "empty or new folder",
+          options.export_dir,
+          existing ? fmt::format("objects {}", fmt::join(*existing, ", ")) : "something",
+          fmt::format("objects {}", fmt::join(ids, ", "))));
+    }
+  }
   scenes::WriteModelFiles(parts, options.export_dir);
   std::cout << "wrote " << parts.size()
             << " models (obj_NNNNNN.ply, obj_NNNNNN.wire.json, models_info.json) to "
@@ -223,6 +255,10 @@ void ExportModels(const ModelsOptions& options, const std::vector<cad::Part>& pa
 }
 
 void Run(const ModelsOptions& options) {
+  if (!options.draw_png.empty() && std::filesystem::path(options.draw_png).extension() != ".png") {
+    throw std::invalid_argument("--draw " + options.draw_png +
+                                ": the line drawing is written as PNG; name the file *.png");
+  }
   if (!options.export_dir.empty()) {
     if (options.show.empty()) {
       ExportModels(options, cad::BuildCatalogue({.max_sagitta_mm = options.max_sagitta_mm}));

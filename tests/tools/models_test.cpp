@@ -6,6 +6,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "cad/file_io.h"
 #include "tests/testing/run_command.h"
 
 namespace palletlab::tools {
@@ -77,7 +78,26 @@ TEST(ModelsCommand, ExportsTheBopModelsFolderOfTheCatalogue) {
   EXPECT_TRUE(std::filesystem::exists(dir / "obj_000001.ply"));
   EXPECT_TRUE(std::filesystem::exists(dir / "obj_000020.wire.json"));
   EXPECT_FALSE(std::filesystem::exists(dir / "obj_000021.ply"));
+
+  // The same export again is fine; one model over the catalogue would drop the other 19.
+  EXPECT_EQ(testing::RunPalletlab("models --export " + dir.string()).exit_code, 0);
+  const std::string info = cad::ReadFileCapped(dir / "models_info.json", 1 << 24);
+  const auto one = testing::RunPalletlab("models --show pin --export " + dir.string());
+  EXPECT_EQ(one.exit_code, 1);
+  EXPECT_THAT(one.err, HasSubstr("its models_info.json lists objects 1, 10,"));
+  EXPECT_EQ(cad::ReadFileCapped(dir / "models_info.json", 1 << 24), info);
   std::filesystem::remove_all(dir);
+}
+
+TEST(ModelsCommand, DrawingToAFileNotNamedPngIsRefused) {
+  const std::filesystem::path text =
+      std::filesystem::temp_directory_path() / "palletlab_models_test_notes.txt";
+  cad::WriteFileAtomically(text, "notes\n");
+  const auto result = RunPalletlab("models --show pin --draw " + text.string());
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_THAT(result.err, HasSubstr("name the file *.png"));
+  EXPECT_EQ(cad::ReadFileCapped(text, 100), "notes\n");
+  std::filesystem::remove(text);
 }
 
 }  // namespace

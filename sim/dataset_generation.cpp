@@ -143,6 +143,12 @@ DatasetGenerationResult GenerateDataset(const DatasetGenerationOptions& options,
     return scene;
   };
 
+  if (options.frames && options.frames->first >= frame_count) {
+    throw std::invalid_argument("frames " + std::to_string(options.frames->first) + ":" +
+                                std::to_string(options.frames->second) + " select none of the " +
+                                std::to_string(frame_count) +
+                                " frames of the spec (0:" + std::to_string(frame_count) + ")");
+  }
   const std::filesystem::path folder(options.out_folder);
   if (!options.resume && std::filesystem::exists(folder) &&
       !(std::filesystem::is_directory(folder) && std::filesystem::is_empty(folder))) {

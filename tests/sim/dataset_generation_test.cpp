@@ -164,6 +164,15 @@ TEST(DatasetGeneration, FramesSubsetAndBadOptions) {
   EXPECT_EQ(result.frames_written, 1);
   EXPECT_THAT(scenes::DatasetReader(folder.Path()).FrameIds(), ::testing::ElementsAre(1));
 
+  // A range past the spec's frames selects nothing: an error, before any file is written.
+  const TempFolder past("dsgen_past_the_end");
+  DatasetGenerationOptions beyond = Options(past.Path() / "dataset", 1);
+  beyond.frames = std::make_pair(5, 6);
+  EXPECT_THAT([&] { GenerateDataset(beyond, TinySpec()); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("frames 5:6 select none of the")));
+  EXPECT_FALSE(std::filesystem::exists(past.Path() / "dataset"));
+
   options.shard_index = 2;
   options.shard_count = 2;
   EXPECT_THROW(options.Check(), std::invalid_argument);

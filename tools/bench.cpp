@@ -31,6 +31,7 @@
 #include "sim/sensor.h"
 #include "sim/traversal_benchmark.h"
 #include "tools/command.h"
+#include "tools/number_checks.h"
 
 namespace palletlab::tools {
 namespace {
@@ -322,7 +323,7 @@ Command AddBenchCommand(CLI::App& parent) {
       "Embree rays per second, projected dataset time, and noise against a high-spp reference");
   render->add_option("--spec", options->spec, "Built-in dataset spec")->capture_default_str();
   render->add_option("--frame", options->frame, "Frame of the spec")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   render->add_option("--spp", options->samples_per_pixel, "Samples per pixel; 0 = as the spec says")
       ->check(CLI::Range(0, 4096))
@@ -365,7 +366,7 @@ Command AddBenchCommand(CLI::App& parent) {
                    "pixel gets more samples); <= 0 = as the spec says")
       ->capture_default_str();
   render->add_option("--threads", options->threads, "Worker threads; 0 = all cores")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   render
       ->add_option("--reference-spp",
@@ -377,10 +378,10 @@ Command AddBenchCommand(CLI::App& parent) {
       ->check(CLI::Range(8, 4096))
       ->capture_default_str();
   render->add_option("--pairs", options->dataset_pairs, "Pairs of the projected dataset")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   render->add_option("--cores", options->cores, "Cores of the projection")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   render->add_option("--images", options->images_dir, "Folder for left.png and the noise crops");
   return {app, [options] { Run(*options); }};

@@ -37,6 +37,7 @@
 #include "sim/renderer.h"
 #include "sim/sampling.h"
 #include "tools/command.h"
+#include "tools/number_checks.h"
 
 namespace palletlab::tools {
 namespace {
@@ -574,7 +575,7 @@ Command AddCalibrateCommand(CLI::App& parent) {
   app->add_option("--cube-sizes", options->cube_sizes, "LED cube sizes n (n^3 points each)")
       ->capture_default_str();
   app->add_option("--cube-side", options->cube_side_mm, "Side of the LED cube, mm")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   app->add_option("--cube-centre", options->cube_centre_mm, "Centre of the cube x y z, mm")
       ->expected(3)
@@ -595,7 +596,7 @@ Command AddCalibrateCommand(CLI::App& parent) {
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   app->add_option("--led-radius", options->led_radius_mm, "Radius of the LED sphere, mm")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   app->add_option("--chessboard-views",
                   options->chessboard_views,

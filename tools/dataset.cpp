@@ -14,6 +14,7 @@
 #include "sim/dataset_generation.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
+#include "tools/number_checks.h"
 #include "tools/progress_bar.h"
 
 namespace palletlab::tools {
@@ -122,7 +123,7 @@ Command AddDatasetCommand(CLI::App& parent) {
   app->add_option("--shard", options->shard, "Write only frames k with k % N == i, as i/N")
       ->capture_default_str();
   app->add_option("--threads", options->threads, "Worker threads; 0 = all cores")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_option("--spp",
                   options->samples_per_pixel,

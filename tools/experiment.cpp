@@ -27,6 +27,7 @@
 #include "sim/scoring.h"
 #include "tools/command.h"
 #include "tools/experiment_report.h"
+#include "tools/number_checks.h"
 #include "tools/pipeline.h"
 #include "tools/recognize.h"
 #include "tools/score.h"
@@ -377,20 +378,20 @@ Command AddExperimentCommand(CLI::App& parent) {
       ->check(CLI::IsMember({"stereo", "truth"}))
       ->capture_default_str();
   thesis->add_option("--noise-mm", options->noise_mm, "truth: Gaussian noise σ on the vertices, mm")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   thesis->add_option("--seed", options->seed, "truth: seed of the noise")->capture_default_str();
   thesis->add_option("--spp", options->samples_per_pixel, "Samples per pixel when rendering")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
   thesis->add_option("--threads", options->threads, "Matcher threads; 0 = all cores")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   thesis
       ->add_option("--timing-repeats",
                    options->timing_repeats,
                    "Runs with and without symmetries for Fig. 6-8 (fastest time per pair kept)")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   thesis->add_flag("--no-vsd", options->no_vsd, "Leave VSD out of the default setting's score too");
   return {app, [options] { Experiment(*options); }};

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tools/command.h"
+#include "tools/number_checks.h"
 
 namespace {
 
@@ -85,6 +86,8 @@ int main(int argc, char** argv) {
                                    palletlab::tools::AddBenchCommand(app),
                                    palletlab::tools::AddExperimentCommand(app),
                                    palletlab::tools::AddCircleSheetsCommand(app)};
+
+  palletlab::tools::GuardNumericOptions(app);
 
   try {
     app.parse(argc, argv);

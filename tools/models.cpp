@@ -25,6 +25,7 @@
 #include "cad/symmetry_search.h"
 #include "scenes/model_files.h"
 #include "tools/command.h"
+#include "tools/number_checks.h"
 
 namespace palletlab::tools {
 namespace {
@@ -325,7 +326,7 @@ Command AddModelsCommand(CLI::App& parent) {
   app->add_option("--min-feature-mm",
                   options->min_feature_length_mm,
                   "Mesh files: drop extracted features shorter than this, mm")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_option("--min-pose-probability",
                   options->min_pose_probability,

@@ -38,6 +38,7 @@
 #include "scenes/dataset_reader.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
+#include "tools/number_checks.h"
 #include "tools/progress_bar.h"
 
 namespace palletlab::tools {
@@ -721,7 +722,7 @@ Command AddPrimitivesCommand(CLI::App& parent) {
   app->add_option("--max-line-distance-px",
                   options->max_line_distance_px,
                   "Line matching: largest distance of a detection from a ground-truth piece")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   app->add_option("--max-line-angle-deg",
                   options->max_line_angle_deg,
@@ -732,7 +733,7 @@ Command AddPrimitivesCommand(CLI::App& parent) {
                   options->min_minor_axis_px,
                   "Ellipse recall: circles whose full minor axis is shorter are lines, not counted "
                   "(0: count them)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_option("--weak-min-length-px",
                   options->weak_min_length_px,
@@ -745,7 +746,7 @@ Command AddPrimitivesCommand(CLI::App& parent) {
                   "min_sigma_px, sigma_px) (recog::EdgeOptions::sigma_per_noise_grey; 0 off: "
                   "sigma = sigma_px); default: the preset's (render: 0.3, sigma from 0.8 to 1.5; "
                   "thesis: off, and its min_sigma_px equals its sigma_px, 1.0)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   return {app, [options] { Run(*options); }};
 }
 

@@ -37,6 +37,7 @@
 #include "scenes/model_files.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
+#include "tools/number_checks.h"
 #include "tools/progress_bar.h"
 
 namespace palletlab::tools {
@@ -492,7 +493,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
                   "stereo: calibration file (calibration.yml format, e.g. from palletlab "
                   "calibrate); default the dataset's own");
   app->add_option("--noise-mm", options->noise_mm, "truth: Gaussian noise σ on the vertices, mm")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_option("--seed", options->seed, "truth: seed of the noise")->capture_default_str();
   app->add_option("--min-visible",
@@ -525,10 +526,10 @@ Command AddRecognizeCommand(CLI::App& parent) {
       "table limits, resting parts put on the table)");
   app->add_flag("--no-table", options->no_table, "Do not use the table plane (§5.7.2)");
   app->add_option("--threads", options->threads, "Threads for hypothesis testing; 0 = all cores")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_option("--scale-mm", options->scale_mm, "Scale r of the matcher (Table 5-1), mm")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   app->add_option("--reject", options->reject_threshold, "Reject threshold δ1 (Table 5-1)")
       ->check(CLI::Range(0.0, 1.0))
@@ -543,7 +544,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
                   "Reject an accepted part whose lowest point lies more than this many r below "
                   "the table and that cannot be put on it (MatcherOptions::"
                   "final_table_below_factor); 0 = off")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_option("--max-passes",
                   options->max_passes,
@@ -557,7 +558,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
                   "Reject an accepted part whose lowest point lies more than this many r above "
                   "the table and that cannot be put on it (MatcherOptions::max_float_r; a part "
                   "lying on another is lost too); 0 = off")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_flag("--rest-checks-in-refinement,!--no-rest-checks-in-refinement",
                 options->rest_checks_in_refinement,

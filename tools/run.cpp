@@ -19,6 +19,7 @@
 #include "scenes/dataset_reader.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
+#include "tools/number_checks.h"
 #include "tools/pipeline.h"
 #include "tools/recognize.h"
 #include "tools/score.h"
@@ -173,7 +174,7 @@ Command AddRunCommand(CLI::App& parent) {
   app->add_option("--overlay-frames",
                   options->overlay_frames,
                   "Frames whose 2-D primitives are drawn into primitives/")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   return {app, [options] { Run(*options); }};
 }

@@ -23,6 +23,7 @@
 #include "scenes/stereo_rig.h"
 #include "scenes/thesis_protocol.h"
 #include "tools/command.h"
+#include "tools/number_checks.h"
 #include "tools/progress_bar.h"
 
 namespace palletlab::tools {
@@ -265,7 +266,7 @@ Command AddSceneCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_flag("--list", options->list, "List every frame of a spec with its labels");
   app->add_option("--frame", options->frame, "Print the summary of this frame of a spec (0-based)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   app->add_flag("!--no-validate",
                 options->validate,
                 "Skip the geometric checks (intersections, pallet, cameras)");

@@ -22,6 +22,7 @@
 #include "sim/scoring.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
+#include "tools/number_checks.h"
 #include "tools/report_html.h"
 
 namespace palletlab::tools {
@@ -249,7 +250,7 @@ Command AddScoreCommand(CLI::App& parent) {
   app->add_option("--out", options->out_dir, "Report folder (created)")->required();
   app->add_option(
          "--gallery", options->gallery_frames, "Frames in the report's gallery, worst first")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_flag("--no-vsd", options->no_vsd, "Skip VSD (its rendering); AR is then (MSSD+MSPD)/2");
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
@@ -261,12 +262,12 @@ Command AddScoreCommand(CLI::App& parent) {
   app->add_option("--perturb-mm",
                   options->perturb_mm,
                   "Demo: add Gaussian translation noise, σ per axis, mm")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_option("--perturb-deg",
                   options->perturb_deg,
                   "Demo: rotate each estimate about a random axis, Gaussian angle σ, degrees")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_option("--perturb-wrong",
                   options->perturb_wrong,

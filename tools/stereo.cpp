@@ -31,6 +31,7 @@
 #include "sim/noise_renders.h"
 #include "tools/command.h"
 #include "tools/frame_range.h"
+#include "tools/number_checks.h"
 #include "tools/stereo_precision.h"
 
 namespace palletlab::tools {
@@ -804,7 +805,7 @@ Command AddStereoCommand(CLI::App& parent) {
   app->add_option("--max-plane-e",
                   options->max_plane_e,
                   "Largest confidence value E (thesis eq. 19) of a plane-crossing line")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   app->add_option("--input",
                   options->input,
@@ -835,7 +836,7 @@ Command AddStereoCommand(CLI::App& parent) {
   app->add_option("--min-line-px",
                   options->min_line_px,
                   "Both image segments of a line pair must be at least this long, pixels")
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegative())
       ->capture_default_str();
   app->add_flag("--no-polarity", options->no_polarity, "Do not use the polarity constraint");
   app->add_flag("--guided-ellipses,!--no-guided-ellipses",
@@ -849,7 +850,7 @@ Command AddStereoCommand(CLI::App& parent) {
   app->add_option("--match-mm",
                   options->match_mm,
                   "A line whose end points are this close to a model edge counts as found, mm")
-      ->check(CLI::PositiveNumber)
+      ->check(Positive())
       ->capture_default_str();
   app->add_option("--precision-renders",
                   options->precision_renders,

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tests/testing/run_command.h"
 
@@ -75,6 +77,29 @@ TEST(PalletlabCommand, UnknownOptionNamesTheVerb) {
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_THAT(result.err, HasSubstr("palletlab run: "));
   EXPECT_THAT(result.err, HasSubstr("--no-such-option"));
+}
+
+TEST(PalletlabCommand, NonFiniteNumbersAndNegativeUnsignedOptionsAreRejectedEverywhere) {
+  // NaN passed CLI11's range checks and then meant "off"; -1 wrapped to 2^64 - 1. Refused while
+  // parsing, so nothing runs.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"score --dataset /nonexistent --results truth --perturb-mm nan",
+       "--perturb-mm: must not be negative, got nan"},
+      {"stereo --dataset /nonexistent --match-mm inf", "--match-mm: must be a finite number"},
+      {"recognize --dataset /nonexistent --out /nonexistent/r.csv --scale-mm nan",
+       "--scale-mm: must be positive, got nan"},
+      {"bench render --indirect-clamp nan", "--indirect-clamp: must be a finite number"},
+      {"primitives --dataset /nonexistent --weak-min-length-px 1e400", "must be a finite number"}};
+  for (const auto& [command, message] : cases) {
+    const auto result = RunPalletlab(command);
+    EXPECT_EQ(result.exit_code, 2) << command;
+    EXPECT_THAT(result.err, HasSubstr(message)) << command;
+  }
+  const auto seed = RunPalletlab("calibrate --seed -1 --out /nonexistent/calibrate");
+  EXPECT_EQ(seed.exit_code, 2);
+  EXPECT_THAT(seed.err, HasSubstr("--seed: must not be negative, got -1"));
+  // Ordinary values still parse.
+  EXPECT_EQ(RunPalletlab("primitives --weak-min-length-px 12.5 --help").exit_code, 0);
 }
 
 TEST(PalletlabCommand, BadLogLevelIsRejected) {

@@ -1,5 +1,6 @@
 #include "scenes/bop_results.h"
 
+#include <Eigen/LU>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,8 @@ namespace {
 
 constexpr const char* kHeader = "scene_id,im_id,obj_id,score,R,t,time";
 constexpr std::size_t kMaxCsvBytes = std::size_t{1} << 30;
+// Largest |R Rᵀ − I| (Frobenius) of a results R: 1e-3 admits R rounded to 4 decimals.
+constexpr double kRotationTolerance = 1e-3;
 
 std::string Number(double value) {
   char text[32];
@@ -124,6 +127,14 @@ std::vector<BopResult> ResultsFromCsv(const std::string& text, const std::string
     r.score = parser.ParseDouble(fields[3], "score");
     const std::vector<double> rotation = parser.ParseNumbers(fields[4], 9, "R");
     for (int i = 0; i < 9; ++i) r.cam_R_m2c(i / 3, i % 3) = rotation[i];
+    // A rotation, to the rounding of a text file: other methods write R with 6 or so digits,
+    // and the pose errors mean nothing for a matrix that scales or mirrors.
+    const double orthogonality =
+        (r.cam_R_m2c * r.cam_R_m2c.transpose() - Eigen::Matrix3d::Identity()).norm();
+    if (!(orthogonality <= kRotationTolerance) || r.cam_R_m2c.determinant() < 0.0) {
+      parser.Fail("R: not a rotation matrix (|R Rᵀ − I| = " + Number(orthogonality) + ", det " +
+                  Number(r.cam_R_m2c.determinant()) + ")");
+    }
     const std::vector<double> translation = parser.ParseNumbers(fields[5], 3, "t");
     for (int i = 0; i < 3; ++i) r.cam_t_m2c_mm[i] = translation[i];
     r.time_s = parser.ParseDouble(fields[6], "time");

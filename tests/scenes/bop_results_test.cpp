@@ -57,6 +57,17 @@ TEST(BopResults, ErrorsNameTheFileAndLine) {
               HasSubstr("r.csv:2: expected 7"));
   EXPECT_THAT(message(header + "0,1,2,nan,1 0 0 0 1 0 0 0 1,0 0 100,1\n"),
               HasSubstr("r.csv:2: score"));
+  // R must be a rotation, to the rounding of a text file.
+  EXPECT_THAT(message(header + "0,1,2,0.5,1 0 0 0 1 0 0 0 5,0 0 100,-1\n"),
+              HasSubstr("r.csv:2: R: not a rotation matrix"));
+  EXPECT_THAT(message(header + "0,1,2,0.5,0 0 0 0 0 0 0 0 0,0 0 100,-1\n"),
+              HasSubstr("r.csv:2: R: not a rotation matrix"));
+  EXPECT_THAT(message(header + "0,1,2,0.5,-1 0 0 0 1 0 0 0 1,0 0 100,-1\n"),
+              HasSubstr("r.csv:2: R: not a rotation matrix"));  // a mirror
+  EXPECT_EQ(ResultsFromCsv(header + "0,1,2,0.5,0.8660 -0.5000 0 0.5000 0.8660 0 0 0 1,0 0 100,-1\n",
+                           "r.csv")
+                .size(),
+            1u);  // 30° about z, rounded to 4 decimals
 }
 
 }  // namespace

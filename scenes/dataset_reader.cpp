@@ -207,4 +207,19 @@ StereoCalibration DatasetReader::ReadCalibration() const {
   return ReadCalibrationFile(folder_ / "calibration.yml");
 }
 
+void CheckGrayImagesMatchRig(const FrameTruth& frame,
+                             const StereoRig& rig,
+                             const std::string& calibration_source) {
+  const auto check = [&](const GrayImage& image, const PinholeCamera& camera, const char* side) {
+    if (image.width_px == camera.width_px && image.height_px == camera.height_px) return;
+    throw std::runtime_error(
+        "im_id " + std::to_string(frame.im_id) + ": the " + side + " grey image is " +
+        std::to_string(image.width_px) + " x " + std::to_string(image.height_px) + " pixels, but " +
+        calibration_source + " describes a " + side + " camera of " +
+        std::to_string(camera.width_px) + " x " + std::to_string(camera.height_px));
+  };
+  check(frame.left.gray, rig.left, "left");
+  check(frame.right.gray, rig.right, "right");
+}
+
 }  // namespace palletlab::scenes

@@ -54,4 +54,12 @@ class DatasetReader {
   std::map<int, FrameTruth> frame_truth_;  // im_id → truth without images
 };
 
+// Throws std::runtime_error when a grey image of `frame` (read with ReadFrameGray) is not of
+// the size of its camera in `rig` (from the calibration file `calibration_source`): the
+// calibration's intrinsics then describe another image, and every reconstruction from it would be
+// wrong without a sign.
+void CheckGrayImagesMatchRig(const FrameTruth& frame,
+                             const StereoRig& rig,
+                             const std::string& calibration_source);
+
 }  // namespace palletlab::scenes

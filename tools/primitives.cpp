@@ -425,9 +425,11 @@ void Run(const PrimitivesCommandOptions& options) {
   guided.Check();
   // The completion needs the rig; a dataset without calibration is scored without it.
   std::optional<recog::StereoCameras> cameras;
+  std::optional<scenes::StereoRig> rig;
   recog::StereoOptions stereo;
   if (guided.enabled) {
     const scenes::StereoCalibration calibration = reader.ReadCalibration();
+    rig = calibration.rig;
     cameras = recog::StereoCamerasFromRig(calibration.rig);
     stereo = recog::RecognitionStereoOptions(calibration.rig);
   }
@@ -446,6 +448,10 @@ void Run(const PrimitivesCommandOptions& options) {
   long done = 0;
   for (const int im_id : frames) {
     const scenes::FrameTruth frame = reader.ReadFrameGray(im_id);
+    if (rig) {
+      scenes::CheckGrayImagesMatchRig(
+          frame, *rig, (std::filesystem::path(options.dataset) / "calibration.yml").string());
+    }
     const auto as_mat = [](const scenes::GrayImage& image) {
       return cv::Mat(
           image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));

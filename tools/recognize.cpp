@@ -77,6 +77,10 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
                                     : scenes::ReadCalibrationFile(options.calibration);
     const recog::StereoCameras cameras = recog::StereoCamerasFromRig(calibration.rig);
     const recog::StereoOptions stereo = recog::RecognitionStereoOptions(calibration.rig);
+    const std::string calibration_file =
+        options.calibration.empty()
+            ? (std::filesystem::path(options.dataset_dir) / "calibration.yml").string()
+            : options.calibration;
     stereo.Check();
     // The 2-D stage tuned for rendered images (`palletlab primitives --preset render`).
     const recog::PrimitiveOptions primitives =
@@ -85,7 +89,10 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     guided.enabled = options.guided_ellipses;
     guided.Check();
     return {
-        true, [cameras, stereo, primitives, guided](const scenes::FrameTruth& frame) {
+        true,
+        [cameras, stereo, primitives, guided, rig = calibration.rig, calibration_file](
+            const scenes::FrameTruth& frame) {
+          scenes::CheckGrayImagesMatchRig(frame, rig, calibration_file);
           const auto start = std::chrono::steady_clock::now();
           recog::ImagePrimitives left = recog::DetectPrimitives(primitives, AsMat(frame.left.gray));
           recog::ImagePrimitives right =

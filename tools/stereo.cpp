@@ -468,6 +468,12 @@ void Run(const StereoCommandOptions& options) {
   scenes::PartResolver resolver(scenes::ResolveOptions{});
   for (const int im_id : frame_ids) {
     const scenes::FrameTruth frame = reader.ReadFrame(im_id);
+    scenes::CheckGrayImagesMatchRig(
+        frame,
+        calibration.rig,
+        options.calibration.empty()
+            ? (std::filesystem::path(options.dataset) / "calibration.yml").string()
+            : options.calibration);
     const auto as_mat = [](const scenes::GrayImage& image) {
       return cv::Mat(
           image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));

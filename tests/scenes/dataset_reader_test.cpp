@@ -184,5 +184,19 @@ TEST(DatasetReader, PartOfTheGroundTruthMissingIsAnError) {
               HasSubstr("scene_gt_info_right.json"));
 }
 
+TEST(CheckGrayImagesMatchRig, NamesTheImageTheCalibrationAndBothSizes) {
+  StereoRig rig;  // two 512 × 512 cameras
+  FrameTruth frame;
+  frame.im_id = 7;
+  frame.left.gray.width_px = frame.right.gray.width_px = 512;
+  frame.left.gray.height_px = frame.right.gray.height_px = 512;
+  EXPECT_NO_THROW(CheckGrayImagesMatchRig(frame, rig, "calibration.yml"));
+  rig.right.width_px = 640;
+  EXPECT_THAT([&] { CheckGrayImagesMatchRig(frame, rig, "d/calibration.yml"); },
+              ::testing::ThrowsMessage<std::runtime_error>(
+                  HasSubstr("im_id 7: the right grey image is 512 x 512 pixels, but "
+                            "d/calibration.yml describes a right camera of 640 x 512")));
+}
+
 }  // namespace
 }  // namespace palletlab::scenes

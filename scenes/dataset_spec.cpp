@@ -412,6 +412,14 @@ DatasetSpec DatasetSpecFromJson(const std::string& text,
   if (const json* v = reader.Find("sweep")) spec.sweep = ReadSweep(*v, at.Child("sweep"));
   if (const json* v = reader.Find("scenes")) spec.scenes = ReadSceneList(*v, at.Child("scenes"));
   reader.Finish();
+  // Each generator reads only its own block: another one would be ignored without a word.
+  for (const char* block : {"thesis_protocol", "random_pallet", "sweep", "scenes"}) {
+    if (reader.Has(block) && spec.generator != block) {
+      ThrowJsonError(at.Child(block),
+                     "the options of generator '" + std::string(block) +
+                         "', but the generator is '" + spec.generator + "'; they would be ignored");
+    }
+  }
   spec.scenes.base_dir = base_dir;
   // Name the generator's block in option errors, the top level otherwise.
   const bool has_block = reader.Has(spec.generator);

@@ -56,6 +56,10 @@ TEST(DatasetSpec, ErrorsNameTheFileAndPath) {
   EXPECT_THAT(ErrorOf(R"({"generator": "thesis"})"), HasSubstr("random_pallet"));
   EXPECT_THAT(ErrorOf(R"({"generator": "sweep", "sweep": {"axis": "colour"}})"),
               HasSubstr("spec.json: /sweep/axis"));
+  // Another generator's options would be ignored: an error, not a silent default.
+  EXPECT_THAT(ErrorOf(R"({"generator": "random_pallet", "thesis_protocol": {"yaw_steps": 3}})"),
+              HasSubstr("spec.json: /thesis_protocol: the options of generator 'thesis_protocol', "
+                        "but the generator is 'random_pallet'"));
   EXPECT_THAT(ErrorOf(R"({"seeed": 3})"), HasSubstr("seeed"));
   EXPECT_THAT(ErrorOf(R"({"seeed": 3})"), HasSubstr("spec.json"));
   EXPECT_THAT(ErrorOf(R"({"thesis_protocol": {"yaw_step": 30}})"),

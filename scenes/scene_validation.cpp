@@ -279,6 +279,33 @@ bool HasPointDeepInside(const std::vector<Eigen::Vector3d>& inner_samples,
   return false;
 }
 
+// Some point just inside `inner` (a triangle's centroid moved a few tolerances off its plane,
+// kept when inside `inner` and away from its surface) that lies inside `outer` too, away from its
+// surface. The surface samples of two solids in the same place lie on each other's surface and
+// their triangles are coplanar, so neither test above sees them; these points do. Up to
+// kMaxInsetTriangles triangles are tried (any one such point suffices).
+bool HasInsetPointDeepInside(const Solid& inner, const Solid& outer, double tolerance_mm) {
+  constexpr std::size_t kMaxInsetTriangles = 64;
+  const std::size_t count = inner.Mesh().triangles.size();
+  const std::size_t step = std::max<std::size_t>(1, count / kMaxInsetTriangles);
+  const double inset_mm = 4.0 * tolerance_mm;
+  for (std::size_t t = 0; t < count; t += step) {
+    const cad::Triangle3d triangle = inner.Triangle(static_cast<int>(t));
+    Eigen::Vector3d normal = (triangle[1] - triangle[0]).cross(triangle[2] - triangle[0]);
+    if (normal.norm() < 1e-12) continue;
+    normal.normalize();
+    const Eigen::Vector3d centroid = (triangle[0] + triangle[1] + triangle[2]) / 3.0;
+    for (const double side : {-1.0, 1.0}) {
+      const Eigen::Vector3d p = centroid + side * inset_mm * normal;
+      if (inner.Contains(p) && !inner.IsNearSurface(p, tolerance_mm) && outer.Contains(p) &&
+          !outer.IsNearSurface(p, tolerance_mm)) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 PairContact Contact(const Solid& a, const Solid& b, double tolerance_mm, double spacing_mm) {
   // Samples are made once per solid, on first use.
   PairContact contact;
@@ -295,6 +322,9 @@ PairContact Contact(const Solid& a, const Solid& b, double tolerance_mm, double 
   if (!contact.intersecting) {
     contact.intersecting = HasPointDeepInside(a.Samples(spacing_mm), b, tolerance_mm) ||
                            HasPointDeepInside(b.Samples(spacing_mm), a, tolerance_mm);
+  }
+  if (!contact.intersecting && contact.touching) {
+    contact.intersecting = HasInsetPointDeepInside(a, b, tolerance_mm);
   }
   return contact;
 }

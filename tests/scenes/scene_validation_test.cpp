@@ -70,6 +70,16 @@ TEST(FindSceneProblems, OverlappingParts) {
   EXPECT_THAT(Problems(scene), ElementsAre(SceneProblem{"parts[3]", "intersects parts[0]"}));
 }
 
+TEST(FindSceneProblems, TwoPartsInTheSamePlaceIntersect) {
+  // No triangles cross (they coincide) and every surface sample lies on the other's surface.
+  Scene scene = ValidScene();
+  scene.parts.push_back(scene.parts[2]);  // the L bracket, twice
+  scene.parts.push_back(scene.parts[1]);  // the pin, twice
+  EXPECT_THAT(Problems(scene),
+              ElementsAre(SceneProblem{"parts[3]", "intersects parts[2]"},
+                          SceneProblem{"parts[4]", "intersects parts[1]"}));
+}
+
 TEST(FindSceneProblems, PartInsideClutterIsAnIntersection) {
   // No triangles cross: the clutter box contains the block.
   Scene scene = DefaultScene();

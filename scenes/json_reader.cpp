@@ -2,7 +2,11 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <set>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace palletlab::scenes {
 namespace {
@@ -80,11 +84,52 @@ std::string JsonTypeName(const nlohmann::json& value) {
 }
 
 nlohmann::json ParseJsonText(const std::string& text, const std::string& file) {
+  // A key given twice in one object: nlohmann keeps the last value without a word, so a pasted
+  // block would silently win over the one above it. The callback sees every key as it is read;
+  // the stack holds each open object's keys (nothing for an open array) and its path.
+  struct Open {
+    std::optional<std::set<std::string>> keys;  // nothing for an array
+    std::string path;
+  };
+  std::vector<Open> open;
+  std::string last_key;
+  const auto callback = [&](int /*depth*/,
+                            nlohmann::json::parse_event_t event,
+                            nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    const std::string parent = open.empty() ? "" : open.back().path;
+    const std::string here =
+        open.empty() ? "" : parent + "/" + (open.back().keys ? EscapePointerToken(last_key) : "*");
+    switch (event) {
+      case Event::object_start:
+        open.push_back({std::set<std::string>(), here});
+        break;
+      case Event::array_start:
+        open.push_back({std::nullopt, here});
+        break;
+      case Event::object_end:
+      case Event::array_end:
+        open.pop_back();
+        break;
+      case Event::key:
+        last_key = parsed.get<std::string>();
+        if (!open.back().keys->insert(last_key).second) {
+          throw std::runtime_error(file + ": " + (parent.empty() ? "/" : parent) + ": the key '" +
+                                   last_key + "' is given twice");
+        }
+        break;
+      case Event::value:
+        break;
+    }
+    return true;
+  };
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(text, callback);
   } catch (const nlohmann::json::parse_error& e) {
     throw std::runtime_error(file + ": not valid JSON (byte " + std::to_string(e.byte) +
                              "): " + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    throw std::runtime_error(file + ": a number out of range: " + e.what());
   }
 }
 

@@ -97,5 +97,25 @@ TEST(JsonObjectReader, ChoicesListTheAllowedValues) {
   }
 }
 
+TEST(ParseJsonText, AKeyGivenTwiceInOneObjectIsAnErrorNamingItsPlace) {
+  const auto error = [](const std::string& text) {
+    try {
+      ParseJsonText(text, "twice.json");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(error(R"({"render": {"samples_per_pixel": 4}, "render": {"samples_per_pixel": 8}})"),
+            "twice.json: /: the key 'render' is given twice");
+  EXPECT_EQ(error(R"({"base": {"parts": [{"part": "pin", "part": "spool"}]}})"),
+            "twice.json: /base/parts/*: the key 'part' is given twice");
+  // The same key in different objects, and in sibling objects of an array, is fine.
+  EXPECT_EQ(error(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]})"), "(no error)");
+  EXPECT_EQ(ParseJsonText(R"({"a": {"x": 1}, "c": [{"x": 1}, {"x": 2}]})", "ok.json")["c"][1]["x"],
+            2);
+  EXPECT_THAT(error(R"({"n": 1e400})"), HasSubstr("twice.json: a number out of range"));
+}
+
 }  // namespace
 }  // namespace palletlab::scenes

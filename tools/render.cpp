@@ -12,7 +12,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "cad/file_io.h"
 #include "scenes/dataset_reader.h"
+#include "scenes/dataset_spec.h"
 #include "scenes/scene_geometry.h"
 #include "scenes/scene_json.h"
 #include "sim/dataset_generation.h"
@@ -75,6 +77,13 @@ cv::Mat Overlay(const scenes::ViewTruth& view,
 
 void Run(const RenderCommandOptions& options) {
   const std::filesystem::path scene_file = std::filesystem::absolute(options.scene_file);
+  // A dataset spec is not a scene: say so rather than "unknown key 'base'".
+  if (std::filesystem::is_regular_file(scene_file) &&
+      scenes::IsDatasetSpecJson(cad::ReadFileCapped(scene_file, std::size_t{1} << 30))) {
+    throw std::invalid_argument(scene_file.string() +
+                                ": a dataset spec, not a scene file; render it with "
+                                "`palletlab dataset SPEC --out DIR`");
+  }
   const scenes::Scene scene = scenes::ReadSceneFile(scene_file);
   scenes::DatasetSpec spec;
   spec.generator = "scenes";
@@ -84,9 +93,13 @@ void Run(const RenderCommandOptions& options) {
   spec.scenes.base_dir = scene_file.parent_path();
 
   const std::filesystem::path out(options.out_dir);
-  if (std::filesystem::exists(out) &&
-      !(std::filesystem::is_directory(out) && std::filesystem::is_empty(out))) {
-    throw std::runtime_error(out.string() + " is not empty; choose an empty or new folder");
+  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out)) {
+    throw std::runtime_error("--out " + out.string() +
+                             " is a file, not a folder; choose an empty or new folder");
+  }
+  if (std::filesystem::exists(out) && !std::filesystem::is_empty(out)) {
+    throw std::runtime_error("--out " + out.string() +
+                             " is not empty; choose an empty or new folder");
   }
   sim::DatasetGenerationOptions generation;
   generation.out_folder = out.string();

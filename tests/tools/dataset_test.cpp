@@ -107,5 +107,22 @@ TEST(RenderCommand, RendersOneSceneWithAPreview) {
   EXPECT_THAT(scenes::DatasetReader(out).FrameIds(), ::testing::ElementsAre(0));
 }
 
+TEST(RenderCommand, SaysWhatIsWrongWithASpecOrAFileForOut) {
+  const TempFolder folder("render_cmd_wrong");
+  const std::filesystem::path spec = folder.Path() / "spec.json";
+  std::ofstream(spec) << R"({"generator": "random_pallet"})";
+  const auto with_spec =
+      RunPalletlab("render " + spec.string() + " --out " + (folder.Path() / "a").string());
+  EXPECT_EQ(with_spec.exit_code, 1);
+  EXPECT_THAT(with_spec.err, HasSubstr("a dataset spec, not a scene file"));
+  const std::filesystem::path scene = folder.Path() / "scene.json";
+  std::ofstream(scene) << scenes::SceneToJson(scenes::DefaultScene());
+  const std::filesystem::path file = folder.Path() / "notes.txt";
+  std::ofstream(file) << "notes";
+  const auto onto_file = RunPalletlab("render " + scene.string() + " --out " + file.string());
+  EXPECT_EQ(onto_file.exit_code, 1);
+  EXPECT_THAT(onto_file.err, HasSubstr("is a file, not a folder"));
+}
+
 }  // namespace
 }  // namespace palletlab::tools

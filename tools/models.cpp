@@ -10,14 +10,12 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
 #include <set>
 #include <string>
 
 #include "cad/feature_extraction.h"
-#include "cad/file_io.h"
 #include "cad/line_drawing.h"
 #include "cad/mesh_import.h"
 #include "cad/part_catalogue.h"
@@ -220,15 +218,15 @@ void ShowPart(const ModelsOptions& options, const cad::Part& part) {
   }
 }
 
-// The object ids of an existing models_info.json (its keys), or nothing when it cannot be read as
-// one.
-std::optional<std::set<std::string>> ExistingModelIds(const std::filesystem::path& info_file) {
-  const nlohmann::json info =
-      nlohmann::json::parse(cad::ReadFileCapped(info_file, 1 << 26), nullptr, false);
-  if (!info.is_object()) return std::nullopt;
-  std::set<std::string> ids;
-  for (const auto& [key, value] : info.items()) ids.insert(key);
-  return ids;
+// The object ids of an existing models_info.json, or nothing when it cannot be read as one.
+std::optional<std::set<int>> ExistingModelIds(const std::filesystem::path& info_file) {
+  try {
+    std::set<int> ids;
+    for (const auto& [obj_id, info] : scenes::ReadModelsInfoFile(info_file)) ids.insert(obj_id);
+    return ids;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
 }
 
 // Writes the BOP models folder: obj_NNNNNN.ply (mm), obj_NNNNNN.wire.json, models_info.json.
@@ -237,9 +235,9 @@ void ExportModels(const ModelsOptions& options, const std::vector<cad::Part>& pa
   const std::filesystem::path info_file =
       std::filesystem::path(options.export_dir) / "models_info.json";
   if (std::filesystem::exists(info_file)) {
-    std::set<std::string> ids;
-    for (const cad::Part& part : parts) ids.insert(std::to_string(part.obj_id));
-    const std::optional<std::set<std::string>> existing = ExistingModelIds(info_file);
+    std::set<int> ids;
+    for (const cad::Part& part : parts) ids.insert(part.obj_id);
+    const std::optional<std::set<int>> existing = ExistingModelIds(info_file);
     if (existing != ids) {
       throw std::runtime_error(fmt::format(
           "--export {}: its models_info.json lists {} other than the {} to write; choose an "

@@ -1,23 +1,20 @@
 #include "tools/number_checks.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <optional>
-#include <stdexcept>
 #include <string>
 
 namespace palletlab::tools {
 namespace {
 
-// The number `input` spells, nothing when it is not one (the option's own conversion then says
-// so), or ±infinity beyond the range of double.
+// The number `input` spells (±infinity beyond the range of double, as strtod says), or nothing
+// when it is not one: the option's own conversion then says so.
 std::optional<double> ParseNumber(const std::string& input) {
-  try {
-    return std::stod(input);
-  } catch (const std::invalid_argument&) {
-    return std::nullopt;
-  } catch (const std::out_of_range&) {
-    return input.find('-') == std::string::npos ? HUGE_VAL : -HUGE_VAL;
-  }
+  char* end = nullptr;
+  const double value = std::strtod(input.c_str(), &end);
+  if (end == input.c_str()) return std::nullopt;
+  return value;
 }
 
 }  // namespace

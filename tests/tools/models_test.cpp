@@ -84,7 +84,7 @@ TEST(ModelsCommand, ExportsTheBopModelsFolderOfTheCatalogue) {
   const std::string info = cad::ReadFileCapped(dir / "models_info.json", 1 << 24);
   const auto one = testing::RunPalletlab("models --show pin --export " + dir.string());
   EXPECT_EQ(one.exit_code, 1);
-  EXPECT_THAT(one.err, HasSubstr("its models_info.json lists objects 1, 10,"));
+  EXPECT_THAT(one.err, HasSubstr("its models_info.json lists objects 1, 2, 3,"));
   EXPECT_EQ(cad::ReadFileCapped(dir / "models_info.json", 1 << 24), info);
   std::filesystem::remove_all(dir);
 }

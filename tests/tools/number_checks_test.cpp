@@ -54,6 +54,7 @@ TEST(NumberChecks, GuardRefusesNonFiniteFloatsAndNegativeUnsignedValues) {
   EXPECT_THAT(ParseError({"--ratio", "nan"}), HasSubstr("must be a finite number, got nan"));
   EXPECT_THAT(ParseError({"--ratio", "inf"}), HasSubstr("must be a finite number, got inf"));
   EXPECT_THAT(ParseError({"--ratio", "1e400"}), HasSubstr("must be a finite number"));
+  EXPECT_EQ(ParseError({"--ratio", "1e-400"}), "");  // underflows to 0: finite
   EXPECT_THAT(ParseError({"--seed", "-1"}), HasSubstr("must not be negative, got -1"));
   // Subcommands are guarded too, each element of a list.
   EXPECT_EQ(ParseError({"sub", "--sizes", "1", "2"}), "");

@@ -27,6 +27,28 @@ Points FramePoints(const Eigen::Vector3d& origin,
   return {origin, origin + scale_mm * u, origin + scale_mm * w, origin + scale_mm * normal};
 }
 
+// The feature points of a pair of circles on one axis: the two centres, `half_mm` either side of
+// `mid` along the unit `axis`, and two points `radius_mm` off the axis at an arbitrary turn
+// about it.
+Points AxisPoints(const Eigen::Vector3d& mid,
+                  const Eigen::Vector3d& axis,
+                  double half_mm,
+                  double radius_mm) {
+  const Eigen::Vector3d u = axis.unitOrthogonal();
+  return {mid - half_mm * axis,
+          mid + half_mm * axis,
+          mid + radius_mm * u,
+          mid + radius_mm * axis.cross(u)};
+}
+
+// Whether two model circles lie on one axis: both normals along the line through their centres
+// (CAD circles, so within 1e-6 of the cosine).
+bool OnOneAxis(const cad::Circle3d& a, const cad::Circle3d& b) {
+  const Eigen::Vector3d axis = (b.centre_mm - a.centre_mm).normalized();
+  return std::abs(a.normal.normalized().dot(axis)) > 1.0 - 1e-6 &&
+         std::abs(b.normal.normalized().dot(axis)) > 1.0 - 1e-6;
+}
+
 // Collects the hypotheses of one start feature and one model (feature pairs of §5.3).
 class PairCollector {
  public:
@@ -164,6 +186,39 @@ class PairCollector {
     }
   }
 
+  // s4: two circles on one axis (start_features.h), onto every ordered pair of model circles on
+  // one axis whose radii are similar and whose centres are as far apart, within 2 r, as the
+  // observed ones. The axis comes from the two centres, not from the circles' normals; the
+  // rotation about it stays unresolved, as for one circle (s3).
+  void CirclePair(const StartFeature& feature) {
+    const cad::Circle3d& a = observed_.circles[feature.first].circle;
+    const cad::Circle3d& b = observed_.circles[feature.second].circle;
+    const Eigen::Vector3d observed_mid = 0.5 * (a.centre_mm + b.centre_mm);
+    const Eigen::Vector3d observed_axis = (b.centre_mm - a.centre_mm).normalized();
+    const double distance = (b.centre_mm - a.centre_mm).norm();
+    const auto& circles = model_.wireframe.circles;
+    for (size_t m = 0; m < circles.size(); ++m) {
+      if (!SimilarLength(options_, a.radius_mm, circles[m].radius_mm)) continue;
+      for (size_t n = 0; n < circles.size(); ++n) {
+        if (n == m || !SimilarLength(options_, b.radius_mm, circles[n].radius_mm)) continue;
+        const Eigen::Vector3d model_baseline = circles[n].centre_mm - circles[m].centre_mm;
+        const double model_distance = model_baseline.norm();
+        if (!(model_distance > 0.0) ||
+            std::abs(model_distance - distance) > 2.0 * options_.scale_mm ||
+            !OnOneAxis(circles[m], circles[n])) {
+          continue;
+        }
+        const Eigen::Vector3d model_axis = model_baseline / model_distance;
+        const Eigen::Vector3d model_mid = 0.5 * (circles[m].centre_mm + circles[n].centre_mm);
+        const double half = 0.5 * model_distance;
+        const double radius = 0.5 * (circles[m].radius_mm + circles[n].radius_mm);
+        Add(AxisPoints(model_mid, model_axis, half, radius),
+            AxisPoints(observed_mid, observed_axis, half, radius),
+            static_cast<int>(m));
+      }
+    }
+  }
+
   // s5: a line and a circle. Invariants under the mapping: the angle between line and circle
   // axis and the distance ρ of the centre from the line; the pose comes from the centre, the
   // normal, the foot of the perpendicular from the centre onto the line and the line direction,
@@ -294,6 +349,9 @@ void GenerateFrom(const MatcherOptions& options,
           break;
         case StartFeatureKind::kCircle:
           collector.Circle(feature);
+          break;
+        case StartFeatureKind::kCirclePair:
+          collector.CirclePair(feature);
           break;
         case StartFeatureKind::kLineCircle:
           collector.LineCircle(feature);
@@ -547,6 +605,7 @@ GenerationResult GenerateHypotheses(const MatcherOptions& options,
   if (options.use_s2 && !s1_used && observed.edges.size() >= 2) {
     MatcherOptions s2_options = options;
     s2_options.use_s3 = false;
+    s2_options.use_s4 = false;
     s2_options.use_s5 = false;
     // The s2 features get their own quota of used start features.
     GenerationResult s2_result;

@@ -22,9 +22,10 @@ struct Hypothesis {
   int model = 0;  // index into the models
   Eigen::Isometry3d cam_from_part = Eigen::Isometry3d::Identity();
   int start_feature = 0;  // index into GenerationResult::start_features; −1 from silhouettes
-  // From a single circle (s3): the rotation about the circle's axis is arbitrary (§5.3.3).
+  // From a single circle (s3), or two on one axis (s4): the rotation about the circle's axis is
+  // arbitrary (§5.3.3).
   bool rotation_unresolved = false;
-  int model_circle = -1;  // s3: index into the model's circles whose axis is unresolved
+  int model_circle = -1;  // s3, s4: index into the model's circles whose axis is unresolved
 };
 
 struct GenerationStats {

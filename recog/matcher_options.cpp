@@ -19,8 +19,8 @@ void Require(bool ok, const char* field, const char* rule, double value) {
 void MatcherOptions::Check() const {
   table_snap.Check();
   Require(scale_mm > 0.0, "scale_mm", "> 0", scale_mm);
-  Require(use_s1 || use_s2 || use_s3 || use_s5,
-          "use_s1/use_s2/use_s3/use_s5",
+  Require(use_s1 || use_s2 || use_s3 || use_s4 || use_s5,
+          "use_s1/use_s2/use_s3/use_s4/use_s5",
           "true for at least one",
           0);
   Require(max_relative_length_difference >= 0.0 && max_relative_length_difference < 1.0,
@@ -31,6 +31,10 @@ void MatcherOptions::Check() const {
           "max_cosine_difference",
           "in [0, 2]",
           max_cosine_difference);
+  Require(s4_max_axis_angle_rad >= 0.0 && s4_max_axis_angle_rad < 1.5708,
+          "s4_max_axis_angle_rad",
+          "in [0, pi / 2)",
+          s4_max_axis_angle_rad);
   Require(silhouette_max_angle_rad >= 0.0 && silhouette_max_angle_rad < 1.5708,
           "silhouette_max_angle_rad",
           "in [0, pi / 2)",
@@ -150,7 +154,8 @@ void MatcherOptions::Check() const {
 
 std::ostream& operator<<(std::ostream& os, const MatcherOptions& options) {
   return os << "MatcherOptions{r=" << options.scale_mm << " mm, s1=" << options.use_s1
-            << ", s2=" << options.use_s2 << ", s3=" << options.use_s3 << ", s5=" << options.use_s5
+            << ", s2=" << options.use_s2 << ", s3=" << options.use_s3 << ", s4=" << options.use_s4
+            << " (axis within " << options.s4_max_axis_angle_rad << " rad), s5=" << options.use_s5
             << ", dl=" << options.max_relative_length_difference
             << ", da=" << options.max_cosine_difference << ", start " << options.max_start_features
             << "/" << options.used_start_features << ", pairs "

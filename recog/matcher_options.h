@@ -15,13 +15,24 @@ struct MatcherOptions {
   double scale_mm = 4.0;
 
   // Start preference functions (§5.3). s1: two edges sharing an end point; s2: two edges without
-  // a common end point, used only when s1 finds no start feature (§5.9.3); s3: one circle.
+  // a common end point, used only when s1 finds no start feature (§5.9.3); s3: one circle; s4
+  // and s5 below.
   bool use_s1 = true;
   bool use_s2 = true;
   bool use_s3 = true;
   // s5: a straight line and a circle (eq. 44). The thesis left it unimplemented; default off so
   // that the defaults are the thesis's (measured in the report of the recognize command).
   bool use_s5 = false;
+  // s4: two circles on one axis (§5.3.3). The thesis left it out: none of the DIAC objects needed
+  // it. Ours do: a long shaft seen by its two end circles alone. Circle normals carry about a
+  // degree of stereo error (Table 4-3), and over the shaft's 150 mm that is more than r. So the
+  // pose from either circle (s3) missed the other circle, and two shafts were accepted: the
+  // right one, and one shifted by the shaft's length. The pair fixes the axis by the two centres
+  // instead, and explains both circles. Coaxial: each circle's normal within
+  // s4_max_axis_angle_rad of the line through the centres. Default true, and 0.15 rad (8.6°, as
+  // silhouette_max_angle_rad).
+  bool use_s4 = true;
+  double s4_max_axis_angle_rad = 0.15;
 
   // Not in the thesis: hypotheses of solids of revolution from two parallel observed lines as
   // far apart as a cylinder's diameter, its silhouette lines (recog/hypothesis_generation.h), and

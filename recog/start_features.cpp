@@ -17,6 +17,35 @@ void CheckIndices(const ObservedWireframe& observed) {
   }
 }
 
+// s4: every pair of circles whose normals both lie within options.s4_max_axis_angle_rad of the
+// line through their centres.
+void AddCirclePairs(const MatcherOptions& options,
+                    const ObservedWireframe& observed,
+                    std::vector<StartFeature>& features) {
+  const double min_cosine = std::cos(options.s4_max_axis_angle_rad);
+  const auto& circles = observed.circles;
+  for (size_t a = 0; a < circles.size(); ++a) {
+    for (size_t b = a + 1; b < circles.size(); ++b) {
+      const cad::Circle3d& ca = circles[a].circle;
+      const cad::Circle3d& cb = circles[b].circle;
+      if (!(ca.radius_mm > 0.0) || !(cb.radius_mm > 0.0)) continue;
+      const Eigen::Vector3d baseline = cb.centre_mm - ca.centre_mm;
+      const double distance = baseline.norm();
+      if (!(distance > 0.0)) continue;
+      const Eigen::Vector3d axis = baseline / distance;
+      if (std::abs(ca.normal.normalized().dot(axis)) < min_cosine ||
+          std::abs(cb.normal.normalized().dot(axis)) < min_cosine) {
+        continue;
+      }
+      features.push_back({StartFeatureKind::kCirclePair,
+                          static_cast<int>(a),
+                          static_cast<int>(b),
+                          -1,
+                          distance * 0.5 * (ca.radius_mm + cb.radius_mm)});
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<StartFeature> SelectStartFeatures(const MatcherOptions& options,
@@ -95,6 +124,7 @@ std::vector<StartFeature> SelectStartFeatures(const MatcherOptions& options,
       }
     }
   }
+  if (options.use_s4) AddCirclePairs(options, observed, features);
   std::stable_sort(
       features.begin(), features.end(), [](const StartFeature& a, const StartFeature& b) {
         return a.preference_mm2 > b.preference_mm2;
@@ -113,6 +143,8 @@ std::ostream& operator<<(std::ostream& os, StartFeatureKind kind) {
       return os << "s2";
     case StartFeatureKind::kCircle:
       return os << "s3";
+    case StartFeatureKind::kCirclePair:
+      return os << "s4";
     case StartFeatureKind::kLineCircle:
       return os << "s5";
   }

@@ -217,6 +217,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   matcher_options.max_passes = options.max_passes;
   matcher_options.rest_checks_in_refinement = options.rest_checks_in_refinement;
   matcher_options.use_symmetries = !options.no_symmetries;
+  matcher_options.use_s4 = options.s4;
   matcher_options.use_s5 = options.s5;
   matcher_options.single_limb_hypotheses = options.single_limb;
   matcher_options.second_best_check = options.second_best;
@@ -225,6 +226,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   if (options.thesis_only) {
     // Switch off every addition to the thesis's procedure (see recog/matcher_options.h).
     matcher_options.unresolved_rotation_steps = 0;
+    matcher_options.use_s4 = false;
     matcher_options.refine_before_conflicts = false;
     matcher_options.max_passes = 1;
     matcher_options.vertex_pair_distance_mm = 0.0;
@@ -410,6 +412,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   const nlohmann::json summary = {{"images", frame_ids.size()},
                                   {"observations", options.observations},
                                   {"noise_mm", options.noise_mm},
+                                  {"s4", options.s4 && !options.thesis_only},
                                   {"s5", options.s5},
                                   {"single_limb", options.single_limb && !options.thesis_only},
                                   {"guided_ellipses", options.guided_ellipses},
@@ -509,6 +512,10 @@ Command AddRecognizeCommand(CLI::App& parent) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
+  app->add_flag("--s4,!--no-s4",
+                options->s4,
+                "Use start preference function s4 (two circles on one axis; not in the thesis)")
+      ->capture_default_str();
   app->add_flag("--s5", options->s5, "Use start preference function s5 (line + circle)");
   app->add_flag("--guided-ellipses,!--no-guided-ellipses",
                 options->guided_ellipses,

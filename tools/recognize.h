@@ -22,6 +22,7 @@ struct RecognizeCommandOptions {
   std::uint64_t seed = 1;
   double min_visible_fraction = 0.5;
   std::string frames;  // "a:b", empty = all
+  bool s4 = true;
   bool s5 = false;
   bool single_limb = true;      // MatcherOptions::single_limb_hypotheses
   bool guided_ellipses = true;  // stereo: recog::GuidedEllipseOptions::enabled

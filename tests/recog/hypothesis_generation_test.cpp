@@ -251,8 +251,8 @@ ObservedWireframe OneShiftedLimbLineAndTheCircles(const std::string& name,
   return observed;
 }
 
-// The single-limb hypotheses through the whole matcher: no start feature but the one line (s3
-// and s5 off, so the circles are evidence only), its hypothesis slid along the axis in the first
+// The single-limb hypotheses through the whole matcher: no start feature but the one line (s3,
+// s4 and s5 off, so the circles are evidence only), its hypothesis slid along the axis in the first
 // refinement round (for a short line, the three placements along it in one slide) and kept,
 // with its removal verdicts, over the rounds that leave it as it is. Would fail if the slide's
 // pruning (kSlidePruneFraction), the merging of the placements or the kept verdicts dropped
@@ -265,7 +265,7 @@ TEST(WireframeMatcher, SingleLimbHypothesisIsSlidToTheTruthAndAccepted) {
     const ObservedWireframe observed =
         OneShiftedLimbLineAndTheCircles("long_shaft", 0.7, shift_mm, keep_fraction);
     const Eigen::Isometry3d truth = CamFromLyingCylinder("long_shaft", 0.7);
-    MatcherOptions options{.use_s3 = false, .single_limb_hypotheses = true};
+    MatcherOptions options{.use_s3 = false, .use_s4 = false, .single_limb_hypotheses = true};
     const MatcherResult result = WireframeMatcher(options, Models()).Match(observed, table);
     const int model = ModelIndex("long_shaft");
     const auto found = std::find_if(result.parts.begin(),

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <numbers>
 #include <random>
 #include <string>
@@ -12,6 +14,7 @@
 
 #include "cad/part_catalogue.h"
 #include "cad/revolution.h"
+#include "recog/start_features.h"
 #include "recog/symmetric_pose.h"
 #include "tests/testing/eigen_matchers.h"
 
@@ -265,6 +268,9 @@ TEST(WireframeMatcher, RecognisesWithThirtyPercentOfEdgesMissingAndOneMillimetre
         MinimalPoseDifference(part.wireframe.symmetries, result.parts.front().cam_from_part, truth);
     EXPECT_LT(error.rotation_rad, 0.1) << part.name << " " << error;
     EXPECT_LT(error.translation_mm, 2.5) << part.name << " " << error;
+    // One part, not a second one beside it on part of the evidence (a long shaft seen by its two
+    // end circles had come out twice before s4: MatcherOptions::use_s4).
+    EXPECT_EQ(result.parts.size(), 1U) << part.name << "; " << result.stats;
     ++recognised;
   }
   EXPECT_EQ(recognised, parts_with_edges);
@@ -662,6 +668,66 @@ TEST(StartFeatures, S5ResolvesTheRotationThatS3LeavesOpen) {
       MinimalPoseDifference(hex->wireframe.symmetries, s5.parts.front().cam_from_part, truth);
   EXPECT_LT(error.rotation_rad, 1e-6) << error;
   EXPECT_LT(error.translation_mm, 1e-6) << error;
+}
+
+TEST(StartFeatures, S4PairsCirclesOnOneAxisOnly) {
+  ObservedWireframe observed;
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  observed.circles.push_back({{Eigen::Vector3d(0, 0, 600), z, 6.0}, 0.0, -1, -1});
+  observed.circles.push_back({{Eigen::Vector3d(0, 1, 750), z, 6.0}, 0.0, -1, -1});   // on the axis
+  observed.circles.push_back({{Eigen::Vector3d(40, 0, 600), z, 8.0}, 0.0, -1, -1});  // beside it
+  const std::vector<StartFeature> features =
+      SelectStartFeatures(MatcherOptions{}, observed, /*pairs_without_common_vertex=*/false);
+  std::vector<StartFeature> pairs;
+  std::copy_if(features.begin(), features.end(), std::back_inserter(pairs), [](const auto& f) {
+    return f.kind == StartFeatureKind::kCirclePair;
+  });
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs.front().first, 0);
+  EXPECT_EQ(pairs.front().second, 1);
+  EXPECT_NEAR(pairs.front().preference_mm2, std::hypot(1.0, 150.0) * 6.0, 1e-9);
+  // Ranked above either circle alone (r² = 36 mm²).
+  EXPECT_EQ(features.front().kind, StartFeatureKind::kCirclePair);
+  const MatcherOptions without{.use_s4 = false};
+  for (const StartFeature& f : SelectStartFeatures(without, observed, false)) {
+    EXPECT_NE(f.kind, StartFeatureKind::kCirclePair);
+  }
+}
+
+// The long shaft seen by its two end circles alone, with the noise of circle stereo. Without s4
+// the pose from either circle could miss the other one (a degree of normal error moves the far
+// end, 150 mm away, by more than r), and the two single-circle poses, sharing no evidence, were
+// both accepted: the right shaft and one shifted by its length. The pair's pose explains both.
+TEST(StartFeatures, S4PutsALongShaftOnBothEndCircles) {
+  const auto shaft = cad::FindCataloguePart({}, "long_shaft");
+  ASSERT_TRUE(shaft.has_value());
+  double circumferences = 0.0;
+  for (const cad::Circle3d& circle : shaft->wireframe.circles) {
+    circumferences += 2.0 * std::numbers::pi * circle.radius_mm;
+  }
+  const WireframeMatcher with(MatcherOptions{}, Models());
+  const WireframeMatcher without(MatcherOptions{.use_s4 = false}, Models());
+  // Seeds where the matcher without s4 found more than one part or explained only one circle.
+  int failed_without = 0;
+  for (unsigned seed = 0; seed < 20; ++seed) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    std::mt19937 rng(seed);
+    const Eigen::Isometry3d truth = RandomPose(rng);
+    ObservedWireframe observed;
+    AddObservation(*shaft, truth, {.drop_edge_fraction = 1.0, .noise_mm = 1.0}, rng, observed);
+    const MatcherResult old = without.Match(observed);
+    failed_without += old.parts.size() != 1 || old.parts.front().support_mm < 0.9 * circumferences;
+    const MatcherResult result = with.Match(observed);
+    ASSERT_EQ(result.parts.size(), 1u) << result.stats;
+    const MatchedPart& found = result.parts.front();
+    EXPECT_EQ(found.name, "long_shaft");
+    EXPECT_GT(found.support_mm, 0.9 * circumferences) << found;
+    const PoseDifference error =
+        MinimalPoseDifference(shaft->wireframe.symmetries, found.cam_from_part, truth);
+    EXPECT_LT(error.translation_mm, 2.5) << error;
+    EXPECT_LT(error.rotation_rad, 0.05) << error;
+  }
+  EXPECT_GT(failed_without, 0);  // 1 of the 20 seeds
 }
 
 }  // namespace

@@ -316,8 +316,12 @@ class Removal {
     const double s_h = holder.match.support_mm;
     const double relative = (s_h - s_c) / std::max(s_h, s_c);
     if (relative > options_.close_support_fraction) return {};
-    // The table score decides when it tells the two apart: lowest points more than r apart in
-    // height (below that, the difference is measurement noise).
+    // The table score decides when it tells the two apart: scores further apart than that of a
+    // lowest point r above the table (β r²). Above the table that is a height difference of
+    // about r; below it, where eq. 87 weighs depth α/β = 10 times more, about r/3 (a block 3.4 mm
+    // below the table beat a pin 3.8 mm below on main-job frame 35 at a coverage threshold of
+    // 0.25). Comparing the heights themselves, |Δh| > r, was measured and lost a part on the main
+    // job at the default threshold (51 → 50 correct), so the rule stays the score's.
     const double table_resolution =
         options_.table_weight_above * options_.scale_mm * options_.scale_mm;
     if (has_table_ &&

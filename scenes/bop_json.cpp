@@ -1,6 +1,8 @@
 #include "scenes/bop_json.h"
 
 #include <charconv>
+#include <sstream>
+#include <string>
 
 namespace palletlab::scenes {
 namespace {
@@ -116,6 +118,36 @@ nlohmann::json ToJson(const InstanceFeatures& features) {
   return {{"lines", lines}, {"circles", circles}};
 }
 
+namespace {
+
+// Rotations in ground-truth files are compared to the rounding of a text file: other BOP
+// datasets store R with 6 to 8 digits (as scenes/bop_results.cpp does for results).
+constexpr double kRotationTolerance = 1e-3;
+
+// A BOP intrinsic matrix: [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0.
+void RequireIntrinsics(const Eigen::Matrix3d& k, const JsonLocation& at) {
+  if (!(k(0, 0) > 0.0) || !(k(1, 1) > 0.0) || k(1, 0) != 0.0 || k(2, 0) != 0.0 || k(2, 1) != 0.0 ||
+      k(2, 2) != 1.0) {
+    std::ostringstream message;
+    message << "not an intrinsic matrix [fx s cx, 0 fy cy, 0 0 1] with fx, fy > 0 (fx " << k(0, 0)
+            << ", fy " << k(1, 1) << ", bottom row " << k(2, 0) << " " << k(2, 1) << " " << k(2, 2)
+            << ")";
+    ThrowJsonError(at, message.str());
+  }
+}
+
+void RequireFraction(double value, const JsonLocation& at) {
+  if (!(value >= 0.0 && value <= 1.0)) {
+    ThrowJsonError(at, "expected a fraction in [0, 1], got " + std::to_string(value));
+  }
+}
+
+void RequireNonNegative(int value, const JsonLocation& at) {
+  if (value < 0) ThrowJsonError(at, "expected a count >= 0, got " + std::to_string(value));
+}
+
+}  // namespace
+
 SceneCamera ReadSceneCamera(const nlohmann::json& value, const JsonLocation& at) {
   SceneCamera camera;
   JsonObjectReader(value, at)
@@ -124,6 +156,13 @@ SceneCamera ReadSceneCamera(const nlohmann::json& value, const JsonLocation& at)
       .Required("cam_t_w2c", camera.cam_t_w2c_mm)
       .Required("depth_scale", camera.depth_scale)
       .Finish();
+  RequireIntrinsics(camera.cam_K, at.Child("cam_K"));
+  RequireRotation(camera.cam_R_w2c, kRotationTolerance, at.Child("cam_R_w2c"));
+  if (!(camera.depth_scale > 0.0)) {
+    ThrowJsonError(
+        at.Child("depth_scale"),
+        "expected a scale > 0 (mm per depth PNG unit), got " + std::to_string(camera.depth_scale));
+  }
   return camera;
 }
 
@@ -134,6 +173,11 @@ GtPose ReadGtPose(const nlohmann::json& value, const JsonLocation& at) {
       .Required("cam_R_m2c", pose.cam_R_m2c)
       .Required("cam_t_m2c", pose.cam_t_m2c_mm)
       .Finish();
+  if (pose.obj_id < 1) {
+    ThrowJsonError(at.Child("obj_id"),
+                   "expected a BOP object id >= 1, got " + std::to_string(pose.obj_id));
+  }
+  RequireRotation(pose.cam_R_m2c, kRotationTolerance, at.Child("cam_R_m2c"));
   return pose;
 }
 
@@ -148,6 +192,11 @@ GtInfo ReadGtInfo(const nlohmann::json& value, const JsonLocation& at) {
       .Required("visib_fract", info.visib_fract)
       .Optional("visib_fract_exact", info.visib_fract_exact)  // absent in other BOP datasets
       .Finish();
+  RequireNonNegative(info.px_count_all, at.Child("px_count_all"));
+  RequireNonNegative(info.px_count_valid, at.Child("px_count_valid"));
+  RequireNonNegative(info.px_count_visib, at.Child("px_count_visib"));
+  RequireFraction(info.visib_fract, at.Child("visib_fract"));
+  RequireFraction(info.visib_fract_exact, at.Child("visib_fract_exact"));
   return info;
 }
 
@@ -159,6 +208,15 @@ GtWorld ReadGtWorld(const nlohmann::json& value, const JsonLocation& at) {
       .Required("stable_pose", world.stable_pose)
       .Required("yaw_deg", world.yaw_deg)
       .Finish();
+  if (world.obj_id < 1) {
+    ThrowJsonError(at.Child("obj_id"),
+                   "expected a BOP object id >= 1, got " + std::to_string(world.obj_id));
+  }
+  if (world.stable_pose < -1) {
+    ThrowJsonError(at.Child("stable_pose"),
+                   "expected a stable-pose index >= 0, or -1 for an explicit pose, got " +
+                       std::to_string(world.stable_pose));
+  }
   return world;
 }
 

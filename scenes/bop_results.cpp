@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "cad/file_io.h"
+#include "scenes/json_reader.h"
 
 namespace palletlab::scenes {
 namespace {
@@ -129,12 +130,8 @@ std::vector<BopResult> ResultsFromCsv(const std::string& text, const std::string
     for (int i = 0; i < 9; ++i) r.cam_R_m2c(i / 3, i % 3) = rotation[i];
     // A rotation, to the rounding of a text file: other methods write R with 6 or so digits,
     // and the pose errors mean nothing for a matrix that scales or mirrors.
-    const double orthogonality =
-        (r.cam_R_m2c * r.cam_R_m2c.transpose() - Eigen::Matrix3d::Identity()).norm();
-    if (!(orthogonality <= kRotationTolerance) || r.cam_R_m2c.determinant() < 0.0) {
-      parser.Fail("R: not a rotation matrix (|R Rᵀ − I| = " + Number(orthogonality) + ", det " +
-                  Number(r.cam_R_m2c.determinant()) + ")");
-    }
+    const std::string problem = RotationProblem(r.cam_R_m2c, kRotationTolerance);
+    if (!problem.empty()) parser.Fail("R: " + problem);
     const std::vector<double> translation = parser.ParseNumbers(fields[5], 3, "t");
     for (int i = 0; i < 3; ++i) r.cam_t_m2c_mm[i] = translation[i];
     r.time_s = parser.ParseDouble(fields[6], "time");

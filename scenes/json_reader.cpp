@@ -4,6 +4,7 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -179,18 +180,26 @@ void ReadJsonValue(const nlohmann::json& value, const JsonLocation& at, Eigen::M
   out = row_major;
 }
 
+std::string RotationProblem(const Eigen::Matrix3d& r, double tolerance) {
+  const double orthogonality = (r * r.transpose() - Eigen::Matrix3d::Identity()).norm();
+  const double det = r.determinant();
+  if (orthogonality <= tolerance && det > 0.0) return "";
+  std::ostringstream message;
+  message << "not a rotation matrix (|R Rᵀ − I| = " << orthogonality << ", det " << det << ")";
+  return message.str();
+}
+
+void RequireRotation(const Eigen::Matrix3d& r, double tolerance, const JsonLocation& at) {
+  const std::string problem = RotationProblem(r, tolerance);
+  if (!problem.empty()) ThrowJsonError(at, problem);
+}
+
 void ReadJsonValue(const nlohmann::json& value, const JsonLocation& at, Eigen::Isometry3d& out) {
   JsonObjectReader reader(value, at);
   Eigen::Matrix3d rotation;
   Eigen::Vector3d translation;
   reader.Required("R", rotation).Required("t", translation).Finish();
-  const double orthogonality =
-      (rotation * rotation.transpose() - Eigen::Matrix3d::Identity()).norm();
-  if (orthogonality > 1e-6 || rotation.determinant() < 0.0) {
-    ThrowJsonError(at.Child("R"),
-                   "not a rotation matrix (|R Rᵀ − I| = " + std::to_string(orthogonality) +
-                       ", det " + std::to_string(rotation.determinant()) + ")");
-  }
+  RequireRotation(rotation, 1e-6, at.Child("R"));
   out = Eigen::Isometry3d::Identity();
   out.linear() = rotation;
   out.translation() = translation;

@@ -45,6 +45,12 @@ void ReadJsonValue(const nlohmann::json& value, const JsonLocation& at, Eigen::V
 void ReadJsonValue(const nlohmann::json& value,
                    const JsonLocation& at,
                    Eigen::Matrix3d& out);  // 9 numbers, row-major
+// Throws at `at` unless `r` is a rotation: |R Rᵀ − I| (Frobenius) ≤ `tolerance` and det R > 0.
+void RequireRotation(const Eigen::Matrix3d& r, double tolerance, const JsonLocation& at);
+// What is wrong with `r` as a rotation (|R Rᵀ − I| > `tolerance`, or det R ≤ 0, with both
+// figures), or "" when nothing; for readers of other formats (scenes/bop_results.h).
+std::string RotationProblem(const Eigen::Matrix3d& r, double tolerance);
+
 // {"R": [9 numbers, row-major], "t": [3 numbers, mm]}; R must be a rotation within 1e-6.
 void ReadJsonValue(const nlohmann::json& value, const JsonLocation& at, Eigen::Isometry3d& out);
 void ReadJsonValue(const nlohmann::json& value, const JsonLocation& at, std::vector<double>& out);

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "scenes/dataset_writer.h"
 #include "tests/scenes/dataset_fixtures.h"
@@ -182,6 +185,50 @@ TEST(DatasetReader, PartOfTheGroundTruthMissingIsAnError) {
   fs::remove(folder.Path() / "test/000000/scene_gt_info_right.json");
   EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.Path()); }),
               HasSubstr("scene_gt_info_right.json"));
+}
+
+// Ground truth that parses but means nothing physically: each error names the file, the JSON
+// path of the field and what is wrong with it.
+TEST(DatasetReader, GroundTruthWithoutPhysicalSenseNamesTheFileAndField) {
+  struct Case {
+    std::string file;
+    std::string pointer;
+    nlohmann::json value;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {"scene_gt_left.json", "/0/0/cam_R_m2c", {2, 0, 0, 0, 2, 0, 0, 0, 2}, "not a rotation"},
+      {"scene_gt_right.json", "/1/0/cam_R_m2c", {1, 0, 0, 0, 1, 0, 0, 0, -1}, "det -1"},
+      {"scene_gt_left.json", "/0/1/obj_id", 0, "object id >= 1"},
+      {"scene_camera_left.json",
+       "/0/cam_K",
+       {0.0, 0, 256, 0, 600, 256, 0, 0, 1},
+       "not an intrinsic matrix"},
+      {"scene_camera_right.json",
+       "/1/cam_K",
+       {600, 0, 256, 0, 600, 256, 0, 0, 2},
+       "not an intrinsic matrix"},
+      {"scene_camera_left.json", "/1/cam_R_w2c", {0, 0, 0, 0, 0, 0, 0, 0, 0}, "not a rotation"},
+      {"scene_camera_right.json", "/0/depth_scale", 0.0, "expected a scale > 0"},
+      {"scene_gt_info_left.json", "/0/0/visib_fract", 1.5, "fraction in [0, 1]"},
+      {"scene_gt_info_right.json", "/1/1/visib_fract_exact", -0.1, "fraction in [0, 1]"},
+      {"scene_gt_info_right.json", "/0/0/px_count_visib", -3, "count >= 0"},
+      {"scene_gt_world.json", "/1/0/stable_pose", -2, "stable-pose index"},
+      {"scene_gt_world.json", "/0/1/obj_id", 0, "object id >= 1"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file + c.pointer);
+    const TempFolder folder("reader_no_sense");
+    WriteSmallDataset(folder.Path());
+    const fs::path file = folder.Path() / "test/000000" / c.file;
+    nlohmann::json root = nlohmann::json::parse(ReadText(file));
+    const nlohmann::json::json_pointer pointer(c.pointer);
+    ASSERT_TRUE(root.contains(pointer));
+    root[pointer] = c.value;
+    WriteText(file, root.dump());
+    EXPECT_THAT(ErrorOf([&] { DatasetReader reader(folder.Path()); }),
+                AllOf(HasSubstr(c.file), HasSubstr(c.pointer), HasSubstr(c.expected)));
+  }
 }
 
 TEST(CheckGrayImagesMatchRig, NamesTheImageTheCalibrationAndBothSizes) {

@@ -350,6 +350,15 @@ void Run(const CalibrateCommandOptions& options) {
     throw std::invalid_argument("--cube-centre needs three numbers (x y z, mm)");
   for (int n : options.cube_sizes)
     if (n < 2 || n > 10) throw std::invalid_argument("--cube-sizes: each n must be in [2, 10]");
+  // calibration.yml comes from one of the cubes calibrated: a --write-n outside them wrote none.
+  if (!options.out_dir.empty() &&
+      std::find(options.cube_sizes.begin(), options.cube_sizes.end(), options.write_n) ==
+          options.cube_sizes.end()) {
+    throw std::invalid_argument("--write-n " + std::to_string(options.write_n) +
+                                ": not one of --cube-sizes " +
+                                fmt::format("{}", fmt::join(options.cube_sizes, " ")) +
+                                ", so --out would get no calibration.yml");
+  }
   const scenes::StereoRig rig = scenes::DefaultRig();
   const scenes::Sensor sensor;  // the default sensor: shot and read noise
   sim::LedOptions led;

@@ -71,6 +71,11 @@ TEST(CalibrateCommand, HelpAndBadOptions) {
       RunPalletlab("calibrate --cube-sizes 2 --cube-side 2000 --chessboard-views 0");
   EXPECT_NE(outside.exit_code, 0);
   EXPECT_THAT(outside.err, HasSubstr("outside"));
+  // Before any work: a --write-n whose cube is not calibrated would leave --out without the file.
+  const auto unwritten =
+      RunPalletlab("calibrate --cube-sizes 2 3 --write-n 7 --chessboard-views 0 --out x");
+  EXPECT_NE(unwritten.exit_code, 0);
+  EXPECT_THAT(unwritten.err, HasSubstr("--write-n 7: not one of --cube-sizes 2 3"));
 }
 
 }  // namespace

@@ -1,8 +1,11 @@
 #include "scenes/calibration_file.h"
 
+#include <algorithm>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
+#include <string>
 
 #include "cad/file_io.h"
 
@@ -10,6 +13,29 @@ namespace palletlab::scenes {
 namespace {
 
 constexpr std::size_t kMaxCalibrationBytes = std::size_t{1} << 20;
+
+// Every key of the file, in the order CalibrationToYaml writes them.
+constexpr const char* kKeys[] = {"image_width",
+                                 "image_height",
+                                 "K1",
+                                 "D1",
+                                 "K2",
+                                 "D2",
+                                 "R",
+                                 "T",
+                                 "R1",
+                                 "R2",
+                                 "P1",
+                                 "P2",
+                                 "Q",
+                                 "roi1",
+                                 "roi2",
+                                 "rectified_width",
+                                 "rectified_height",
+                                 "P_left",
+                                 "P_right",
+                                 "world_from_left",
+                                 "world_from_right"};
 
 cv::Mat ToMat(const Eigen::MatrixXd& matrix) {
   cv::Mat mat;
@@ -174,6 +200,12 @@ StereoCalibration CalibrationFromYaml(const std::string& text, const std::string
     const Eigen::Matrix<double, 3, 4> expected = ProjectionMatrix(*camera);
     if ((p - expected).norm() > 1e-6 * expected.norm()) {
       Fail(source, key, "disagrees with K and world_from_cam");
+    }
+  }
+  // Last, so that a misspelt key is reported as the key missing: anything else is unknown.
+  for (const std::string& key : storage.root().keys()) {
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
+      Fail(source, key, "unknown key (this file holds only what CalibrationToYaml writes)");
     }
   }
   return calibration;

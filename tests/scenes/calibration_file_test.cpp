@@ -90,6 +90,10 @@ TEST(CalibrationFile, MissingKeyAndWrongShapeNameTheFileAndKey) {
   shape.replace(shape.find("cols: 1", t_at), 7, "cols: 3");
   EXPECT_THAT(message(shape), HasSubstr("c.yml: T: expected a 3x1 matrix"));
   EXPECT_THAT(message("not: [yaml"), HasSubstr("c.yml"));
+  // A key the file does not hold, e.g. a third camera's distortion, is not ignored.
+  std::string extra = yaml;
+  extra.replace(extra.find("\nD2:"), 4, "\nD3: [ 0.1 ]\nD2:");
+  EXPECT_THAT(message(extra), HasSubstr("c.yml: D3: unknown key"));
 }
 
 TEST(CalibrationFile, RelativePoseInconsistentWithWorldPosesIsRefused) {

@@ -348,6 +348,19 @@ std::vector<std::string> CatalogueNames() {
   return names;
 }
 
+bool IsCataloguePart(std::string_view name) {
+  for (const auto& [known, build] : Builders()) {
+    if (known == name) return true;
+  }
+  return false;
+}
+
+std::string UnknownCataloguePartMessage(std::string_view name) {
+  std::string known;
+  for (const std::string& n : CatalogueNames()) known += (known.empty() ? "" : ", ") + n;
+  return "unknown catalogue part '" + std::string(name) + "' (known: " + known + ")";
+}
+
 std::ostream& operator<<(std::ostream& os, const CatalogueOptions& options) {
   return os << "CatalogueOptions{max_sagitta_mm=" << options.max_sagitta_mm
             << ", seams=" << (options.seams ? "true" : "false") << "}";

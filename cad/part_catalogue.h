@@ -38,6 +38,12 @@ std::optional<Part> FindCataloguePart(const CatalogueOptions& options, std::stri
 // Names of the catalogue parts in obj_id order.
 std::vector<std::string> CatalogueNames();
 
+// Whether `name` is a catalogue part, without building it.
+bool IsCataloguePart(std::string_view name);
+
+// "unknown catalogue part 'name' (known: small_block, ...)", for every reader that refuses one.
+std::string UnknownCataloguePartMessage(std::string_view name);
+
 std::ostream& operator<<(std::ostream& os, const CatalogueOptions& options);
 
 }  // namespace palletlab::cad

@@ -26,12 +26,9 @@ bool Contains(const std::vector<std::string>& names, const std::string& name) {
 }
 
 void RequireCataloguePart(const std::string& name, const std::string& field) {
-  static const std::vector<std::string> known = cad::CatalogueNames();
-  if (Contains(known, name)) return;
-  std::string list;
-  for (const std::string& n : known) list += (list.empty() ? "" : ", ") + n;
-  throw std::invalid_argument(field + ": unknown catalogue part '" + name + "' (known: " + list +
-                              ")");
+  if (!cad::IsCataloguePart(name)) {
+    throw std::invalid_argument(field + ": " + cad::UnknownCataloguePartMessage(name));
+  }
 }
 
 // Runs `check` and turns its std::invalid_argument into an error naming the file and block.

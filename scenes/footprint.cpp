@@ -16,11 +16,7 @@ namespace {
 
 PartRestShapes BuildRestShapes(const std::string& name) {
   const std::optional<cad::Part> part = cad::FindCataloguePart(cad::CatalogueOptions{}, name);
-  if (!part) {
-    std::string known;
-    for (const std::string& n : cad::CatalogueNames()) known += (known.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("unknown catalogue part '" + name + "' (known: " + known + ")");
-  }
+  if (!part) throw std::invalid_argument(cad::UnknownCataloguePartMessage(name));
   PartRestShapes shapes;
   shapes.name = name;
   shapes.material = part->material;

@@ -10,15 +10,6 @@
 #include "scenes/placement.h"
 
 namespace palletlab::scenes {
-namespace {
-
-std::string JoinNames(const std::vector<std::string>& names) {
-  std::string joined;
-  for (const std::string& name : names) joined += (joined.empty() ? "" : ", ") + name;
-  return joined;
-}
-
-}  // namespace
 
 void ResolveOptions::Check() const {
   catalogue.Check();
@@ -52,10 +43,7 @@ ResolvedModel PartResolver::WithStablePoses(std::shared_ptr<const cad::Part> par
 std::shared_ptr<const ResolvedModel> PartResolver::Catalogue(const std::string& name) {
   if (const auto found = catalogue_.find(name); found != catalogue_.end()) return found->second;
   std::optional<cad::Part> part = cad::FindCataloguePart(options_.catalogue, name);
-  if (!part) {
-    throw std::invalid_argument("unknown catalogue part '" + name +
-                                "'; known: " + JoinNames(cad::CatalogueNames()));
-  }
+  if (!part) throw std::invalid_argument(cad::UnknownCataloguePartMessage(name));
   auto model = std::make_shared<const ResolvedModel>(
       WithStablePoses(std::make_shared<const cad::Part>(std::move(*part))));
   catalogue_.emplace(name, model);

@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cad/part_catalogue.h"
 #include "scenes/camera_json.h"
 #include "scenes/json_reader.h"
 #include "scenes/scene_json_value.h"
@@ -137,6 +138,9 @@ PlacedPart ReadPlacedPart(const json& value, const JsonLocation& at) {
       .Finish();
   if (p.part.empty() == p.mesh_file.empty()) {
     ThrowJsonError(at, "give exactly one of 'part' (a catalogue name) and 'mesh_file'");
+  }
+  if (!p.part.empty() && !cad::IsCataloguePart(p.part)) {
+    ThrowJsonError(at.Child("part"), cad::UnknownCataloguePartMessage(p.part));
   }
   if (p.world_from_part &&
       (reader.Has("stable_pose") || reader.Has("yaw_deg") || reader.Has("xy_mm"))) {

@@ -104,8 +104,16 @@ TEST_F(CatalogueTest, HasTheThirteenDiacPartsAndSevenSomaPiecesWithStableIds) {
     EXPECT_EQ(part.name, names[i]);
     EXPECT_TRUE(unique_names.insert(part.name).second) << part.name;
     EXPECT_TRUE(ExpectedParts().contains(part.name)) << part.name;
+    EXPECT_TRUE(IsCataloguePart(part.name));
   }
   EXPECT_EQ(unique_names.size(), ExpectedParts().size());
+  EXPECT_FALSE(IsCataloguePart("flangee"));
+  EXPECT_FALSE(IsCataloguePart(""));
+  EXPECT_EQ(
+      UnknownCataloguePartMessage("x").rfind("unknown catalogue part 'x' (known: small_block, "
+                                             "stepped_block, ",
+                                             0),
+      0u);
 }
 
 TEST_F(CatalogueTest, MeshesAreClosedWithAnalyticVolumesAndSizesOfOneToFifteenCentimetres) {

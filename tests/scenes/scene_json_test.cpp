@@ -94,6 +94,9 @@ TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
               HasSubstr("bad.json: /parts/0/yaw_deg: expected a number, got a string"));
   EXPECT_THAT(ErrorOf(R"({"parts": [{"yaw_deg": 3}]})"),
               HasSubstr("bad.json: /parts/0: give exactly one of 'part'"));
+  EXPECT_THAT(ErrorOf(R"({"parts": [{"part": "pin"}, {"part": "flangee"}]})"),
+              HasSubstr("bad.json: /parts/1/part: unknown catalogue part 'flangee' (known: "
+                        "small_block, stepped_block"));
   EXPECT_THAT(ErrorOf(R"({"lights": [{"type": "laser"}]})"),
               HasSubstr("bad.json: /lights/0/type: unknown value 'laser'"));
   EXPECT_THAT(ErrorOf(R"({"pallet": {"size_mm": [-1, 300]}})"),

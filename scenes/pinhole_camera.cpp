@@ -23,8 +23,13 @@ void UndistortOptions::Check() const {
 }
 
 void PinholeCamera::Check() const {
-  Require(width_px > 0, "PinholeCamera.width_px must be positive");
-  Require(height_px > 0, "PinholeCamera.height_px must be positive");
+  // The upper bound keeps a typo (40000 for 4000) from ending in an allocation failure: a side of
+  // 16384 px is already 1 GiB per float image of the renderer, beyond any machine-vision camera.
+  constexpr int kMaxSidePx = 16384;
+  Require(width_px > 0 && width_px <= kMaxSidePx,
+          "PinholeCamera.width_px must lie in [1, " + std::to_string(kMaxSidePx) + "]");
+  Require(height_px > 0 && height_px <= kMaxSidePx,
+          "PinholeCamera.height_px must lie in [1, " + std::to_string(kMaxSidePx) + "]");
   Require(intrinsics.fx > 0 && IsFinite(intrinsics.fx),
           "PinholeCamera.intrinsics.fx must be positive");
   Require(intrinsics.fy > 0 && IsFinite(intrinsics.fy),

@@ -273,6 +273,15 @@ TEST(PinholeCamera, CheckRejectsBrokenFields) {
   bad = camera;
   bad.width_px = 0;
   EXPECT_THROW(bad.Check(), std::invalid_argument);
+  // A typo's 40000 px is refused by name, not left to fail allocating the images.
+  bad = camera;
+  bad.height_px = 40000;
+  EXPECT_THAT([&] { bad.Check(); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("PinholeCamera.height_px must lie in [1, 16384]")));
+  bad.height_px = 16384;
+  bad.width_px = 16384;
+  EXPECT_NO_THROW(bad.Check());
   bad = camera;
   bad.distortion.k2 = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(bad.Check(), std::invalid_argument);

@@ -6,11 +6,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "scenes/material.h"
 #include "scenes/scene_generators.h"
@@ -82,6 +84,29 @@ scenes::ViewTruth RenderView(const Renderer& renderer,
                 truth_s,
                 SecondsSince(start) - render_s - truth_s);
   return view;
+}
+
+// A folder to resume into: new, empty, or one a DatasetWriter started, which writes dataset.json
+// right after taking its lock (scenes/dataset_writer.cpp), so that only an interruption between
+// the two leaves the lock file alone. Anything else is not a dataset of ours, and resuming would
+// write one in amongst its files.
+void RequireResumableFolder(const std::filesystem::path& folder) {
+  if (!std::filesystem::is_directory(folder) || std::filesystem::exists(folder / "dataset.json")) {
+    return;
+  }
+  std::vector<std::string> names;
+  for (const std::filesystem::directory_entry& entry :
+       std::filesystem::directory_iterator(folder)) {
+    const std::string name = entry.path().filename().string();
+    if (name != ".writer.lock") names.push_back(name);
+  }
+  if (names.empty()) return;
+  std::sort(names.begin(), names.end());
+  std::string listed;
+  for (size_t i = 0; i < names.size() && i < 5; ++i) listed += (i == 0 ? "" : ", ") + names[i];
+  if (names.size() > 5) listed += ", ...";
+  throw std::runtime_error(folder.string() + ": holds no dataset.json but other files (" + listed +
+                           "), so it is no dataset to resume; choose an empty or new folder");
 }
 
 }  // namespace
@@ -156,6 +181,7 @@ DatasetGenerationResult GenerateDataset(const DatasetGenerationOptions& options,
                              ": exists and is not an empty folder; resume to continue the "
                              "dataset there, or choose another folder");
   }
+  if (options.resume) RequireResumableFolder(folder);
 
   // Resolve every frame of the spec in frame order (not only this shard's), so that object ids
   // of mesh-file parts, the models and dataset.json are the same for every shard.

@@ -155,6 +155,29 @@ TEST(DatasetGeneration, RefusesANonEmptyFolderWithoutResume) {
   EXPECT_THROW(GenerateDataset(Options(folder.Path(), 1), TinySpec()), std::runtime_error);
 }
 
+// Resume continues a dataset, not any folder: one with other files and no dataset.json is
+// refused, and nothing is written into it. A folder that holds only the writer's lock (a run
+// killed before it wrote dataset.json) resumes.
+TEST(DatasetGeneration, ResumeRefusesAFolderThatHoldsNoDataset) {
+  const TempFolder folder("dsgen_resume_other");
+  std::filesystem::create_directories(folder.Path() / "photos");
+  std::ofstream(folder.Path() / "notes.txt") << "x";
+  DatasetGenerationOptions options = Options(folder.Path(), 1);
+  options.resume = true;
+  EXPECT_THAT([&] { GenerateDataset(options, TinySpec()); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(
+                  "holds no dataset.json but other files (notes.txt, photos)")));
+  EXPECT_FALSE(std::filesystem::exists(folder.Path() / "dataset.json"));
+  EXPECT_FALSE(std::filesystem::exists(folder.Path() / "models"));
+
+  const TempFolder killed("dsgen_resume_lock_only");
+  std::ofstream(killed.Path() / ".writer.lock") << "";
+  DatasetGenerationOptions resume = Options(killed.Path(), 1);
+  resume.resume = true;
+  GenerateDataset(resume, TinySpec());
+  EXPECT_TRUE(std::filesystem::exists(killed.Path() / "dataset.json"));
+}
+
 TEST(DatasetGeneration, FramesSubsetAndBadOptions) {
   const TempFolder folder("dsgen_subset");
   DatasetGenerationOptions options = Options(folder.Path(), 2);

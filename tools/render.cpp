@@ -75,32 +75,11 @@ cv::Mat Overlay(const scenes::ViewTruth& view,
   return overlay;
 }
 
-void Run(const RenderCommandOptions& options) {
-  const std::filesystem::path scene_file = std::filesystem::absolute(options.scene_file);
-  // A dataset spec is not a scene: say so rather than "unknown key 'base'".
-  if (std::filesystem::is_regular_file(scene_file) &&
-      scenes::IsDatasetSpecJson(cad::ReadFileCapped(scene_file, std::size_t{1} << 30))) {
-    throw std::invalid_argument(scene_file.string() +
-                                ": a dataset spec, not a scene file; render it with "
-                                "`palletlab dataset SPEC --out DIR`");
-  }
-  const scenes::Scene scene = scenes::ReadSceneFile(scene_file);
-  scenes::DatasetSpec spec;
-  spec.generator = "scenes";
-  spec.base = scene;
-  spec.seed = scene.render.seed;
-  spec.scenes.files = {scene_file.string()};
-  spec.scenes.base_dir = scene_file.parent_path();
-
-  const std::filesystem::path out(options.out_dir);
-  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out)) {
-    throw std::runtime_error("--out " + out.string() +
-                             " is a file, not a folder; choose an empty or new folder");
-  }
-  if (std::filesystem::exists(out) && !std::filesystem::is_empty(out)) {
-    throw std::runtime_error("--out " + out.string() +
-                             " is not empty; choose an empty or new folder");
-  }
+// Renders the one-frame dataset of `spec` into `out` and the preview beside it.
+void RenderInto(const std::filesystem::path& out,
+                const scenes::DatasetSpec& spec,
+                const std::filesystem::path& scene_file,
+                const RenderCommandOptions& options) {
   sim::DatasetGenerationOptions generation;
   generation.out_folder = out.string();
   generation.samples_per_pixel = options.samples_per_pixel;
@@ -136,6 +115,49 @@ void Run(const RenderCommandOptions& options) {
       arcs,
       std::filesystem::absolute(out).string(),
       result.seconds);
+}
+
+void Run(const RenderCommandOptions& options) {
+  const std::filesystem::path scene_file = std::filesystem::absolute(options.scene_file);
+  // A dataset spec is not a scene: say so rather than "unknown key 'base'".
+  if (std::filesystem::is_regular_file(scene_file) &&
+      scenes::IsDatasetSpecJson(cad::ReadFileCapped(scene_file, std::size_t{1} << 30))) {
+    throw std::invalid_argument(scene_file.string() +
+                                ": a dataset spec, not a scene file; render it with "
+                                "`palletlab dataset SPEC --out DIR`");
+  }
+  const scenes::Scene scene = scenes::ReadSceneFile(scene_file);
+  scenes::DatasetSpec spec;
+  spec.generator = "scenes";
+  spec.base = scene;
+  spec.seed = scene.render.seed;
+  spec.scenes.files = {scene_file.string()};
+  spec.scenes.base_dir = scene_file.parent_path();
+
+  const std::filesystem::path out(options.out_dir);
+  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out)) {
+    throw std::runtime_error("--out " + out.string() +
+                             " is a file, not a folder; choose an empty or new folder");
+  }
+  if (std::filesystem::exists(out) && !std::filesystem::is_empty(out)) {
+    throw std::runtime_error("--out " + out.string() +
+                             " is not empty; choose an empty or new folder");
+  }
+  const bool out_existed = std::filesystem::exists(out);
+  try {
+    RenderInto(out, spec, scene_file, options);
+  } catch (...) {
+    // The folder was new or empty, so all in it is this run's: a failed render leaves nothing
+    // that would block the rerun as "not empty".
+    std::error_code ignored;
+    if (out_existed) {
+      for (const auto& entry : std::filesystem::directory_iterator(out, ignored))
+        std::filesystem::remove_all(entry.path(), ignored);
+    } else {
+      std::filesystem::remove_all(out, ignored);
+    }
+    throw;
+  }
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 // sample per pixel).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -122,6 +124,36 @@ TEST(RenderCommand, SaysWhatIsWrongWithASpecOrAFileForOut) {
   const auto onto_file = RunPalletlab("render " + scene.string() + " --out " + file.string());
   EXPECT_EQ(onto_file.exit_code, 1);
   EXPECT_THAT(onto_file.err, HasSubstr("is a file, not a folder"));
+}
+
+// A render that fails once it has begun writing (here the disk refuses files beyond 2 KiB, as a
+// full disk would) removes what it wrote, so the rerun does not meet "not empty".
+TEST(RenderCommand, AFailedRenderLeavesNoFolderBehind) {
+  const TempFolder folder("render_cmd_fail");
+  scenes::Scene scene = scenes::DefaultScene();
+  scene.rig = SmallRig();
+  const std::filesystem::path file = folder.Path() / "scene.json";
+  std::ofstream(file) << scenes::SceneToJson(scene);
+  const std::filesystem::path out = folder.Path() / "out";
+  const std::filesystem::path empty = folder.Path() / "empty";
+  std::filesystem::create_directories(empty);
+  // The child inherits the limit and the ignored SIGXFSZ, so its writes fail with EFBIG.
+  rlimit before{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &before), 0);
+  rlimit small = before;
+  small.rlim_cur = 2048;
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  const auto into_new = RunPalletlab("render " + file.string() + " --out " + out.string());
+  const auto into_empty = RunPalletlab("render " + file.string() + " --out " + empty.string());
+  ::setrlimit(RLIMIT_FSIZE, &before);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_EQ(into_new.exit_code, 1);
+  EXPECT_THAT(into_new.err, HasSubstr("dataset.json: write failed"));
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_EQ(into_empty.exit_code, 1);
+  EXPECT_TRUE(std::filesystem::is_directory(empty));
+  EXPECT_TRUE(std::filesystem::is_empty(empty));
 }
 
 }  // namespace

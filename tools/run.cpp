@@ -156,15 +156,18 @@ Command AddRunCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--spec", options->spec, "Dataset spec: a built-in name or a spec file")
       ->capture_default_str();
-  app->add_option("--dataset",
-                  options->dataset,
-                  "Recognise and score this existing dataset instead of generating one")
-      ->check(CLI::ExistingDirectory)
-      ->excludes("--spec");
+  CLI::Option* dataset =
+      app->add_option("--dataset",
+                      options->dataset,
+                      "Recognise and score this existing dataset instead of generating one")
+          ->check(CLI::ExistingDirectory)
+          ->excludes("--spec");
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
+  // An existing dataset is not rendered: --spp would be ignored.
   app->add_option("--spp", options->samples_per_pixel, "Samples per pixel of the renderer")
       ->check(CLI::Range(1, 4096))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->excludes(dataset);
   app->add_option("--observations",
                   options->observations,
                   "stereo: the whole recogniser on the images; truth: the matcher alone on the "

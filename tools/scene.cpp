@@ -190,9 +190,9 @@ void PrintSpec(const SceneOptions& options,
   if (!options.write_scenes_dir.empty()) {
     std::filesystem::create_directories(options.write_scenes_dir);
     for (const scenes::GeneratedFrame& f : expanded) {
-      std::ofstream(std::filesystem::path(options.write_scenes_dir) /
-                    fmt::format("{:06}.json", f.frame_index))
-          << scenes::SceneToJson(f.scene);
+      cad::WriteFileAtomically(std::filesystem::path(options.write_scenes_dir) /
+                                   fmt::format("{:06}.json", f.frame_index),
+                               scenes::SceneToJson(f.scene));
     }
     std::cout << "wrote " << expanded.size() << " scene files to " << options.write_scenes_dir
               << "\n";
@@ -228,6 +228,14 @@ void PrintSpec(const SceneOptions& options,
 }
 
 void Run(const SceneOptions& options) {
+  // Into a new or empty folder only: another spec's frames left beside these would read as one
+  // set of scenes.
+  const std::filesystem::path scenes_dir(options.write_scenes_dir);
+  if (!scenes_dir.empty() && std::filesystem::exists(scenes_dir) &&
+      !(std::filesystem::is_directory(scenes_dir) && std::filesystem::is_empty(scenes_dir))) {
+    throw std::runtime_error("--write-scenes " + scenes_dir.string() +
+                             " is not an empty folder; choose an empty or new one");
+  }
   const std::filesystem::path file(options.target);
   if (!std::filesystem::exists(file)) {
     const std::vector<std::string> names = scenes::BuiltInDatasetSpecNames();
@@ -246,6 +254,12 @@ void Run(const SceneOptions& options) {
     return;
   }
   const scenes::Scene scene = scenes::SceneFromJson(text, file.string());
+  // These select among a spec's frames; a scene file has one, so they would do nothing.
+  if (options.list || options.frame >= 0 || !options.write_scenes_dir.empty()) {
+    throw std::invalid_argument(
+        file.string() +
+        ": a scene file, not a dataset spec; --list, --frame and --write-scenes apply to specs");
+  }
   scenes::ResolveOptions resolve;
   resolve.base_folder = file.parent_path();
   scenes::PartResolver resolver(resolve);

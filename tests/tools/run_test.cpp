@@ -73,6 +73,13 @@ TEST(RunCommand, ExistingDatasetIsRecognisedWithoutRendering) {
   // The matcher alone on the ground-truth wireframe finds the small block.
   EXPECT_THAT(result.out, HasSubstr("correct 1 (100.0 %)"));
   EXPECT_TRUE(std::filesystem::exists(temp.Path() / "out" / "report" / "report.html"));
+  // Nothing is rendered, so a renderer option is refused rather than ignored.
+  const auto spp = RunPalletlab("run --dataset " + (temp.Path() / "dataset").string() +
+                                " --spp 3 --out " + (temp.Path() / "out2").string());
+  EXPECT_EQ(spp.exit_code, 2);  // a command-line error
+  EXPECT_THAT(spp.err,
+              ::testing::AllOf(HasSubstr("excludes"), HasSubstr("--spp"), HasSubstr("--dataset")));
+  EXPECT_FALSE(std::filesystem::exists(temp.Path() / "out2"));
 }
 
 TEST(RunCommand, UnknownSpecIsAnErrorAndLeavesNoFolder) {

@@ -74,5 +74,25 @@ TEST(SceneCommand, TyposAndUnknownNamesAreClearErrors) {
   EXPECT_THAT(range.err, HasSubstr("--frame 999 is out of range (the spec has 224 frames)"));
 }
 
+// Options that select among a spec's frames do nothing for a scene file, and scene files are
+// written only into an empty folder.
+TEST(SceneCommand, SpecOptionsOnASceneFileAndAFullScenesFolderAreRefused) {
+  const std::string scene =
+      WriteTemp("palletlab_scene_test_one.json", R"({"parts": [{"part": "pin"}]})").string();
+  for (const std::string& option : {std::string("--frame 3"),
+                                    std::string("--list"),
+                                    std::string("--write-scenes /tmp/palletlab_scene_unused")}) {
+    const auto refused = RunPalletlab("scene " + scene + " " + option);
+    EXPECT_EQ(refused.exit_code, 1) << option;
+    EXPECT_THAT(refused.err, HasSubstr("a scene file, not a dataset spec")) << option;
+  }
+  const testing::TempFolder full("scene_full");
+  full.Write("000999.json", "{}");
+  const auto into_full =
+      RunPalletlab("scene thesis_protocol --no-validate --write-scenes " + full.Path().string());
+  EXPECT_EQ(into_full.exit_code, 1);
+  EXPECT_THAT(into_full.err, HasSubstr("is not an empty folder"));
+}
+
 }  // namespace
 }  // namespace palletlab::tools

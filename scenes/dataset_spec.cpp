@@ -248,6 +248,11 @@ void RandomPalletOptions::Check() const {
           "touching_probability must lie in [0, 1]");
   Require(region_mm.allFinite() && region_mm.minCoeff() > 0.0, "region_mm must be positive");
   Require(edge_margin_mm >= 0.0 && std::isfinite(edge_margin_mm), "edge_margin_mm must be >= 0");
+  // Beyond these, every frame would be generated empty (no part fits) and still pass as valid.
+  Require(2.0 * edge_margin_mm < region_mm.minCoeff(),
+          "edge_margin_mm must leave room in region_mm (2 x margin < the smaller side)");
+  Require(max_parts == 1 || min_gap_mm < region_mm.maxCoeff(),
+          "min_gap_mm must be smaller than region_mm's larger side, or no second part fits");
   Require(slot_rows >= 0 && slot_cols >= 0 && (slot_rows > 0) == (slot_cols > 0),
           "slot_rows and slot_cols must both be 0 or both positive");
   Require(max_attempts_per_part >= 1, "max_attempts_per_part must be >= 1");

@@ -1,6 +1,8 @@
 #include "scenes/scene.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -60,9 +62,21 @@ void CheckFields(const Scene& scene) {
   for (size_t i = 0; i < pallet.slots.size(); ++i) {
     const PalletSlot& slot = pallet.slots[i];
     const std::string at = "pallet.slots[" + std::to_string(i) + "]";
-    Require(slot.size_mm.minCoeff() > 0.0, at + ".size_mm must be positive");
-    Require((slot.centre_mm.cwiseAbs() - pallet.size_mm / 2).maxCoeff() <= 0.0,
-            at + " lies off the pallet");
+    Require(slot.size_mm.allFinite() && slot.size_mm.minCoeff() > 0.0,
+            at + ".size_mm must be positive");
+    Require(slot.centre_mm.allFinite() && std::isfinite(slot.yaw_deg),
+            at + ": centre_mm and yaw_deg must be finite");
+    // The whole painted outline, not only its centre: every corner of the turned rectangle.
+    const Eigen::Rotation2Dd turn(slot.yaw_deg * std::numbers::pi / 180.0);
+    for (const double sx : {-0.5, 0.5}) {
+      for (const double sy : {-0.5, 0.5}) {
+        const Eigen::Vector2d corner =
+            slot.centre_mm + turn * Eigen::Vector2d(sx * slot.size_mm.x(), sy * slot.size_mm.y());
+        Require((corner.cwiseAbs() - pallet.size_mm / 2).maxCoeff() <= 1e-9,
+                at + " reaches off the pallet (a corner at " + std::to_string(corner.x()) + ", " +
+                    std::to_string(corner.y()) + " mm)");
+      }
+    }
   }
   for (size_t i = 0; i < scene.parts.size(); ++i) {
     const PlacedPart& p = scene.parts[i];

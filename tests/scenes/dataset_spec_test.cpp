@@ -74,6 +74,12 @@ TEST(DatasetSpec, ErrorsNameTheFileAndPath) {
   // Range errors of the generator in use name its block.
   EXPECT_THAT(ErrorOf(R"({"generator": "random_pallet", "random_pallet": {"min_parts": 0}})"),
               HasSubstr("spec.json: /random_pallet: need 1 <= min_parts"));
+  // Margins and gaps that leave no room: every frame would be empty, yet valid.
+  EXPECT_THAT(
+      ErrorOf(R"({"generator": "random_pallet", "random_pallet": {"edge_margin_mm": 1e300}})"),
+      HasSubstr("spec.json: /random_pallet: edge_margin_mm must leave room in region_mm"));
+  EXPECT_THAT(ErrorOf(R"({"generator": "random_pallet", "random_pallet": {"min_gap_mm": 1e300}})"),
+              HasSubstr("spec.json: /random_pallet: min_gap_mm must be smaller than region_mm"));
   EXPECT_THAT(ErrorOf(R"({"thesis_protocol": {"parts": ["pinn"]}})"), HasSubstr("pinn"));
   EXPECT_THAT(ErrorOf(R"({"generator": "sweep", "sweep": {"values": [1]}})"),
               HasSubstr("target_part"));

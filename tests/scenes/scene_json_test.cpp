@@ -101,6 +101,15 @@ TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
               HasSubstr("bad.json: /lights/0/type: unknown value 'laser'"));
   EXPECT_THAT(ErrorOf(R"({"pallet": {"size_mm": [-1, 300]}})"),
               HasSubstr("bad.json: pallet.size_mm must be positive"));
+  // A slot centred on the pallet but larger than it, or turned so that a corner leaves it.
+  EXPECT_THAT(ErrorOf(R"({"pallet": {"size_mm": [400, 400],
+                                     "slots": [{"centre_mm": [0, 0], "size_mm": [500, 60]}]}})"),
+              HasSubstr("bad.json: pallet.slots[0] reaches off the pallet"));
+  EXPECT_THAT(ErrorOf(R"({"pallet": {"size_mm": [400, 400],
+                                     "slots": [{"centre_mm": [0, 0], "size_mm": [60, 60]},
+                                               {"centre_mm": [170, 0], "size_mm": [60, 60],
+                                                "yaw_deg": 45}]}})"),
+              HasSubstr("bad.json: pallet.slots[1] reaches off the pallet"));
   // Beyond any camera, and beyond what the shot noise's draw and the blur's kernel can take.
   EXPECT_THAT(ErrorOf(R"({"sensor": {"full_well_electrons": 1e25}})"),
               HasSubstr("bad.json: sensor.full_well_electrons must lie in [1, 1e9]"));

@@ -23,9 +23,10 @@ enum class StartFeatureKind {
 
 struct StartFeature {
   StartFeatureKind kind = StartFeatureKind::kCorner;
-  int first = -1;  // index into ObservedWireframe::edges (or ::circles for kCircle)
-  int second =
-      -1;  // index into ::edges (kCorner, kEdgePair) or ::circles (kCirclePair, kLineCircle)
+  // Index into ObservedWireframe::edges, or ::circles for kCircle and kCirclePair.
+  int first = -1;
+  // Index into ::edges (kCorner, kEdgePair) or ::circles (kCirclePair, kLineCircle).
+  int second = -1;
   int shared_vertex = -1;  // kCorner only: index into ObservedWireframe::vertices_mm
   double preference_mm2 = 0.0;
 };

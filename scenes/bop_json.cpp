@@ -120,10 +120,6 @@ nlohmann::json ToJson(const InstanceFeatures& features) {
 
 namespace {
 
-// Rotations in ground-truth files are compared to the rounding of a text file: other BOP
-// datasets store R with 6 to 8 digits (as scenes/bop_results.cpp does for results).
-constexpr double kRotationTolerance = 1e-3;
-
 // A BOP intrinsic matrix: [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0.
 void RequireIntrinsics(const Eigen::Matrix3d& k, const JsonLocation& at) {
   if (!(k(0, 0) > 0.0) || !(k(1, 1) > 0.0) || k(1, 0) != 0.0 || k(2, 0) != 0.0 || k(2, 1) != 0.0 ||
@@ -157,7 +153,7 @@ SceneCamera ReadSceneCamera(const nlohmann::json& value, const JsonLocation& at)
       .Required("depth_scale", camera.depth_scale)
       .Finish();
   RequireIntrinsics(camera.cam_K, at.Child("cam_K"));
-  RequireRotation(camera.cam_R_w2c, kRotationTolerance, at.Child("cam_R_w2c"));
+  RequireRotation(camera.cam_R_w2c, kTextRotationTolerance, at.Child("cam_R_w2c"));
   if (!(camera.depth_scale > 0.0)) {
     ThrowJsonError(
         at.Child("depth_scale"),
@@ -177,7 +173,7 @@ GtPose ReadGtPose(const nlohmann::json& value, const JsonLocation& at) {
     ThrowJsonError(at.Child("obj_id"),
                    "expected a BOP object id >= 1, got " + std::to_string(pose.obj_id));
   }
-  RequireRotation(pose.cam_R_m2c, kRotationTolerance, at.Child("cam_R_m2c"));
+  RequireRotation(pose.cam_R_m2c, kTextRotationTolerance, at.Child("cam_R_m2c"));
   return pose;
 }
 

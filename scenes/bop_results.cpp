@@ -1,6 +1,5 @@
 #include "scenes/bop_results.h"
 
-#include <Eigen/LU>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +14,6 @@ namespace {
 constexpr const char* kHeader = "scene_id,im_id,obj_id,score,R,t,time";
 constexpr std::size_t kMaxCsvBytes = std::size_t{1} << 30;
 // Largest |R Rᵀ − I| (Frobenius) of a results R: 1e-3 admits R rounded to 4 decimals.
-constexpr double kRotationTolerance = 1e-3;
 
 std::string Number(double value) {
   char text[32];
@@ -130,7 +128,7 @@ std::vector<BopResult> ResultsFromCsv(const std::string& text, const std::string
     for (int i = 0; i < 9; ++i) r.cam_R_m2c(i / 3, i % 3) = rotation[i];
     // A rotation, to the rounding of a text file: other methods write R with 6 or so digits,
     // and the pose errors mean nothing for a matrix that scales or mirrors.
-    const std::string problem = RotationProblem(r.cam_R_m2c, kRotationTolerance);
+    const std::string problem = RotationProblem(r.cam_R_m2c, kTextRotationTolerance);
     if (!problem.empty()) parser.Fail("R: " + problem);
     const std::vector<double> translation = parser.ParseNumbers(fields[5], 3, "t");
     for (int i = 0; i < 3; ++i) r.cam_t_m2c_mm[i] = translation[i];

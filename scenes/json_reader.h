@@ -45,6 +45,9 @@ void ReadJsonValue(const nlohmann::json& value, const JsonLocation& at, Eigen::V
 void ReadJsonValue(const nlohmann::json& value,
                    const JsonLocation& at,
                    Eigen::Matrix3d& out);  // 9 numbers, row-major
+// The tolerance of RotationProblem for rotations read from text written by other tools: BOP
+// datasets and other methods' results store R with 6 to 8 digits.
+inline constexpr double kTextRotationTolerance = 1e-3;
 // Throws at `at` unless `r` is a rotation: |R Rᵀ − I| (Frobenius) ≤ `tolerance` and det R > 0.
 void RequireRotation(const Eigen::Matrix3d& r, double tolerance, const JsonLocation& at);
 // What is wrong with `r` as a rotation (|R Rᵀ − I| > `tolerance`, or det R ≤ 0, with both

@@ -514,8 +514,8 @@ Command AddRecognizeCommand(CLI::App& parent) {
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   app->add_flag("--s4,!--no-s4",
                 options->s4,
-                "Use start preference function s4 (two circles on one axis; not in the thesis)")
-      ->capture_default_str();
+                "Use start preference function s4 (two circles on one axis; not in the thesis); "
+                "on by default");
   app->add_flag("--s5", options->s5, "Use start preference function s5 (line + circle)");
   app->add_flag("--guided-ellipses,!--no-guided-ellipses",
                 options->guided_ellipses,

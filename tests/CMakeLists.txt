@@ -1,6 +1,6 @@
 # GoogleTest suite, mirroring the source folders: tests/<folder>/<unit>_test.cpp becomes the CTest
 # test <folder>/<unit>_test. Slow tests get the CTest label `slow` (see PALLETLAB_SLOW_TESTS in
-# each folder's CMakeLists.txt); CI runs them all.
+# each folder's CMakeLists.txt); CI runs them all but clang-tidy (label `tidy`, see below).
 add_subdirectory(testing)
 
 # palletlab_add_tests_in_folder(<folder> [SLOW unit ...] [DEPS target ...])
@@ -31,7 +31,8 @@ if(NOT PALLETLAB_SANITIZE)
   add_test(NAME lint/clang_tidy COMMAND ${PROJECT_SOURCE_DIR}/tools/lint.sh tidy)
   # clang-tidy over every source took 1582 s on 2 cores before two costly checks were dropped and
   # tests lost performance-* (.clang-tidy, tests/.clang-tidy), 1222 s after (2026-12-14); it grows
-  # with the tree, and 2700 s still leaves the whole CI run inside its 90 minutes.
-  set_tests_properties(lint/clang_tidy PROPERTIES LABELS slow TIMEOUT 2700
+  # with the tree (1296 s on 2026-12-25), so `tools/setup.sh test` (CI) leaves the label `tidy`
+  # to `tools/setup.sh check`.
+  set_tests_properties(lint/clang_tidy PROPERTIES LABELS "slow;tidy" TIMEOUT 2700
                        ENVIRONMENT PALLETLAB_BUILD_DIR=${PROJECT_BINARY_DIR})
 endif()

@@ -3,8 +3,15 @@
 # configures and builds, then runs the main job or the test suite.
 #
 #   tools/setup.sh run    install, build Release, run `palletlab run` on the built-in default
-#   tools/setup.sh test   install, build Release and the ASan+UBSan configuration, run all tests
+#   tools/setup.sh test   install, build Release, run the test suite (CI runs this)
+#   tools/setup.sh check  `test`, then clang-tidy over every source and the whole suite again under
+#                         AddressSanitizer + UndefinedBehaviorSanitizer: run it before you submit
 #   tools/setup.sh build  install and build Release only
+#
+# Why `test` leaves clang-tidy and the sanitizer build to `check`: the suite must stay well under
+# 30 minutes on 2 cores, build included. Measured on 2 cores (2026-12-25): the Release build and
+# suite take about 25 minutes, clang-tidy over the 228 sources 22 minutes more, and the second
+# (ASan + UBSan) build and its run about 35 more; CI had reached 66 of its 90 minutes.
 #
 # Idempotent and incremental: packages already installed are not touched, and the builds in
 # build/release and build/asan rebuild only what changed. As root it calls apt-get directly,
@@ -14,9 +21,9 @@ set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 mode=${1:-}
 case "$mode" in
-  run | test | build) ;;
+  run | test | check | build) ;;
   *)
-    echo "usage: tools/setup.sh run|test|build" >&2
+    echo "usage: tools/setup.sh run|test|check|build" >&2
     exit 2
     ;;
 esac
@@ -72,11 +79,15 @@ case "$mode" in
     "$here/build/release/tools/palletlab" run --out "$here/palletlab-out"
     ;;
   test)
-    log "testing the Release build"
+    log "testing the Release build (clang-tidy and the sanitizer build: tools/setup.sh check)"
+    ctest --test-dir "$here/build/release" --output-on-failure -j "$jobs" -LE tidy
+    ;;
+  check)
+    log "testing the Release build, clang-tidy included"
     ctest --test-dir "$here/build/release" --output-on-failure -j "$jobs"
     # -O1 -g1 (line tables: symbolised stack traces, no variable info) compiles in about half the
-    # time of RelWithDebInfo's -O2 -g, which keeps CI on 2 cores well inside its time limit; the
-    # tests run somewhat slower, which costs far less than the build saves.
+    # time of RelWithDebInfo's -O2 -g; the tests run somewhat slower, which costs far less than the
+    # build saves.
     configure_and_build "$here/build/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPALLETLAB_SANITIZE=ON \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DPALLETLAB_BUILD_BENCHMARKS=OFF
     log "testing under AddressSanitizer + UndefinedBehaviorSanitizer"

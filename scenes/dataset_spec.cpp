@@ -333,6 +333,12 @@ std::vector<std::string> GeneratorNames() {
   return {"thesis_protocol", "random_pallet", "sweep", "scenes"};
 }
 
+std::string FrameName(const DatasetSpec& spec, int k) {
+  if (spec.generator == "scenes" && k >= 0 && k < static_cast<int>(spec.scenes.files.size()))
+    return (spec.scenes.base_dir / spec.scenes.files[k]).string();
+  return "frame " + std::to_string(k);
+}
+
 std::vector<std::string> BuiltInDatasetSpecNames() {
   std::vector<std::string> names = {"thesis_protocol",
                                     "thesis_protocol_quick",

@@ -153,6 +153,10 @@ struct DatasetSpec {
 
 std::vector<std::string> GeneratorNames();
 
+// Frame k of `spec` as a user knows it: its scene file for the "scenes" generator, else
+// "frame k".
+std::string FrameName(const DatasetSpec& spec, int k);
+
 // Built-in specs by name: "thesis_protocol", "soma_protocol" (the Soma pieces, same design),
 // "random_pallet" (20 frames of 5–12 parts), "random_pallet_touching", "random_pallet_slotted",
 // and "sweep_<axis>" for every axis of SweepAxisNames(). Throws std::invalid_argument naming

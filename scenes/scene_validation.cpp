@@ -564,6 +564,32 @@ void ValidateScene(const SceneValidationOptions& options,
   throw std::runtime_error(message);
 }
 
+void ValidateScenes(const SceneValidationOptions& options,
+                    const std::vector<NamedScene>& scenes,
+                    const std::string& consequence) {
+  constexpr int kMaxListed = 20;
+  std::string listed;
+  int problems = 0, scenes_with_problems = 0;
+  for (const NamedScene& named : scenes) {
+    const std::vector<SceneProblem> found =
+        FindSceneProblems(options, *named.scene, *named.resolved);
+    if (!found.empty()) ++scenes_with_problems;
+    for (const SceneProblem& problem : found) {
+      if (++problems <= kMaxListed)
+        listed += "\n  " + named.name + ": " + problem.field + ": " + problem.message;
+    }
+  }
+  if (problems == 0) return;
+  if (problems > kMaxListed)
+    listed += "\n  ... and " + std::to_string(problems - kMaxListed) + " more";
+  throw std::runtime_error(
+      std::to_string(problems) + (problems == 1 ? " problem" : " problems") + " in " +
+      std::to_string(scenes_with_problems) + (scenes_with_problems == 1 ? " scene" : " scenes") +
+      " that could not be physically real (parts intersecting, floating or off the pallet, "
+      "lights inside solids, cameras that miss the pallet); " +
+      consequence + ":" + listed);
+}
+
 bool operator==(const SceneProblem& a, const SceneProblem& b) {
   return a.field == b.field && a.message == b.message;
 }

@@ -73,6 +73,20 @@ void ValidateScene(const SceneValidationOptions& options,
                    const Scene& scene,
                    const ResolvedScene& resolved);
 
+// A scene with the name a user knows it by (its file, "frame 3") and its resolution.
+struct NamedScene {
+  std::string name;
+  const Scene* scene = nullptr;
+  const ResolvedScene* resolved = nullptr;
+};
+
+// Throws std::runtime_error when any of `scenes` has a problem: the counts, then `consequence`
+// ("nothing was written"), then the problems, one per line as "name: field: message", at most 20
+// (and how many more).
+void ValidateScenes(const SceneValidationOptions& options,
+                    const std::vector<NamedScene>& scenes,
+                    const std::string& consequence);
+
 bool operator==(const SceneProblem& a, const SceneProblem& b);
 std::ostream& operator<<(std::ostream& os, const SceneProblem& problem);
 std::ostream& operator<<(std::ostream& os, const SceneValidationOptions& options);

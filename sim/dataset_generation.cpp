@@ -16,6 +16,7 @@
 
 #include "scenes/material.h"
 #include "scenes/scene_generators.h"
+#include "scenes/scene_validation.h"
 #include "sim/sensor.h"
 
 namespace palletlab::sim {
@@ -206,6 +207,20 @@ DatasetGenerationResult GenerateDataset(const DatasetGenerationOptions& options,
     }
   }
 
+  const int first = options.frames ? std::min(options.frames->first, frame_count) : 0;
+  const int end = options.frames ? std::min(options.frames->second, frame_count) : frame_count;
+  std::vector<int> selected;
+  for (int k = first; k < end; ++k) {
+    if (k % options.shard_count == options.shard_index) selected.push_back(k);
+  }
+  if (options.validate_scenes) {
+    std::vector<scenes::NamedScene> named;
+    for (const int k : selected)
+      named.push_back({scenes::FrameName(spec, k), &scenes_of_frames[k], &resolved_frames[k]});
+    // The command line's name for validate_scenes = false.
+    scenes::ValidateScenes({}, named, "nothing was written (--no-validate renders it anyway)");
+  }
+
   scenes::DatasetInfo info;
   info.spec_json = scenes::DatasetSpecToJson(spec);
   info.generator_version = options.generator_version;
@@ -222,11 +237,8 @@ DatasetGenerationResult GenerateDataset(const DatasetGenerationOptions& options,
   DatasetGenerationResult result;
   result.frames_total = frame_count;
   result.resume = writer.ResumeReport();
-  const int first = options.frames ? std::min(options.frames->first, frame_count) : 0;
-  const int end = options.frames ? std::min(options.frames->second, frame_count) : frame_count;
   std::vector<int> todo;
-  for (int k = first; k < end; ++k) {
-    if (k % options.shard_count != options.shard_index) continue;
+  for (const int k : selected) {
     ++result.frames_selected;
     if (writer.IsFrameDone(k)) {
       ++result.frames_skipped;

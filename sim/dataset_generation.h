@@ -42,6 +42,10 @@ struct DatasetGenerationOptions {
   // Smooth shading (scenes::RenderSettings::smooth_shading) for every frame, overriding the
   // spec's; nothing = as the spec says.
   std::optional<bool> smooth_shading;
+  // Every selected frame (this shard's frames of `frames`) must be physically possible
+  // (scenes::FindSceneProblems): otherwise nothing is written and the error lists each problem
+  // by frame and field. Off only to render an impossible scene on purpose.
+  bool validate_scenes = true;
   // DatasetInfo::generator_version.
   std::string generator_version = "palletlab";
   scenes::DatasetWriterOptions writer;

@@ -30,6 +30,7 @@ struct DatasetCommandOptions {
   int adaptive_max_samples_per_pixel = -1;  // < 0: as the spec or scene says
   std::string smooth_shading = "spec";      // spec, on or off
   std::string frames;
+  bool no_validate = false;
 };
 
 // "i/N" → (i, N).
@@ -64,6 +65,7 @@ void Run(const DatasetCommandOptions& options) {
   std::tie(generation.shard_index, generation.shard_count) = ParseShard(options.shard);
   if (!options.frames.empty()) generation.frames = ParseFrameRange(options.frames);
   generation.generator_version = std::string("palletlab ") + PALLETLAB_VERSION;
+  generation.validate_scenes = !options.no_validate;
   generation.Check();
   const std::filesystem::path out(options.out_dir);
   if (!options.resume && std::filesystem::exists(out) &&
@@ -144,6 +146,10 @@ Command AddDatasetCommand(CLI::App& parent) {
       ->check(CLI::IsMember({"spec", "on", "off"}))
       ->capture_default_str();
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
+  app->add_flag("--no-validate",
+                options->no_validate,
+                "Render frames that could not be physically real (intersecting or floating parts, "
+                "lights inside solids), which are refused otherwise");
   return {app, [options] { Run(*options); }};
 }
 

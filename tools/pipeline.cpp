@@ -33,14 +33,16 @@ std::vector<scenes::GeneratedFrame> GenerateScenes(const GenerateRenderOptions& 
   const auto start = std::chrono::steady_clock::now();
   std::vector<scenes::GeneratedFrame> frames = scenes::ExpandDatasetSpec(spec);
   scenes::PartResolver resolver({});
-  int problems = 0;
-  for (const scenes::GeneratedFrame& frame : frames) {
-    problems += static_cast<int>(
-        scenes::FindSceneProblems({}, frame.scene, scenes::ResolveScene(resolver, frame.scene))
-            .size());
+  std::vector<scenes::ResolvedScene> resolved;
+  resolved.reserve(frames.size());
+  for (const scenes::GeneratedFrame& frame : frames)
+    resolved.push_back(scenes::ResolveScene(resolver, frame.scene));
+  std::vector<scenes::NamedScene> named;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    named.push_back(
+        {scenes::FrameName(spec, frames[i].frame_index), &frames[i].scene, &resolved[i]});
   }
-  if (problems > 0)
-    throw std::runtime_error(fmt::format("{} problems in the generated scenes", problems));
+  scenes::ValidateScenes({}, named, "nothing was rendered");
   std::cout << fmt::format("  generate   {} frames of {} ({}), all valid ({:.1f} s)\n",
                            frames.size(),
                            options.spec,

@@ -29,6 +29,7 @@ struct RenderCommandOptions {
   std::string out_dir;
   int samples_per_pixel = 0;
   int adaptive_max_samples_per_pixel = -1;  // < 0: as the spec or scene says
+  bool no_validate = false;
 };
 
 // The grey image of one view with its visible features drawn in colour.
@@ -85,6 +86,7 @@ void RenderInto(const std::filesystem::path& out,
   generation.samples_per_pixel = options.samples_per_pixel;
   generation.adaptive_max_samples_per_pixel = options.adaptive_max_samples_per_pixel;
   generation.generator_version = std::string("palletlab ") + PALLETLAB_VERSION;
+  generation.validate_scenes = !options.no_validate;
   const sim::DatasetGenerationResult result = sim::GenerateDataset(generation, spec);
 
   const scenes::FrameTruth frame = scenes::DatasetReader(out).ReadFrame(0);
@@ -180,6 +182,10 @@ Command AddRenderCommand(CLI::App& parent) {
          "(render.adaptive_max_samples_per_pixel of the scene; < 0 = as the scene says; 0 = off)")
       ->check(CLI::Range(-1, 65536))
       ->capture_default_str();
+  app->add_flag("--no-validate",
+                options->no_validate,
+                "Render a scene that could not be physically real (intersecting or floating "
+                "parts, lights inside solids), which is refused otherwise");
   return {app, [options] { Run(*options); }};
 }
 

@@ -220,6 +220,41 @@ TEST(ValidateScene, ThrowsListingEveryProblem) {
   }
 }
 
+TEST(ValidateScenes, NamesEachSceneAndListsAtMostTwentyProblems) {
+  const Scene valid = ValidScene();
+  Scene floating = ValidScene();
+  floating.parts[1] = At("small_block", {0, 60, kBlockHalfHeight + 5.0});
+  // 22 blocks floating in one place: each floats and intersects those before it.
+  Scene many = ValidScene();
+  many.parts.assign(22, At("small_block", {0, 0, kBlockHalfHeight + 5.0}));
+  const ResolvedScene rv = ResolveScene(Resolver(), valid);
+  const ResolvedScene rf = ResolveScene(Resolver(), floating);
+  EXPECT_NO_THROW(ValidateScenes({}, {{"a.json", &valid, &rv}}, "nothing was written"));
+  try {
+    ValidateScenes(
+        {}, {{"a.json", &valid, &rv}, {"frame 7", &floating, &rf}}, "nothing was written");
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("1 problem in 1 scene"));
+    EXPECT_THAT(e.what(), HasSubstr("nothing was written:\n  frame 7: parts[1]: floats 5.000 mm"));
+    EXPECT_THAT(e.what(), ::testing::Not(HasSubstr("a.json")));
+  }
+  const ResolvedScene rm = ResolveScene(Resolver(), many);
+  try {
+    ValidateScenes({}, {{"m.json", &many, &rm}, {"f.json", &floating, &rf}}, "stop");
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    ASSERT_GT(Problems(many).size(), 20U);
+    EXPECT_THAT(
+        what,
+        ::testing::StartsWith(std::to_string(Problems(many).size() + 1) + " problems in 2 scenes"));
+    EXPECT_EQ(std::count(what.begin(), what.end(), '\n'), 21) << what;  // 20 listed, "and more"
+    EXPECT_THAT(what, HasSubstr("more"));
+    EXPECT_THAT(what, ::testing::Not(HasSubstr("f.json")));  // beyond the twenty
+  }
+}
+
 TEST(SceneValidationOptions, CheckNamesTheField) {
   EXPECT_THROW(SceneValidationOptions{.contact_tolerance_mm = 0}.Check(), std::invalid_argument);
   EXPECT_THROW(SceneValidationOptions{.view_grid_points = 1}.Check(), std::invalid_argument);

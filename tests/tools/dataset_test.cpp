@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
+#include <Eigen/Geometry>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 
 #include "scenes/dataset_reader.h"
@@ -107,6 +109,54 @@ TEST(RenderCommand, RendersOneSceneWithAPreview) {
   EXPECT_EQ(preview.cols, 128);
   EXPECT_EQ(preview.rows, 48);
   EXPECT_THAT(scenes::DatasetReader(out).FrameIds(), ::testing::ElementsAre(0));
+}
+
+// Two blocks in one place cannot be real: refused before anything is written, naming the file
+// and the part, unless --no-validate asks for it.
+TEST(RenderCommand, RefusesAnImpossibleSceneUnlessAskedTo) {
+  const TempFolder folder("render_cmd_impossible");
+  scenes::Scene scene = scenes::DefaultScene();
+  scene.rig = SmallRig();
+  scenes::PlacedPart part;
+  part.part = "small_block";
+  scene.parts = {part, part};
+  const std::filesystem::path file = folder.Path() / "coincident.json";
+  std::ofstream(file) << scenes::SceneToJson(scene);
+  const std::filesystem::path out = folder.Path() / "out";
+  const auto refused =
+      RunPalletlab("render " + file.string() + " --out " + out.string() + " --spp 1");
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_THAT(refused.err, HasSubstr("1 problem in 1 scene"));
+  EXPECT_THAT(refused.err, HasSubstr(file.string() + ": parts[1]: intersects parts[0]"));
+  EXPECT_THAT(refused.err, HasSubstr("--no-validate"));
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const auto forced =
+      RunPalletlab("render " + file.string() + " --out " + out.string() + " --spp 1 --no-validate");
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_THAT(forced.out, HasSubstr("2 parts"));
+}
+
+// The same for a spec's frames: the frame is named by its index.
+TEST(DatasetCommand, RefusesImpossibleFramesNamingThem) {
+  const TempFolder folder("dataset_cmd_impossible");
+  scenes::DatasetSpec spec;
+  spec.generator = "random_pallet";
+  spec.base.rig = SmallRig();
+  spec.base.render.samples_per_pixel = 1;
+  spec.random_pallet.frames = 1;
+  spec.random_pallet.parts = {{"small_block", 1.0}};
+  spec.random_pallet.min_parts = 1;
+  spec.random_pallet.max_parts = 1;
+  // A camera that looks away from the pallet (its optical axis turned to the horizon).
+  spec.base.rig.left.world_from_cam.linear() =
+      Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const std::filesystem::path file = folder.Path() / "spec.json";
+  std::ofstream(file) << scenes::DatasetSpecToJson(spec);
+  const std::filesystem::path out = folder.Path() / "out";
+  const auto refused = RunPalletlab("dataset " + file.string() + " --out " + out.string());
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_THAT(refused.err, HasSubstr("frame 0: rig.left:"));
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(RenderCommand, SaysWhatIsWrongWithASpecOrAFileForOut) {

@@ -17,6 +17,22 @@ void Require(bool condition, const std::string& message) {
 
 bool IsUnit(const Eigen::Vector3d& v) { return v.allFinite() && std::abs(v.norm() - 1.0) < 1e-6; }
 
+// Lengths and coordinates of lights, clutter and the pallet, mm: 100 m is beyond any work cell,
+// and there Embree's single-precision geometry still resolves 0.01 mm. Beyond it a typo (1e300)
+// would overflow areas and powers into inf and NaN pixels rather than fail.
+constexpr double kMaxExtentMm = 1e5;
+
+template <typename Derived>
+bool InExtent(const Eigen::MatrixBase<Derived>& v) {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxExtentMm;
+}
+
+bool InExtent(double length_mm) {
+  return std::isfinite(length_mm) && std::abs(length_mm) <= kMaxExtentMm;
+}
+
+const std::string kExtentText = " (at most 1e5 mm)";
+
 void CheckMaterialName(const Scene& scene, const std::string& name, const std::string& field) {
   try {
     ResolveMaterial(name, scene.materials);
@@ -26,7 +42,7 @@ void CheckMaterialName(const Scene& scene, const std::string& name, const std::s
 }
 
 void CheckLight(const Light& light, const std::string& at) {
-  Require(light.position_mm.allFinite(), at + ".position_mm must be finite");
+  Require(InExtent(light.position_mm), at + ".position_mm must be finite" + kExtentText);
   Require(light.radiance.allFinite() && light.radiance.minCoeff() >= 0.0,
           at + ".radiance must be finite and non-negative");
   switch (light.type) {
@@ -35,16 +51,18 @@ void CheckLight(const Light& light, const std::string& at) {
               at + ".normal and .axis must be unit vectors");
       Require(std::abs(light.normal.dot(light.axis)) < 1e-6,
               at + ".axis must be perpendicular to .normal");
-      Require(light.size_mm.minCoeff() > 0.0, at + ".size_mm must be positive");
+      Require(light.size_mm.minCoeff() > 0.0 && InExtent(light.size_mm),
+              at + ".size_mm must be positive" + kExtentText);
       break;
     case LightType::kTube:
       Require(IsUnit(light.axis), at + ".axis must be a unit vector");
-      Require(light.radius_mm > 0.0 && light.length_mm > 0.0,
-              at + ".radius_mm and .length_mm must be positive");
+      Require(light.radius_mm > 0.0 && light.length_mm > 0.0 && InExtent(light.radius_mm) &&
+                  InExtent(light.length_mm),
+              at + ".radius_mm and .length_mm must be positive" + kExtentText);
       break;
     case LightType::kPoint:
-      Require(light.radius_mm > 0.0,
-              at + ".radius_mm must be positive (a point light is a small sphere)");
+      Require(light.radius_mm > 0.0 && InExtent(light.radius_mm),
+              at + ".radius_mm must be positive (a point light is a small sphere)" + kExtentText);
       break;
     case LightType::kAmbient:
       break;
@@ -55,9 +73,10 @@ void CheckLight(const Light& light, const std::string& at) {
 
 void CheckFields(const Scene& scene) {
   const Pallet& pallet = scene.pallet;
-  Require(pallet.size_mm.allFinite() && pallet.size_mm.minCoeff() > 0.0,
-          "pallet.size_mm must be positive");
-  Require(pallet.thickness_mm > 0.0, "pallet.thickness_mm must be positive");
+  Require(InExtent(pallet.size_mm) && pallet.size_mm.minCoeff() > 0.0,
+          "pallet.size_mm must be positive" + kExtentText);
+  Require(pallet.thickness_mm > 0.0 && InExtent(pallet.thickness_mm),
+          "pallet.thickness_mm must be positive" + kExtentText);
   CheckMaterialName(scene, pallet.material, "pallet.material");
   for (size_t i = 0; i < pallet.slots.size(); ++i) {
     const PalletSlot& slot = pallet.slots[i];
@@ -90,7 +109,10 @@ void CheckFields(const Scene& scene) {
   }
   for (size_t i = 0; i < scene.clutter.size(); ++i) {
     const std::string at = "clutter[" + std::to_string(i) + "]";
-    Require(scene.clutter[i].size_mm.minCoeff() > 0.0, at + ".size_mm must be positive");
+    Require(scene.clutter[i].size_mm.minCoeff() > 0.0 && InExtent(scene.clutter[i].size_mm),
+            at + ".size_mm must be positive" + kExtentText);
+    Require(InExtent(scene.clutter[i].world_from_item.translation()),
+            at + ".world_from_item must lie within 1e5 mm of the origin");
     CheckMaterialName(scene, scene.clutter[i].material, at + ".material");
   }
   for (size_t i = 0; i < scene.printed_sheets.size(); ++i) {

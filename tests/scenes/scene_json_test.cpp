@@ -125,6 +125,19 @@ TEST(SceneJson, ErrorsNameTheFileThePathAndTheProblem) {
   EXPECT_THAT(ErrorOf(R"({"parts": [{"part": "pin", "material": "stell"}]})"),
               HasSubstr("parts[0].material: unknown material 'stell'"));
   EXPECT_THAT(ErrorOf(R"({"lights": []})"), HasSubstr("at least one light"));
+  // Sizes and places beyond 100 m are typos: they would overflow into inf and NaN pixels.
+  EXPECT_THAT(ErrorOf(R"({"lights": [{"type": "rectangle", "size_mm": [1e300, 100]}]})"),
+              HasSubstr("bad.json: lights[0].size_mm must be positive (at most 1e5 mm)"));
+  EXPECT_THAT(ErrorOf(R"({"lights": [{"type": "tube", "length_mm": 2e5}]})"),
+              HasSubstr("bad.json: lights[0].radius_mm and .length_mm must be positive"));
+  EXPECT_THAT(ErrorOf(R"({"lights": [{"type": "point", "radius_mm": 1e300}]})"),
+              HasSubstr("bad.json: lights[0].radius_mm must be positive"));
+  EXPECT_THAT(ErrorOf(R"({"lights": [{"type": "point", "position_mm": [0, 0, 1e300]}]})"),
+              HasSubstr("bad.json: lights[0].position_mm must be finite (at most 1e5 mm)"));
+  EXPECT_THAT(ErrorOf(R"({"clutter": [{"size_mm": [50, 1e300, 50]}]})"),
+              HasSubstr("bad.json: clutter[0].size_mm must be positive (at most 1e5 mm)"));
+  EXPECT_THAT(ErrorOf(R"({"pallet": {"thickness_mm": 1e300}})"),
+              HasSubstr("bad.json: pallet.thickness_mm must be positive (at most 1e5 mm)"));
   EXPECT_THAT(ErrorOf(R"({"render": {"samples_per_pixel": 0}})"),
               HasSubstr("render.samples_per_pixel"));
   EXPECT_THAT(ErrorOf(R"({"render": {"regularise_roughness": 1.5}})"),

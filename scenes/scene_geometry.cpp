@@ -134,6 +134,16 @@ ResolvedScene ResolveScene(const ResolveOptions& options, const Scene& scene) {
   return ResolveScene(resolver, scene);
 }
 
+ResolvedScene ResolveScene(PartResolver& resolver, const Scene& scene, const std::string& name) {
+  try {
+    return ResolveScene(resolver, scene);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(name + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(name + ": " + e.what());
+  }
+}
+
 cad::TriangleMesh BoxMesh(const Eigen::Vector3d& size_mm) {
   const Eigen::Vector3d h = size_mm / 2;
   const cad::GeneratedSolid box = cad::Extrude(

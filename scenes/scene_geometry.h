@@ -112,6 +112,9 @@ struct ResolvedScene {
 ResolvedScene ResolveScene(PartResolver& resolver, const Scene& scene);
 // The same with a resolver used for this scene only.
 ResolvedScene ResolveScene(const ResolveOptions& options, const Scene& scene);
+// The same, with `name` (the scene file, "frame 3": a Scene does not know where it came from)
+// before the message of any error, which keeps its type.
+ResolvedScene ResolveScene(PartResolver& resolver, const Scene& scene, const std::string& name);
 
 // A box of `size_mm` centred on the origin, axis-aligned, closed and outward-wound (12 triangles).
 cad::TriangleMesh BoxMesh(const Eigen::Vector3d& size_mm);

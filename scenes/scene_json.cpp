@@ -361,7 +361,13 @@ Scene ReadSceneFile(const std::filesystem::path& file) {
   if (!in) throw std::runtime_error(file.string() + ": cannot open the scene file");
   std::ostringstream text;
   text << in.rdbuf();
-  return SceneFromJson(text.str(), file.string());
+  Scene scene = SceneFromJson(text.str(), file.string());
+  const std::filesystem::path folder = std::filesystem::absolute(file).parent_path();
+  for (PlacedPart& part : scene.parts) {
+    if (!part.mesh_file.empty() && std::filesystem::path(part.mesh_file).is_relative())
+      part.mesh_file = (folder / part.mesh_file).lexically_normal().string();
+  }
+  return scene;
 }
 
 json SceneToJsonValue(const Scene& scene) {

@@ -15,7 +15,9 @@ namespace palletlab::scenes {
 // the file path). Runs CheckFields; throws std::runtime_error on any problem.
 Scene SceneFromJson(const std::string& text, const std::string& source);
 
-// Reads and parses a scene file; errors name the file.
+// Reads and parses a scene file; errors name the file. A relative mesh_file is taken relative to
+// the file's folder and made absolute, so that the scene means the same mesh wherever it is
+// rendered from (the current directory, a dataset spec's folder, a dataset's scenes/).
 Scene ReadSceneFile(const std::filesystem::path& file);
 
 // The scene as pretty-printed JSON with every field written out.

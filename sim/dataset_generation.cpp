@@ -197,7 +197,7 @@ DatasetGenerationResult GenerateDataset(const DatasetGenerationOptions& options,
     scenes_of_frames[k] = frame_scene(k);
     const scenes::Scene& scene = scenes_of_frames[k];
     if (k == 0) rig = scene.rig;
-    resolved_frames[k] = scenes::ResolveScene(resolver, scene);
+    resolved_frames[k] = scenes::ResolveScene(resolver, scene, scenes::FrameName(spec, k));
     const scenes::ResolvedScene& resolved = resolved_frames[k];
     for (const scenes::ResolvedPart& part : resolved.parts) {
       const scenes::PlacedPart& placement = scene.parts.at(part.placement_index);

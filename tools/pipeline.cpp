@@ -35,8 +35,10 @@ std::vector<scenes::GeneratedFrame> GenerateScenes(const GenerateRenderOptions& 
   scenes::PartResolver resolver({});
   std::vector<scenes::ResolvedScene> resolved;
   resolved.reserve(frames.size());
-  for (const scenes::GeneratedFrame& frame : frames)
-    resolved.push_back(scenes::ResolveScene(resolver, frame.scene));
+  for (const scenes::GeneratedFrame& frame : frames) {
+    resolved.push_back(
+        scenes::ResolveScene(resolver, frame.scene, scenes::FrameName(spec, frame.frame_index)));
+  }
   std::vector<scenes::NamedScene> named;
   for (size_t i = 0; i < frames.size(); ++i) {
     named.push_back(

@@ -83,19 +83,24 @@ std::string PixelExtent(const scenes::PinholeCamera& camera,
       "{:.0f}x{:.0f} px{}", hi.x() - lo.x(), hi.y() - lo.y(), inside ? "" : " (cut off)");
 }
 
-// Validates one scene; returns its problems (empty when fine).
+// Validates one scene, named `name` in errors of resolution; returns its problems (empty when
+// fine).
 std::vector<scenes::SceneProblem> Problems(scenes::PartResolver& resolver,
                                            const scenes::Scene& scene,
+                                           const std::string& name,
                                            scenes::ResolvedScene* resolved_out = nullptr) {
-  scenes::ResolvedScene resolved = scenes::ResolveScene(resolver, scene);
+  scenes::ResolvedScene resolved = scenes::ResolveScene(resolver, scene, name);
   auto problems = scenes::FindSceneProblems({}, scene, resolved);
   if (resolved_out) *resolved_out = std::move(resolved);
   return problems;
 }
 
-void PrintScene(scenes::PartResolver& resolver, const scenes::Scene& scene, bool validate) {
+void PrintScene(scenes::PartResolver& resolver,
+                const scenes::Scene& scene,
+                const std::string& name,
+                bool validate) {
   scenes::ResolvedScene resolved;
-  const auto problems = Problems(resolver, scene, &resolved);
+  const auto problems = Problems(resolver, scene, name, &resolved);
   std::cout << fmt::format(
       "pallet {:.0f} x {:.0f} mm ({}), {} parts, {} clutter items, {} lights, {} spp, seed {}\n",
       scene.pallet.size_mm.x(),
@@ -205,7 +210,10 @@ void PrintSpec(const SceneOptions& options,
           "--frame {} is out of range (the spec has {} frames)", options.frame, frames));
     }
     std::cout << fmt::format("frame {}:\n", options.frame);
-    PrintScene(resolver, expanded[options.frame].scene, options.validate);
+    PrintScene(resolver,
+               expanded[options.frame].scene,
+               fmt::format("frame {}", options.frame),
+               options.validate);
     return;
   }
   if (!options.validate) return;
@@ -213,7 +221,8 @@ void PrintSpec(const SceneOptions& options,
   std::string failures;
   int failed = 0;
   for (const scenes::GeneratedFrame& f : expanded) {
-    for (const scenes::SceneProblem& p : Problems(resolver, f.scene)) {
+    for (const scenes::SceneProblem& p :
+         Problems(resolver, f.scene, fmt::format("frame {}", f.frame_index))) {
       failures += fmt::format("\n  frame {}: {}: {}", f.frame_index, p.field, p.message);
       ++failed;
     }
@@ -264,7 +273,7 @@ void Run(const SceneOptions& options) {
   resolve.base_folder = file.parent_path();
   scenes::PartResolver resolver(resolve);
   std::cout << file.string() << ": scene\n";
-  PrintScene(resolver, scene, options.validate);
+  PrintScene(resolver, scene, file.string(), options.validate);
 }
 
 }  // namespace

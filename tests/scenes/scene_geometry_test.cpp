@@ -172,6 +172,18 @@ TEST(ResolveScene, MissingMeshFileNamesTheField) {
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr("parts[0].mesh_file"));
   }
+  // Named, the error says which scene, and keeps its type.
+  PartResolver resolver({});
+  try {
+    ResolveScene(resolver, scene, "frame 3");
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), ::testing::StartsWith("frame 3: parts[0].mesh_file"));
+  }
+  scene.parts[0].mesh_file.clear();
+  scene.parts[0].part = "pin";
+  scene.parts[0].stable_pose = 99;
+  EXPECT_THROW(ResolveScene(resolver, scene, "a.json"), std::invalid_argument);
 }
 
 TEST(ClutterMeshInWorld, BoxAndCylinderFollowTheSizeSemantics) {

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/testing/temp_folder.h"
+
 namespace palletlab::scenes {
 namespace {
 
@@ -209,6 +211,23 @@ TEST(SceneJson, PrintedSheetsRoundTripAndBadFieldsAreNamed) {
               HasSubstr("give either 'world_from_sheet' or 'xy_mm'/'yaw_deg'"));
   // A scene without sheets writes no "printed_sheets" key (older scene files keep their bytes).
   EXPECT_THAT(SceneToJson(DefaultScene()), ::testing::Not(HasSubstr("printed_sheets")));
+}
+
+// The mesh a scene file names is the one beside it, whatever the current directory.
+TEST(ReadSceneFile, MakesRelativeMeshFilesAbsoluteAgainstTheFilesFolder) {
+  const palletlab::testing::TempFolder temp("scene_json_mesh");
+  const std::filesystem::path file = temp.Path() / "sub" / "scene.json";
+  std::filesystem::create_directories(file.parent_path());
+  std::ofstream(file) << R"({"parts": [{"mesh_file": "../meshes/brick.ply"},
+                                       {"mesh_file": "/abs/brick.ply"},
+                                       {"part": "pin"}]})";
+  const Scene scene = ReadSceneFile(file);
+  ASSERT_EQ(scene.parts.size(), 3U);
+  EXPECT_EQ(scene.parts[0].mesh_file,
+            (std::filesystem::absolute(temp.Path()) / "meshes" / "brick.ply").string());
+  EXPECT_EQ(scene.parts[1].mesh_file, "/abs/brick.ply");
+  EXPECT_EQ(scene.parts[2].mesh_file, "");
+  EXPECT_EQ(scene.parts[2].part, "pin");
 }
 
 TEST(ReadSceneFile, MissingFileIsNamed) {

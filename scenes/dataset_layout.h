@@ -151,6 +151,7 @@ std::filesystem::path MaskFile(Side side, int im_id, int gt_index, bool visib);
 std::filesystem::path SceneSpecFile(int im_id);  // "scenes/000042.json"
 std::filesystem::path StagingFile(int im_id);    // ".frames/000042.json"
 inline constexpr const char* kManifestFile = "manifest.json";
+inline constexpr const char* kCalibrationFile = "calibration.yml";  // in the dataset folder
 // The folder-level JSON files, by the BOP name without suffix: scene_camera, scene_gt,
 // scene_gt_info, features (each _left / _right) and scene_gt_world.
 std::filesystem::path FolderJsonFile(const std::string& kind, Side side);  // "scene_gt_left.json"

@@ -204,7 +204,7 @@ std::map<int, ModelInfo> DatasetReader::ReadModelsInfo() const {
 }
 
 StereoCalibration DatasetReader::ReadCalibration() const {
-  return ReadCalibrationFile(folder_ / "calibration.yml");
+  return ReadCalibrationFile(CalibrationFile());
 }
 
 void CheckGrayImagesMatchRig(const FrameTruth& frame,

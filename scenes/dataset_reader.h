@@ -44,6 +44,8 @@ class DatasetReader {
   std::vector<cad::Part> ReadModels() const;
   std::map<int, ModelInfo> ReadModelsInfo() const;
   StereoCalibration ReadCalibration() const;
+  // The file ReadCalibration reads (for messages that name it).
+  std::filesystem::path CalibrationFile() const { return folder_ / kCalibrationFile; }
 
  private:
   std::filesystem::path folder_;

@@ -201,7 +201,7 @@ void DatasetWriter::WriteModels(const std::vector<cad::Part>& parts) {
 }
 
 void DatasetWriter::WriteCalibration(const StereoRig& rig, const RectificationOptions& options) {
-  WriteCalibrationFile(rig, folder_ / "calibration.yml", options);
+  WriteCalibrationFile(rig, folder_ / kCalibrationFile, options);
 }
 
 void DatasetWriter::Finish() {

@@ -449,8 +449,7 @@ void Run(const PrimitivesCommandOptions& options) {
   for (const int im_id : frames) {
     const scenes::FrameTruth frame = reader.ReadFrameGray(im_id);
     if (rig) {
-      scenes::CheckGrayImagesMatchRig(
-          frame, *rig, (std::filesystem::path(options.dataset) / "calibration.yml").string());
+      scenes::CheckGrayImagesMatchRig(frame, *rig, reader.CalibrationFile().string());
     }
     const auto as_mat = [](const scenes::GrayImage& image) {
       return cv::Mat(

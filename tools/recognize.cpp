@@ -79,7 +79,7 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     const recog::StereoOptions stereo = recog::RecognitionStereoOptions(calibration.rig);
     const std::string calibration_file =
         options.calibration.empty()
-            ? (std::filesystem::path(options.dataset_dir) / "calibration.yml").string()
+            ? (std::filesystem::path(options.dataset_dir) / scenes::kCalibrationFile).string()
             : options.calibration;
     stereo.Check();
     // The 2-D stage tuned for rendered images (`palletlab primitives --preset render`).

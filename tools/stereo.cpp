@@ -471,9 +471,7 @@ void Run(const StereoCommandOptions& options) {
     scenes::CheckGrayImagesMatchRig(
         frame,
         calibration.rig,
-        options.calibration.empty()
-            ? (std::filesystem::path(options.dataset) / "calibration.yml").string()
-            : options.calibration);
+        options.calibration.empty() ? reader.CalibrationFile().string() : options.calibration);
     const auto as_mat = [](const scenes::GrayImage& image) {
       return cv::Mat(
           image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));

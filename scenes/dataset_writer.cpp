@@ -13,6 +13,7 @@
 #include "cad/file_io.h"
 #include "scenes/bop_json.h"
 #include "scenes/calibration_file.h"
+#include "scenes/dataset_spec.h"
 #include "scenes/model_files.h"
 #include "scenes/scene_json.h"
 
@@ -21,6 +22,31 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+// "a different spec (at /spec/seed: 3 there, 4 now; ...)": the first three JSON paths where two
+// dataset.json texts differ, for the refusal to resume.
+std::string DescribeDifference(const std::string& there_text, const std::string& now_text) {
+  const json there = json::parse(there_text, nullptr, false);
+  const json now = json::parse(now_text, nullptr, false);
+  const auto value_at = [](const json& root, const std::string& path) {
+    const json::json_pointer pointer(path);
+    if (!root.contains(pointer)) return std::string("nothing");
+    std::string text = root.at(pointer).dump();
+    return text.size() > 60 ? text.substr(0, 57) + "..." : text;
+  };
+  std::string differences;
+  int listed = 0;
+  const json patch = json::diff(there, now);
+  for (const json& op : patch) {
+    if (listed++ == 3) break;
+    const std::string path = op.at("path").get<std::string>();
+    differences += (differences.empty() ? "" : "; ") + path + ": " + value_at(there, path) +
+                   " there, " + value_at(now, path) + " now";
+  }
+  if (patch.size() > 3) differences += "; and " + std::to_string(patch.size() - 3) + " more";
+  return "a different spec, seed, generator, model list or library versions (at " + differences +
+         ")";
+}
 
 constexpr std::size_t kMaxJsonBytes = std::size_t{1} << 30;
 constexpr const char* kFolderKinds[] = {"scene_camera", "scene_gt", "scene_gt_info", "features"};
@@ -98,12 +124,16 @@ DatasetWriter::DatasetWriter(const fs::path& folder,
     const fs::path info_file = folder_ / "dataset.json";
     if (fs::exists(info_file)) {
       const std::string existing = cad::ReadFileCapped(info_file, kMaxJsonBytes);
-      // Compare what the texts mean, so a reformatted file still resumes.
-      if (DatasetInfoFromJson(existing, info_file.string()) !=
-          DatasetInfoFromJson(info_text, "<new dataset.json>")) {
-        throw std::runtime_error(info_file.string() +
-                                 ": the dataset was made from a different spec, seed, generator, "
-                                 "model list or library versions; refusing to resume into it");
+      // Compare what the texts mean, so a reformatted file, or one written before a spec key
+      // with a default was added, still resumes.
+      DatasetInfo found = DatasetInfoFromJson(existing, info_file.string());
+      const DatasetInfo wanted = DatasetInfoFromJson(info_text, "<new dataset.json>");
+      if (SameDatasetSpec(found.spec_json, wanted.spec_json)) found.spec_json = wanted.spec_json;
+      if (found != wanted) {
+        throw std::runtime_error(info_file.string() + ": the dataset there was made from " +
+                                 DescribeDifference(existing, info_text) +
+                                 "; refusing to resume into it (choose another folder, or remove "
+                                 "this one to render anew)");
       }
     } else {
       cad::WriteFileAtomically(info_file, info_text);

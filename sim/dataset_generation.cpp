@@ -255,7 +255,7 @@ DatasetGenerationResult GenerateDataset(const DatasetGenerationOptions& options,
   std::mutex mutex;  // guards the counters and progress
   int done = 0;
   double render_seconds = 0.0;
-  if (progress) progress(0, static_cast<int>(todo.size()));
+  if (progress && !todo.empty()) progress(0, static_cast<int>(todo.size()));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1),
                     [&](const tbb::blocked_range<size_t>& range) {
                       for (size_t i = range.begin(); i != range.end(); ++i) {

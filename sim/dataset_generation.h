@@ -79,7 +79,8 @@ scenes::FrameTruth RenderFrameTruth(int im_id,
 // Generates (or resumes) the dataset of `spec` into options.out_folder: dataset.json, models/
 // (the parts the spec's frames use), calibration.yml (the rig of frame 0), every selected frame
 // not yet finished, then the folder-level JSON files (DatasetWriter::Finish). `progress` is
-// called (from one thread at a time) with the frames done so far and the frames to do.
+// called (from one thread at a time) with the frames done so far and the frames to do; never
+// when there is nothing to do.
 DatasetGenerationResult GenerateDataset(
     const DatasetGenerationOptions& options,
     const scenes::DatasetSpec& spec,

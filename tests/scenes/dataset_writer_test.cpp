@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "scenes/dataset_reader.h"
+#include "scenes/dataset_spec.h"
 #include "scenes/scene_json.h"
 #include "tests/scenes/dataset_fixtures.h"
 
@@ -170,6 +172,33 @@ TEST(DatasetWriter, RefusesToResumeADatasetOfAnotherSpec) {
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr("dataset.json"));
     EXPECT_THAT(e.what(), HasSubstr("refusing to resume"));
+    EXPECT_THAT(e.what(), HasSubstr("(at /seed: 42 there, 43 now)"));
+  }
+}
+
+// A dataset.json written before a spec key was added (here render.smooth_shading, whose default
+// is what every renderer before it did) describes the same spec: the dataset resumes.
+TEST(DatasetWriter, ResumesADatasetWhoseSpecLacksAKeyWithItsDefault) {
+  const TempFolder folder("dataset_older_spec");
+  DatasetInfo info = MakeInfo();
+  info.spec_json = DatasetSpecToJson(DatasetSpec{});
+  nlohmann::json older = nlohmann::json::parse(info.spec_json);
+  ASSERT_TRUE(older["base"]["render"].contains("smooth_shading"));
+  older["base"]["render"].erase("smooth_shading");
+  DatasetInfo older_info = info;
+  older_info.spec_json = older.dump();
+  { DatasetWriter(folder.Path(), older_info).Finish(); }
+  EXPECT_NO_THROW(DatasetWriter(folder.Path(), info));
+  // A key whose value differs is another spec.
+  older["base"]["render"]["smooth_shading"] = true;
+  older_info.spec_json = older.dump();
+  const TempFolder other("dataset_other_render");
+  { DatasetWriter(other.Path(), older_info).Finish(); }
+  try {
+    DatasetWriter writer(other.Path(), info);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/spec/base/render/smooth_shading: true there, false now"));
   }
 }
 

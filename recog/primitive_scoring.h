@@ -63,6 +63,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <map>
+#include <numbers>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <ostream>
@@ -75,8 +76,8 @@
 namespace palletlab::recog {
 
 struct PrimitiveScoringOptions {
-  double max_line_distance_px = 1.5;          // issue 6: within 1.5 px
-  double max_line_angle_rad = 0.0873;         // issue 6: within 5°
+  double max_line_distance_px = 1.5;                           // issue 6: within 1.5 px
+  double max_line_angle_rad = 5.0 * std::numbers::pi / 180.0;  // issue 6: within 5°
   double min_truth_line_length_px = 20.0;     // issue 6: ground-truth lines longer than 20 px
   double min_line_overlap = 0.5;              // fraction of G (recall) or D (precision) overlapped
   double min_detected_line_length_px = 10.0;  // shorter detections are not counted for precision

@@ -18,8 +18,8 @@ void Require(bool condition, const std::string& message) {
 bool IsUnit(const Eigen::Vector3d& v) { return v.allFinite() && std::abs(v.norm() - 1.0) < 1e-6; }
 
 // Lengths and coordinates of lights, clutter and the pallet, mm: 100 m is beyond any work cell,
-// and there Embree's single-precision geometry still resolves 0.01 mm. Beyond it a typo (1e300)
-// would overflow areas and powers into inf and NaN pixels rather than fail.
+// and there Embree's single-precision geometry still resolves 0.01 mm. Beyond it a typo is
+// rendered, not refused: a 1e300 mm rectangle light gave a black frame.
 constexpr double kMaxExtentMm = 1e5;
 
 template <typename Derived>

@@ -73,6 +73,7 @@ void Render(const GenerateRenderOptions& options,
   generation.resume = true;  // a second run reuses the frames a first one finished
   if (!options.frames.empty()) generation.frames = ParseFrameRange(options.frames);
   generation.samples_per_pixel = options.samples_per_pixel;
+  generation.validate_scenes = false;  // GenerateScenes has validated every frame
   std::unique_ptr<ProgressBar> bar;
   const sim::DatasetGenerationResult result =
       sim::GenerateDataset(generation, spec, [&](int done, int total) {

@@ -90,15 +90,20 @@ TEST(DatasetCommand, HelpAndBadArguments) {
   EXPECT_EQ(unknown.exit_code, 1);
 }
 
-TEST(RenderCommand, RendersOneSceneWithAPreview) {
-  const TempFolder folder("render_cmd");
+// A scene file of `blocks` small blocks at the pallet centre, seen by SmallRig.
+std::filesystem::path WriteBlocksScene(const std::filesystem::path& file, int blocks) {
   scenes::Scene scene = scenes::DefaultScene();
   scene.rig = SmallRig();
   scenes::PlacedPart part;
   part.part = "small_block";
-  scene.parts.push_back(part);
-  const std::filesystem::path file = folder.Path() / "scene.json";
+  scene.parts.assign(static_cast<size_t>(blocks), part);
   std::ofstream(file) << scenes::SceneToJson(scene);
+  return file;
+}
+
+TEST(RenderCommand, RendersOneSceneWithAPreview) {
+  const TempFolder folder("render_cmd");
+  const std::filesystem::path file = WriteBlocksScene(folder.Path() / "scene.json", 1);
   const std::filesystem::path out = folder.Path() / "out";
   const auto result =
       RunPalletlab("render " + file.string() + " --out " + out.string() + " --spp 1");
@@ -115,13 +120,7 @@ TEST(RenderCommand, RendersOneSceneWithAPreview) {
 // and the part, unless --no-validate asks for it.
 TEST(RenderCommand, RefusesAnImpossibleSceneUnlessAskedTo) {
   const TempFolder folder("render_cmd_impossible");
-  scenes::Scene scene = scenes::DefaultScene();
-  scene.rig = SmallRig();
-  scenes::PlacedPart part;
-  part.part = "small_block";
-  scene.parts = {part, part};
-  const std::filesystem::path file = folder.Path() / "coincident.json";
-  std::ofstream(file) << scenes::SceneToJson(scene);
+  const std::filesystem::path file = WriteBlocksScene(folder.Path() / "coincident.json", 2);
   const std::filesystem::path out = folder.Path() / "out";
   const auto refused =
       RunPalletlab("render " + file.string() + " --out " + out.string() + " --spp 1");

@@ -339,30 +339,59 @@ Eigen::Vector3d CentreOfMassInWorld(const ResolvedPart& part) {
   }
 }
 
+// The rectangle on the pallet top that each camera must see. Without parts: the square of side
+// view_region_mm (clipped to the pallet) around the pallet centre, which a rig is normally aimed
+// at. With parts: the parts' footprint (the box of their vertices in x and y), centred where they
+// lie and at most that square's size, so a close-up rig framed for the parts passes while a rig
+// that shows only a corner of them does not.
+struct ViewRegion {
+  Eigen::Vector2d centre_mm = Eigen::Vector2d::Zero();
+  Eigen::Vector2d half_mm = Eigen::Vector2d::Zero();
+  const char* centre_name = "the pallet centre";  // what the centre is, in messages
+  const char* name = "the pallet centre";         // what the region lies around
+};
+
+ViewRegion RegionToSee(const SceneValidationOptions& options,
+                       const Pallet& pallet,
+                       const std::vector<Solid>& parts) {
+  ViewRegion region;
+  region.half_mm = pallet.size_mm.cwiseMin(Eigen::Vector2d::Constant(options.view_region_mm)) / 2;
+  if (parts.empty()) return region;
+  Box footprint;
+  for (const Solid& part : parts) footprint.extend(part.Bounds());
+  region.centre_mm = footprint.center().head<2>();
+  region.half_mm = region.half_mm.cwiseMin(footprint.sizes().head<2>() / 2);
+  region.centre_name = "the parts' centre";
+  region.name = "the parts";
+  return region;
+}
+
 void CheckCamera(const SceneValidationOptions& options,
-                 const Pallet& pallet,
+                 const ViewRegion& region,
                  const PinholeCamera& camera,
                  const std::string& field,
                  std::vector<SceneProblem>& problems) {
-  const std::optional<Eigen::Vector2d> centre = Project(camera, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d centre_mm(region.centre_mm.x(), region.centre_mm.y(), 0.0);
+  const std::optional<Eigen::Vector2d> centre = Project(camera, centre_mm);
+  const std::string centre_name = region.centre_name;
   if (!centre) {
-    problems.push_back({field, "the pallet centre is behind the camera"});
+    problems.push_back({field, centre_name + " is behind the camera"});
     return;
   }
   if (!IsInImage(camera, *centre)) {
     problems.push_back({field,
-                        "the pallet centre projects outside the image, at (" +
-                            Format(centre->x(), 1) + ", " + Format(centre->y(), 1) + ") px"});
+                        centre_name + " projects outside the image, at (" + Format(centre->x(), 1) +
+                            ", " + Format(centre->y(), 1) + ") px"});
     return;
   }
-  const Eigen::Vector2d half =
-      pallet.size_mm.cwiseMin(Eigen::Vector2d::Constant(options.view_region_mm)) / 2;
+  const Eigen::Vector2d& half = region.half_mm;
   const int n = options.view_grid_points;
   int visible = 0;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
-      const Eigen::Vector3d point(
-          -half.x() + 2 * half.x() * i / (n - 1), -half.y() + 2 * half.y() * j / (n - 1), 0.0);
+      const Eigen::Vector3d point(centre_mm.x() - half.x() + 2 * half.x() * i / (n - 1),
+                                  centre_mm.y() - half.y() + 2 * half.y() * j / (n - 1),
+                                  0.0);
       const std::optional<Eigen::Vector2d> pixel = Project(camera, point);
       if (pixel && IsInImage(camera, *pixel)) ++visible;
     }
@@ -372,7 +401,7 @@ void CheckCamera(const SceneValidationOptions& options,
     problems.push_back({field,
                         "sees only " + Format(100 * fraction, 0) + "% of the " +
                             Format(2 * half.x(), 0) + " x " + Format(2 * half.y(), 0) +
-                            " mm region around the pallet centre (at least " +
+                            " mm region around " + region.name + " (at least " +
                             Format(100 * options.min_visible_pallet_fraction, 0) + "% required)"});
   }
 }
@@ -512,8 +541,9 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
     }
   }
 
-  CheckCamera(options, scene.pallet, scene.rig.left, "rig.left", problems);
-  CheckCamera(options, scene.pallet, scene.rig.right, "rig.right", problems);
+  const ViewRegion region = RegionToSee(options, scene.pallet, parts);
+  CheckCamera(options, region, scene.rig.left, "rig.left", problems);
+  CheckCamera(options, region, scene.rig.right, "rig.right", problems);
   if (options.require_parts_in_view) {
     for (size_t i = 0; i < np; ++i) {
       const Eigen::Vector3d com = CentreOfMassInWorld(resolved.parts[i]);

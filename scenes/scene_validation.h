@@ -21,6 +21,8 @@ struct SceneValidationOptions {
   double contact_tolerance_mm = 0.01;
   // Side of the square on the pallet top, centred on the origin (clipped to the pallet), that a
   // camera should see, mm. 200 mm: inside the 250 mm region the default rig is designed to frame.
+  // A scene with parts asks instead for the parts' footprint (their x–y box), at most this size
+  // and centred on them, so that a close-up rig framed for its parts passes.
   double view_region_mm = 200.0;
   // That square is sampled by view_grid_points × view_grid_points points (corners included), ≥ 2.
   int view_grid_points = 11;
@@ -57,8 +59,9 @@ struct SceneProblem {
 //  - parts[i] hangs off the pallet: a vertex outside the pallet rectangle by more than the
 //    tolerance;
 //  - clutter[k] intersects the pallet, another clutter item or a part;
-//  - rig.left / rig.right: the pallet centre behind the camera or outside its image, or too little
-//    of the region around it in the image;
+//  - rig.left / rig.right: the centre of the region to see (view_region_mm: the pallet centre, or
+//    the parts' footprint) behind the camera or outside its image, or too little of the region in
+//    the image;
 //  - parts[i] is outside the left / right camera's view (its centre of mass is not in the image);
 //  - lights[i] lies inside a part, a clutter item or the pallet (point: its centre; tube: points
 //    along its axis; rectangle: its centre and corners).

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "cad/part_catalogue.h"
+#include "scenes/default_rig.h"
 #include "scenes/scene_geometry.h"
 
 namespace palletlab::scenes {
@@ -145,10 +146,10 @@ TEST(FindSceneProblems, CameraLookingAwayFromThePallet) {
       Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   EXPECT_THAT(Problems(scene),
               ElementsAre(SceneProblem{"rig.left", "the pallet centre is behind the camera"}));
-  // With a part, the part is also out of that camera's view.
+  // With a part, the camera must see the part instead, which is also out of its view.
   scene.parts.push_back(Catalogue("pin", 0, 0, {0, 0}));
   EXPECT_THAT(Problems(scene),
-              ElementsAre(SceneProblem{"rig.left", "the pallet centre is behind the camera"},
+              ElementsAre(SceneProblem{"rig.left", "the parts' centre is behind the camera"},
                           SceneProblem{"parts[0]", "is outside the left camera's view"}));
 }
 
@@ -166,9 +167,36 @@ TEST(FindSceneProblems, PartOutsideBothCameras) {
   Scene scene = DefaultScene();
   scene.pallet.size_mm = {1000, 1000};
   scene.parts.push_back(Catalogue("pin", 0, 0, {400, 0}));
-  EXPECT_THAT(Problems(scene),
-              ElementsAre(SceneProblem{"parts[0]", "is outside the left camera's view"},
-                          SceneProblem{"parts[0]", "is outside the right camera's view"}));
+  const std::vector<SceneProblem> problems = Problems(scene);
+  ASSERT_EQ(problems.size(), 4u) << ::testing::PrintToString(problems);
+  EXPECT_EQ(problems[0].field, "rig.left");
+  EXPECT_THAT(problems[0].message, HasSubstr("the parts' centre projects outside the image"));
+  EXPECT_EQ(problems[1].field, "rig.right");
+  EXPECT_EQ(problems[2], (SceneProblem{"parts[0]", "is outside the left camera's view"}));
+  EXPECT_EQ(problems[3], (SceneProblem{"parts[0]", "is outside the right camera's view"}));
+}
+
+TEST(FindSceneProblems, CloseUpRigFramedForThePartsPasses) {
+  // A rig framed for a 100 mm square sees about half of the 200 mm region around the pallet
+  // centre: an empty scene fails, but with parts the region to see is the parts' footprint.
+  Scene scene = DefaultScene();
+  DefaultRigOptions close_up;
+  close_up.region_mm = 100.0;
+  scene.rig = DefaultRig(close_up);
+  const std::vector<SceneProblem> empty = Problems(scene);
+  ASSERT_EQ(empty.size(), 2u) << ::testing::PrintToString(empty);
+  EXPECT_THAT(empty[0].message, HasSubstr("mm region around the pallet centre"));
+  scene.parts.push_back(Catalogue("small_block", 0, 0, {0, 0}));
+  scene.parts.push_back(Catalogue("small_block", 0, 0, {30, 20}));
+  EXPECT_THAT(Problems(scene), IsEmpty());
+  // Parts spread beyond what the rig frames: the region is at most the 200 mm square, around
+  // the parts, and too little of it is in view.
+  scene.parts.push_back(Catalogue("small_block", 0, 0, {-90, -90}));
+  scene.parts.push_back(Catalogue("small_block", 0, 0, {90, 90}));
+  const std::vector<SceneProblem> spread = Problems(scene);
+  ASSERT_FALSE(spread.empty());
+  EXPECT_EQ(spread[0].field, "rig.left");
+  EXPECT_THAT(spread[0].message, HasSubstr("mm region around the parts"));
 }
 
 TEST(FindSceneProblems, Clutter) {

@@ -37,11 +37,8 @@ std::filesystem::path RenderTinyDataset(const std::filesystem::path& folder) {
   const std::filesystem::path spec_file = folder / "spec.json";
   std::ofstream(spec_file) << scenes::DatasetSpecToJson(spec);
   std::filesystem::path dataset = folder / "dataset";
-  // The close-up rig sees only half of the 200 mm region scene validation wants in view
-  // (scenes::SceneValidationOptions::view_region_mm); the part is in view, which is all this
-  // test needs.
-  const auto made = RunPalletlab("dataset " + spec_file.string() + " --out " + dataset.string() +
-                                 " --threads 2 --no-validate");
+  const auto made =
+      RunPalletlab("dataset " + spec_file.string() + " --out " + dataset.string() + " --threads 2");
   EXPECT_EQ(made.exit_code, 0) << made.err;
   return dataset;
 }

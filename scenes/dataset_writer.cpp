@@ -48,6 +48,16 @@ std::string DescribeDifference(const std::string& there_text, const std::string&
          ")";
 }
 
+// `info` with its spec as this version writes it (keys the older text lacks at their defaults),
+// so that a refusal names what differs in meaning; as it is when this version cannot read it.
+DatasetInfo AsWrittenNow(DatasetInfo info) {
+  try {
+    info.spec_json = DatasetSpecToJson(DatasetSpecFromJson(info.spec_json, "dataset.json"));
+  } catch (const std::exception&) {
+  }
+  return info;
+}
+
 constexpr std::size_t kMaxJsonBytes = std::size_t{1} << 30;
 constexpr const char* kFolderKinds[] = {"scene_camera", "scene_gt", "scene_gt_info", "features"};
 constexpr Side kSides[] = {Side::kLeft, Side::kRight};
@@ -130,10 +140,11 @@ DatasetWriter::DatasetWriter(const fs::path& folder,
       const DatasetInfo wanted = DatasetInfoFromJson(info_text, "<new dataset.json>");
       if (SameDatasetSpec(found.spec_json, wanted.spec_json)) found.spec_json = wanted.spec_json;
       if (found != wanted) {
-        throw std::runtime_error(info_file.string() + ": the dataset there was made from " +
-                                 DescribeDifference(existing, info_text) +
-                                 "; refusing to resume into it (choose another folder, or remove "
-                                 "this one to render anew)");
+        throw std::runtime_error(
+            info_file.string() + ": the dataset there was made from " +
+            DescribeDifference(DatasetInfoToJson(AsWrittenNow(found)), info_text) +
+            "; refusing to resume into it (choose another folder, or remove "
+            "this one to render anew)");
       }
     } else {
       cad::WriteFileAtomically(info_file, info_text);

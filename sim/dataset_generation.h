@@ -17,6 +17,7 @@
 #include "scenes/dataset_writer.h"
 #include "scenes/scene_geometry.h"
 #include "sim/feature_visibility.h"
+#include "sim/generator_version.h"
 #include "sim/ground_truth.h"
 #include "sim/renderer.h"
 
@@ -46,8 +47,8 @@ struct DatasetGenerationOptions {
   // (scenes::FindSceneProblems): otherwise nothing is written and the error lists each problem
   // by frame and field. Off only to render an impossible scene on purpose.
   bool validate_scenes = true;
-  // DatasetInfo::generator_version.
-  std::string generator_version = "palletlab";
+  // DatasetInfo::generator_version: a resume refuses a dataset of another.
+  std::string generator_version = GeneratorVersion();
   scenes::DatasetWriterOptions writer;
   GroundTruthOptions ground_truth;
   FeatureVisibilityOptions features;

@@ -64,7 +64,6 @@ void Run(const DatasetCommandOptions& options) {
   if (options.smooth_shading != "spec") generation.smooth_shading = options.smooth_shading == "on";
   std::tie(generation.shard_index, generation.shard_count) = ParseShard(options.shard);
   if (!options.frames.empty()) generation.frames = ParseFrameRange(options.frames);
-  generation.generator_version = std::string("palletlab ") + PALLETLAB_VERSION;
   generation.validate_scenes = !options.no_validate;
   generation.Check();
   const std::filesystem::path out(options.out_dir);

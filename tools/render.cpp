@@ -85,7 +85,6 @@ void RenderInto(const std::filesystem::path& out,
   generation.out_folder = out.string();
   generation.samples_per_pixel = options.samples_per_pixel;
   generation.adaptive_max_samples_per_pixel = options.adaptive_max_samples_per_pixel;
-  generation.generator_version = std::string("palletlab ") + PALLETLAB_VERSION;
   generation.validate_scenes = !options.no_validate;
   const sim::DatasetGenerationResult result = sim::GenerateDataset(generation, spec);
 

@@ -11,13 +11,15 @@
 #include <sstream>
 
 #include "sim/embree_scene.h"
+#include "sim/generator_version.h"
 #include "tools/command.h"
 
 namespace palletlab::tools {
 
 std::string VersionText() {
   std::ostringstream text;
-  text << "palletlab " << PALLETLAB_VERSION << "\n"
+  text << "palletlab " << PALLETLAB_VERSION << " (renderer revision " << sim::kRendererRevision
+       << ")\n"
        << "  Embree        " << sim::EmbreeVersion() << "\n"
        << "  assimp        " << PALLETLAB_ASSIMP_VERSION << "\n"
        << "  tinygltf      " << PALLETLAB_TINYGLTF_VERSION << "\n"

@@ -20,6 +20,7 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using testing::MakeFrame;
 using testing::MakeInfo;
+using ::testing::Not;
 using testing::ReadTree;
 using testing::TempFolder;
 
@@ -199,6 +200,19 @@ TEST(DatasetWriter, ResumesADatasetWhoseSpecLacksAKeyWithItsDefault) {
     FAIL() << "expected an error";
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr("/spec/base/render/smooth_shading: true there, false now"));
+  }
+  // Another generator refused: the message names it, not the key the older text only lacks.
+  older["base"]["render"].erase("smooth_shading");
+  older_info.spec_json = older.dump();
+  older_info.generator_version = "palletlab-test 0";
+  const TempFolder older_generator("dataset_older_generator");
+  { DatasetWriter(older_generator.Path(), older_info).Finish(); }
+  try {
+    DatasetWriter writer(older_generator.Path(), info);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("(at /generator_version: \"palletlab-test 0\" there, "));
+    EXPECT_THAT(e.what(), Not(HasSubstr("smooth_shading")));
   }
 }
 

@@ -178,6 +178,29 @@ TEST(DatasetGeneration, ResumeRefusesAFolderThatHoldsNoDataset) {
   EXPECT_TRUE(std::filesystem::exists(killed.Path() / "dataset.json"));
 }
 
+// dataset.json names the generator with its renderer revision; a dataset rendered by another
+// revision is not resumed into (its frames would differ from this one's under the same spec).
+TEST(DatasetGeneration, ResumeRefusesADatasetOfAnotherRendererRevision) {
+  EXPECT_EQ(DatasetGenerationOptions{}.generator_version, GeneratorVersion());
+  EXPECT_THAT(GeneratorVersion(),
+              ::testing::MatchesRegex(R"(palletlab [0-9.]+, renderer revision [0-9]+)"));
+
+  const TempFolder folder("dsgen_resume_revision");
+  DatasetGenerationOptions options = Options(folder.Path(), 1);
+  options.frames = std::make_pair(0, 1);
+  GenerateDataset(options, TinySpec());
+  const nlohmann::json written =
+      nlohmann::json::parse(std::ifstream(folder.Path() / "dataset.json"));
+  EXPECT_EQ(written.at("generator_version"), GeneratorVersion());
+
+  DatasetGenerationOptions older = Options(folder.Path(), 1);
+  older.resume = true;
+  older.generator_version = "palletlab 0.1.0, renderer revision 0";
+  EXPECT_THAT([&] { GenerateDataset(older, TinySpec()); },
+              ::testing::ThrowsMessage<std::runtime_error>(::testing::HasSubstr(
+                  "/generator_version: \"" + GeneratorVersion() + "\" there")));
+}
+
 TEST(DatasetGeneration, FramesSubsetAndBadOptions) {
   const TempFolder folder("dsgen_subset");
   DatasetGenerationOptions options = Options(folder.Path(), 2);

@@ -582,18 +582,6 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
   return problems;
 }
 
-void ValidateScene(const SceneValidationOptions& options,
-                   const Scene& scene,
-                   const ResolvedScene& resolved) {
-  const std::vector<SceneProblem> problems = FindSceneProblems(options, scene, resolved);
-  if (problems.empty()) return;
-  std::string message = "the scene is physically impossible (" + std::to_string(problems.size()) +
-                        (problems.size() == 1 ? " problem):" : " problems):");
-  for (const SceneProblem& problem : problems)
-    message += "\n  " + problem.field + ": " + problem.message;
-  throw std::runtime_error(message);
-}
-
 void ValidateScenes(const SceneValidationOptions& options,
                     const std::vector<NamedScene>& scenes,
                     const std::string& consequence) {

@@ -70,12 +70,6 @@ std::vector<SceneProblem> FindSceneProblems(const SceneValidationOptions& option
                                             const Scene& scene,
                                             const ResolvedScene& resolved);
 
-// Throws std::runtime_error listing every problem ("field: message", one per line) when
-// FindSceneProblems finds any.
-void ValidateScene(const SceneValidationOptions& options,
-                   const Scene& scene,
-                   const ResolvedScene& resolved);
-
 // A scene with the name a user knows it by (its file, "frame 3") and its resolution.
 struct NamedScene {
   std::string name;

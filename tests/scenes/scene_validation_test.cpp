@@ -60,10 +60,7 @@ Scene ValidScene() {
 // small_block is 30 × 20 × 15 mm about its frame's origin (part_catalogue.cpp).
 constexpr double kBlockHalfHeight = 7.5;
 
-TEST(FindSceneProblems, ValidSceneHasNone) {
-  EXPECT_THAT(Problems(ValidScene()), IsEmpty());
-  EXPECT_NO_THROW(ValidateScene({}, ValidScene(), ResolveScene(Resolver(), ValidScene())));
-}
+TEST(FindSceneProblems, ValidSceneHasNone) { EXPECT_THAT(Problems(ValidScene()), IsEmpty()); }
 
 TEST(FindSceneProblems, OverlappingParts) {
   Scene scene = ValidScene();
@@ -234,15 +231,16 @@ TEST(FindSceneProblems, LightsInsideSolids) {
                   SceneProblem{"lights[" + std::to_string(n - 1) + "]", "lies inside the pallet"}));
 }
 
-TEST(ValidateScene, ThrowsListingEveryProblem) {
+TEST(ValidateScenes, ThrowsListingEveryProblem) {
   Scene scene = ValidScene();
   scene.parts[1] = At("small_block", {0, 60, kBlockHalfHeight + 5.0});
   scene.parts[2] = At("small_block", {-60, 0, kBlockHalfHeight});
+  const ResolvedScene resolved = ResolveScene(Resolver(), scene);
   try {
-    ValidateScene({}, scene, ResolveScene(Resolver(), scene));
+    ValidateScenes({}, {{"s.json", &scene, &resolved}}, "stop");
     FAIL() << "expected an error";
   } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("2 problems"));
+    EXPECT_THAT(e.what(), HasSubstr("2 problems in 1 scene"));
     EXPECT_THAT(e.what(), HasSubstr("parts[1]: floats 5.000 mm"));
     EXPECT_THAT(e.what(), HasSubstr("parts[2]: intersects parts[0]"));
   }

@@ -10,7 +10,6 @@
 namespace palletlab::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double Luminance(const Eigen::Vector3d& rgb) {
@@ -74,7 +73,7 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
         weight.push_back(l * 2.0 * light.radius_mm * light.length_mm / d2);
         break;
       default:
-        weight.push_back(l * kPi * light.radius_mm * light.radius_mm / d2);
+        weight.push_back(l * std::numbers::pi * light.radius_mm * light.radius_mm / d2);
         break;
     }
   }
@@ -85,7 +84,7 @@ LightSet::LightSet(const std::vector<scenes::Light>& lights) {
     environment_ = static_cast<int>(lights_.size());
     lights_.push_back(environment);
     radiance_.push_back(ambient.cast<float>().array());
-    weight.push_back(kPi * std::max(Luminance(ambient), 0.0));
+    weight.push_back(std::numbers::pi * std::max(Luminance(ambient), 0.0));
   }
   for (const scenes::Light& l : lights_) {
     TubeConstants tube;
@@ -271,7 +270,7 @@ std::optional<LightSample> LightSet::Sample(int light,
       const double one_minus_cos = u.x() * one_minus_cos_max;
       const double cos_theta = 1.0 - one_minus_cos;
       const double sin_theta = std::sqrt(std::max(0.0, one_minus_cos * (2.0 - one_minus_cos)));
-      const double phi = 2.0 * kPi * u.y();
+      const double phi = 2.0 * std::numbers::pi * u.y();
       const ShadingFrame frame =
           MakeShadingFrame((to_centre / dc).cast<float>(), Eigen::Vector3f::UnitX());
       const Eigen::Vector3d w = to_centre / dc;
@@ -283,7 +282,7 @@ std::optional<LightSample> LightSet::Sample(int light,
       const double b = sample.wi.dot(to_centre);
       const double disc = std::max(0.0, b * b - (dc2 - r2));
       sample.distance_mm = b - std::sqrt(disc);
-      sample.pdf = static_cast<float>(1.0 / (2.0 * kPi * one_minus_cos_max));
+      sample.pdf = static_cast<float>(1.0 / (2.0 * std::numbers::pi * one_minus_cos_max));
       return sample;
     }
   }
@@ -298,7 +297,7 @@ float LightSet::Pdf(int light,
   const scenes::Light& l = lights_[light];
   switch (l.type) {
     case scenes::LightType::kAmbient:
-      return static_cast<float>(std::max(0.0, normal.dot(wi)) / kPi);
+      return static_cast<float>(std::max(0.0, normal.dot(wi)) / std::numbers::pi);
     case scenes::LightType::kRectangle: {
       const double cos_l = -l.normal.dot(wi);
       if (!(cos_l > 0.0)) return 0.0f;
@@ -339,7 +338,7 @@ float LightSet::Pdf(int light,
       if (!(dc2 > r2)) return 0.0f;
       const double sin2_max = r2 / dc2;
       const double one_minus_cos_max = sin2_max / (1.0 + std::sqrt(1.0 - sin2_max));
-      return static_cast<float>(1.0 / (2.0 * kPi * one_minus_cos_max));
+      return static_cast<float>(1.0 / (2.0 * std::numbers::pi * one_minus_cos_max));
     }
   }
   return 0.0f;

@@ -3,12 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 namespace palletlab::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // x ↦ offset + R(axis, angle)(x − offset): the continuous symmetry at one angle.
 Eigen::Isometry3d ContinuousAt(const cad::ContinuousSymmetry& symmetry, double angle_rad) {
@@ -54,7 +53,8 @@ PoseErrorModel MakePoseErrorModel(const PoseErrorOptions& options,
       model.sampled_symmetries.push_back(
           symmetries.continuous.empty()
               ? discrete
-              : discrete * ContinuousAt(symmetries.continuous.front(), 2.0 * kPi * k / steps));
+              : discrete * ContinuousAt(symmetries.continuous.front(),
+                                        2.0 * std::numbers::pi * k / steps));
     }
   }
   return model;
@@ -94,7 +94,7 @@ RotationTranslationError SymmetricPoseError(const PoseErrorModel& model,
     const Eigen::Isometry3d cam_from_symmetric_gt = cam_from_gt * symmetry;
     const double rotation_deg =
         RotationAngle(cam_from_est.linear().transpose() * cam_from_symmetric_gt.linear()) * 180.0 /
-        kPi;
+        std::numbers::pi;
     const double translation_mm =
         (cam_from_est.translation() - cam_from_symmetric_gt.translation()).norm();
     // Rotation errors that agree to 1e-6° are ties, decided by the translation.

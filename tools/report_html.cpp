@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -16,8 +17,6 @@
 
 namespace palletlab::tools {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::string Percent(double fraction) {
   return std::isfinite(fraction) ? fmt::format("{:.1f} %", 100.0 * fraction) : "–";
@@ -292,7 +291,7 @@ std::string WireframePath(const cad::WireframeModel& wireframe,
     const Eigen::Vector3d v = n.cross(u);
     std::vector<Eigen::Vector3d> points;
     for (int k = 0; k <= 48; ++k) {
-      const double a = 2.0 * kPi * k / 48.0;
+      const double a = 2.0 * std::numbers::pi * k / 48.0;
       points.push_back(circle.centre_mm + circle.radius_mm * (std::cos(a) * u + std::sin(a) * v));
     }
     polyline(points);

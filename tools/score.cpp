@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <string>
 
 #include "cad/file_io.h"
@@ -28,13 +29,11 @@
 namespace palletlab::tools {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Standard normal from two uniforms (Box–Muller), from the portable draws of frame_random.h.
 double Gaussian(std::mt19937_64& random) {
   const double u = scenes::UniformReal(random, 1e-300, 1.0);
   const double v = scenes::UniformReal(random, 0.0, 1.0);
-  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * kPi * v);
+  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * std::numbers::pi * v);
 }
 
 // Degrades results for demos: Gaussian translation noise (σ per axis, mm), a rotation about a
@@ -55,7 +54,7 @@ std::vector<scenes::BopResult> Perturbed(const ScoreCommandOptions& options,
     result.cam_t_m2c_mm += options.perturb_mm * shift;
     const Eigen::Vector3d axis =
         Eigen::Vector3d(Gaussian(random), Gaussian(random), Gaussian(random)).normalized();
-    const double angle = options.perturb_deg * Gaussian(random) * kPi / 180.0;
+    const double angle = options.perturb_deg * Gaussian(random) * std::numbers::pi / 180.0;
     result.cam_R_m2c = Eigen::AngleAxisd(angle, axis).toRotationMatrix() * result.cam_R_m2c;
     if (obj_ids.size() > 1 && scenes::UniformReal(random, 0.0, 1.0) < options.perturb_wrong) {
       int other = obj_ids[scenes::UniformIndex(random, static_cast<int>(obj_ids.size()) - 1)];

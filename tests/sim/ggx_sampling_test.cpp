@@ -19,14 +19,12 @@
 namespace palletlab::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // A microfacet normal with density D(m) cos θm: the standard GGX slope distribution
 // P22(x, y) = 1 / (π (1 + x² + y²)²) sampled by inversion (radius² = u / (1 − u)) and stretched by
 // (α_u, α_v).
 Eigen::Vector3d SampleProjectedNormal(const GgxDistribution& ggx, double u1, double u2) {
   const double r = std::sqrt(u1 / (1.0 - u1));
-  const double phi = 2.0 * kPi * u2;
+  const double phi = 2.0 * std::numbers::pi * u2;
   const double slope_x = ggx.alpha_u * r * std::cos(phi);
   const double slope_y = ggx.alpha_v * r * std::sin(phi);
   return Eigen::Vector3d(-slope_x, -slope_y, 1.0).normalized();
@@ -67,8 +65,8 @@ std::vector<Case> Cases() {
   for (const auto& [roughness, anisotropy] : materials) {
     for (const double theta_deg : {0.0, 35.0, 70.0}) {
       for (const double phi_deg : {0.0, 50.0, 90.0}) {
-        const double theta = theta_deg * kPi / 180.0;
-        const double phi = phi_deg * kPi / 180.0;
+        const double theta = theta_deg * std::numbers::pi / 180.0;
+        const double phi = phi_deg * std::numbers::pi / 180.0;
         cases.push_back({roughness,
                          anisotropy,
                          Eigen::Vector3f(static_cast<float>(std::sin(theta) * std::cos(phi)),

@@ -16,8 +16,6 @@
 namespace palletlab::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 cad::TriangleMesh Square(double h) {
   return {{{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}}, {{0, 1, 2}, {0, 2, 3}}};
 }
@@ -263,7 +261,7 @@ TEST(Renderer, DiffusePlaneUnderARectangleLightMatchesTheIrradianceIntegral) {
           irradiance += 3.0 * (v.z() * v.z() / d2) / d2 * (200.0 * 100.0 / (2 * kGrid * kGrid));
         }
       }
-      expected += 0.5 / kPi * irradiance / 64;
+      expected += 0.5 / std::numbers::pi * irradiance / 64;
       rendered += image.radiance_rgb[3 * static_cast<std::size_t>(y * 64 + x)] / 64.0;
     }
   }

@@ -356,9 +356,9 @@ ViewRegion RegionToSee(const SceneValidationOptions& options,
                        const std::vector<Solid>& parts) {
   ViewRegion region;
   region.half_mm = pallet.size_mm.cwiseMin(Eigen::Vector2d::Constant(options.view_region_mm)) / 2;
-  if (parts.empty()) return region;
   Box footprint;
   for (const Solid& part : parts) footprint.extend(part.Bounds());
+  if (footprint.isEmpty()) return region;  // no parts (or none with a triangle)
   region.centre_mm = footprint.center().head<2>();
   region.half_mm = region.half_mm.cwiseMin(footprint.sizes().head<2>() / 2);
   region.centre_name = "the parts' centre";

@@ -49,8 +49,10 @@ PrimitiveOptions RenderedImagePrimitiveOptions(EdgeMethod method) {
     options.edges.min_strength = 4.5;  // below the hysteresis T1
     options.chains.t1 = 8.0;
     options.chains.t2 = 300.0;
-    options.chains.weak_t1 = 5.0;  // weak chains extend strong lines only
-    options.chains.weak_t2 = 100.0;
+    // Weak chains extend strong lines, or stand alone as long straight lines: every zero crossing
+    // kept (min_strength) may join one, and a chain of a few pixels may (see the header).
+    options.chains.weak_t1 = 4.5;
+    options.chains.weak_t2 = 25.0;
     // Noise-adaptive smoothing (EdgeOptions::sigma_per_noise_grey): σ = clamp(0.3 × noise, 0.8,
     // 1.5), so σ 0.8 up to a noise of 2.7 grey levels and 1.5 from 5. The renders with adaptive
     // sampling (issue 5) measure 1.98 (EstimateNoiseGrey: the sensor's noise, on the pallet;

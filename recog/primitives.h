@@ -78,6 +78,14 @@ struct ImagePrimitives {
 // --sigma-per-noise-grey 0; weak off: --weak-min-length-px -1). The recognition columns and
 // σ 1.2 / 1.0 were measured with a temporary build, since `palletlab recognize` takes no 2-D
 // options.
+// Weak chain thresholds lowered from T1 5, T2 100 (tuned on the 16-spp renders) to T1 4.5 (the
+// skeleton's min_strength) and T2 25 (issue 6, session 19): on thesis224 line recall 70.2 →
+// 70.9 % (in the image 86.5 → 87.2 %, weak-contrast pieces 40.0 → 43.4 %), precision 32.4 →
+// 32.1 %, ellipses unchanged (42.8 / 70.6 %); recognition correct/incorrect/none thesis224
+// 213/1/10 → 213/0/11, its smooth-shaded render 205/2/17 → 205/1/18, the main job's smooth
+// render 50/1/5 → 51/0/5, random_pallet 106/6/36 → 110/4/34, its smooth render 113/2/33 →
+// 112/3/33. T2 40 gave the same lines and 212/0/12 on thesis224; T1 4 with min_strength 3.5
+// 71.1 (87.5) % but ellipse recall 42.3 %.
 // Elliptic runs (EllipseOptions::split_elliptic_runs, issue 6 ellipse9), on by default: a piece
 // whose fit fails is cut to its longest run that fits (a spool's flange rim running into the
 // shadow below it). run_final ellipse recall 30.6 → 33.3 %, precision 70.4 → 69.8 %; thesis56

@@ -333,18 +333,6 @@ std::vector<std::string> GeneratorNames() {
   return {"thesis_protocol", "random_pallet", "sweep", "scenes"};
 }
 
-bool SameDatasetSpec(const std::string& a_json, const std::string& b_json) {
-  if (nlohmann::json::parse(a_json, nullptr, false) ==
-      nlohmann::json::parse(b_json, nullptr, false))
-    return true;
-  try {
-    return DatasetSpecToJson(DatasetSpecFromJson(a_json, "a")) ==
-           DatasetSpecToJson(DatasetSpecFromJson(b_json, "b"));
-  } catch (const std::exception&) {
-    return false;  // one is no spec this version reads: not the same
-  }
-}
-
 std::string FrameName(const DatasetSpec& spec, int k) {
   if (spec.generator == "scenes" && k >= 0 && k < static_cast<int>(spec.scenes.files.size()))
     return (spec.scenes.base_dir / spec.scenes.files[k]).string();

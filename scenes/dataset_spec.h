@@ -177,10 +177,6 @@ bool IsDatasetSpecJson(const std::string& text);
 // Writes the generator, seed, base scene and the options block of the generator in use.
 std::string DatasetSpecToJson(const DatasetSpec& spec);
 
-// Whether two spec texts mean the same spec: equal as JSON, or both read as specs that write the
-// same JSON (a key a later version added, absent from an older text, reads as its default).
-bool SameDatasetSpec(const std::string& a_json, const std::string& b_json);
-
 std::ostream& operator<<(std::ostream& os, const ThesisProtocolOptions& options);
 std::ostream& operator<<(std::ostream& os, const RandomPalletOptions& options);
 std::ostream& operator<<(std::ostream& os, const SweepOptions& options);

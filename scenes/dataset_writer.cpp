@@ -48,8 +48,9 @@ std::string DescribeDifference(const std::string& there_text, const std::string&
          ")";
 }
 
-// `info` with its spec as this version writes it (keys the older text lacks at their defaults),
-// so that a refusal names what differs in meaning; as it is when this version cannot read it.
+// `info` with its spec as this version writes it: a key an older text lacks reads as its default,
+// so two infos compare (and a refusal names what differs) by meaning. A spec this version cannot
+// read stays as it is, and so differs from any spec it writes.
 DatasetInfo AsWrittenNow(DatasetInfo info) {
   try {
     info.spec_json = DatasetSpecToJson(DatasetSpecFromJson(info.spec_json, "dataset.json"));
@@ -136,13 +137,12 @@ DatasetWriter::DatasetWriter(const fs::path& folder,
       const std::string existing = cad::ReadFileCapped(info_file, kMaxJsonBytes);
       // Compare what the texts mean, so a reformatted file, or one written before a spec key
       // with a default was added, still resumes.
-      DatasetInfo found = DatasetInfoFromJson(existing, info_file.string());
-      const DatasetInfo wanted = DatasetInfoFromJson(info_text, "<new dataset.json>");
-      if (SameDatasetSpec(found.spec_json, wanted.spec_json)) found.spec_json = wanted.spec_json;
+      const DatasetInfo found = AsWrittenNow(DatasetInfoFromJson(existing, info_file.string()));
+      const DatasetInfo wanted = AsWrittenNow(DatasetInfoFromJson(info_text, "<new dataset.json>"));
       if (found != wanted) {
         throw std::runtime_error(
             info_file.string() + ": the dataset there was made from " +
-            DescribeDifference(DatasetInfoToJson(AsWrittenNow(found)), info_text) +
+            DescribeDifference(DatasetInfoToJson(found), DatasetInfoToJson(wanted)) +
             "; refusing to resume into it (choose another folder, or remove "
             "this one to render anew)");
       }

@@ -212,7 +212,7 @@ void PrintSpec(const SceneOptions& options,
     std::cout << fmt::format("frame {}:\n", options.frame);
     PrintScene(resolver,
                expanded[options.frame].scene,
-               fmt::format("frame {}", options.frame),
+               scenes::FrameName(spec, options.frame),
                options.validate);
     return;
   }
@@ -221,9 +221,9 @@ void PrintSpec(const SceneOptions& options,
   std::string failures;
   int failed = 0;
   for (const scenes::GeneratedFrame& f : expanded) {
-    for (const scenes::SceneProblem& p :
-         Problems(resolver, f.scene, fmt::format("frame {}", f.frame_index))) {
-      failures += fmt::format("\n  frame {}: {}: {}", f.frame_index, p.field, p.message);
+    const std::string name = scenes::FrameName(spec, f.frame_index);
+    for (const scenes::SceneProblem& p : Problems(resolver, f.scene, name)) {
+      failures += fmt::format("\n  {}: {}: {}", name, p.field, p.message);
       ++failed;
     }
     bar.Update(f.frame_index + 1);

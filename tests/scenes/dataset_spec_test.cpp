@@ -5,7 +5,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 
 #include "scenes/scene_generators.h"
 #include "scenes/scene_json.h"
@@ -105,18 +104,6 @@ TEST(DatasetSpec, SceneListReadsFilesRelativeToTheSpec) {
   EXPECT_EQ(SceneToJson(frame.scene), SceneToJson(scene));
   EXPECT_EQ(frame.labels.at("scene_file"), "scenes/a.json");
   EXPECT_THROW(ReadDatasetSpecFile(dir / "missing.json"), std::runtime_error);
-}
-
-TEST(SameDatasetSpec, ComparesMeaningNotText) {
-  const std::string spec = DatasetSpecToJson(BuiltInDatasetSpec("random_pallet"));
-  nlohmann::json value = nlohmann::json::parse(spec);
-  EXPECT_TRUE(SameDatasetSpec(spec, value.dump(2)));  // reformatted
-  value["base"]["render"].erase("smooth_shading");    // an older text: the default
-  EXPECT_TRUE(SameDatasetSpec(spec, value.dump()));
-  value["seed"] = 99;
-  EXPECT_FALSE(SameDatasetSpec(spec, value.dump()));
-  EXPECT_FALSE(SameDatasetSpec(spec, R"({"generator": "no such"})"));
-  EXPECT_TRUE(SameDatasetSpec(R"({"a": 1})", R"({ "a" : 1 })"));  // not specs: JSON equality
 }
 
 }  // namespace

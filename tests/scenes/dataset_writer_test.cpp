@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include "scenes/dataset_reader.h"
@@ -34,6 +36,20 @@ void WriteFrames(const fs::path& folder, int first, int last, bool finish) {
     if (!writer.IsFrameDone(im_id)) writer.WriteFrame(MakeFrame(im_id));
   }
   if (finish) writer.Finish();
+}
+
+// What a writer presenting `wanted` says when it refuses to resume the dataset of `folder`
+// (written before with `written` when given); empty when it resumes.
+std::string ResumeRefusal(const fs::path& folder,
+                          const DatasetInfo& wanted,
+                          const std::optional<DatasetInfo>& written = std::nullopt) {
+  if (written) DatasetWriter(folder, *written).Finish();
+  try {
+    const DatasetWriter writer(folder, wanted);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 void ExpectSameFrame(const FrameTruth& actual, const FrameTruth& expected) {
@@ -167,14 +183,10 @@ TEST(DatasetWriter, RefusesToResumeADatasetOfAnotherSpec) {
   WriteFrames(folder.Path(), 0, 1, true);
   DatasetInfo other = MakeInfo();
   other.seed = 43;
-  try {
-    DatasetWriter writer(folder.Path(), other);
-    FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("dataset.json"));
-    EXPECT_THAT(e.what(), HasSubstr("refusing to resume"));
-    EXPECT_THAT(e.what(), HasSubstr("(at /seed: 42 there, 43 now)"));
-  }
+  const std::string refusal = ResumeRefusal(folder.Path(), other);
+  EXPECT_THAT(refusal, HasSubstr("dataset.json"));
+  EXPECT_THAT(refusal, HasSubstr("refusing to resume"));
+  EXPECT_THAT(refusal, HasSubstr("(at /seed: 42 there, 43 now)"));
 }
 
 // A dataset.json written before a spec key was added (here render.smooth_shading, whose default
@@ -188,32 +200,30 @@ TEST(DatasetWriter, ResumesADatasetWhoseSpecLacksAKeyWithItsDefault) {
   older["base"]["render"].erase("smooth_shading");
   DatasetInfo older_info = info;
   older_info.spec_json = older.dump();
-  { DatasetWriter(folder.Path(), older_info).Finish(); }
-  EXPECT_NO_THROW(DatasetWriter(folder.Path(), info));
+  EXPECT_EQ(ResumeRefusal(folder.Path(), info, older_info), "");
   // A key whose value differs is another spec.
   older["base"]["render"]["smooth_shading"] = true;
   older_info.spec_json = older.dump();
   const TempFolder other("dataset_other_render");
-  { DatasetWriter(other.Path(), older_info).Finish(); }
-  try {
-    DatasetWriter writer(other.Path(), info);
-    FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("/spec/base/render/smooth_shading: true there, false now"));
-  }
+  EXPECT_THAT(ResumeRefusal(other.Path(), info, older_info),
+              HasSubstr("/spec/base/render/smooth_shading: true there, false now"));
   // Another generator refused: the message names it, not the key the older text only lacks.
   older["base"]["render"].erase("smooth_shading");
   older_info.spec_json = older.dump();
   older_info.generator_version = "palletlab-test 0";
   const TempFolder older_generator("dataset_older_generator");
-  { DatasetWriter(older_generator.Path(), older_info).Finish(); }
-  try {
-    DatasetWriter writer(older_generator.Path(), info);
-    FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("(at /generator_version: \"palletlab-test 0\" there, "));
-    EXPECT_THAT(e.what(), Not(HasSubstr("smooth_shading")));
-  }
+  const std::string refusal = ResumeRefusal(older_generator.Path(), info, older_info);
+  EXPECT_THAT(refusal, HasSubstr("(at /generator_version: \"palletlab-test 0\" there, "));
+  EXPECT_THAT(refusal, Not(HasSubstr("smooth_shading")));
+  // A spec this version cannot read is another spec, and reformatting is no difference.
+  DatasetInfo unreadable = info;
+  unreadable.spec_json = R"({"generator": "no such"})";
+  const TempFolder unknown("dataset_unreadable_spec");
+  EXPECT_THAT(ResumeRefusal(unknown.Path(), info, unreadable), HasSubstr("refusing to resume"));
+  DatasetInfo reformatted = info;
+  reformatted.spec_json = nlohmann::json::parse(info.spec_json).dump(2);
+  const TempFolder pretty("dataset_reformatted_spec");
+  EXPECT_EQ(ResumeRefusal(pretty.Path(), info, reformatted), "");
 }
 
 TEST(DatasetWriter, SecondWriterOnTheSameFolderIsRefused) {

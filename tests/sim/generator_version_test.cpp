@@ -12,9 +12,11 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <numeric>
 #include <string>
 
-#include "scenes/dataset_layout.h"
+#include "scenes/dataset_reader.h"
 #include "scenes/dataset_spec.h"
 #include "scenes/default_rig.h"
 #include "scenes/image_png.h"
@@ -52,10 +54,10 @@ TEST(RendererRevision, PinnedFramesRenderAsThisRevisionsGoldenImages) {
   options.threads = 2;
   options.frames = std::make_pair(0, kFrames);
   GenerateDataset(options, PinnedSpec());
+  const scenes::DatasetReader reader(folder.Path());
   const bool record = std::getenv("PALLETLAB_RECORD_GOLDEN") != nullptr;
   for (int frame = 0; frame < kFrames; ++frame) {
-    const scenes::GrayImage image = scenes::ReadGrayPngFile(
-        folder.Path() / "test" / "000000" / scenes::GrayFile(scenes::Side::kLeft, frame));
+    const scenes::GrayImage image = reader.ReadFrameGray(frame).left.gray;
     if (record) {
       scenes::WritePngFile(image, GoldenFile(frame));
       continue;
@@ -70,9 +72,12 @@ TEST(RendererRevision, PinnedFramesRenderAsThisRevisionsGoldenImages) {
     // bits and so flip a few silhouette pixels' samples. Measured on an AVX-512 machine with the
     // kernels forced to SSE2, SSE4.2, AVX and AVX2: at most 13 of the 6912 pixels differ; with a
     // maximum path depth of 4 instead of 5, 758 of the glass tube's do.
-    int differing = 0;
-    for (size_t i = 0; i < image.pixels.size(); ++i)
-      differing += image.pixels[i] != golden.pixels[i];
+    const int differing = std::inner_product(image.pixels.begin(),
+                                             image.pixels.end(),
+                                             golden.pixels.begin(),
+                                             0,
+                                             std::plus<>(),
+                                             std::not_equal_to<>());
     EXPECT_LE(differing, static_cast<int>(image.pixels.size() / 100))
         << "frame " << frame << ": " << differing << " of " << image.pixels.size()
         << " pixels differ from " << GoldenFile(frame)

@@ -132,27 +132,36 @@ std::vector<ModelCylinder> FindCylinders(const cad::WireframeModel& wireframe,
 
 }  // namespace
 
+std::optional<std::array<ModelLine, 2>> CylinderLimbs(const ModelCylinder& cylinder,
+                                                      const Eigen::Vector3d& camera_in_part) {
+  const Eigen::Vector3d offset = camera_in_part - cylinder.start_mm;
+  const Eigen::Vector3d across = offset - offset.dot(cylinder.axis) * cylinder.axis;
+  const double distance = across.norm();
+  if (distance <= cylinder.radius_mm) return std::nullopt;
+  const Eigen::Vector3d d = across / distance;
+  const Eigen::Vector3d e = cylinder.axis.cross(d);
+  // The tangent points: cos φ = R / D from the axis towards the camera.
+  const double cosine = cylinder.radius_mm / distance;
+  const double sine = std::sqrt(1.0 - cosine * cosine);
+  std::array<ModelLine, 2> limbs;
+  for (int k = 0; k < 2; ++k) {
+    const double side = k == 0 ? -1.0 : 1.0;
+    ModelLine& line = limbs[k];
+    line.edge = -1;
+    line.start_vertex = -1;
+    line.end_vertex = -1;
+    line.start_mm = cylinder.start_mm + cylinder.radius_mm * (cosine * d + side * sine * e);
+    line.end_mm = line.start_mm + cylinder.length_mm * cylinder.axis;
+    line.length_mm = cylinder.length_mm;
+  }
+  return limbs;
+}
+
 std::vector<ModelLine> LimbLines(const MatcherModel& model, const Eigen::Vector3d& camera_in_part) {
   std::vector<ModelLine> limbs;
   for (const ModelCylinder& cylinder : model.cylinders) {
-    const Eigen::Vector3d offset = camera_in_part - cylinder.start_mm;
-    const Eigen::Vector3d across = offset - offset.dot(cylinder.axis) * cylinder.axis;
-    const double distance = across.norm();
-    if (distance <= cylinder.radius_mm) continue;
-    const Eigen::Vector3d d = across / distance;
-    const Eigen::Vector3d e = cylinder.axis.cross(d);
-    // The tangent points: cos φ = R / D from the axis towards the camera.
-    const double cosine = cylinder.radius_mm / distance;
-    const double sine = std::sqrt(1.0 - cosine * cosine);
-    for (const double side : {-1.0, 1.0}) {
-      ModelLine line;
-      line.edge = -1;
-      line.start_vertex = -1;
-      line.end_vertex = -1;
-      line.start_mm = cylinder.start_mm + cylinder.radius_mm * (cosine * d + side * sine * e);
-      line.end_mm = line.start_mm + cylinder.length_mm * cylinder.axis;
-      line.length_mm = cylinder.length_mm;
-      limbs.push_back(line);
+    if (const auto pair = CylinderLimbs(cylinder, camera_in_part)) {
+      limbs.insert(limbs.end(), pair->begin(), pair->end());
     }
   }
   return limbs;

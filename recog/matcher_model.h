@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -85,6 +87,11 @@ MatcherModel PrepareModel(const std::string& name,
                           int obj_id,
                           const cad::WireframeModel& wireframe,
                           const cad::TriangleMesh& mesh = {});
+
+// The two silhouette lines of one cylinder seen from `camera_in_part` (the generators where the
+// viewing rays touch the surface), part frame; nothing for a camera inside its radius.
+std::optional<std::array<ModelLine, 2>> CylinderLimbs(const ModelCylinder& cylinder,
+                                                      const Eigen::Vector3d& camera_in_part);
 
 // The two silhouette lines of every cylinder of the model seen from `camera_in_part` (the
 // generators where the viewing rays touch the surface), part frame; none for a camera inside a

@@ -301,6 +301,9 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   covered_line_length_px += other.covered_line_length_px;
   detected_lines += other.detected_lines;
   true_detected_lines += other.true_detected_lines;
+  true_detected_lines_on_edges += other.true_detected_lines_on_edges;
+  truth_limbs += other.truth_limbs;
+  truth_limbs_found += other.truth_limbs_found;
   truth_ellipses += other.truth_ellipses;
   truth_ellipses_found += other.truth_ellipses_found;
   for (int k = 0; k < kContrastClasses; ++k) {
@@ -342,6 +345,10 @@ double PrimitiveCounts::LineCoverage() const {
   return Ratio(covered_line_length_px, truth_line_length_px);
 }
 double PrimitiveCounts::LinePrecision() const { return Ratio(true_detected_lines, detected_lines); }
+double PrimitiveCounts::LinePrecisionOnEdges() const {
+  return Ratio(true_detected_lines_on_edges, detected_lines);
+}
+double PrimitiveCounts::LimbRecall() const { return Ratio(truth_limbs_found, truth_limbs); }
 double PrimitiveCounts::EllipseRecall() const {
   return Ratio(truth_ellipses_found, truth_ellipses);
 }
@@ -385,11 +392,55 @@ double VisibleFraction(const scenes::ProjectedCircle& circle) {
   return std::clamp(UnionLength(arcs) / (2 * std::numbers::pi), 0.0, 1.0);
 }
 
+namespace {
+
+// Limb recall, and the stretches of each detection that lie over a limb piece added to
+// `covered_by_detection` (fractions of the detection's length, as for model edges), for
+// precision; see the header.
+void ScoreLimbs(const PrimitiveScoringOptions& options,
+                const ViewLimbs& limbs,
+                const std::vector<int>& obj_ids,
+                const DetectedPrimitives& detected,
+                PrimitiveScore& score,
+                std::vector<std::vector<std::pair<double, double>>>& covered_by_detection) {
+  for (int i = 0; i < static_cast<int>(limbs.size()); ++i) {
+    for (int l = 0; l < static_cast<int>(limbs[i].size()); ++l) {
+      const auto& segments = limbs[i][l].segments_px;
+      for (int k = 0; k < static_cast<int>(segments.size()); ++k) {
+        TruthPiece piece{i, l, k, segments[k].head<2>(), segments[k].tail<2>()};
+        piece.length = (piece.end - piece.start).norm();
+        if (!(piece.length > 1e-9)) continue;
+        piece.direction = (piece.end - piece.start) / piece.length;
+        TruthLimbScore limb_score{i, l, k, piece.length};
+        limb_score.eligible = piece.length > options.min_truth_line_length_px;
+        for (size_t d = 0; d < detected.lines.size(); ++d) {
+          const auto overlap = Overlap(options, piece, detected.lines[d]);
+          if (!overlap) continue;
+          const double length = detected.lines[d].LengthPx();
+          covered_by_detection[d].emplace_back(overlap->f0 * length, overlap->f1 * length);
+          limb_score.found = limb_score.found ||
+                             (limb_score.eligible &&
+                              overlap->t1 - overlap->t0 >= options.min_line_overlap * piece.length);
+        }
+        score.truth_limb_scores.push_back(limb_score);
+        if (!limb_score.eligible) continue;
+        for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[i]]}) {
+          counts->truth_limbs += 1;
+          counts->truth_limbs_found += limb_score.found ? 1 : 0;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
 PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
                                const scenes::ViewFeatures& truth,
                                const std::vector<int>& obj_ids,
                                const DetectedPrimitives& detected,
-                               const cv::Mat& grey) {
+                               const cv::Mat& grey,
+                               const ViewLimbs& limbs) {
   options.Check();
   if (!grey.empty() && grey.type() != CV_8UC1) {
     throw std::invalid_argument("ScorePrimitives: the image must be CV_8UC1");
@@ -398,6 +449,11 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     throw std::invalid_argument("ScorePrimitives: " + std::to_string(truth.size()) +
                                 " instances of features but " + std::to_string(obj_ids.size()) +
                                 " obj_ids");
+  }
+  if (!limbs.empty() && limbs.size() != truth.size()) {
+    throw std::invalid_argument("ScorePrimitives: " + std::to_string(truth.size()) +
+                                " instances of features but " + std::to_string(limbs.size()) +
+                                " of limbs");
   }
   PrimitiveScore score;
   score.overall.images = 1;
@@ -523,12 +579,17 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
       counts->end_point_errors_px.push_back(match.end_errors_px[1]);
     }
   }
+  std::vector<std::vector<std::pair<double, double>>> covered_with_limbs = covered_by_detection;
+  ScoreLimbs(options, limbs, obj_ids, detected, score, covered_with_limbs);
   score.line_is_true.assign(detection_count, false);
   for (int d = 0; d < detection_count; ++d) {
     const double length = detected.lines[d].LengthPx();
     if (length < options.min_detected_line_length_px) continue;
     score.overall.detected_lines += 1;
     if (UnionLength(covered_by_detection[d]) >= options.min_line_overlap * length) {
+      score.overall.true_detected_lines_on_edges += 1;
+    }
+    if (UnionLength(covered_with_limbs[d]) >= options.min_line_overlap * length) {
       score.line_is_true[d] = true;
       score.overall.true_detected_lines += 1;
     }
@@ -687,8 +748,10 @@ std::ostream& operator<<(std::ostream& os, const PrimitiveCounts& counts) {
   return os << "PrimitiveCounts{" << counts.images << " images, lines " << counts.truth_lines_found
             << "/" << counts.truth_lines << " found (" << counts.truth_lines_found_joint
             << " jointly), " << counts.true_detected_lines << "/" << counts.detected_lines
-            << " detections true, median end error " << Median(counts.end_point_errors_px)
-            << " px; ellipses " << counts.truth_ellipses_found << "/" << counts.truth_ellipses
+            << " detections true (" << counts.true_detected_lines_on_edges
+            << " on model edges), median end error " << Median(counts.end_point_errors_px)
+            << " px; limbs " << counts.truth_limbs_found << "/" << counts.truth_limbs
+            << " found; ellipses " << counts.truth_ellipses_found << "/" << counts.truth_ellipses
             << " found (excluded: " << counts.truth_ellipses_excluded_hidden << " hidden, "
             << counts.truth_ellipses_excluded_small << " small, "
             << counts.truth_ellipses_excluded_thin << " thin), " << counts.true_detected_ellipses
@@ -707,6 +770,12 @@ std::ostream& operator<<(std::ostream& os, const LineContrast& contrast) {
   return os << "LineContrast{" << contrast.contrast_grey << " grey, noise " << contrast.noise_grey
             << " grey, strongest step at " << contrast.edge_offset_px << " px, edge fraction "
             << contrast.edge_fraction << ", " << contrast.samples << " samples}";
+}
+
+std::ostream& operator<<(std::ostream& os, const TruthLimbScore& score) {
+  return os << "TruthLimbScore{instance " << score.instance << ", limb " << score.limb << ", piece "
+            << score.piece << ", " << score.length_px << " px, "
+            << (score.eligible ? "" : "not counted, ") << (score.found ? "found" : "missed") << "}";
 }
 
 std::ostream& operator<<(std::ostream& os, const TruthLineScore& score) {

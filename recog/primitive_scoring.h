@@ -28,9 +28,15 @@
 //    detection per piece).
 //  - Precision: a detection at least min_detected_line_length_px long is true when at least
 //    min_line_overlap of its length lies over compatible visible pieces of any length (so a
-//    correct detection of a short or split edge is not a false one). The ground truth holds only
-//    the parts' model edges: pallet edges, shadows and the outlines of curved surfaces are real
-//    image lines but count as false detections, so precision is a lower bound.
+//    correct detection of a short or split edge is not a false one). With the limb truth given
+//    (recog/limb_truth.h), the visible pieces of the silhouette lines of the parts' cylinders
+//    count as such pieces too; the count over model edges alone is kept beside it
+//    (true_detected_lines_on_edges). Pallet edges and shadows are real image lines but count as
+//    false detections, so precision is a lower bound.
+//  - Limb recall (with the limb truth): the limb pieces longer than min_truth_line_length_px
+//    that one compatible detection covers over at least min_line_overlap of them (detections
+//    shared, as share_line_detections). Reported beside line recall, not in it: the issue's
+//    lines are the model's.
 // Contrast (when the image is given). For each eligible piece, the grey levels are sampled
 // bilinearly every pixel along it (3 px kept clear of either end) at ±contrast_offset_px across
 // it; its contrast is |median(left − right)| and its noise σ the robust s.d. of one pixel,
@@ -70,6 +76,7 @@
 #include <vector>
 
 #include "recog/ellipse_fit.h"
+#include "recog/limb_truth.h"
 #include "recog/line_fit.h"
 #include "scenes/feature_truth.h"
 
@@ -134,8 +141,11 @@ struct PrimitiveCounts {
   double truth_line_length_px = 0.0;
   double covered_line_length_px = 0.0;
   int detected_lines = 0;       // detections counted for precision (no part: overall only)
-  int true_detected_lines = 0;  // of those, over visible ground truth
-  int truth_ellipses = 0;       // eligible circles
+  int true_detected_lines = 0;  // of those, over visible ground truth (limbs included if given)
+  int true_detected_lines_on_edges = 0;  // of those, over visible model edges
+  int truth_limbs = 0;                   // eligible limb pieces; 0 without the limb truth
+  int truth_limbs_found = 0;
+  int truth_ellipses = 0;  // eligible circles
   int truth_ellipses_found = 0;
   // Eligible circles and those found by ContrastClass (MeasureEllipseContrast); 0 without image.
   std::array<int, kContrastClasses> truth_ellipses_by_contrast{};
@@ -169,6 +179,8 @@ struct PrimitiveCounts {
   double LineRecallByContrast(ContrastClass contrast) const;
   double LineCoverage() const;
   double LinePrecision() const;
+  double LinePrecisionOnEdges() const;  // counting true_detected_lines_on_edges
+  double LimbRecall() const;
   double EllipseRecall() const;
   double EllipseRecallByContrast(ContrastClass contrast) const;
   double EllipseRecallEdgeSupported() const;
@@ -255,6 +267,16 @@ struct TruthEllipseScore {
   bool found = false;
 };
 
+// One visible limb piece (recog/limb_truth.h) and whether it was found (eligible ones only).
+struct TruthLimbScore {
+  int instance = 0;
+  int limb = 0;   // index into the instance's ViewLimbs entry
+  int piece = 0;  // index into ProjectedLimb::segments_px
+  double length_px = 0.0;
+  bool eligible = false;  // longer than min_truth_line_length_px
+  bool found = false;
+};
+
 struct EllipseMatch {
   int instance = 0;
   int circle = 0;  // index into InstanceFeatures::circles
@@ -268,6 +290,7 @@ struct PrimitiveScore {
   std::map<int, PrimitiveCounts> by_obj_id;  // recall and errors of each part's features
   std::vector<LineMatch> line_matches;
   std::vector<TruthLineScore> truth_line_scores;  // every eligible piece
+  std::vector<TruthLimbScore> truth_limb_scores;  // every visible limb piece
   std::vector<EllipseMatch> ellipse_matches;
   std::vector<TruthEllipseScore> truth_ellipse_scores;  // every eligible circle
   std::vector<bool> line_is_true;     // per detected line (false also when too short to count)
@@ -276,13 +299,15 @@ struct PrimitiveScore {
 
 // Scores one image. `truth` and `obj_ids` are indexed by gt index (ViewTruth::features and the
 // obj_id of ViewTruth::gt). `grey`, when not empty, is the image (CV_8UC1) the detections come
-// from: it gives each piece its contrast. Throws std::invalid_argument when their sizes differ,
-// the image is not CV_8UC1, or the options are bad.
+// from: it gives each piece its contrast. `limbs`, when not empty, is the limb truth of the view
+// (ComputeViewLimbs), indexed by gt index as `truth`. Throws std::invalid_argument when their
+// sizes differ, the image is not CV_8UC1, or the options are bad.
 PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
                                const scenes::ViewFeatures& truth,
                                const std::vector<int>& obj_ids,
                                const DetectedPrimitives& detected,
-                               const cv::Mat& grey = cv::Mat());
+                               const cv::Mat& grey = cv::Mat(),
+                               const ViewLimbs& limbs = {});
 
 // Fraction of the circle's parameter range that is visible, in [0, 1].
 double VisibleFraction(const scenes::ProjectedCircle& circle);
@@ -293,6 +318,7 @@ std::ostream& operator<<(std::ostream& os, const LineMatch& match);
 std::ostream& operator<<(std::ostream& os, const EllipseMatch& match);
 std::ostream& operator<<(std::ostream& os, const LineContrast& contrast);
 std::ostream& operator<<(std::ostream& os, const TruthLineScore& score);
+std::ostream& operator<<(std::ostream& os, const TruthLimbScore& score);
 std::ostream& operator<<(std::ostream& os, const TruthEllipseScore& score);
 
 }  // namespace palletlab::recog

@@ -31,9 +31,11 @@
 
 #include "cad/file_io.h"
 #include "recog/guided_ellipses.h"
+#include "recog/limb_truth.h"
 #include "recog/primitive_scoring.h"
 #include "recog/primitives.h"
 #include "recog/stereo.h"
+#include "recog/wireframe_matcher.h"
 #include "scenes/calibration_file.h"
 #include "scenes/dataset_reader.h"
 #include "tools/command.h"
@@ -58,6 +60,7 @@ struct PrimitivesCommandOptions {
   std::optional<double> weak_min_length_px;    // overrides the preset's LineFitOptions field
   std::optional<double> sigma_per_noise_grey;  // overrides the preset's EdgeOptions field
   bool guided_ellipses = true;                 // recog::GuidedEllipseOptions::enabled
+  bool limbs = true;  // score silhouette lines of the parts' cylinders (recog/limb_truth.h)
 };
 
 // The two grey images of a stereo pair, left first.
@@ -225,13 +228,19 @@ void DrawEllipse(cv::Mat& image, const recog::Ellipse2d& e, const cv::Scalar& co
 const cv::Scalar kGreen(0, 200, 0), kRed(0, 0, 255), kBlue(255, 120, 0), kYellow(0, 220, 255),
     kMagenta(255, 0, 255), kCyan(255, 255, 0);
 
-// Ground truth: pieces found green, missed red, too short to count blue; circles likewise.
+// Ground truth: pieces found green, missed red, too short to count blue; limb pieces and circles
+// likewise.
 cv::Mat TruthPanel(const cv::Mat& grey,
                    const recog::PrimitiveScoringOptions& scoring,
                    const scenes::ViewFeatures& truth,
+                   const recog::ViewLimbs& limbs,
                    const recog::PrimitiveScore& score) {
   cv::Mat panel;
   cv::cvtColor(grey, panel, cv::COLOR_GRAY2BGR);
+  for (const recog::TruthLimbScore& t : score.truth_limb_scores) {
+    const Eigen::Vector4d& s = limbs[t.instance][t.limb].segments_px[t.piece];
+    DrawLine(panel, s.head<2>(), s.tail<2>(), !t.eligible ? kBlue : t.found ? kGreen : kRed);
+  }
   std::map<std::tuple<int, int, int>, bool> found;
   for (const recog::LineMatch& m : score.line_matches) found[{m.instance, m.edge, m.piece}] = true;
   std::map<std::pair<int, int>, bool> circle_found;
@@ -324,6 +333,11 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"detected_lines", c.detected_lines},
           {"true_detected_lines", c.true_detected_lines},
           {"line_precision", number(c.LinePrecision())},
+          {"true_detected_lines_on_edges", c.true_detected_lines_on_edges},
+          {"line_precision_on_edges", number(c.LinePrecisionOnEdges())},
+          {"truth_limbs", c.truth_limbs},
+          {"truth_limbs_found", c.truth_limbs_found},
+          {"limb_recall", number(c.LimbRecall())},
           {"median_end_point_error_px", number(recog::Median(c.end_point_errors_px))},
           {"truth_ellipses", c.truth_ellipses},
           {"truth_ellipses_found", c.truth_ellipses_found},
@@ -427,12 +441,17 @@ void Run(const PrimitivesCommandOptions& options) {
   std::optional<recog::StereoCameras> cameras;
   std::optional<scenes::StereoRig> rig;
   recog::StereoOptions stereo;
+  if (guided.enabled || options.limbs) rig = reader.ReadCalibration().rig;
   if (guided.enabled) {
-    const scenes::StereoCalibration calibration = reader.ReadCalibration();
-    rig = calibration.rig;
-    cameras = recog::StereoCamerasFromRig(calibration.rig);
-    stereo = recog::RecognitionStereoOptions(calibration.rig);
+    cameras = recog::StereoCamerasFromRig(*rig);
+    stereo = recog::RecognitionStereoOptions(*rig);
   }
+  // The limb truth (recog/limb_truth.h) needs the models' cylinders, the depth and the visible
+  // masks.
+  const recog::LimbTruthOptions limb_options;
+  const std::vector<recog::MatcherModel> models = options.limbs
+                                                      ? recog::PrepareModels(reader.ReadModels())
+                                                      : std::vector<recog::MatcherModel>{};
   const auto our_stage_sums = std::make_shared<OurStageSums>();
   const std::vector<Detector> detectors = Detectors(
       Ours(ours, "ours (" + options.method + ")", guided, cameras, stereo, our_stage_sums),
@@ -447,7 +466,8 @@ void Run(const PrimitivesCommandOptions& options) {
   ProgressBar bar("primitives", static_cast<long>(frames.size()), "frames");
   long done = 0;
   for (const int im_id : frames) {
-    const scenes::FrameTruth frame = reader.ReadFrameGray(im_id);
+    const scenes::FrameTruth frame =
+        options.limbs ? reader.ReadFrame(im_id) : reader.ReadFrameGray(im_id);
     if (rig) {
       scenes::CheckGrayImagesMatchRig(frame, *rig, reader.CalibrationFile().string());
     }
@@ -464,19 +484,26 @@ void Run(const PrimitivesCommandOptions& options) {
       const cv::Mat& grey = pair[side_index];
       std::vector<int> obj_ids;
       for (const scenes::GtPose& gt : view.gt) obj_ids.push_back(gt.obj_id);
+      const recog::ViewLimbs limbs =
+          options.limbs
+              ? recog::ComputeViewLimbs(limb_options,
+                                        models,
+                                        side == scenes::Side::kLeft ? rig->left : rig->right,
+                                        view)
+              : recog::ViewLimbs{};
       nlohmann::json image = {{"im_id", im_id}, {"side", std::string(scenes::SideSuffix(side))}};
       std::vector<cv::Mat> panels;
       for (size_t d = 0; d < detectors.size(); ++d) {
         const recog::DetectedPrimitives& detected = found[d][side_index];
         const recog::PrimitiveScore score =
-            recog::ScorePrimitives(scoring, view.features, obj_ids, detected, grey);
+            recog::ScorePrimitives(scoring, view.features, obj_ids, detected, grey, limbs);
         overall[d].Add(score.overall);
         for (const auto& [obj_id, counts] : score.by_obj_id) by_part[d][obj_id].Add(counts);
         image[detectors[d].name] = CountsJson(score.overall);
         image[detectors[d].name]["truth_line_pieces"] = TruthLinesJson(score.truth_line_scores);
         image[detectors[d].name]["truth_circles"] = TruthEllipsesJson(score.truth_ellipse_scores);
         if (options.out_dir.empty()) continue;
-        if (d == 0) panels.push_back(TruthPanel(grey, scoring, view.features, score));
+        if (d == 0) panels.push_back(TruthPanel(grey, scoring, view.features, limbs, score));
         panels.push_back(DetectionPanel(grey, scoring, detected, score, detectors[d].label));
       }
       images.push_back(image);
@@ -501,7 +528,7 @@ void Run(const PrimitivesCommandOptions& options) {
       "{:.1f} px (thinner ones are lines)\n"
       "'line rec' counts every such piece; 'rec in img' only those with grey contrast >= {:.0f} "
       "sigma (|median(left - right)| at +-{:.0f} px against the local noise sigma), the others are "
-      "not in the image\n",
+      "not in the image\n{}",
       frames.size(),
       2 * frames.size(),
       options.dataset,
@@ -513,13 +540,23 @@ void Run(const PrimitivesCommandOptions& options) {
       scoring.min_major_axis_px,
       scoring.min_minor_axis_px,
       scoring.min_contrast_sigma,
-      scoring.contrast_offset_px);
-  const std::string row = "{:<20} {:>9} {:>10} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}\n";
+      scoring.contrast_offset_px,
+      options.limbs
+          ? fmt::format(
+                "'limb rec': the silhouette lines of the parts' cylinders, visible pieces > "
+                "{:.0f} px, found as lines are; 'line prec' counts detections on them as "
+                "true\n",
+                scoring.min_truth_line_length_px)
+          : std::string("limbs not scored (--no-limbs): 'line prec' counts detections over model "
+                        "edges only\n"));
+  const std::string row =
+      "{:<20} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>10} {:>9}\n";
   std::cout << fmt::format(fmt::runtime(row),
                            "method",
                            "line rec",
                            "rec in img",
                            "1:1 rec",
+                           "limb rec",
                            "line prec",
                            "coverage",
                            "end err px",
@@ -535,6 +572,7 @@ void Run(const PrimitivesCommandOptions& options) {
                              Percent(c.LineRecall()),
                              Percent(c.LineRecallInImage()),
                              Percent(c.LineRecallOneToOne()),
+                             options.limbs ? Percent(c.LimbRecall()) : "n/a",
                              Percent(c.LinePrecision()),
                              Percent(c.LineCoverage()),
                              Pixels(c.end_point_errors_px),
@@ -557,18 +595,21 @@ void Run(const PrimitivesCommandOptions& options) {
       guided.enabled ? "" : " (off)");
   std::cout << fmt::format(
       "{} per part: obj_id name, lines found/counted (recall, median end "
-      "error px), ellipses found/counted (recall, median centre error px)\n",
+      "error px), limbs found/counted, ellipses found/counted (recall, median centre error "
+      "px)\n",
       detectors[0].label);
   for (const auto& [obj_id, c] : by_part[0]) {
     std::cout << fmt::format(
-        "  {:>3} {:<16} lines {:>4}/{:<4} ({:>7}, {:>5})  ellipses {:>3}/{:<3} "
-        "({:>7}, {:>5})\n",
+        "  {:>3} {:<16} lines {:>4}/{:<4} ({:>7}, {:>5})  limbs {:>3}/{:<3}  ellipses "
+        "{:>3}/{:<3} ({:>7}, {:>5})\n",
         obj_id,
         part_names.contains(obj_id) ? part_names[obj_id] : "?",
         c.truth_lines_found,
         c.truth_lines,
         Percent(c.LineRecall()),
         Pixels(c.end_point_errors_px),
+        c.truth_limbs_found,
+        c.truth_limbs,
         c.truth_ellipses_found,
         c.truth_ellipses,
         Percent(c.EllipseRecall()),
@@ -720,6 +761,11 @@ Command AddPrimitivesCommand(CLI::App& parent) {
       ->check(CLI::IsMember({"render", "thesis"}))
       ->capture_default_str();
   app->add_flag("!--no-peers", options->peers, "Skip OpenCV's LSD and EdgeDrawing");
+  app->add_flag("--limbs,!--no-limbs",
+                options->limbs,
+                "Score the silhouette lines of the parts' cylinders too, from the poses, depth and "
+                "visible masks (recog/limb_truth.h; default on; needs the calibration and the "
+                "models)");
   app->add_flag("--guided-ellipses,!--no-guided-ellipses",
                 options->guided_ellipses,
                 "Complete each image's ellipses from the other image's with the dataset's "

@@ -357,6 +357,41 @@ TEST(ScorePrimitives, EllipseEdgeFractionTellsAnEdgeOnTheEllipseFromOneBesideIt)
   EXPECT_LT(score.truth_ellipse_scores[1].contrast->edge_fraction, 0.1);
 }
 
+TEST(ScorePrimitives, DetectionsOnLimbsAreTrueAndLimbsHaveTheirOwnRecall) {
+  scenes::ViewFeatures truth(1);
+  truth[0].lines = {Edge(0, {{0, 0, 100, 0}})};
+  // A cylinder's two silhouette lines: one of 80 px, one seen as pieces of 50 and 15 px.
+  ViewLimbs limbs(1);
+  limbs[0] = {{0, 0, {{0, 50, 80, 50}}}, {0, 1, {{0, 90, 50, 90}, {60, 90, 75, 90}}}};
+  DetectedPrimitives detected;
+  detected.lines = {Line(0, 0.5, 100, 0.5),   // the model edge
+                    Line(2, 50.8, 78, 50.8),  // the first limb
+                    Line(0, 90, 20, 90),      // 20 of the second limb's 50 px: true, not found
+                    Line(0, 200, 40, 200)};   // nothing
+  const PrimitiveScore score = ScorePrimitives({}, truth, {7}, detected, cv::Mat(), limbs);
+  EXPECT_EQ(score.overall.truth_limbs, 2);  // the 15 px piece is too short
+  EXPECT_EQ(score.overall.truth_limbs_found, 1);
+  EXPECT_EQ(score.by_obj_id.at(7).truth_limbs_found, 1);
+  EXPECT_EQ(score.overall.detected_lines, 4);
+  EXPECT_EQ(score.overall.true_detected_lines, 3);
+  EXPECT_EQ(score.overall.true_detected_lines_on_edges, 1);
+  EXPECT_EQ(score.line_is_true, (std::vector<bool>{true, true, true, false}));
+  // Limbs are not lines: line recall is the model edge's alone.
+  EXPECT_EQ(score.overall.truth_lines, 1);
+  EXPECT_EQ(score.overall.truth_lines_found, 1);
+  ASSERT_EQ(score.truth_limb_scores.size(), 3u);
+  EXPECT_TRUE(score.truth_limb_scores[0].found);
+  EXPECT_FALSE(score.truth_limb_scores[1].found);
+  EXPECT_FALSE(score.truth_limb_scores[2].eligible);
+
+  // Without the limb truth, the same detections on limbs are false.
+  const PrimitiveScore without = ScorePrimitives({}, truth, {7}, detected);
+  EXPECT_EQ(without.overall.true_detected_lines, 1);
+  EXPECT_EQ(without.overall.truth_limbs, 0);
+  EXPECT_THROW(ScorePrimitives({}, truth, {7}, detected, cv::Mat(), ViewLimbs(2)),
+               std::invalid_argument);
+}
+
 TEST(ScorePrimitives, MedianAndBadInput) {
   EXPECT_DOUBLE_EQ(Median({3, 1, 2}), 2.0);
   EXPECT_DOUBLE_EQ(Median({4, 1, 3, 2}), 2.5);

@@ -70,6 +70,10 @@ TEST(PrimitivesCommand, ScoresOursAndThePeersAndWritesSummaryAndOverlays) {
   EXPECT_TRUE(ours.contains("ellipse_recall_with_thin"));
   EXPECT_TRUE(ours.contains("truth_ellipses_edge_supported"));
   EXPECT_TRUE(summary["images"][0]["ours"]["truth_circles"].is_array());
+  // A block has no cylinder, so no silhouette lines; every true detection lies on a model edge.
+  EXPECT_EQ(ours["truth_limbs"], 0);
+  EXPECT_EQ(ours["true_detected_lines"], ours["true_detected_lines_on_edges"]);
+  EXPECT_THAT(result.out, HasSubstr("'limb rec': the silhouette lines"));
   EXPECT_EQ(summary["scoring"]["min_ellipse_edge_fraction"], 0.4);
   EXPECT_THAT(result.out, HasSubstr("edge-supported circles"));
   // Where our time goes: every stage ran, and edges (smoothing, morphology, zero crossings,
@@ -94,9 +98,10 @@ TEST(PrimitivesCommand, ScoresOursAndThePeersAndWritesSummaryAndOverlays) {
   EXPECT_TRUE(std::filesystem::exists(out / "overlays" / "000000_right.png"));
 
   const auto canny = RunPalletlab("primitives --dataset " + dataset.string() +
-                                  " --method canny --no-peers --frames 0:1");
+                                  " --method canny --no-peers --no-limbs --frames 0:1");
   ASSERT_EQ(canny.exit_code, 0) << canny.err;
   EXPECT_THAT(canny.out, HasSubstr("ours (canny)"));
+  EXPECT_THAT(canny.out, HasSubstr("limbs not scored (--no-limbs)"));
   EXPECT_THAT(canny.out, ::testing::Not(HasSubstr("OpenCV LSD")));
 
   const auto none = RunPalletlab("primitives --dataset " + dataset.string() + " --frames 3:5");
@@ -111,7 +116,7 @@ TEST(PrimitivesCommand, HelpAndBadArguments) {
   const auto help = RunPalletlab("primitives --help");
   EXPECT_EQ(help.exit_code, 0);
   for (const char* option :
-       {"--dataset", "--frames", "--out", "--method", "--preset", "--no-peers"}) {
+       {"--dataset", "--frames", "--out", "--method", "--preset", "--no-peers", "--no-limbs"}) {
     EXPECT_THAT(help.out, HasSubstr(option));
   }
   EXPECT_EQ(RunPalletlab("primitives").exit_code, 2);

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "scenes/image_png.h"
+
 namespace palletlab::recog {
 namespace {
 
@@ -40,8 +42,8 @@ scenes::ViewTruth View() {
   scenes::ViewTruth view;
   view.camera.depth_scale = 0.1;
   view.gt.push_back({kObjId, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, kDistanceMm)});
-  view.depth = {kSizePx, kSizePx, std::vector<std::uint16_t>(kSizePx * kSizePx, 0)};
-  view.masks_visib.push_back({kSizePx, kSizePx, std::vector<std::uint8_t>(kSizePx * kSizePx, 0)});
+  view.depth = scenes::MakeImage<std::uint16_t>(kSizePx, kSizePx);
+  view.masks_visib.push_back(scenes::MakeImage<std::uint8_t>(kSizePx, kSizePx));
   for (int v = 0; v < kSizePx; ++v) {
     for (int u = 0; u < kSizePx; ++u) {
       const double x = (u - 255.5) / kFocalPx, y = (v - 255.5) / kFocalPx;

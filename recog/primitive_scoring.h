@@ -34,8 +34,8 @@
 //    (true_detected_lines_on_edges). Pallet edges and shadows are real image lines but count as
 //    false detections, so precision is a lower bound.
 //  - Limb recall (with the limb truth): the limb pieces longer than min_truth_line_length_px
-//    that one compatible detection covers over at least min_line_overlap of them (detections
-//    shared, as share_line_detections). Reported beside line recall, not in it: the issue's
+//    that one compatible detection covers over at least min_line_overlap of them (one detection
+//    may serve several, whatever share_line_detections). Beside line recall, not in it: the issue's
 //    lines are the model's.
 // Contrast (when the image is given). For each eligible piece, the grey levels are sampled
 // bilinearly every pixel along it (3 px kept clear of either end) at ±contrast_offset_px across

@@ -169,6 +169,7 @@ ViewLimbs ComputeViewLimbs(const LimbTruthOptions& options,
                            const scenes::PinholeCamera& camera,
                            const scenes::ViewTruth& view) {
   options.Check();
+  if (view.gt.empty()) return {};  // nothing to see, and a view without truth may lack depth
   CheckView(camera, view);
   std::map<int, const MatcherModel*> model_of;
   for (const MatcherModel& model : models) model_of[model.obj_id] = &model;

@@ -55,9 +55,9 @@ using ViewLimbs = std::vector<std::vector<ProjectedLimb>>;
 
 // The visible limbs of every instance of `view` seen by `camera` (the rig's camera of that view:
 // its intrinsics, distortion and image size; its pose is not used, view.gt holds the poses).
-// `models` must hold every obj_id of view.gt. Throws std::invalid_argument naming what is wrong:
-// an obj_id without a model, a view without depth or visible masks, images of another size than
-// the camera's, or bad options.
+// `models` must hold every obj_id of view.gt. A view without instances has no limbs. Throws
+// std::invalid_argument naming what is wrong: an obj_id without a model, a view without depth or
+// visible masks, images of another size than the camera's, or bad options.
 ViewLimbs ComputeViewLimbs(const LimbTruthOptions& options,
                            const std::vector<MatcherModel>& models,
                            const scenes::PinholeCamera& camera,

@@ -407,6 +407,28 @@ std::string Pixels(const std::vector<double>& errors) {
   return std::isfinite(median) ? fmt::format("{:.2f}", median) : std::string("-");
 }
 
+// The limb truth of one view, a refusal naming the dataset, frame and side.
+recog::ViewLimbs ViewLimbsOf(const recog::LimbTruthOptions& options,
+                             const std::vector<recog::MatcherModel>& models,
+                             const scenes::StereoRig& rig,
+                             scenes::Side side,
+                             const scenes::ViewTruth& view,
+                             const std::string& dataset,
+                             int im_id) {
+  try {
+    return recog::ComputeViewLimbs(
+        options, models, side == scenes::Side::kLeft ? rig.left : rig.right, view);
+  } catch (const std::invalid_argument& error) {
+    throw std::runtime_error(
+        fmt::format("{}: frame {}, {} view: {} (--no-limbs scores without "
+                    "the silhouette lines)",
+                    dataset,
+                    im_id,
+                    scenes::SideSuffix(side),
+                    error.what()));
+  }
+}
+
 void Run(const PrimitivesCommandOptions& options) {
   const scenes::DatasetReader reader(options.dataset);
   std::vector<int> frames = SelectFrames(reader.FrameIds(), options.frames, options.dataset);
@@ -486,10 +508,7 @@ void Run(const PrimitivesCommandOptions& options) {
       for (const scenes::GtPose& gt : view.gt) obj_ids.push_back(gt.obj_id);
       const recog::ViewLimbs limbs =
           options.limbs
-              ? recog::ComputeViewLimbs(limb_options,
-                                        models,
-                                        side == scenes::Side::kLeft ? rig->left : rig->right,
-                                        view)
+              ? ViewLimbsOf(limb_options, models, *rig, side, view, options.dataset, im_id)
               : recog::ViewLimbs{};
       nlohmann::json image = {{"im_id", im_id}, {"side", std::string(scenes::SideSuffix(side))}};
       std::vector<cv::Mat> panels;

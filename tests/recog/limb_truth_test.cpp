@@ -142,6 +142,10 @@ TEST(ComputeViewLimbs, BadInputIsRefusedWithItsName) {
   EXPECT_NE(message({}, {}, Camera(), view).find("obj_id 3"), std::string::npos);
   scenes::ViewTruth no_depth = view;
   no_depth.depth = {};
+  scenes::ViewTruth empty = no_depth;
+  empty.gt.clear();
+  empty.masks_visib.clear();
+  EXPECT_EQ(message({}, {}, Camera(), empty), "no error");  // no instance, nothing needed
   EXPECT_NE(message({}, {CylinderModel()}, Camera(), no_depth).find("no depth"), std::string::npos);
   scenes::ViewTruth no_masks = view;
   no_masks.masks_visib.clear();

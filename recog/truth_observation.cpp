@@ -2,11 +2,17 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
+
+#include "recog/limb_truth.h"
 
 namespace palletlab::recog {
 namespace {
@@ -46,6 +52,112 @@ cad::Circle3d FitCircle(const std::vector<Eigen::Vector3d>& points) {
   circle.normal = normal;
   circle.radius_mm = std::sqrt(solution(2) + solution(0) * solution(0) + solution(1) * solution(1));
   return circle;
+}
+
+// Visible length of each (cylinder, side) limb of one instance in one view, over its projected
+// length.
+std::map<std::pair<int, int>, double> LimbVisibleFractions(const std::vector<ProjectedLimb>& limbs,
+                                                           const MatcherModel& model,
+                                                           const scenes::PinholeCamera& camera,
+                                                           const Eigen::Isometry3d& cam_from_part) {
+  std::map<std::pair<int, int>, double> fractions;
+  const Eigen::Vector3d camera_in_part = cam_from_part.inverse().translation();
+  for (const ProjectedLimb& limb : limbs) {
+    const auto lines = CylinderLimbs(model.cylinders.at(limb.cylinder), camera_in_part);
+    if (!lines) continue;
+    const ModelLine& line = (*lines)[limb.side];
+    const auto start = scenes::ProjectInCam(camera, cam_from_part * line.start_mm);
+    const auto end = scenes::ProjectInCam(camera, cam_from_part * line.end_mm);
+    if (!start || !end || !((*end - *start).norm() > 0.0)) continue;
+    double visible_px = 0.0;
+    for (const Eigen::Vector4d& s : limb.segments_px)
+      visible_px += (s.tail<2>() - s.head<2>()).norm();
+    fractions[{limb.cylinder, limb.side}] = std::min(1.0, visible_px / (*end - *start).norm());
+  }
+  return fractions;
+}
+
+// The line exact stereo reconstructs from the limbs of `cylinder` on side `side` seen from the
+// camera centres `left` and `right` (part frame): the intersection of the two tangent planes.
+// Nothing when a camera lies inside the cylinder's radius or the planes are parallel.
+std::optional<std::array<Eigen::Vector3d, 2>> StereoLimb(const ModelCylinder& cylinder,
+                                                         int side,
+                                                         const Eigen::Vector3d& left,
+                                                         const Eigen::Vector3d& right) {
+  const auto left_lines = CylinderLimbs(cylinder, left);
+  const auto right_lines = CylinderLimbs(cylinder, right);
+  if (!left_lines || !right_lines) return std::nullopt;
+  const Eigen::Vector3d& a = cylinder.axis;
+  const Eigen::Vector3d on_left = (*left_lines)[side].start_mm;
+  const Eigen::Vector3d on_right = (*right_lines)[side].start_mm;
+  const Eigen::Vector3d left_normal = a.cross(on_left - left).normalized();
+  const Eigen::Vector3d right_normal = a.cross(on_right - right).normalized();
+  if (left_normal.cross(right_normal).norm() < 1e-9) return std::nullopt;
+  Eigen::Matrix3d planes;
+  planes.row(0) = left_normal.transpose();
+  planes.row(1) = right_normal.transpose();
+  planes.row(2) = a.transpose();
+  const Eigen::Vector3d start = planes.colPivHouseholderQr().solve(
+      Eigen::Vector3d(left_normal.dot(left), right_normal.dot(right), a.dot(cylinder.start_mm)));
+  return std::array<Eigen::Vector3d, 2>{start, start + cylinder.length_mm * a};
+}
+
+// The limb truth of both views of the frame (left, right).
+std::array<ViewLimbs, 2> FrameLimbs(const TruthSilhouettes& silhouettes,
+                                    const scenes::FrameTruth& frame) {
+  try {
+    return {ComputeViewLimbs({}, silhouettes.models, silhouettes.rig.left, frame.left),
+            ComputeViewLimbs({}, silhouettes.models, silhouettes.rig.right, frame.right)};
+  } catch (const std::invalid_argument& error) {
+    throw std::runtime_error("TruthObservation: frame " + std::to_string(frame.im_id) + ": " +
+                             error.what());
+  }
+}
+
+// The silhouette lines of instance `i` visible enough in both views (`limbs`: FrameLimbs),
+// appended to `observed`.
+void AddSilhouettes(const TruthObservationOptions& options,
+                    const TruthSilhouettes& silhouettes,
+                    const scenes::FrameTruth& frame,
+                    const std::array<ViewLimbs, 2>& limbs,
+                    size_t i,
+                    const std::function<Eigen::Vector3d()>& noise,
+                    ObservedWireframe& observed) {
+  const int obj_id = frame.left.gt[i].obj_id;
+  const auto model = std::find_if(silhouettes.models.begin(),
+                                  silhouettes.models.end(),
+                                  [&](const MatcherModel& m) { return m.obj_id == obj_id; });
+  if (model == silhouettes.models.end()) {
+    throw std::runtime_error("TruthObservation: frame " + std::to_string(frame.im_id) +
+                             " has obj_id " + std::to_string(obj_id) + " without a model");
+  }
+  if (model->cylinders.empty()) return;
+  std::array<std::map<std::pair<int, int>, double>, 2> fractions;
+  std::array<Eigen::Vector3d, 2> centres_in_part;
+  for (int v = 0; v < 2; ++v) {
+    const scenes::ViewTruth& view = v == 0 ? frame.left : frame.right;
+    const scenes::PinholeCamera& camera = v == 0 ? silhouettes.rig.left : silhouettes.rig.right;
+    const Eigen::Isometry3d cam_from_part = PoseOf(view.gt.at(i));
+    fractions[v] = LimbVisibleFractions(limbs[v].at(i), *model, camera, cam_from_part);
+    centres_in_part[v] = cam_from_part.inverse().translation();
+  }
+  const Eigen::Isometry3d left_from_part = PoseOf(frame.left.gt[i]);
+  for (const auto& [limb, left_fraction] : fractions[0]) {
+    const auto right = fractions[1].find(limb);
+    if (left_fraction < options.min_visible_fraction || right == fractions[1].end() ||
+        right->second < options.min_visible_fraction) {
+      continue;
+    }
+    const auto line = StereoLimb(
+        model->cylinders[limb.first], limb.second, centres_in_part[0], centres_in_part[1]);
+    if (!line) continue;
+    ObservedEdge edge;
+    edge.start = static_cast<int>(observed.vertices_mm.size());
+    edge.end = edge.start + 1;
+    for (const Eigen::Vector3d& end : *line)
+      observed.vertices_mm.push_back(left_from_part * end + noise());
+    observed.edges.push_back(edge);
+  }
 }
 
 }  // namespace
@@ -97,19 +209,22 @@ double VisibleCircleFraction(const scenes::InstanceFeatures& features, int model
 
 ObservedWireframe TruthObservation(const TruthObservationOptions& options,
                                    const scenes::FrameTruth& frame,
-                                   const std::map<int, const cad::Part*>& part_by_obj_id) {
+                                   const std::map<int, const cad::Part*>& part_by_obj_id,
+                                   const TruthSilhouettes* silhouettes) {
   options.Check();
   std::mt19937_64 rng(options.seed * 0x9E3779B97F4A7C15ULL +
                       static_cast<std::uint64_t>(frame.im_id));
   std::normal_distribution<double> normal(0.0, 1.0);
   // Drawn one coordinate at a time: the order of evaluation of constructor arguments is
   // unspecified, and the noise must not depend on the compiler.
-  const auto noise = [&] {
+  const std::function<Eigen::Vector3d()> noise = [&] {
     Eigen::Vector3d offset;
     for (int k = 0; k < 3; ++k) offset(k) = options.noise_mm * normal(rng);
     return offset;
   };
   ObservedWireframe observed;
+  const std::array<ViewLimbs, 2> limbs =
+      silhouettes ? FrameLimbs(*silhouettes, frame) : std::array<ViewLimbs, 2>{};
   for (size_t i = 0; i < frame.left.gt.size(); ++i) {
     const int obj_id = frame.left.gt[i].obj_id;
     const auto found = part_by_obj_id.find(obj_id);
@@ -168,6 +283,7 @@ ObservedWireframe TruthObservation(const TruthObservationOptions& options,
       }
       observed.circles.push_back(observed_circle);
     }
+    if (silhouettes) AddSilhouettes(options, *silhouettes, frame, limbs, i, noise, observed);
   }
   return observed;
 }

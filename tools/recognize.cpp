@@ -47,8 +47,19 @@ namespace {
 struct ObservationSource {
   // The frame must be read with its grey images (DatasetReader::ReadFrameGray).
   bool needs_images = false;
+  // The frame must be read whole, depth and masks included (DatasetReader::ReadFrame).
+  bool needs_depth_and_masks = false;
   std::function<FrameObservation(const scenes::FrameTruth&)> observe;
 };
+
+// The frame with what `source` needs of it (only the truth without one).
+scenes::FrameTruth ReadFrameFor(const ObservationSource* source,
+                                const scenes::DatasetReader& reader,
+                                int im_id) {
+  if (source && source->needs_depth_and_masks) return reader.ReadFrame(im_id);
+  if (source && source->needs_images) return reader.ReadFrameGray(im_id);
+  return reader.ReadFrameTruth(im_id);
+}
 
 cv::Mat AsMat(const scenes::GrayImage& image) {
   return cv::Mat(
@@ -64,10 +75,26 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     truth.noise_mm = options.noise_mm;
     truth.seed = options.seed;
     truth.Check();
-    return {false, [truth, &part_by_obj_id](const scenes::FrameTruth& frame) {
+    // The silhouette lines of the parts' cylinders, as stereo sees them too
+    // (recog/truth_observation.h).
+    std::shared_ptr<const recog::TruthSilhouettes> silhouettes;
+    if (options.truth_silhouettes) {
+      recog::TruthSilhouettes made;
+      for (const auto& [obj_id, part] : part_by_obj_id) {
+        made.models.push_back(recog::PrepareModel(part->name, obj_id, part->wireframe, part->mesh));
+      }
+      made.rig = (options.calibration.empty() ? reader.ReadCalibration()
+                                              : scenes::ReadCalibrationFile(options.calibration))
+                     .rig;
+      silhouettes = std::make_shared<const recog::TruthSilhouettes>(std::move(made));
+    }
+    return {false,
+            silhouettes != nullptr,
+            [truth, silhouettes, &part_by_obj_id](const scenes::FrameTruth& frame) {
               FrameObservation observation;
               observation.im_id = frame.im_id;
-              observation.wireframe = recog::TruthObservation(truth, frame, part_by_obj_id);
+              observation.wireframe =
+                  recog::TruthObservation(truth, frame, part_by_obj_id, silhouettes.get());
               return observation;
             }};
   }
@@ -90,6 +117,7 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     guided.Check();
     return {
         true,
+        false,
         [cameras, stereo, primitives, guided, rig = calibration.rig, calibration_file](
             const scenes::FrameTruth& frame) {
           scenes::CheckGrayImagesMatchRig(frame, rig, calibration_file);
@@ -179,8 +207,7 @@ std::vector<FrameObservation> ObserveDataset(const RecognizeCommandOptions& opti
         std::make_unique<ProgressBar>("observe", static_cast<long>(frame_ids.size()), "pairs");
   for (const int im_id : frame_ids) {
     if (progress) progress->Update(static_cast<long>(observations.size()));
-    observations.push_back(source.observe(source.needs_images ? reader.ReadFrameGray(im_id)
-                                                              : reader.ReadFrameTruth(im_id)));
+    observations.push_back(source.observe(ReadFrameFor(&source, reader, im_id)));
   }
   if (progress) progress->Finish();
   return observations;
@@ -273,9 +300,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   }
   for (const int im_id : frame_ids) {
     if (progress) progress->Update(static_cast<long>(images.size()));
-    const bool needs_images = source && source->needs_images;
-    const scenes::FrameTruth frame =
-        needs_images ? reader.ReadFrameGray(im_id) : reader.ReadFrameTruth(im_id);
+    const scenes::FrameTruth frame = ReadFrameFor(source ? &*source : nullptr, reader, im_id);
     const FrameObservation observation =
         source ? source->observe(frame) : (*observations)[images.size()];
     const recog::ObservedWireframe& observed = observation.wireframe;
@@ -511,6 +536,10 @@ Command AddRecognizeCommand(CLI::App& parent) {
                   "truth: smallest visible fraction of a feature in both views")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app->add_flag("--truth-silhouettes,!--no-truth-silhouettes",
+                options->truth_silhouettes,
+                "truth: add the silhouette lines of the parts' cylinders visible in both views, as "
+                "stereo reconstructs them (needs the calibration, depth and masks; default on)");
   app->add_option("--frames", options->frames, "Only frames a to b − 1, as a:b");
   app->add_flag("--s4,!--no-s4",
                 options->s4,

@@ -21,7 +21,8 @@ struct RecognizeCommandOptions {
   double noise_mm = 0.0;
   std::uint64_t seed = 1;
   double min_visible_fraction = 0.5;
-  std::string frames;  // "a:b", empty = all
+  bool truth_silhouettes = true;  // truth: recog::TruthSilhouettes (the cylinders' limb lines)
+  std::string frames;             // "a:b", empty = all
   bool s4 = true;
   bool s5 = false;
   bool single_limb = true;      // MatcherOptions::single_limb_hypotheses

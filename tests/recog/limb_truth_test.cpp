@@ -1,5 +1,6 @@
-// The limb truth on a view drawn in closed form: a cylinder lying across the view of a camera
-// that looks straight at it, whose silhouette lines lie at y = cy ± f·R/√(D² − R²).
+// The limb truth on a view drawn in closed form (tests/recog/cylinder_view.h): a cylinder lying
+// across the view of a camera that looks straight at it, whose silhouette lines lie at
+// y = cy ± f·R/√(D² − R²).
 #include "recog/limb_truth.h"
 
 #include <gtest/gtest.h>
@@ -7,7 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "scenes/image_png.h"
+#include "tests/recog/cylinder_view.h"
 
 namespace palletlab::recog {
 namespace {
@@ -17,47 +18,12 @@ constexpr double kDistanceMm = 400.0;  // of the axis from the camera
 constexpr double kRadiusMm = 20.0;
 constexpr double kLengthMm = 200.0;
 constexpr int kSizePx = 512;
-constexpr int kObjId = 3;
 
-scenes::PinholeCamera Camera() {
-  scenes::PinholeCamera camera;
-  camera.width_px = camera.height_px = kSizePx;
-  camera.intrinsics = {kFocalPx, kFocalPx, 255.5, 255.5};
-  return camera;
-}
+const testing::CylinderScene kScene{kFocalPx, kDistanceMm, kRadiusMm, kLengthMm, false, kSizePx};
 
-// A model of one cylinder along the part's x axis, centred on the part origin.
-MatcherModel CylinderModel() {
-  MatcherModel model;
-  model.name = "cylinder";
-  model.obj_id = kObjId;
-  model.cylinders.push_back(
-      {Eigen::Vector3d(-kLengthMm / 2, 0, 0), Eigen::Vector3d::UnitX(), kLengthMm, kRadiusMm});
-  return model;
-}
-
-// The view of the cylinder at (0, 0, kDistanceMm) in the camera frame, axis along x: depth and
-// visible mask from the closed-form hit of the ray (x, y, 1)·s with (s y)² + (s − D)² = R².
-scenes::ViewTruth View() {
-  scenes::ViewTruth view;
-  view.camera.depth_scale = 0.1;
-  view.gt.push_back({kObjId, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, kDistanceMm)});
-  view.depth = scenes::MakeImage<std::uint16_t>(kSizePx, kSizePx);
-  view.masks_visib.push_back(scenes::MakeImage<std::uint8_t>(kSizePx, kSizePx));
-  for (int v = 0; v < kSizePx; ++v) {
-    for (int u = 0; u < kSizePx; ++u) {
-      const double x = (u - 255.5) / kFocalPx, y = (v - 255.5) / kFocalPx;
-      const double a = y * y + 1.0, d = kDistanceMm;
-      const double discriminant = d * d - a * (d * d - kRadiusMm * kRadiusMm);
-      if (discriminant < 0) continue;
-      const double s = (d - std::sqrt(discriminant)) / a;
-      if (std::abs(s * x) > kLengthMm / 2) continue;
-      view.depth.At(u, v) = static_cast<std::uint16_t>(std::lround(s / view.camera.depth_scale));
-      view.masks_visib[0].At(u, v) = 255;
-    }
-  }
-  return view;
-}
+scenes::PinholeCamera Camera() { return kScene.Camera(); }
+MatcherModel CylinderModel() { return kScene.Model(); }
+scenes::ViewTruth View() { return kScene.View(); }
 
 double LimbRowPx(double sign) {
   return 255.5 +

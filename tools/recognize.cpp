@@ -520,7 +520,7 @@ Command AddRecognizeCommand(CLI::App& parent) {
   app->add_option("--observations",
                   options->observations,
                   "Observation source: stereo (2-D stage + stereo on the images) or truth (the "
-                  "ground-truth wireframe, to test the matcher alone)")
+                  "ground-truth wireframe and silhouette lines, to test the matcher alone)")
       ->check(CLI::IsMember({"truth", "stereo"}))
       ->capture_default_str();
   app->add_option("--calibration",

@@ -171,7 +171,7 @@ Command AddRunCommand(CLI::App& parent) {
   app->add_option("--observations",
                   options->observations,
                   "stereo: the whole recogniser on the images; truth: the matcher alone on the "
-                  "ground-truth wireframe")
+                  "ground-truth wireframe and the silhouette lines of the parts' cylinders")
       ->check(CLI::IsMember({"stereo", "truth"}))
       ->capture_default_str();
   app->add_option("--overlay-frames",

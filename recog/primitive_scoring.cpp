@@ -304,6 +304,10 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   true_detected_lines_on_edges += other.true_detected_lines_on_edges;
   truth_limbs += other.truth_limbs;
   truth_limbs_found += other.truth_limbs_found;
+  for (int k = 0; k < kContrastClasses; ++k) {
+    truth_limbs_by_contrast[k] += other.truth_limbs_by_contrast[k];
+    truth_limbs_found_by_contrast[k] += other.truth_limbs_found_by_contrast[k];
+  }
   truth_ellipses += other.truth_ellipses;
   truth_ellipses_found += other.truth_ellipses_found;
   for (int k = 0; k < kContrastClasses; ++k) {
@@ -349,6 +353,10 @@ double PrimitiveCounts::LinePrecisionOnEdges() const {
   return Ratio(true_detected_lines_on_edges, detected_lines);
 }
 double PrimitiveCounts::LimbRecall() const { return Ratio(truth_limbs_found, truth_limbs); }
+double PrimitiveCounts::LimbRecallByContrast(ContrastClass contrast) const {
+  const int k = static_cast<int>(contrast);
+  return Ratio(truth_limbs_found_by_contrast[k], truth_limbs_by_contrast[k]);
+}
 double PrimitiveCounts::EllipseRecall() const {
   return Ratio(truth_ellipses_found, truth_ellipses);
 }
@@ -398,6 +406,7 @@ namespace {
 // `covered_by_detection` (fractions of the detection's length, as for model edges), for
 // precision; see the header.
 void ScoreLimbs(const PrimitiveScoringOptions& options,
+                const cv::Mat& grey,
                 const ViewLimbs& limbs,
                 const std::vector<int>& obj_ids,
                 const DetectedPrimitives& detected,
@@ -422,11 +431,19 @@ void ScoreLimbs(const PrimitiveScoringOptions& options,
                              (limb_score.eligible &&
                               overlap->t1 - overlap->t0 >= options.min_line_overlap * piece.length);
         }
+        if (limb_score.eligible && !grey.empty()) {
+          limb_score.contrast = MeasureLineContrast(options, grey, piece.start, piece.end);
+        }
         score.truth_limb_scores.push_back(limb_score);
         if (!limb_score.eligible) continue;
         for (PrimitiveCounts* counts : {&score.overall, &score.by_obj_id[obj_ids[i]]}) {
           counts->truth_limbs += 1;
           counts->truth_limbs_found += limb_score.found ? 1 : 0;
+          if (limb_score.contrast) {
+            const int k = static_cast<int>(ClassifyContrast(options, *limb_score.contrast));
+            counts->truth_limbs_by_contrast[k] += 1;
+            counts->truth_limbs_found_by_contrast[k] += limb_score.found ? 1 : 0;
+          }
         }
       }
     }
@@ -580,7 +597,7 @@ PrimitiveScore ScorePrimitives(const PrimitiveScoringOptions& options,
     }
   }
   std::vector<std::vector<std::pair<double, double>>> covered_with_limbs = covered_by_detection;
-  ScoreLimbs(options, limbs, obj_ids, detected, score, covered_with_limbs);
+  ScoreLimbs(options, grey, limbs, obj_ids, detected, score, covered_with_limbs);
   score.line_is_true.assign(detection_count, false);
   for (int d = 0; d < detection_count; ++d) {
     const double length = detected.lines[d].LengthPx();
@@ -773,9 +790,11 @@ std::ostream& operator<<(std::ostream& os, const LineContrast& contrast) {
 }
 
 std::ostream& operator<<(std::ostream& os, const TruthLimbScore& score) {
-  return os << "TruthLimbScore{instance " << score.instance << ", limb " << score.limb << ", piece "
-            << score.piece << ", " << score.length_px << " px, "
-            << (score.eligible ? "" : "not counted, ") << (score.found ? "found" : "missed") << "}";
+  os << "TruthLimbScore{instance " << score.instance << ", limb " << score.limb << ", piece "
+     << score.piece << ", " << score.length_px << " px, "
+     << (score.eligible ? "" : "not counted, ");
+  if (score.contrast) os << *score.contrast << ", ";
+  return os << (score.found ? "found" : "missed") << "}";
 }
 
 std::ostream& operator<<(std::ostream& os, const TruthLineScore& score) {

@@ -36,7 +36,7 @@
 //  - Limb recall (with the limb truth): the limb pieces longer than min_truth_line_length_px
 //    that one compatible detection covers over at least min_line_overlap of them (one detection
 //    may serve several, whatever share_line_detections). Beside line recall, not in it: the issue's
-//    lines are the model's.
+//    lines are the model's. Split by contrast class as line recall is (below).
 // Contrast (when the image is given). For each eligible piece, the grey levels are sampled
 // bilinearly every pixel along it (3 px kept clear of either end) at ±contrast_offset_px across
 // it; its contrast is |median(left − right)| and its noise σ the robust s.d. of one pixel,
@@ -145,6 +145,9 @@ struct PrimitiveCounts {
   int true_detected_lines_on_edges = 0;  // of those, over visible model edges
   int truth_limbs = 0;                   // eligible limb pieces; 0 without the limb truth
   int truth_limbs_found = 0;
+  // Eligible limb pieces and those found by ContrastClass; all 0 without image or limb truth.
+  std::array<int, kContrastClasses> truth_limbs_by_contrast{};
+  std::array<int, kContrastClasses> truth_limbs_found_by_contrast{};
   int truth_ellipses = 0;  // eligible circles
   int truth_ellipses_found = 0;
   // Eligible circles and those found by ContrastClass (MeasureEllipseContrast); 0 without image.
@@ -181,6 +184,7 @@ struct PrimitiveCounts {
   double LinePrecision() const;
   double LinePrecisionOnEdges() const;  // counting true_detected_lines_on_edges
   double LimbRecall() const;
+  double LimbRecallByContrast(ContrastClass contrast) const;
   double EllipseRecall() const;
   double EllipseRecallByContrast(ContrastClass contrast) const;
   double EllipseRecallEdgeSupported() const;
@@ -275,6 +279,7 @@ struct TruthLimbScore {
   double length_px = 0.0;
   bool eligible = false;  // longer than min_truth_line_length_px
   bool found = false;
+  std::optional<LineContrast> contrast;  // of an eligible piece, when the image was given
 };
 
 struct EllipseMatch {

@@ -338,6 +338,8 @@ nlohmann::json CountsJson(const recog::PrimitiveCounts& c) {
           {"truth_limbs", c.truth_limbs},
           {"truth_limbs_found", c.truth_limbs_found},
           {"limb_recall", number(c.LimbRecall())},
+          {"truth_limbs_by_contrast", by_contrast(c.truth_limbs_by_contrast)},
+          {"truth_limbs_found_by_contrast", by_contrast(c.truth_limbs_found_by_contrast)},
           {"median_end_point_error_px", number(recog::Median(c.end_point_errors_px))},
           {"truth_ellipses", c.truth_ellipses},
           {"truth_ellipses_found", c.truth_ellipses_found},
@@ -376,6 +378,27 @@ nlohmann::json TruthEllipsesJson(const std::vector<recog::TruthEllipseScore>& sc
                        {"found", t.found}});
   }
   return circles;
+}
+
+// Every visible limb piece with its contrast and whether it was found (for diagnosis).
+nlohmann::json TruthLimbsJson(const recog::ViewLimbs& limbs,
+                              const std::vector<recog::TruthLimbScore>& scores) {
+  nlohmann::json pieces = nlohmann::json::array();
+  for (const recog::TruthLimbScore& t : scores) {
+    const recog::ProjectedLimb& limb = limbs[t.instance][t.limb];
+    const Eigen::Vector4d& s = limb.segments_px[t.piece];
+    pieces.push_back({{"instance", t.instance},
+                      {"cylinder", limb.cylinder},
+                      {"side", limb.side},
+                      {"piece", t.piece},
+                      {"segment_px", {s[0], s[1], s[2], s[3]}},
+                      {"length_px", t.length_px},
+                      {"counted", t.eligible},
+                      {"contrast_grey", t.contrast ? t.contrast->contrast_grey : 0.0},
+                      {"noise_grey", t.contrast ? t.contrast->noise_grey : 0.0},
+                      {"found", t.found}});
+  }
+  return pieces;
 }
 
 // Every eligible ground-truth piece with its contrast and how it was found (for diagnosis).
@@ -521,6 +544,8 @@ void Run(const PrimitivesCommandOptions& options) {
         image[detectors[d].name] = CountsJson(score.overall);
         image[detectors[d].name]["truth_line_pieces"] = TruthLinesJson(score.truth_line_scores);
         image[detectors[d].name]["truth_circles"] = TruthEllipsesJson(score.truth_ellipse_scores);
+        image[detectors[d].name]["truth_limb_pieces"] =
+            TruthLimbsJson(limbs, score.truth_limb_scores);
         if (options.out_dir.empty()) continue;
         if (d == 0) panels.push_back(TruthPanel(grey, scoring, view.features, limbs, score));
         panels.push_back(DetectionPanel(grey, scoring, detected, score, detectors[d].label));
@@ -664,6 +689,19 @@ void Run(const PrimitivesCommandOptions& options) {
     }
     std::cout << fmt::format(
         "  {:<20}{}  joint {:>7}\n", detectors[d].label, classes, Percent(k.LineRecallJoint()));
+    if (!options.limbs) continue;
+    std::string limb_classes;
+    for (const recog::ContrastClass contrast : {recog::ContrastClass::kNone,
+                                                recog::ContrastClass::kWeak,
+                                                recog::ContrastClass::kStrong}) {
+      const int index = static_cast<int>(contrast);
+      limb_classes += fmt::format("  {:<6} {:>4}/{:<4} ({:>7})",
+                                  ContrastName(contrast),
+                                  k.truth_limbs_found_by_contrast[index],
+                                  k.truth_limbs_by_contrast[index],
+                                  Percent(k.LimbRecallByContrast(contrast)));
+    }
+    std::cout << fmt::format("  {:<20}{}  (limbs)\n", "", limb_classes);
   }
   for (size_t d = 0; d < detectors.size(); ++d) {
     if (d != 0 && detectors[d].name == "lsd") continue;

@@ -384,6 +384,20 @@ TEST(ScorePrimitives, DetectionsOnLimbsAreTrueAndLimbsHaveTheirOwnRecall) {
   EXPECT_FALSE(score.truth_limb_scores[1].found);
   EXPECT_FALSE(score.truth_limb_scores[2].eligible);
 
+  // With the image, limbs are split by contrast: a step of 100 grey levels along the first limb.
+  cv::Mat grey(120, 120, CV_8UC1, cv::Scalar(50));
+  grey.rowRange(51, 120).setTo(150);
+  const PrimitiveScore with_image = ScorePrimitives({}, truth, {7}, detected, grey, limbs);
+  EXPECT_EQ(with_image.overall.truth_limbs_by_contrast[static_cast<int>(ContrastClass::kStrong)],
+            1);
+  EXPECT_EQ(
+      with_image.overall.truth_limbs_found_by_contrast[static_cast<int>(ContrastClass::kStrong)],
+      1);
+  EXPECT_EQ(with_image.overall.truth_limbs_by_contrast[static_cast<int>(ContrastClass::kNone)],
+            1);  // the second limb, in flat grey
+  ASSERT_TRUE(with_image.truth_limb_scores[0].contrast.has_value());
+  EXPECT_FALSE(with_image.truth_limb_scores[2].contrast.has_value());  // not counted
+
   // Without the limb truth, the same detections on limbs are false.
   const PrimitiveScore without = ScorePrimitives({}, truth, {7}, detected);
   EXPECT_EQ(without.overall.true_detected_lines, 1);

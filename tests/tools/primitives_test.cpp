@@ -73,6 +73,8 @@ TEST(PrimitivesCommand, ScoresOursAndThePeersAndWritesSummaryAndOverlays) {
   // A block has no cylinder, so no silhouette lines; every true detection lies on a model edge.
   EXPECT_EQ(ours["truth_limbs"], 0);
   EXPECT_EQ(ours["true_detected_lines"], ours["true_detected_lines_on_edges"]);
+  EXPECT_TRUE(summary["images"][0]["ours"]["truth_limb_pieces"].is_array());
+  EXPECT_TRUE(ours["truth_limbs_by_contrast"].contains("strong"));
   EXPECT_THAT(result.out, HasSubstr("'limb rec': the silhouette lines"));
   EXPECT_EQ(summary["scoring"]["min_ellipse_edge_fraction"], 0.4);
   EXPECT_THAT(result.out, HasSubstr("edge-supported circles"));

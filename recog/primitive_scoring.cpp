@@ -420,7 +420,11 @@ void ScoreLimbs(const PrimitiveScoringOptions& options,
         piece.length = (piece.end - piece.start).norm();
         if (!(piece.length > 1e-9)) continue;
         piece.direction = (piece.end - piece.start) / piece.length;
-        TruthLimbScore limb_score{i, l, k, piece.length};
+        TruthLimbScore limb_score;
+        limb_score.instance = i;
+        limb_score.limb = l;
+        limb_score.piece = k;
+        limb_score.length_px = piece.length;
         limb_score.eligible = piece.length > options.min_truth_line_length_px;
         for (size_t d = 0; d < detected.lines.size(); ++d) {
           const auto overlap = Overlap(options, piece, detected.lines[d]);
@@ -440,9 +444,10 @@ void ScoreLimbs(const PrimitiveScoringOptions& options,
           counts->truth_limbs += 1;
           counts->truth_limbs_found += limb_score.found ? 1 : 0;
           if (limb_score.contrast) {
-            const int k = static_cast<int>(ClassifyContrast(options, *limb_score.contrast));
-            counts->truth_limbs_by_contrast[k] += 1;
-            counts->truth_limbs_found_by_contrast[k] += limb_score.found ? 1 : 0;
+            const int contrast_class =
+                static_cast<int>(ClassifyContrast(options, *limb_score.contrast));
+            counts->truth_limbs_by_contrast[contrast_class] += 1;
+            counts->truth_limbs_found_by_contrast[contrast_class] += limb_score.found ? 1 : 0;
           }
         }
       }

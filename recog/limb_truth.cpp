@@ -1,6 +1,6 @@
 #include "recog/limb_truth.h"
 
-#include <array>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -10,17 +10,9 @@
 namespace palletlab::recog {
 namespace {
 
-// A cylinder in the camera frame.
-struct CylinderInCam {
-  Eigen::Vector3d start_mm;
-  Eigen::Vector3d axis;  // unit
-  double length_mm = 0.0;
-  double radius_mm = 0.0;
-};
-
 // The depth (z, mm) where the viewing ray through the undistorted normalised point `normalised`
-// first meets the cylinder's mantle within its length; nothing when it misses.
-std::optional<double> MantleDepth(const CylinderInCam& cylinder,
+// first meets the mantle of `cylinder` (camera frame) within its length; nothing when it misses.
+std::optional<double> MantleDepth(const ModelCylinder& cylinder,
                                   const Eigen::Vector2d& normalised) {
   const Eigen::Vector3d ray(normalised.x(), normalised.y(), 1.0);  // z = 1: the parameter is z
   const Eigen::Vector3d ray_across = ray - ray.dot(cylinder.axis) * cylinder.axis;
@@ -79,7 +71,7 @@ bool SampleVisible(const LimbTruthOptions& options,
                    const scenes::PinholeCamera& camera,
                    const scenes::ViewTruth& view,
                    int instance,
-                   const CylinderInCam& cylinder,
+                   const ModelCylinder& cylinder,
                    const Eigen::Vector2d& pixel,
                    const Eigen::Vector2d& inwards) {
   const Eigen::Vector2d inside = pixel + options.inset_px * inwards;
@@ -99,20 +91,22 @@ bool SampleVisible(const LimbTruthOptions& options,
          std::abs(*depth_mm - stored * view.camera.depth_scale) <= options.max_depth_error_mm;
 }
 
-// The visible pieces of the limb start → end (camera frame, mm) of `cylinder`.
-std::vector<Eigen::Vector4d> VisiblePieces(const LimbTruthOptions& options,
-                                           const scenes::PinholeCamera& camera,
-                                           const scenes::ViewTruth& view,
-                                           int instance,
-                                           const CylinderInCam& cylinder,
-                                           const Eigen::Vector3d& start,
-                                           const Eigen::Vector3d& end) {
-  std::vector<Eigen::Vector4d> pieces;
+// The limb start → end (camera frame, mm) of `cylinder` (camera frame) with its visible pieces.
+ProjectedLimb VisiblePieces(const LimbTruthOptions& options,
+                            const scenes::PinholeCamera& camera,
+                            const scenes::ViewTruth& view,
+                            int instance,
+                            const ModelCylinder& cylinder,
+                            const Eigen::Vector3d& start,
+                            const Eigen::Vector3d& end) {
+  ProjectedLimb limb;
+  std::vector<Eigen::Vector4d>& pieces = limb.segments_px;
   const auto start_px = scenes::ProjectInCam(camera, start);
   const auto end_px = scenes::ProjectInCam(camera, end);
-  if (!start_px || !end_px) return pieces;  // reaches behind the camera: not in a usable view
+  if (!start_px || !end_px) return limb;  // reaches behind the camera: not in a usable view
   const double length_px = (*end_px - *start_px).norm();
-  if (!(length_px > 0.0)) return pieces;
+  limb.length_px = length_px;
+  if (!(length_px > 0.0)) return limb;
   const int samples =
       1 + std::max(1, static_cast<int>(std::ceil(length_px / options.sample_spacing_px)));
   const Eigen::Vector2d along = (*end_px - *start_px) / length_px;
@@ -149,7 +143,7 @@ std::vector<Eigen::Vector4d> VisiblePieces(const LimbTruthOptions& options,
     }
   }
   close_run();
-  return pieces;
+  return limb;
 }
 
 }  // namespace
@@ -188,25 +182,33 @@ ViewLimbs ComputeViewLimbs(const LimbTruthOptions& options,
       const ModelCylinder& part_cylinder = model.cylinders[c];
       const auto lines = CylinderLimbs(part_cylinder, camera_in_part);
       if (!lines) continue;
-      const CylinderInCam cylinder{gt.cam_R_m2c * part_cylinder.start_mm + gt.cam_t_m2c_mm,
+      const ModelCylinder cylinder{gt.cam_R_m2c * part_cylinder.start_mm + gt.cam_t_m2c_mm,
                                    gt.cam_R_m2c * part_cylinder.axis,
                                    part_cylinder.length_mm,
-                                   part_cylinder.radius_mm};
+                                   part_cylinder.radius_mm};  // in the camera frame
       for (int side = 0; side < 2; ++side) {
         const ModelLine& line = (*lines)[side];
-        ProjectedLimb limb{static_cast<int>(c), side, {}};
-        limb.segments_px = VisiblePieces(options,
-                                         camera,
-                                         view,
-                                         static_cast<int>(i),
-                                         cylinder,
-                                         gt.cam_R_m2c * line.start_mm + gt.cam_t_m2c_mm,
-                                         gt.cam_R_m2c * line.end_mm + gt.cam_t_m2c_mm);
+        ProjectedLimb limb = VisiblePieces(options,
+                                           camera,
+                                           view,
+                                           static_cast<int>(i),
+                                           cylinder,
+                                           gt.cam_R_m2c * line.start_mm + gt.cam_t_m2c_mm,
+                                           gt.cam_R_m2c * line.end_mm + gt.cam_t_m2c_mm);
+        limb.cylinder = static_cast<int>(c);
+        limb.side = side;
         if (!limb.segments_px.empty()) limbs[i].push_back(std::move(limb));
       }
     }
   }
   return limbs;
+}
+
+double ProjectedLimb::VisibleFraction() const {
+  if (!(length_px > 0.0)) return 0.0;
+  double visible_px = 0.0;
+  for (const Eigen::Vector4d& s : segments_px) visible_px += (s.tail<2>() - s.head<2>()).norm();
+  return std::min(1.0, visible_px / length_px);
 }
 
 std::ostream& operator<<(std::ostream& os, const ProjectedLimb& limb) {

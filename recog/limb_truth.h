@@ -48,6 +48,10 @@ struct ProjectedLimb {
   int side = 0;      // 0 or 1: which of CylinderLimbs' two lines
   // Visible pieces, each (x0, y0, x1, y1) in distorted pixels, as scenes::ProjectedEdge.
   std::vector<Eigen::Vector4d> segments_px;
+  double length_px = 0.0;  // of the whole limb's image, end to end
+
+  // Length of the visible pieces over length_px, in [0, 1] (0 for a limb of no length).
+  double VisibleFraction() const;
 };
 
 // Per gt index, the limbs of that instance with at least one visible piece.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -12,6 +13,12 @@
 
 namespace palletlab::recog {
 namespace {
+
+// sums[k] += other[k] for every contrast class.
+void AddEach(std::array<int, kContrastClasses>& sums,
+             const std::array<int, kContrastClasses>& other) {
+  std::transform(sums.begin(), sums.end(), other.begin(), sums.begin(), std::plus<>());
+}
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -293,10 +300,8 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   truth_lines_in_image += other.truth_lines_in_image;
   truth_lines_in_image_found += other.truth_lines_in_image_found;
   truth_lines_found_joint += other.truth_lines_found_joint;
-  for (int k = 0; k < kContrastClasses; ++k) {
-    truth_lines_by_contrast[k] += other.truth_lines_by_contrast[k];
-    truth_lines_found_by_contrast[k] += other.truth_lines_found_by_contrast[k];
-  }
+  AddEach(truth_lines_by_contrast, other.truth_lines_by_contrast);
+  AddEach(truth_lines_found_by_contrast, other.truth_lines_found_by_contrast);
   truth_line_length_px += other.truth_line_length_px;
   covered_line_length_px += other.covered_line_length_px;
   detected_lines += other.detected_lines;
@@ -304,16 +309,12 @@ void PrimitiveCounts::Add(const PrimitiveCounts& other) {
   true_detected_lines_on_edges += other.true_detected_lines_on_edges;
   truth_limbs += other.truth_limbs;
   truth_limbs_found += other.truth_limbs_found;
-  for (int k = 0; k < kContrastClasses; ++k) {
-    truth_limbs_by_contrast[k] += other.truth_limbs_by_contrast[k];
-    truth_limbs_found_by_contrast[k] += other.truth_limbs_found_by_contrast[k];
-  }
+  AddEach(truth_limbs_by_contrast, other.truth_limbs_by_contrast);
+  AddEach(truth_limbs_found_by_contrast, other.truth_limbs_found_by_contrast);
   truth_ellipses += other.truth_ellipses;
   truth_ellipses_found += other.truth_ellipses_found;
-  for (int k = 0; k < kContrastClasses; ++k) {
-    truth_ellipses_by_contrast[k] += other.truth_ellipses_by_contrast[k];
-    truth_ellipses_found_by_contrast[k] += other.truth_ellipses_found_by_contrast[k];
-  }
+  AddEach(truth_ellipses_by_contrast, other.truth_ellipses_by_contrast);
+  AddEach(truth_ellipses_found_by_contrast, other.truth_ellipses_found_by_contrast);
   truth_ellipses_edge_supported += other.truth_ellipses_edge_supported;
   truth_ellipses_edge_supported_found += other.truth_ellipses_edge_supported_found;
   truth_ellipses_excluded_hidden += other.truth_ellipses_excluded_hidden;
@@ -353,10 +354,6 @@ double PrimitiveCounts::LinePrecisionOnEdges() const {
   return Ratio(true_detected_lines_on_edges, detected_lines);
 }
 double PrimitiveCounts::LimbRecall() const { return Ratio(truth_limbs_found, truth_limbs); }
-double PrimitiveCounts::LimbRecallByContrast(ContrastClass contrast) const {
-  const int k = static_cast<int>(contrast);
-  return Ratio(truth_limbs_found_by_contrast[k], truth_limbs_by_contrast[k]);
-}
 double PrimitiveCounts::EllipseRecall() const {
   return Ratio(truth_ellipses_found, truth_ellipses);
 }

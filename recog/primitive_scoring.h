@@ -184,7 +184,6 @@ struct PrimitiveCounts {
   double LinePrecision() const;
   double LinePrecisionOnEdges() const;  // counting true_detected_lines_on_edges
   double LimbRecall() const;
-  double LimbRecallByContrast(ContrastClass contrast) const;
   double EllipseRecall() const;
   double EllipseRecallByContrast(ContrastClass contrast) const;
   double EllipseRecallEdgeSupported() const;

@@ -54,29 +54,6 @@ cad::Circle3d FitCircle(const std::vector<Eigen::Vector3d>& points) {
   return circle;
 }
 
-// Visible length of each (cylinder, side) limb of one instance in one view, over its projected
-// length.
-std::map<std::pair<int, int>, double> LimbVisibleFractions(const std::vector<ProjectedLimb>& limbs,
-                                                           const MatcherModel& model,
-                                                           const scenes::PinholeCamera& camera,
-                                                           const Eigen::Isometry3d& cam_from_part) {
-  std::map<std::pair<int, int>, double> fractions;
-  const Eigen::Vector3d camera_in_part = cam_from_part.inverse().translation();
-  for (const ProjectedLimb& limb : limbs) {
-    const auto lines = CylinderLimbs(model.cylinders.at(limb.cylinder), camera_in_part);
-    if (!lines) continue;
-    const ModelLine& line = (*lines)[limb.side];
-    const auto start = scenes::ProjectInCam(camera, cam_from_part * line.start_mm);
-    const auto end = scenes::ProjectInCam(camera, cam_from_part * line.end_mm);
-    if (!start || !end || !((*end - *start).norm() > 0.0)) continue;
-    double visible_px = 0.0;
-    for (const Eigen::Vector4d& s : limb.segments_px)
-      visible_px += (s.tail<2>() - s.head<2>()).norm();
-    fractions[{limb.cylinder, limb.side}] = std::min(1.0, visible_px / (*end - *start).norm());
-  }
-  return fractions;
-}
-
 // The line exact stereo reconstructs from the limbs of `cylinder` on side `side` seen from the
 // camera centres `left` and `right` (part frame): the intersection of the two tangent planes.
 // Nothing when a camera lies inside the cylinder's radius or the planes are parallel.
@@ -123,23 +100,21 @@ void AddSilhouettes(const TruthObservationOptions& options,
                     size_t i,
                     const std::function<Eigen::Vector3d()>& noise,
                     ObservedWireframe& observed) {
+  // FrameLimbs has refused a frame with an obj_id of no model.
   const int obj_id = frame.left.gt[i].obj_id;
   const auto model = std::find_if(silhouettes.models.begin(),
                                   silhouettes.models.end(),
                                   [&](const MatcherModel& m) { return m.obj_id == obj_id; });
-  if (model == silhouettes.models.end()) {
-    throw std::runtime_error("TruthObservation: frame " + std::to_string(frame.im_id) +
-                             " has obj_id " + std::to_string(obj_id) + " without a model");
-  }
-  if (model->cylinders.empty()) return;
+  if (model == silhouettes.models.end() || model->cylinders.empty()) return;
+  // Visible fraction of each (cylinder, side) limb, and the camera centres, in each view.
   std::array<std::map<std::pair<int, int>, double>, 2> fractions;
   std::array<Eigen::Vector3d, 2> centres_in_part;
   for (int v = 0; v < 2; ++v) {
     const scenes::ViewTruth& view = v == 0 ? frame.left : frame.right;
-    const scenes::PinholeCamera& camera = v == 0 ? silhouettes.rig.left : silhouettes.rig.right;
-    const Eigen::Isometry3d cam_from_part = PoseOf(view.gt.at(i));
-    fractions[v] = LimbVisibleFractions(limbs[v].at(i), *model, camera, cam_from_part);
-    centres_in_part[v] = cam_from_part.inverse().translation();
+    for (const ProjectedLimb& limb : limbs[v].at(i)) {
+      fractions[v][{limb.cylinder, limb.side}] = limb.VisibleFraction();
+    }
+    centres_in_part[v] = PoseOf(view.gt.at(i)).inverse().translation();
   }
   const Eigen::Isometry3d left_from_part = PoseOf(frame.left.gt[i]);
   for (const auto& [limb, left_fraction] : fractions[0]) {

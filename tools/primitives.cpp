@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -425,6 +426,27 @@ std::string Percent(double ratio) {
   return std::isfinite(ratio) ? fmt::format("{:.1f} %", 100.0 * ratio) : std::string("-");
 }
 
+// "  none   found/counted (recall)  weak …  strong …", counts right-aligned in `width` columns.
+std::string ContrastColumns(const std::array<int, recog::kContrastClasses>& found,
+                            const std::array<int, recog::kContrastClasses>& counted,
+                            int width) {
+  std::string columns;
+  for (const recog::ContrastClass contrast :
+       {recog::ContrastClass::kNone, recog::ContrastClass::kWeak, recog::ContrastClass::kStrong}) {
+    const int k = static_cast<int>(contrast);
+    const double recall = counted[k] > 0 ? static_cast<double>(found[k]) / counted[k]
+                                         : std::numeric_limits<double>::quiet_NaN();
+    columns += fmt::format("  {:<6} {:>{}}/{:<{}} ({:>7})",
+                           ContrastName(contrast),
+                           found[k],
+                           width,
+                           counted[k],
+                           width,
+                           Percent(recall));
+  }
+  return columns;
+}
+
 std::string Pixels(const std::vector<double>& errors) {
   const double median = recog::Median(errors);
   return std::isfinite(median) ? fmt::format("{:.2f}", median) : std::string("-");
@@ -676,32 +698,15 @@ void Run(const PrimitivesCommandOptions& options) {
       100.0 * scoring.min_line_overlap);
   for (size_t d = 0; d < detectors.size(); ++d) {
     const recog::PrimitiveCounts& k = overall[d];
-    std::string classes;
-    for (const recog::ContrastClass contrast : {recog::ContrastClass::kNone,
-                                                recog::ContrastClass::kWeak,
-                                                recog::ContrastClass::kStrong}) {
-      const int index = static_cast<int>(contrast);
-      classes += fmt::format("  {:<6} {:>4}/{:<4} ({:>7})",
-                             ContrastName(contrast),
-                             k.truth_lines_found_by_contrast[index],
-                             k.truth_lines_by_contrast[index],
-                             Percent(k.LineRecallByContrast(contrast)));
-    }
+    const std::string classes =
+        ContrastColumns(k.truth_lines_found_by_contrast, k.truth_lines_by_contrast, 4);
     std::cout << fmt::format(
         "  {:<20}{}  joint {:>7}\n", detectors[d].label, classes, Percent(k.LineRecallJoint()));
     if (!options.limbs) continue;
-    std::string limb_classes;
-    for (const recog::ContrastClass contrast : {recog::ContrastClass::kNone,
-                                                recog::ContrastClass::kWeak,
-                                                recog::ContrastClass::kStrong}) {
-      const int index = static_cast<int>(contrast);
-      limb_classes += fmt::format("  {:<6} {:>4}/{:<4} ({:>7})",
-                                  ContrastName(contrast),
-                                  k.truth_limbs_found_by_contrast[index],
-                                  k.truth_limbs_by_contrast[index],
-                                  Percent(k.LimbRecallByContrast(contrast)));
-    }
-    std::cout << fmt::format("  {:<20}{}  (limbs)\n", "", limb_classes);
+    std::cout << fmt::format(
+        "  {:<20}{}  (limbs)\n",
+        "",
+        ContrastColumns(k.truth_limbs_found_by_contrast, k.truth_limbs_by_contrast, 4));
   }
   for (size_t d = 0; d < detectors.size(); ++d) {
     if (d != 0 && detectors[d].name == "lsd") continue;
@@ -724,17 +729,8 @@ void Run(const PrimitivesCommandOptions& options) {
         e.truth_ellipses_with_thin_found,
         e.truth_ellipses + e.truth_ellipses_excluded_thin,
         Percent(e.EllipseRecallWithThin()));
-    std::string classes;
-    for (const recog::ContrastClass contrast : {recog::ContrastClass::kNone,
-                                                recog::ContrastClass::kWeak,
-                                                recog::ContrastClass::kStrong}) {
-      const int index = static_cast<int>(contrast);
-      classes += fmt::format("  {:<6} {:>3}/{:<3} ({:>7})",
-                             ContrastName(contrast),
-                             e.truth_ellipses_found_by_contrast[index],
-                             e.truth_ellipses_by_contrast[index],
-                             Percent(e.EllipseRecallByContrast(contrast)));
-    }
+    const std::string classes =
+        ContrastColumns(e.truth_ellipses_found_by_contrast, e.truth_ellipses_by_contrast, 3);
     std::cout << "  ellipse recall by contrast class (75th percentile of |outside - inside| over "
                  "the ellipse against the noise sigma):"
               << classes << "\n";

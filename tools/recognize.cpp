@@ -45,10 +45,10 @@ namespace {
 
 // Makes the observation of one frame. A new source is one more case in MakeSource.
 struct ObservationSource {
-  // The frame must be read with its grey images (DatasetReader::ReadFrameGray).
-  bool needs_images = false;
-  // The frame must be read whole, depth and masks included (DatasetReader::ReadFrame).
-  bool needs_depth_and_masks = false;
+  // What of a frame it needs: the truth alone (DatasetReader::ReadFrameTruth), with the grey
+  // images (ReadFrameGray), or everything, depth and masks included (ReadFrame).
+  enum class Reads { kTruth, kGreyImages, kEverything };
+  Reads reads = Reads::kTruth;
   std::function<FrameObservation(const scenes::FrameTruth&)> observe;
 };
 
@@ -56,8 +56,14 @@ struct ObservationSource {
 scenes::FrameTruth ReadFrameFor(const ObservationSource* source,
                                 const scenes::DatasetReader& reader,
                                 int im_id) {
-  if (source && source->needs_depth_and_masks) return reader.ReadFrame(im_id);
-  if (source && source->needs_images) return reader.ReadFrameGray(im_id);
+  switch (source ? source->reads : ObservationSource::Reads::kTruth) {
+    case ObservationSource::Reads::kEverything:
+      return reader.ReadFrame(im_id);
+    case ObservationSource::Reads::kGreyImages:
+      return reader.ReadFrameGray(im_id);
+    case ObservationSource::Reads::kTruth:
+      break;
+  }
   return reader.ReadFrameTruth(im_id);
 }
 
@@ -66,8 +72,10 @@ cv::Mat AsMat(const scenes::GrayImage& image) {
       image.height_px, image.width_px, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
 }
 
+// `part_by_obj_id` points into `parts`.
 ObservationSource MakeSource(const RecognizeCommandOptions& options,
                              const scenes::DatasetReader& reader,
+                             const std::vector<cad::Part>& parts,
                              const std::map<int, const cad::Part*>& part_by_obj_id) {
   if (options.observations == "truth") {
     recog::TruthObservationOptions truth;
@@ -80,16 +88,13 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     std::shared_ptr<const recog::TruthSilhouettes> silhouettes;
     if (options.truth_silhouettes) {
       recog::TruthSilhouettes made;
-      for (const auto& [obj_id, part] : part_by_obj_id) {
-        made.models.push_back(recog::PrepareModel(part->name, obj_id, part->wireframe, part->mesh));
-      }
+      made.models = recog::PrepareModels(parts);
       made.rig = (options.calibration.empty() ? reader.ReadCalibration()
                                               : scenes::ReadCalibrationFile(options.calibration))
                      .rig;
       silhouettes = std::make_shared<const recog::TruthSilhouettes>(std::move(made));
     }
-    return {false,
-            silhouettes != nullptr,
+    return {silhouettes ? ObservationSource::Reads::kEverything : ObservationSource::Reads::kTruth,
             [truth, silhouettes, &part_by_obj_id](const scenes::FrameTruth& frame) {
               FrameObservation observation;
               observation.im_id = frame.im_id;
@@ -116,8 +121,7 @@ ObservationSource MakeSource(const RecognizeCommandOptions& options,
     guided.enabled = options.guided_ellipses;
     guided.Check();
     return {
-        true,
-        false,
+        ObservationSource::Reads::kGreyImages,
         [cameras, stereo, primitives, guided, rig = calibration.rig, calibration_file](
             const scenes::FrameTruth& frame) {
           scenes::CheckGrayImagesMatchRig(frame, rig, calibration_file);
@@ -198,7 +202,7 @@ std::vector<FrameObservation> ObserveDataset(const RecognizeCommandOptions& opti
       options.models_dir.empty() ? reader.ReadModels() : scenes::ReadModelFiles(options.models_dir);
   std::map<int, const cad::Part*> part_by_obj_id;
   for (const cad::Part& part : parts) part_by_obj_id[part.obj_id] = &part;
-  const ObservationSource source = MakeSource(options, reader, part_by_obj_id);
+  const ObservationSource source = MakeSource(options, reader, parts, part_by_obj_id);
   const std::vector<int> frame_ids = SelectedFrames(options, reader);
   std::vector<FrameObservation> observations;
   std::unique_ptr<ProgressBar> progress;
@@ -223,7 +227,7 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   for (const cad::Part& part : parts) part_by_obj_id[part.obj_id] = &part;
   // Without cached observations, frames are observed one by one as they are matched.
   std::optional<ObservationSource> source;
-  if (observations == nullptr) source = MakeSource(options, reader, part_by_obj_id);
+  if (observations == nullptr) source = MakeSource(options, reader, parts, part_by_obj_id);
 
   // With one matcher thread the time per pair is a one-core figure (issue 8): OpenCV's filters
   // in the 2-D stage then run on that core too, instead of its own thread pool.
@@ -459,7 +463,8 @@ RecognizeSummary RecognizeDataset(const RecognizeCommandOptions& options,
   cad::WriteFileAtomically(details,
                            nlohmann::json{{"summary", summary}, {"images", images}}.dump(1) + "\n");
 
-  const bool observed_images = source ? source->needs_images : options.observations == "stereo";
+  const bool observed_images = source ? source->reads == ObservationSource::Reads::kGreyImages
+                                      : options.observations == "stereo";
   if (!options.quiet) {
     std::cout << fmt::format("palletlab recognize: {} images, {} detections → {} ({})\n",
                              frame_ids.size(),

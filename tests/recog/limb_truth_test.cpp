@@ -48,6 +48,8 @@ TEST(ComputeViewLimbs, FindsBothSilhouetteLinesOfAnUnoccludedCylinder) {
     EXPECT_NEAR(std::max(s[0], s[2]), 255.5 + end_px, 1.5);
   }
   EXPECT_NE(limbs[0][0].side, limbs[0][1].side);
+  EXPECT_NEAR(limbs[0][0].length_px, 2 * end_px, 1e-6);
+  EXPECT_NEAR(limbs[0][0].VisibleFraction(), 1.0, 2.0 / (2 * end_px));  // a sample at each end
 }
 
 TEST(ComputeViewLimbs, AnOccluderSplitsTheLimbs) {
@@ -64,6 +66,7 @@ TEST(ComputeViewLimbs, AnOccluderSplitsTheLimbs) {
     const double gap_end = std::min(limb.segments_px[1][0], limb.segments_px[1][2]);
     EXPECT_NEAR(gap_start, 239.0, 1.0);
     EXPECT_NEAR(gap_end, 280.0, 1.0);
+    EXPECT_NEAR(limb.VisibleFraction(), 1.0 - 41.0 / limb.length_px, 3.0 / limb.length_px);
   }
 }
 
